@@ -1,0 +1,33 @@
+"""Rigid-body algorithms on the tree, O(n) recursions compiled with Numba.
+
+Each public function takes ``(model, q, ...)`` and accepts a batch (leading dimension).
+"""
+
+from locodyn.algorithms.aba import aba
+from locodyn.algorithms.centroidal import (
+    center_of_mass,
+    centroidal_momentum,
+    centroidal_momentum_matrix,
+    kinetic_energy,
+    potential_energy,
+)
+from locodyn.algorithms.crba import crba
+from locodyn.algorithms.jacobians import frame_jacobian
+from locodyn.algorithms.kinematics import forward_kinematics, frame_pose
+from locodyn.algorithms.rnea import generalized_gravity, nonlinear_effects, rnea
+
+__all__ = [
+    "aba",
+    "center_of_mass",
+    "centroidal_momentum",
+    "centroidal_momentum_matrix",
+    "crba",
+    "forward_kinematics",
+    "frame_jacobian",
+    "frame_pose",
+    "generalized_gravity",
+    "kinetic_energy",
+    "nonlinear_effects",
+    "potential_energy",
+    "rnea",
+]

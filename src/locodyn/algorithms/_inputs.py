@@ -1,0 +1,39 @@
+"""Argument checks shared by the public algorithm functions (shapes, dtype, batches)."""
+
+import numpy as np
+
+EMPTY_FEXT = np.zeros((0, 6))
+EMPTY_FEXT_BATCH = np.zeros((0, 0, 6))
+
+
+def as_state(model, name: str, x, size: int, batch: int | None = None) -> np.ndarray:
+    """``x`` as a contiguous float64 array of shape (size,) or (batch, size).
+
+    Raises ValueError naming the argument, the expected shape and the shape found.
+    """
+    arr = np.ascontiguousarray(x, dtype=np.float64)
+    if arr.ndim == 1 and arr.shape[0] == size and batch is None:
+        return arr
+    if arr.ndim == 2 and arr.shape[1] == size and (batch is None or arr.shape[0] == batch):
+        return arr
+    want = f"({size},) or (batch, {size})" if batch is None else f"({batch}, {size})"
+    raise ValueError(f"{name}: expected shape {want} for model {model.name!r}, found {arr.shape}")
+
+
+def batch_size(q: np.ndarray) -> int | None:
+    """None for a single state (q.ndim == 1), else the leading dimension."""
+    return None if q.ndim == 1 else q.shape[0]
+
+
+def as_fext(model, fext, batch: int | None):
+    """External wrenches (nb, 6) or (batch, nb, 6) in the body frames, or the empty array."""
+    if fext is None:
+        return EMPTY_FEXT if batch is None else EMPTY_FEXT_BATCH
+    arr = np.ascontiguousarray(fext, dtype=np.float64)
+    want = (model.nbodies, 6) if batch is None else (batch, model.nbodies, 6)
+    if arr.shape != want:
+        raise ValueError(
+            f"fext: expected one (linear, angular) wrench per body, shape {want} for model "
+            f"{model.name!r}, found {arr.shape}"
+        )
+    return arr

@@ -1,0 +1,153 @@
+"""Centre of mass, centroidal momentum, kinetic and potential energy."""
+
+import numpy as np
+from numba import njit, prange
+
+from locodyn.algorithms._inputs import as_state, batch_size
+from locodyn.algorithms.crba import composite_inertias
+from locodyn.algorithms.kinematics import body_twists, local_transforms, world_poses
+from locodyn.lie import se3
+from locodyn.model.model import I_IV, I_NV, R_COM, R_INERTIA, R_MASS, R_S
+
+
+@njit(cache=True)
+def com_kernel(ints, reals, q):
+    """c (3,): Σ m_i (W_R_i c_i + W_p_i) / Σ m_i (m, world frame)."""
+    P_R_B, P_p_B = local_transforms(ints, reals, q)
+    W_R_B, W_p_B = world_poses(ints, P_R_B, P_p_B)
+    c = np.zeros(3)
+    mass = 0.0
+    for i in range(ints.shape[0]):
+        m = reals[i, R_MASS]
+        c += m * (W_R_B[i] @ reals[i, R_COM : R_COM + 3] + W_p_B[i])
+        mass += m
+    return c / mass
+
+
+@njit(cache=True)
+def centroidal_kernel(ints, reals, q, v, nv):
+    """(h_G (6,), A_G (6, nv)): centroidal momentum (linear, angular about the CoM, world axes)
+    and its matrix, h_G = A_G v.
+
+    Column block of joint i: the momentum I^c_i S_i of the subtree it moves, carried to the
+    world (Ad_{g_W,i}⁻ᵀ) and shifted to the CoM: σ_G = σ_O − c × p (Orin & Goswami 2008).
+    """
+    P_R_B, P_p_B = local_transforms(ints, reals, q)
+    W_R_B, W_p_B = world_poses(ints, P_R_B, P_p_B)
+    Ic = composite_inertias(ints, reals, P_R_B, P_p_B)
+    c = np.zeros(3)
+    mass = 0.0
+    for i in range(ints.shape[0]):
+        m = reals[i, R_MASS]
+        c += m * (W_R_B[i] @ reals[i, R_COM : R_COM + 3] + W_p_B[i])
+        mass += m
+    c /= mass
+    A = np.zeros((6, nv))
+    for i in range(ints.shape[0]):
+        iv = ints[i, I_IV]
+        S = reals[i, R_S : R_S + 36].reshape(6, 6)
+        for k in range(ints[i, I_NV]):
+            h = se3.force_to_parent(W_R_B[i], W_p_B[i], Ic[i] @ S[:, k])
+            h[3:] -= np.cross(c, h[:3])
+            A[:, iv + k] = h
+    return A @ v, A
+
+
+@njit(cache=True)
+def kinetic_energy_kernel(ints, reals, q, v):
+    """T = ½ Σ ν_iᵀ I_i ν_i (J)."""
+    P_R_B, P_p_B = local_transforms(ints, reals, q)
+    nu = body_twists(ints, reals, P_R_B, P_p_B, v)
+    T = 0.0
+    for i in range(ints.shape[0]):
+        T += 0.5 * nu[i] @ (reals[i, R_INERTIA : R_INERTIA + 36].reshape(6, 6) @ nu[i])
+    return T
+
+
+@njit(cache=True)
+def potential_energy_kernel(ints, reals, gravity, q):
+    """U = −Σ m_i g · c_i (J), c_i the world position of body i's CoM."""
+    P_R_B, P_p_B = local_transforms(ints, reals, q)
+    W_R_B, W_p_B = world_poses(ints, P_R_B, P_p_B)
+    U = 0.0
+    for i in range(ints.shape[0]):
+        U -= reals[i, R_MASS] * gravity @ (W_R_B[i] @ reals[i, R_COM : R_COM + 3] + W_p_B[i])
+    return U
+
+
+@njit(cache=True, parallel=True)
+def _com_batch(ints, reals, q):
+    out = np.empty((q.shape[0], 3))
+    for k in prange(q.shape[0]):
+        out[k] = com_kernel(ints, reals, q[k])
+    return out
+
+
+@njit(cache=True, parallel=True)
+def _centroidal_batch(ints, reals, q, v, nv):
+    h = np.empty((q.shape[0], 6))
+    A = np.empty((q.shape[0], 6, nv))
+    for k in prange(q.shape[0]):
+        h[k], A[k] = centroidal_kernel(ints, reals, q[k], v[k], nv)
+    return h, A
+
+
+@njit(cache=True, parallel=True)
+def _kinetic_batch(ints, reals, q, v):
+    out = np.empty(q.shape[0])
+    for k in prange(q.shape[0]):
+        out[k] = kinetic_energy_kernel(ints, reals, q[k], v[k])
+    return out
+
+
+@njit(cache=True, parallel=True)
+def _potential_batch(ints, reals, gravity, q):
+    out = np.empty(q.shape[0])
+    for k in prange(q.shape[0]):
+        out[k] = potential_energy_kernel(ints, reals, gravity, q[k])
+    return out
+
+
+def center_of_mass(model, q) -> np.ndarray:
+    """Position of the centre of mass (3,) in the world (m); (batch, 3) for a batch of q."""
+    q = as_state(model, "q", q, model.nq)
+    if batch_size(q) is None:
+        return com_kernel(model.ints, model.reals, q)
+    return _com_batch(model.ints, model.reals, q)
+
+
+def centroidal_momentum(model, q, v) -> np.ndarray:
+    """Centroidal momentum h_G (6,): linear momentum (kg m/s) and angular momentum about the
+    centre of mass (kg m²/s), in world axes; (batch, 6) for a batch."""
+    return centroidal_momentum_matrix(model, q, v)[0]
+
+
+def centroidal_momentum_matrix(model, q, v=None):
+    """(h_G, A_G): the centroidal momentum (6,) and its matrix A_G (6, nv) with h_G = A_G v
+    (world axes, angular part about the CoM). With ``v=None``, h_G is zero. Batches: (batch, 6),
+    (batch, 6, nv)."""
+    q = as_state(model, "q", q, model.nq)
+    batch = batch_size(q)
+    v = np.zeros(q.shape[:-1] + (model.nv,)) if v is None else as_state(model, "v", v, model.nv, batch)
+    if batch is None:
+        return centroidal_kernel(model.ints, model.reals, q, v, model.nv)
+    return _centroidal_batch(model.ints, model.reals, q, v, model.nv)
+
+
+def kinetic_energy(model, q, v):
+    """Kinetic energy T = ½ vᵀ M(q) v (J), computed body by body in O(n); (batch,) for a batch."""
+    q = as_state(model, "q", q, model.nq)
+    batch = batch_size(q)
+    v = as_state(model, "v", v, model.nv, batch)
+    if batch is None:
+        return kinetic_energy_kernel(model.ints, model.reals, q, v)
+    return _kinetic_batch(model.ints, model.reals, q, v)
+
+
+def potential_energy(model, q):
+    """Gravitational potential energy U = −Σ m_i g · c_i (J), zero at the world origin;
+    (batch,) for a batch."""
+    q = as_state(model, "q", q, model.nq)
+    if batch_size(q) is None:
+        return potential_energy_kernel(model.ints, model.reals, model.gravity, q)
+    return _potential_batch(model.ints, model.reals, model.gravity, q)

@@ -1,0 +1,123 @@
+"""Forward kinematics: body poses, frame poses, body twists.
+
+Pose convention: ``W_H_B`` (4, 4) is the homogeneous matrix of body B's frame in the world W.
+"""
+
+import numpy as np
+from numba import njit, prange
+
+from locodyn.algorithms._inputs import as_state, batch_size
+from locodyn.lie import se3
+from locodyn.model.joints import joint_transform
+from locodyn.model.model import I_IQ, I_IV, I_NV, I_PARENT, I_TYPE, R_AXIS, R_POS, R_ROT, R_S
+
+
+@njit(cache=True)
+def local_transforms(ints, reals, q):
+    """P_R_B (nb, 3, 3), P_p_B (nb, 3): each body frame in its parent frame (the world for the base).
+
+    g_parent,i = placement_i · g_joint_i(q) (Featherstone's X_J X_T, as poses).
+    """
+    nb = ints.shape[0]
+    P_R_B = np.empty((nb, 3, 3))
+    P_p_B = np.empty((nb, 3))
+    for i in range(nb):
+        R_place = reals[i, R_ROT:R_POS].reshape(3, 3)
+        p_place = reals[i, R_POS:R_AXIS]
+        R_j, p_j = joint_transform(ints[i, I_TYPE], reals[i, R_AXIS:R_S], q, ints[i, I_IQ])
+        P_R_B[i] = R_place @ R_j
+        P_p_B[i] = p_place + R_place @ p_j
+    return P_R_B, P_p_B
+
+
+@njit(cache=True)
+def world_poses(ints, parents_R, parents_p):
+    """W_R_B (nb, 3, 3), W_p_B (nb, 3) from the local transforms: g_W,i = g_W,parent · g_parent,i."""
+    nb = ints.shape[0]
+    W_R_B = np.empty((nb, 3, 3))
+    W_p_B = np.empty((nb, 3))
+    for i in range(nb):
+        par = ints[i, I_PARENT]
+        if par < 0:
+            W_R_B[i] = parents_R[i]
+            W_p_B[i] = parents_p[i]
+        else:
+            W_R_B[i] = W_R_B[par] @ parents_R[i]
+            W_p_B[i] = W_p_B[par] + W_R_B[par] @ parents_p[i]
+    return W_R_B, W_p_B
+
+
+@njit(cache=True)
+def joint_motion(ints, reals, i, qd):
+    """S_i q̇_i (6,): the joint twist of body i in its body frame, for the rates ``qd`` (nv,)."""
+    out = np.zeros(6)
+    iv = ints[i, I_IV]
+    S = reals[i, R_S : R_S + 36].reshape(6, 6)
+    for k in range(ints[i, I_NV]):
+        out += S[:, k] * qd[iv + k]
+    return out
+
+
+@njit(cache=True)
+def body_twists(ints, reals, P_R_B, P_p_B, v):
+    """B_v_B (nb, 6): each body's twist (linear, angular) in its own frame.
+
+    ν_i = Ad_{g_parent,i}⁻¹ ν_parent + S_i q̇_i (Featherstone RNEA forward pass, eq. 5.7).
+    """
+    nb = ints.shape[0]
+    nu = np.zeros((nb, 6))
+    for i in range(nb):
+        par = ints[i, I_PARENT]
+        nu[i] = joint_motion(ints, reals, i, v)
+        if par >= 0:
+            nu[i] += se3.motion_to_child(P_R_B[i], P_p_B[i], nu[par])
+    return nu
+
+
+@njit(cache=True)
+def _fk(ints, reals, q):
+    P_R_B, P_p_B = local_transforms(ints, reals, q)
+    W_R_B, W_p_B = world_poses(ints, P_R_B, P_p_B)
+    nb = ints.shape[0]
+    H = np.zeros((nb, 4, 4))
+    for i in range(nb):
+        H[i, :3, :3] = W_R_B[i]
+        H[i, :3, 3] = W_p_B[i]
+        H[i, 3, 3] = 1.0
+    return H
+
+
+@njit(cache=True, parallel=True)
+def _fk_batch(ints, reals, q):
+    out = np.empty((q.shape[0], ints.shape[0], 4, 4))
+    for k in prange(q.shape[0]):
+        out[k] = _fk(ints, reals, q[k])
+    return out
+
+
+def forward_kinematics(model, q) -> np.ndarray:
+    """World poses of every body.
+
+    Args:
+        model: the Model.
+        q: configuration (nq,) or a batch (batch, nq).
+
+    Returns:
+        W_H_B: (nb, 4, 4) homogeneous matrices of the body frames in the world (m), or
+        (batch, nb, 4, 4).
+    """
+    q = as_state(model, "q", q, model.nq)
+    if batch_size(q) is None:
+        return _fk(model.ints, model.reals, q)
+    return _fk_batch(model.ints, model.reals, q)
+
+
+def frame_pose(model, q, frame) -> np.ndarray:
+    """W_H_F (4, 4): pose of the named frame (or frame index) in the world; (batch, 4, 4)
+    for a batch of configurations q (batch, nq)."""
+    f = model.frame_index(frame)
+    W_H_B = forward_kinematics(model, q)[..., model.frame_bodies[f], :, :]
+    B_H_F = np.eye(4)
+    B_H_F[:3, :3] = model.frame_rotations[f]
+    B_H_F[:3, 3] = model.frame_translations[f]
+    return W_H_B @ B_H_F

@@ -1,0 +1,280 @@
+"""The static, immutable description of a mobile multibody system."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numba import njit
+
+from locodyn.lie import se3, so3
+from locodyn.model.joints import FREE, JOINT_TYPES, PLANAR, motion_subspace
+
+# Layout of the packed arrays handed to the Numba kernels (one row per body).
+# ints[i]  = (parent, joint type, first q index, first v index, nq_i, nv_i)
+I_PARENT, I_TYPE, I_IQ, I_IV, I_NQ, I_NV = range(6)
+N_INTS = 6
+# reals[i] = (placement R (9, row-major), placement p (3), axis (3), S (36, 6×6 row-major,
+#             first nv_i columns used), spatial inertia (36), mass (1), CoM (3))
+R_ROT, R_POS, R_AXIS, R_S, R_INERTIA, R_MASS, R_COM = 0, 9, 12, 15, 51, 87, 88
+N_REALS = 91
+
+
+def spatial_inertia(mass, com, inertia_com):
+    """Spatial inertia (6, 6) at the body origin, (linear, angular) ordering.
+
+    M = [[m I, −m c^], [m c^, I_c − m c^ c^]] for a mass m (kg), a centre of mass c (3,)
+    (m) and a rotational inertia I_c (3, 3) (kg m²) about the CoM, all in the body frame.
+    """
+    C = so3.hat(np.asarray(com, dtype=np.float64))
+    M = np.zeros((6, 6))
+    M[:3, :3] = mass * np.eye(3)
+    M[:3, 3:] = -mass * C
+    M[3:, :3] = mass * C
+    M[3:, 3:] = np.asarray(inertia_com) - mass * (C @ C)
+    return M
+
+
+def _frozen(a, dtype=np.float64):
+    a = np.array(a, dtype=dtype)
+    a.setflags(write=False)
+    return a
+
+
+@dataclass(frozen=True, eq=False)
+class Model:
+    """A tree of rigid bodies on a moving base. Immutable; build it with
+    :class:`locodyn.ModelBuilder`, :func:`locodyn.load_urdf` or :func:`locodyn.load`.
+
+    Bodies are numbered in topological order (``parents[i] < i``); body 0 is the base.
+    Configuration ``q`` (nq,) and velocity ``v`` (nv,):
+
+    * ``base="free"``: q = [p (3, m, world), quaternion (w, x, y, z) (4), joints],
+      v = [V (3, m/s), Ω (3, rad/s) — the base twist in the base frame, joint rates];
+    * ``base="planar"``: q = [x, y (m), θ (rad), joints], v = [Vx, Vy, Ω (body frame), rates];
+    * ``base="fixed"``: q = joints, v = joint rates.
+
+    Attributes (arrays are read-only):
+        name: model name.
+        base: ``"free"``, ``"planar"`` or ``"fixed"``.
+        body_names: (nb,) names; ``joint_names``: (nb − 1,) names of the joints of bodies 1…nb−1.
+        parents: (nb,) parent index, −1 for the base.
+        joint_types: (nb,) codes of :mod:`locodyn.model.joints`.
+        axes: (nb, 3) unit joint axes in the body frame (zero for the base).
+        placement_rotations, placement_translations: (nb, 3, 3), (nb, 3): joint frame in the
+            parent body frame at q = 0.
+        masses (nb,) kg, coms (nb, 3) m in the body frame, inertias (nb, 3, 3) kg m² about the CoM.
+        q_lower, q_upper: (nq − nq_base,) joint position limits (rad or m), used by
+            :meth:`random_configuration`.
+        frame_names, frame_bodies, frame_rotations, frame_translations: named frames (every body
+            has one of its own name, at its origin) and their placement in their body.
+        gravity: (3,) m/s² in the world frame.
+    """
+
+    name: str
+    base: str
+    body_names: tuple
+    joint_names: tuple
+    parents: np.ndarray
+    joint_types: np.ndarray
+    axes: np.ndarray
+    placement_rotations: np.ndarray
+    placement_translations: np.ndarray
+    masses: np.ndarray
+    coms: np.ndarray
+    inertias: np.ndarray
+    q_lower: np.ndarray
+    q_upper: np.ndarray
+    frame_names: tuple
+    frame_bodies: np.ndarray
+    frame_rotations: np.ndarray
+    frame_translations: np.ndarray
+    gravity: np.ndarray
+    nq: int = field(init=False)
+    nv: int = field(init=False)
+    idx_q: np.ndarray = field(init=False, repr=False)
+    idx_v: np.ndarray = field(init=False, repr=False)
+    ints: np.ndarray = field(init=False, repr=False)
+    reals: np.ndarray = field(init=False, repr=False)
+
+    def __post_init__(self):
+        nb = len(self.body_names)
+        nq_j = np.zeros(nb, dtype=np.int64)
+        nv_j = np.zeros(nb, dtype=np.int64)
+        by_code = {code: (nq, nv) for code, nq, nv in JOINT_TYPES.values()}
+        for i, jt in enumerate(self.joint_types):
+            nq_j[i], nv_j[i] = by_code[int(jt)]
+        idx_q = np.concatenate([[0], np.cumsum(nq_j)[:-1]]).astype(np.int64)
+        idx_v = np.concatenate([[0], np.cumsum(nv_j)[:-1]]).astype(np.int64)
+        ints = np.zeros((nb, N_INTS), dtype=np.int64)
+        reals = np.zeros((nb, N_REALS))
+        for i in range(nb):
+            ints[i] = (self.parents[i], self.joint_types[i], idx_q[i], idx_v[i], nq_j[i], nv_j[i])
+            reals[i, R_ROT:R_POS] = self.placement_rotations[i].ravel()
+            reals[i, R_POS:R_AXIS] = self.placement_translations[i]
+            reals[i, R_AXIS:R_S] = self.axes[i]
+            S = np.zeros((6, 6))
+            S[:, : nv_j[i]] = motion_subspace(int(self.joint_types[i]), self.axes[i])
+            reals[i, R_S:R_INERTIA] = S.ravel()
+            reals[i, R_INERTIA:R_MASS] = spatial_inertia(
+                self.masses[i], self.coms[i], self.inertias[i]
+            ).ravel()
+            reals[i, R_MASS] = self.masses[i]
+            reals[i, R_COM : R_COM + 3] = self.coms[i]
+        set_ = object.__setattr__
+        set_(self, "nq", int(nq_j.sum()))
+        set_(self, "nv", int(nv_j.sum()))
+        set_(self, "idx_q", _frozen(idx_q, np.int64))
+        set_(self, "idx_v", _frozen(idx_v, np.int64))
+        set_(self, "ints", _frozen(ints, np.int64))
+        set_(self, "reals", _frozen(reals))
+
+    # --- sizes and look-ups ---------------------------------------------------------
+
+    @property
+    def nbodies(self) -> int:
+        """Number of bodies, base included."""
+        return len(self.body_names)
+
+    @property
+    def nq_base(self) -> int:
+        """Size of the base part of q: 7 (free), 3 (planar) or 0 (fixed)."""
+        return {"free": 7, "planar": 3, "fixed": 0}[self.base]
+
+    @property
+    def nv_base(self) -> int:
+        """Size of the base part of v: 6 (free), 3 (planar) or 0 (fixed)."""
+        return {"free": 6, "planar": 3, "fixed": 0}[self.base]
+
+    @property
+    def total_mass(self) -> float:
+        """Sum of the body masses (kg)."""
+        return float(self.masses.sum())
+
+    def body_index(self, name: str) -> int:
+        """Index of the body called ``name``."""
+        try:
+            return self.body_names.index(name)
+        except ValueError:
+            raise KeyError(f"model {self.name!r} has no body {name!r}; bodies: {list(self.body_names)}") from None
+
+    def frame_index(self, frame) -> int:
+        """Index of a frame given by name or index."""
+        if isinstance(frame, (int, np.integer)):
+            if not 0 <= frame < len(self.frame_names):
+                raise IndexError(f"frame index {frame} out of range [0, {len(self.frame_names)})")
+            return int(frame)
+        try:
+            return self.frame_names.index(frame)
+        except ValueError:
+            raise KeyError(f"model {self.name!r} has no frame {frame!r}; frames: {list(self.frame_names)}") from None
+
+    def joint_q_index(self, joint_name: str) -> int:
+        """Index in q of the (one-dof) joint called ``joint_name``."""
+        return int(self.idx_q[self.joint_names.index(joint_name) + 1])
+
+    def joint_v_index(self, joint_name: str) -> int:
+        """Index in v of the (one-dof) joint called ``joint_name``."""
+        return int(self.idx_v[self.joint_names.index(joint_name) + 1])
+
+    # --- configurations -------------------------------------------------------------
+
+    def neutral(self) -> np.ndarray:
+        """The neutral configuration (nq,): base at the origin, identity quaternion, joints 0."""
+        q = np.zeros(self.nq)
+        if self.base == "free":
+            q[3] = 1.0
+        return q
+
+    def random_configuration(self, rng: np.random.Generator) -> np.ndarray:
+        """A random configuration (nq,): joints uniform in [q_lower, q_upper], base position
+        uniform in [−1, 1]³ m (x, y for planar), orientation uniform on SO(3) (θ in [−π, π])."""
+        q = np.empty(self.nq)
+        nqb = self.nq_base
+        q[nqb:] = rng.uniform(self.q_lower, self.q_upper)
+        if self.base == "free":
+            q[:3] = rng.uniform(-1.0, 1.0, 3)
+            quat = rng.normal(size=4)
+            q[3:7] = quat / np.linalg.norm(quat)
+        elif self.base == "planar":
+            q[:2] = rng.uniform(-1.0, 1.0, 2)
+            q[2] = rng.uniform(-np.pi, np.pi)
+        return q
+
+    def integrate(self, q, v, dt=1.0) -> np.ndarray:
+        """q ⊕ v·dt (nq,): the base moves along the exponential map of its body twist
+        (g ← g · exp(η dt) on SE(3) or SE(2)), the joints by q + q̇ dt. Accepts batches
+        (leading dimension on q and v)."""
+        q = np.asarray(q, dtype=np.float64)
+        v = np.asarray(v, dtype=np.float64)
+        if q.ndim == 2:
+            return np.stack([self.integrate(qi, vi, dt) for qi, vi in zip(q, v)])
+        return _integrate(self.joint_types[0], q, v, float(dt))
+
+    def difference(self, q0, q1) -> np.ndarray:
+        """The velocity v (nv,) with integrate(q0, v, 1) = q1: log(g0⁻¹ g1) on the base,
+        q1 − q0 on the joints."""
+        q0 = np.asarray(q0, dtype=np.float64)
+        q1 = np.asarray(q1, dtype=np.float64)
+        if q0.ndim == 2:
+            return np.stack([self.difference(a, b) for a, b in zip(q0, q1)])
+        return _difference(self.joint_types[0], q0, q1)
+
+
+@njit(cache=True)
+def _integrate(base_type, q, v, dt):
+    out = q.copy()
+    if base_type == FREE:
+        # g ← g exp(η dt): p ← p + R J_l(Ω dt) V dt, quaternion ← quaternion ⊗ exp(Ω dt)
+        R = so3.quat_to_matrix(q[3:7])
+        _, dp = se3.exp(v[:6] * dt)
+        out[:3] = q[:3] + R @ dp
+        quat = so3.quat_multiply(q[3:7], so3.quat_exp(v[3:6] * dt))
+        out[3:7] = quat / np.sqrt(np.sum(quat * quat))
+        out[7:] = q[7:] + v[6:] * dt
+    elif base_type == PLANAR:
+        # SE(2) exponential of (Vx, Vy, Ω) dt, composed on the right
+        phi = v[2] * dt
+        if abs(phi) < 1e-8:
+            a, b = 1.0 - phi * phi / 6.0, 0.5 * phi
+        else:
+            a, b = np.sin(phi) / phi, (1.0 - np.cos(phi)) / phi
+        dx = (a * v[0] - b * v[1]) * dt
+        dy = (b * v[0] + a * v[1]) * dt
+        c, s = np.cos(q[2]), np.sin(q[2])
+        out[0] = q[0] + c * dx - s * dy
+        out[1] = q[1] + s * dx + c * dy
+        out[2] = q[2] + phi
+        out[3:] = q[3:] + v[3:] * dt
+    else:
+        out[:] = q + v * dt
+    return out
+
+
+@njit(cache=True)
+def _difference(base_type, q0, q1):
+    if base_type == FREE:
+        R0 = so3.quat_to_matrix(q0[3:7])
+        R1 = so3.quat_to_matrix(q1[3:7])
+        v = np.empty(q0.shape[0] - 1)
+        v[:6] = se3.log(R0.T @ R1, R0.T @ (q1[:3] - q0[:3]))
+        v[6:] = q1[7:] - q0[7:]
+        return v
+    if base_type == PLANAR:
+        v = np.empty(q0.shape[0])
+        phi = np.arctan2(np.sin(q1[2] - q0[2]), np.cos(q1[2] - q0[2]))
+        c, s = np.cos(q0[2]), np.sin(q0[2])
+        dx = c * (q1[0] - q0[0]) + s * (q1[1] - q0[1])
+        dy = -s * (q1[0] - q0[0]) + c * (q1[1] - q0[1])
+        # inverse of the SE(2) left Jacobian V(φ) = [[a, −b], [b, a]]
+        if abs(phi) < 1e-8:
+            a, b = 1.0 - phi * phi / 6.0, 0.5 * phi
+        else:
+            a, b = np.sin(phi) / phi, (1.0 - np.cos(phi)) / phi
+        det = a * a + b * b
+        v[0] = (a * dx + b * dy) / det
+        v[1] = (-b * dx + a * dy) / det
+        v[2] = phi
+        v[3:] = q1[3:] - q0[3:]
+        return v
+    return q1 - q0

@@ -1,0 +1,224 @@
+"""URDF import: links and joints → Model, fixed joints merged into their parent body.
+
+As Pinocchio does, a URDF ``fixed`` joint does not make a body: the child link's inertia is
+merged into the moving body it hangs from, and the child link becomes a named frame of that
+body. ``continuous`` joints are revolute joints without limits. Every malformed input raises
+:class:`locodyn.ModelError` naming the file, the element and what is wrong.
+"""
+
+from __future__ import annotations
+
+import os
+import xml.etree.ElementTree as ET
+
+import numpy as np
+
+from locodyn.errors import ModelError
+from locodyn.lie import so3
+from locodyn.model.builder import ModelBuilder, check_inertial
+
+SUPPORTED_JOINTS = ("revolute", "continuous", "prismatic", "fixed")
+
+
+class _Source:
+    """Formats errors as ``file: element: message``."""
+
+    def __init__(self, path: str):
+        self.path = path
+
+    def error(self, where: str, message: str) -> ModelError:
+        return ModelError(f"{self.path}: {where}: {message}")
+
+    def floats(self, element, attr: str, n: int, where: str, default=None) -> np.ndarray:
+        text = element.get(attr) if element is not None else None
+        if text is None:
+            if default is None:
+                raise self.error(where, f"missing attribute '{attr}' (expected {n} numbers)")
+            return np.asarray(default, dtype=np.float64)
+        try:
+            values = np.array([float(x) for x in text.split()], dtype=np.float64)
+        except ValueError:
+            raise self.error(where, f"attribute '{attr}' must hold {n} numbers, found {text!r}") from None
+        if values.shape != (n,) or not np.all(np.isfinite(values)):
+            raise self.error(where, f"attribute '{attr}' must hold {n} finite numbers, found {text!r}")
+        return values
+
+    def origin(self, element, where: str):
+        origin = element.find("origin")
+        xyz = self.floats(origin, "xyz", 3, f"{where} <origin>", default=(0.0, 0.0, 0.0))
+        rpy = self.floats(origin, "rpy", 3, f"{where} <origin>", default=(0.0, 0.0, 0.0))
+        return so3.rpy_to_matrix(rpy[0], rpy[1], rpy[2]), xyz
+
+
+def _read_inertial(src: _Source, link) -> tuple:
+    """(mass, com (3,), inertia about the CoM (3, 3)) in the link frame; zeros if absent."""
+    where = f"link {link.get('name')!r} <inertial>"
+    inertial = link.find("inertial")
+    if inertial is None:
+        return 0.0, np.zeros(3), np.zeros((3, 3))
+    mass_el = inertial.find("mass")
+    if mass_el is None:
+        raise src.error(where, "missing <mass> element")
+    mass = float(src.floats(mass_el, "value", 1, f"{where} <mass>")[0])
+    R, com = src.origin(inertial, where)
+    inertia_el = inertial.find("inertia")
+    if inertia_el is None:
+        raise src.error(where, "missing <inertia> element")
+    comps = {k: float(src.floats(inertia_el, k, 1, f"{where} <inertia>")[0])
+             for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")}
+    I = np.array([[comps["ixx"], comps["ixy"], comps["ixz"]],
+                  [comps["ixy"], comps["iyy"], comps["iyz"]],
+                  [comps["ixz"], comps["iyz"], comps["izz"]]])
+    try:
+        check_inertial(mass, I, where)
+    except ModelError as err:
+        raise src.error(where, str(err).split(": ", 1)[1]) from None
+    return mass, com, R @ I @ R.T
+
+
+def _merge(a, b):
+    """Sum of two inertials (mass, com, I_com) expressed in the same frame (parallel axis theorem)."""
+    (ma, ca, Ia), (mb, cb, Ib) = a, b
+    m = ma + mb
+    if m == 0.0:
+        return 0.0, np.zeros(3), np.zeros((3, 3))
+    c = (ma * ca + mb * cb) / m
+
+    def shift(mass, com, I):
+        d = com - c
+        return I + mass * (d @ d * np.eye(3) - np.outer(d, d))
+
+    return m, c, shift(ma, ca, Ia) + shift(mb, cb, Ib)
+
+
+def _transform_inertial(inertial, R, p):
+    """An inertial given in a frame placed at (R, p), expressed in the outer frame."""
+    m, c, I = inertial
+    return m, R @ c + p, R @ I @ R.T
+
+
+def load_urdf(path, base: str = "free", gravity=(0.0, 0.0, -9.81), name: str | None = None):
+    """Read a URDF file into a Model.
+
+    Args:
+        path: the .urdf file.
+        base: ``"free"`` (SE(3) reference body), ``"planar"`` (SE(2) in the world x–y plane) or
+            ``"fixed"``: how the root link is attached to the world.
+        gravity: (3,) m/s² in the world frame.
+        name: model name (default: the robot's name attribute).
+
+    Raises:
+        ModelError: the file is missing or not XML, or an element is malformed; the message names
+            the file, the element and what was expected.
+    """
+    path = os.fspath(path)
+    src = _Source(path)
+    if not os.path.isfile(path):
+        raise ModelError(f"{path}: no such file")
+    try:
+        root = ET.parse(path).getroot()
+    except ET.ParseError as err:
+        raise ModelError(f"{path}: not a valid XML file ({err})") from None
+    if root.tag != "robot":
+        raise src.error(f"<{root.tag}>", "the root element must be <robot>")
+    links = {}
+    for link in root.findall("link"):
+        lname = link.get("name")
+        if not lname:
+            raise src.error("<link>", "missing attribute 'name'")
+        if lname in links:
+            raise src.error(f"link {lname!r}", "defined twice")
+        links[lname] = _read_inertial(src, link)
+    if not links:
+        raise src.error("<robot>", "no <link> element")
+
+    joints, children, parent_of = {}, {n: [] for n in links}, {}
+    for joint in root.findall("joint"):
+        jname = joint.get("name")
+        where = f"joint {jname!r}"
+        if not jname:
+            raise src.error("<joint>", "missing attribute 'name'")
+        if jname in joints:
+            raise src.error(where, "defined twice")
+        jtype = joint.get("type")
+        if jtype not in SUPPORTED_JOINTS:
+            raise src.error(where, f"unknown or unsupported joint type {jtype!r}; expected one of {list(SUPPORTED_JOINTS)}")
+        ends = {}
+        for tag in ("parent", "child"):
+            el = joint.find(tag)
+            lname = el.get("link") if el is not None else None
+            if lname is None:
+                raise src.error(where, f"missing <{tag} link=...>")
+            if lname not in links:
+                raise src.error(where, f"<{tag}> names link {lname!r}, which is not defined")
+            ends[tag] = lname
+        if ends["child"] in parent_of:
+            raise src.error(where, f"link {ends['child']!r} already has a parent joint "
+                                   f"{parent_of[ends['child']]!r} (a cycle or a closed loop)")
+        parent_of[ends["child"]] = jname
+        R, p = src.origin(joint, where)
+        axis = src.floats(joint.find("axis"), "xyz", 3, f"{where} <axis>", default=(1.0, 0.0, 0.0))
+        if jtype != "fixed" and np.linalg.norm(axis) < 1e-12:
+            raise src.error(f"{where} <axis>", f"axis must be non-zero, found {axis.tolist()}")
+        limits = (-np.pi, np.pi) if jtype in ("revolute", "continuous") else (-1.0, 1.0)
+        limit = joint.find("limit")
+        if jtype in ("revolute", "prismatic") and limit is not None:
+            lo = float(src.floats(limit, "lower", 1, f"{where} <limit>", default=(0.0,))[0])
+            hi = float(src.floats(limit, "upper", 1, f"{where} <limit>", default=(0.0,))[0])
+            if hi > lo:
+                limits = (lo, hi)
+        joints[jname] = dict(type=jtype, parent=ends["parent"], child=ends["child"], R=R, p=p,
+                             axis=axis, limits=limits)
+        children[ends["parent"]].append(jname)
+
+    roots = [n for n in links if n not in parent_of]
+    if len(roots) != 1:
+        what = "no root link (every link has a parent: a cycle)" if not roots else f"several root links {roots}"
+        raise src.error("<robot>", f"the links must form one tree; found {what}")
+
+    # Depth-first traversal; each link maps to (moving body, placement of the link in that body).
+    builder_bodies = []  # dicts for ModelBuilder, parents first
+    frames = []  # (frame name, body name, R, p)
+    link_in_body = {roots[0]: (roots[0], np.eye(3), np.zeros(3))}
+    inertials = {roots[0]: links[roots[0]]}
+    order = [roots[0]]
+    stack = [(roots[0], j) for j in reversed(children[roots[0]])]
+    visited = {roots[0]}
+    while stack:
+        _, jname = stack.pop()
+        j = joints[jname]
+        child = j["child"]
+        if child in visited:
+            raise src.error(f"joint {jname!r}", f"link {child!r} reached twice (a cycle)")
+        visited.add(child)
+        body, B_R_L, B_p_L = link_in_body[j["parent"]]
+        # joint frame in the moving body: (B_R_L, B_p_L) · (R, p)
+        R = B_R_L @ j["R"]
+        p = B_p_L + B_R_L @ j["p"]
+        if j["type"] == "fixed":
+            link_in_body[child] = (body, R, p)
+            inertials[body] = _merge(inertials[body], _transform_inertial(links[child], R, p))
+            frames.append((child, body, R, p))
+        else:
+            link_in_body[child] = (child, np.eye(3), np.zeros(3))
+            inertials[child] = links[child]
+            order.append(child)
+            builder_bodies.append(dict(name=child, parent=body, joint_name=jname, R=R, p=p,
+                                       joint="prismatic" if j["type"] == "prismatic" else "revolute",
+                                       axis=j["axis"], limits=j["limits"]))
+        stack.extend((child, c) for c in reversed(children[child]))
+    if len(visited) != len(links):
+        missing = sorted(set(links) - visited)
+        raise src.error("<robot>", f"links {missing} are not connected to the root {roots[0]!r} (a cycle)")
+
+    builder = ModelBuilder(name or root.get("name") or os.path.basename(path), base=base, gravity=gravity)
+    m, c, I = inertials[roots[0]]
+    builder.add_base(roots[0], mass=m, com=c, inertia=I)
+    for b in builder_bodies:
+        m, c, I = inertials[b["name"]]
+        builder.add_body(b["name"], parent=b["parent"], joint=b["joint"], joint_name=b["joint_name"],
+                         axis=b["axis"], rotation=b["R"], xyz=b["p"], mass=m, com=c, inertia=I,
+                         limits=b["limits"])
+    for fname, body, R, p in frames:
+        builder.add_frame(fname, body=body, rotation=R, xyz=p)
+    return builder.build()
