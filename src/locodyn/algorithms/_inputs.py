@@ -2,6 +2,7 @@
 
 import numpy as np
 
+_F64 = np.dtype(np.float64)
 EMPTY_FEXT = np.zeros((0, 6))
 EMPTY_FEXT_BATCH = np.zeros((0, 0, 6))
 
@@ -11,6 +12,13 @@ def as_state(model, name: str, x, size: int, batch: int | None = None) -> np.nda
 
     Raises ValueError naming the argument, the expected shape and the shape found.
     """
+    # fast path: already a float64 array of the right shape (the per-call cost matters here)
+    if type(x) is np.ndarray and x.dtype is _F64:
+        shape = x.shape
+        if len(shape) == 1 and batch is None and shape[0] == size:
+            return x
+        if len(shape) == 2 and shape[1] == size and (batch is None or shape[0] == batch):
+            return x
     arr = np.ascontiguousarray(x, dtype=np.float64)
     if arr.ndim == 1 and arr.shape[0] == size and batch is None:
         return arr

@@ -9,7 +9,7 @@ from numba import njit, prange
 
 from locodyn.algorithms._inputs import as_state, batch_size
 from locodyn.algorithms.kinematics import local_transforms
-from locodyn.lie import se3
+from locodyn.algorithms._spatial import add_congruence_to_parent, add_force_to_parent
 from locodyn.model.model import I_IV, I_NV, I_PARENT, R_INERTIA, R_S
 
 
@@ -21,54 +21,65 @@ def composite_inertias(ints, reals, P_R_B, P_p_B):
     """
     nb = ints.shape[0]
     Ic = np.empty((nb, 6, 6))
+    work = np.empty((6, 6))
     for i in range(nb):
-        Ic[i] = reals[i, R_INERTIA : R_INERTIA + 36].reshape(6, 6)
+        for r in range(6):
+            for c in range(6):
+                Ic[i, r, c] = reals[i, R_INERTIA + 6 * r + c]
     for i in range(nb - 1, 0, -1):
         par = ints[i, I_PARENT]
         if par >= 0:
-            X = se3.adjoint_inverse(P_R_B[i], P_p_B[i])
-            Ic[par] += X.T @ Ic[i] @ X
+            add_congruence_to_parent(P_R_B[i], P_p_B[i], Ic[i], Ic[par], work)
     return Ic
 
 
 @njit(cache=True)
-def crba_kernel(ints, reals, q, nv):
-    """M (nv, nv), symmetric positive definite, for one configuration."""
+def crba_kernel(ints, reals, q, M):
+    """Write M (nv, nv), symmetric positive definite, for one configuration into ``M``."""
     nb = ints.shape[0]
     P_R_B, P_p_B = local_transforms(ints, reals, q)
     Ic = composite_inertias(ints, reals, P_R_B, P_p_B)
-    M = np.zeros((nv, nv))
+    M[:, :] = 0.0
+    F = np.empty((6, 6))  # F[k] = the k-th column I^c_i S_i,k as a wrench
+    G = np.empty(6)
     for i in range(nb):
         nvi = ints[i, I_NV]
-        if nvi == 0:
-            continue
         iv = ints[i, I_IV]
-        S = reals[i, R_S : R_S + 36].reshape(6, 6)[:, :nvi]
         # F = I^c_i S_i;  M_ii = S_iᵀ F   (eq. 6.20)
-        F = Ic[i] @ S
-        M[iv : iv + nvi, iv : iv + nvi] = S.T @ F
-        # M_ji = S_jᵀ X…ᵀ F for every ancestor j   (eq. 6.21)
+        for k in range(nvi):
+            for r in range(6):
+                s = 0.0
+                for c in range(6):
+                    s += Ic[i, r, c] * reals[i, R_S + 6 * c + k]
+                F[k, r] = s
+            for kk in range(nvi):
+                s = 0.0
+                for r in range(6):
+                    s += reals[i, R_S + 6 * r + kk] * F[k, r]
+                M[iv + kk, iv + k] = s
+        # M_ji = S_jᵀ X…ᵀ F for every ancestor j, and M_ij = M_jiᵀ   (eq. 6.21)
         j = i
         while ints[j, I_PARENT] >= 0:
-            for c in range(nvi):
-                F[:, c] = se3.force_to_parent(P_R_B[j], P_p_B[j], F[:, c])
+            for k in range(nvi):
+                G[:] = 0.0
+                add_force_to_parent(P_R_B[j], P_p_B[j], F[k], G)
+                F[k] = G
             j = ints[j, I_PARENT]
-            nvj = ints[j, I_NV]
-            if nvj > 0:
-                jv = ints[j, I_IV]
-                Sj = reals[j, R_S : R_S + 36].reshape(6, 6)[:, :nvj]
-                block = Sj.T @ F
-                M[jv : jv + nvj, iv : iv + nvi] = block
-                M[iv : iv + nvi, jv : jv + nvj] = block.T
-    return M
+            jv = ints[j, I_IV]
+            for k in range(nvi):
+                for kk in range(ints[j, I_NV]):
+                    s = 0.0
+                    for r in range(6):
+                        s += reals[j, R_S + 6 * r + kk] * F[k, r]
+                    M[jv + kk, iv + k] = s
+                    M[iv + k, jv + kk] = s
 
 
 @njit(cache=True, parallel=True)
-def crba_batch_kernel(ints, reals, q, nv):
-    out = np.empty((q.shape[0], nv, nv))
+def crba_batch_kernel(ints, reals, q, M):
+    """M (batch, nv, nv) for a batch of configurations, in parallel."""
     for k in prange(q.shape[0]):
-        out[k] = crba_kernel(ints, reals, q[k], nv)
-    return out
+        crba_kernel(ints, reals, q[k], M[k])
 
 
 def crba(model, q) -> np.ndarray:
@@ -79,6 +90,9 @@ def crba(model, q) -> np.ndarray:
     giving (batch, nv, nv).
     """
     q = as_state(model, "q", q, model.nq)
+    M = np.empty(q.shape[:-1] + (model.nv, model.nv))
     if batch_size(q) is None:
-        return crba_kernel(model.ints, model.reals, q, model.nv)
-    return crba_batch_kernel(model.ints, model.reals, q, model.nv)
+        crba_kernel(model.ints, model.reals, q, M)
+    else:
+        crba_batch_kernel(model.ints, model.reals, q, M)
+    return M

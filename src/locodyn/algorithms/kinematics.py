@@ -7,7 +7,7 @@ import numpy as np
 from numba import njit, prange
 
 from locodyn.algorithms._inputs import as_state, batch_size
-from locodyn.lie import se3
+from locodyn.algorithms._spatial import motion_to_child
 from locodyn.model.joints import joint_transform
 from locodyn.model.model import I_IQ, I_IV, I_NV, I_PARENT, I_TYPE, R_AXIS, R_POS, R_ROT, R_S
 
@@ -21,17 +21,23 @@ def local_transforms(ints, reals, q):
     nb = ints.shape[0]
     P_R_B = np.empty((nb, 3, 3))
     P_p_B = np.empty((nb, 3))
+    R_j = np.empty((3, 3))
+    p_j = np.empty(3)
     for i in range(nb):
-        R_place = reals[i, R_ROT:R_POS].reshape(3, 3)
-        p_place = reals[i, R_POS:R_AXIS]
-        R_j, p_j = joint_transform(ints[i, I_TYPE], reals[i, R_AXIS:R_S], q, ints[i, I_IQ])
-        P_R_B[i] = R_place @ R_j
-        P_p_B[i] = p_place + R_place @ p_j
+        joint_transform(ints[i, I_TYPE], reals[i, R_AXIS:R_S], q, ints[i, I_IQ], R_j, p_j)
+        # R = R_place R_j,  p = p_place + R_place p_j
+        for r in range(3):
+            a0 = reals[i, R_ROT + 3 * r]
+            a1 = reals[i, R_ROT + 3 * r + 1]
+            a2 = reals[i, R_ROT + 3 * r + 2]
+            for c in range(3):
+                P_R_B[i, r, c] = a0 * R_j[0, c] + a1 * R_j[1, c] + a2 * R_j[2, c]
+            P_p_B[i, r] = reals[i, R_POS + r] + a0 * p_j[0] + a1 * p_j[1] + a2 * p_j[2]
     return P_R_B, P_p_B
 
 
 @njit(cache=True)
-def world_poses(ints, parents_R, parents_p):
+def world_poses(ints, P_R_B, P_p_B):
     """W_R_B (nb, 3, 3), W_p_B (nb, 3) from the local transforms: g_W,i = g_W,parent · g_parent,i."""
     nb = ints.shape[0]
     W_R_B = np.empty((nb, 3, 3))
@@ -39,23 +45,38 @@ def world_poses(ints, parents_R, parents_p):
     for i in range(nb):
         par = ints[i, I_PARENT]
         if par < 0:
-            W_R_B[i] = parents_R[i]
-            W_p_B[i] = parents_p[i]
-        else:
-            W_R_B[i] = W_R_B[par] @ parents_R[i]
-            W_p_B[i] = W_p_B[par] + W_R_B[par] @ parents_p[i]
+            W_R_B[i] = P_R_B[i]
+            W_p_B[i] = P_p_B[i]
+            continue
+        for r in range(3):
+            a0, a1, a2 = W_R_B[par, r, 0], W_R_B[par, r, 1], W_R_B[par, r, 2]
+            for c in range(3):
+                W_R_B[i, r, c] = a0 * P_R_B[i, 0, c] + a1 * P_R_B[i, 1, c] + a2 * P_R_B[i, 2, c]
+            W_p_B[i, r] = W_p_B[par, r] + a0 * P_p_B[i, 0] + a1 * P_p_B[i, 1] + a2 * P_p_B[i, 2]
     return W_R_B, W_p_B
 
 
-@njit(cache=True)
-def joint_motion(ints, reals, i, qd):
-    """S_i q̇_i (6,): the joint twist of body i in its body frame, for the rates ``qd`` (nv,)."""
-    out = np.zeros(6)
+@njit(cache=True, inline="always")
+def joint_motion(ints, reals, i, qd, out):
+    """out = S_i q̇_i (6,): the joint twist of body i in its body frame, for the rates ``qd`` (nv,)."""
     iv = ints[i, I_IV]
-    S = reals[i, R_S : R_S + 36].reshape(6, 6)
+    nvi = ints[i, I_NV]
+    for r in range(6):
+        s = 0.0
+        for k in range(nvi):
+            s += reals[i, R_S + 6 * r + k] * qd[iv + k]
+        out[r] = s
+
+
+@njit(cache=True, inline="always")
+def joint_force(ints, reals, i, f, out):
+    """out[iv:iv+nv_i] = S_iᵀ f: the generalized force of a body-frame wrench f (6,) on joint i."""
+    iv = ints[i, I_IV]
     for k in range(ints[i, I_NV]):
-        out += S[:, k] * qd[iv + k]
-    return out
+        s = 0.0
+        for r in range(6):
+            s += reals[i, R_S + 6 * r + k] * f[r]
+        out[iv + k] = s
 
 
 @njit(cache=True)
@@ -66,11 +87,14 @@ def body_twists(ints, reals, P_R_B, P_p_B, v):
     """
     nb = ints.shape[0]
     nu = np.zeros((nb, 6))
+    vJ = np.empty(6)
     for i in range(nb):
         par = ints[i, I_PARENT]
-        nu[i] = joint_motion(ints, reals, i, v)
+        joint_motion(ints, reals, i, v, vJ)
         if par >= 0:
-            nu[i] += se3.motion_to_child(P_R_B[i], P_p_B[i], nu[par])
+            motion_to_child(P_R_B[i], P_p_B[i], nu[par], nu[i])
+        for r in range(6):
+            nu[i, r] += vJ[r]
     return nu
 
 

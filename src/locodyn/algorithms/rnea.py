@@ -10,61 +10,70 @@ import numpy as np
 from numba import njit, prange
 
 from locodyn.algorithms._inputs import as_fext, as_state, batch_size
-from locodyn.algorithms.kinematics import joint_motion, local_transforms
-from locodyn.lie import se3
-from locodyn.model.model import I_IV, I_NV, I_PARENT, R_INERTIA, R_S
+from locodyn.algorithms._spatial import (
+    add_cross_force,
+    add_cross_motion,
+    add_force_to_parent,
+    mat6_vec,
+    motion_to_child,
+)
+from locodyn.algorithms.kinematics import joint_force, joint_motion, local_transforms
+from locodyn.model.model import I_PARENT, R_INERTIA
 
 
 @njit(cache=True)
-def rnea_kernel(ints, reals, gravity, q, v, a, fext):
-    """τ (nv,) for one state; ``fext`` (nb, 6) body-frame wrenches or an empty (0, 6) array."""
+def rnea_kernel(ints, reals, gravity, q, v, a, fext, tau):
+    """Write τ (nv,) for one state into ``tau``; ``fext`` (nb, 6) body-frame wrenches or an
+    empty (0, 6) array. (Results are written into caller-owned arrays: returning a new array
+    from a kernel costs about 1 µs of boxing per call.)"""
     nb = ints.shape[0]
     P_R_B, P_p_B = local_transforms(ints, reals, q)
-    nu = np.empty((nb, 6))
-    acc = np.empty((nb, 6))
+    nu = np.zeros((nb, 6))
+    acc = np.zeros((nb, 6))
     f = np.empty((nb, 6))
     a_world = np.zeros(6)
     a_world[:3] = -gravity
-    nu_world = np.zeros(6)
+    vJ = np.empty(6)
+    aJ = np.empty(6)
+    h = np.empty(6)
+    has_fext = fext.shape[0] > 0
     # forward pass: ν_i = X_i ν_λ + S q̇,  a_i = X_i a_λ + S q̈ + ν_i × S q̇,
     #               f_i = I_i a_i + ν_i ×* I_i ν_i − f_ext,i   (Featherstone eq. 5.7–5.9)
     for i in range(nb):
         par = ints[i, I_PARENT]
-        nu_p = nu[par] if par >= 0 else nu_world
-        a_p = acc[par] if par >= 0 else a_world
-        vJ = joint_motion(ints, reals, i, v)
-        nu[i] = se3.motion_to_child(P_R_B[i], P_p_B[i], nu_p) + vJ
-        acc[i] = (
-            se3.motion_to_child(P_R_B[i], P_p_B[i], a_p)
-            + joint_motion(ints, reals, i, a)
-            + se3.cross_motion(nu[i], vJ)
-        )
-        inertia = reals[i, R_INERTIA : R_INERTIA + 36].reshape(6, 6)
-        f[i] = inertia @ acc[i] + se3.cross_force(nu[i], inertia @ nu[i])
-        if fext.shape[0] > 0:
-            f[i] -= fext[i]
+        joint_motion(ints, reals, i, v, vJ)
+        joint_motion(ints, reals, i, a, aJ)
+        if par >= 0:
+            motion_to_child(P_R_B[i], P_p_B[i], nu[par], nu[i])
+            motion_to_child(P_R_B[i], P_p_B[i], acc[par], acc[i])
+        else:
+            motion_to_child(P_R_B[i], P_p_B[i], a_world, acc[i])
+        for r in range(6):
+            nu[i, r] += vJ[r]
+            acc[i, r] += aJ[r]
+        add_cross_motion(nu[i], vJ, acc[i])
+        inertia = reals[i, R_INERTIA : R_INERTIA + 36].reshape((6, 6))
+        mat6_vec(inertia, acc[i], f[i])
+        mat6_vec(inertia, nu[i], h)
+        add_cross_force(nu[i], h, f[i])
+        if has_fext:
+            for r in range(6):
+                f[i, r] -= fext[i, r]
     # backward pass: τ_i = S_iᵀ f_i,  f_λ += X_iᵀ f_i   (Featherstone eq. 5.10–5.11)
-    tau = np.empty(v.shape[0])
     for i in range(nb - 1, -1, -1):
-        iv = ints[i, I_IV]
-        S = reals[i, R_S : R_S + 36].reshape(6, 6)
-        for k in range(ints[i, I_NV]):
-            tau[iv + k] = S[:, k] @ f[i]
+        joint_force(ints, reals, i, f[i], tau)
         par = ints[i, I_PARENT]
         if par >= 0:
-            f[par] += se3.force_to_parent(P_R_B[i], P_p_B[i], f[i])
-    return tau
+            add_force_to_parent(P_R_B[i], P_p_B[i], f[i], f[par])
 
 
 @njit(cache=True, parallel=True)
-def rnea_batch_kernel(ints, reals, gravity, q, v, a, fext):
+def rnea_batch_kernel(ints, reals, gravity, q, v, a, fext, tau):
     """τ (batch, nv) for a batch of states, in parallel; ``fext`` (batch, nb, 6) or (0, 0, 6)."""
-    out = np.empty(v.shape)
     empty = np.zeros((0, 6))
     for k in prange(q.shape[0]):
         fk = fext[k] if fext.shape[0] > 0 else empty
-        out[k] = rnea_kernel(ints, reals, gravity, q[k], v[k], a[k], fk)
-    return out
+        rnea_kernel(ints, reals, gravity, q[k], v[k], a[k], fk, tau[k])
 
 
 def rnea(model, q, v, a, fext=None) -> np.ndarray:
@@ -87,9 +96,12 @@ def rnea(model, q, v, a, fext=None) -> np.ndarray:
     v = as_state(model, "v", v, model.nv, batch)
     a = as_state(model, "a", a, model.nv, batch)
     fext = as_fext(model, fext, batch)
+    tau = np.empty(v.shape)
     if batch is None:
-        return rnea_kernel(model.ints, model.reals, model.gravity, q, v, a, fext)
-    return rnea_batch_kernel(model.ints, model.reals, model.gravity, q, v, a, fext)
+        rnea_kernel(model.ints, model.reals, model.gravity, q, v, a, fext, tau)
+    else:
+        rnea_batch_kernel(model.ints, model.reals, model.gravity, q, v, a, fext, tau)
+    return tau
 
 
 def nonlinear_effects(model, q, v) -> np.ndarray:

@@ -54,24 +54,43 @@ def motion_subspace(jtype, axis):
 
 
 @njit(cache=True)
-def joint_transform(jtype, axis, q, iq):
-    """g_joint(q) = (R (3, 3), p (3,)): the body frame in its joint frame.
+def joint_transform(jtype, axis, q, iq, R, p):
+    """Write g_joint(q) = (R (3, 3), p (3,)), the body frame in its joint frame, into R and p.
 
-    FREE reads q[iq:iq+7] = (p, quaternion w x y z); PLANAR q[iq:iq+3] = (x, y, θ);
-    REVOLUTE / PRISMATIC q[iq] (rad / m) along the unit ``axis`` (3,).
+    FREE reads q[iq:iq+7] = (p, quaternion w x y z, normalised here); PLANAR q[iq:iq+3] =
+    (x, y, θ); REVOLUTE / PRISMATIC q[iq] (rad / m) along the unit ``axis`` (3,).
     """
+    p[0] = p[1] = p[2] = 0.0
     if jtype == REVOLUTE:
-        return so3.axis_angle(axis, q[iq]), np.zeros(3)
+        # Rodrigues: R = I + sin θ a^ + (1 − cos θ) a^²
+        s = np.sin(q[iq])
+        c1 = 1.0 - np.cos(q[iq])
+        x, y, z = axis[0], axis[1], axis[2]
+        R[0, 0] = 1.0 - c1 * (y * y + z * z)
+        R[0, 1] = -s * z + c1 * x * y
+        R[0, 2] = s * y + c1 * x * z
+        R[1, 0] = s * z + c1 * x * y
+        R[1, 1] = 1.0 - c1 * (x * x + z * z)
+        R[1, 2] = -s * x + c1 * y * z
+        R[2, 0] = -s * y + c1 * x * z
+        R[2, 1] = s * x + c1 * y * z
+        R[2, 2] = 1.0 - c1 * (x * x + y * y)
+        return
+    for r in range(3):
+        for c in range(3):
+            R[r, c] = 1.0 if r == c else 0.0
     if jtype == PRISMATIC:
-        return np.eye(3), axis * q[iq]
-    if jtype == FREE:
-        return so3.quat_to_matrix(q[iq + 3 : iq + 7]), q[iq : iq + 3].copy()
-    if jtype == PLANAR:
+        for r in range(3):
+            p[r] = axis[r] * q[iq]
+    elif jtype == FREE:
+        R[:, :] = so3.quat_to_matrix(q[iq + 3 : iq + 7])
+        for r in range(3):
+            p[r] = q[iq + r]
+    elif jtype == PLANAR:
         c, s = np.cos(q[iq + 2]), np.sin(q[iq + 2])
-        R = np.eye(3)
         R[0, 0] = c
         R[0, 1] = -s
         R[1, 0] = s
         R[1, 1] = c
-        return R, np.array([q[iq], q[iq + 1], 0.0])
-    return np.eye(3), np.zeros(3)
+        p[0] = q[iq]
+        p[1] = q[iq + 1]

@@ -1,0 +1,166 @@
+"""In-place spatial algebra for the inner loops of the recursive algorithms.
+
+The same operators as :mod:`locodyn.lie.se3` (twists and wrenches ordered (linear, angular);
+g = (R, p) the child frame in its parent), written as scalar loops into caller-owned buffers:
+no allocation and no BLAS call on 3- and 6-vectors, which is what makes an O(n) recursion fast.
+Every function writes its result into ``out`` (which must not alias an input unless stated).
+"""
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True, inline="always")
+def motion_to_child(R, p, nu, out):
+    """out = Ad_{g⁻¹} ν = (Rᵀ (v − p × ω), Rᵀ ω)."""
+    w0, w1, w2 = nu[3], nu[4], nu[5]
+    l0 = nu[0] - (p[1] * w2 - p[2] * w1)
+    l1 = nu[1] - (p[2] * w0 - p[0] * w2)
+    l2 = nu[2] - (p[0] * w1 - p[1] * w0)
+    for r in range(3):
+        out[r] = R[0, r] * l0 + R[1, r] * l1 + R[2, r] * l2
+        out[3 + r] = R[0, r] * w0 + R[1, r] * w1 + R[2, r] * w2
+
+
+@njit(cache=True, inline="always")
+def motion_to_parent(R, p, nu, out):
+    """out = Ad_g ν = (R v + p × R ω, R ω)."""
+    for r in range(3):
+        out[3 + r] = R[r, 0] * nu[3] + R[r, 1] * nu[4] + R[r, 2] * nu[5]
+        out[r] = R[r, 0] * nu[0] + R[r, 1] * nu[1] + R[r, 2] * nu[2]
+    out[0] += p[1] * out[5] - p[2] * out[4]
+    out[1] += p[2] * out[3] - p[0] * out[5]
+    out[2] += p[0] * out[4] - p[1] * out[3]
+
+
+@njit(cache=True, inline="always")
+def add_force_to_parent(R, p, f, out):
+    """out += Ad_{g⁻¹}ᵀ f = (R F, p × R F + R τ)."""
+    F0 = R[0, 0] * f[0] + R[0, 1] * f[1] + R[0, 2] * f[2]
+    F1 = R[1, 0] * f[0] + R[1, 1] * f[1] + R[1, 2] * f[2]
+    F2 = R[2, 0] * f[0] + R[2, 1] * f[1] + R[2, 2] * f[2]
+    out[0] += F0
+    out[1] += F1
+    out[2] += F2
+    out[3] += p[1] * F2 - p[2] * F1 + R[0, 0] * f[3] + R[0, 1] * f[4] + R[0, 2] * f[5]
+    out[4] += p[2] * F0 - p[0] * F2 + R[1, 0] * f[3] + R[1, 1] * f[4] + R[1, 2] * f[5]
+    out[5] += p[0] * F1 - p[1] * F0 + R[2, 0] * f[3] + R[2, 1] * f[4] + R[2, 2] * f[5]
+
+
+@njit(cache=True, inline="always")
+def add_cross_motion(a, b, out):
+    """out += ad_a b = (ω_a × v_b + v_a × ω_b, ω_a × ω_b)."""
+    out[0] += a[4] * b[2] - a[5] * b[1] + a[1] * b[5] - a[2] * b[4]
+    out[1] += a[5] * b[0] - a[3] * b[2] + a[2] * b[3] - a[0] * b[5]
+    out[2] += a[3] * b[1] - a[4] * b[0] + a[0] * b[4] - a[1] * b[3]
+    out[3] += a[4] * b[5] - a[5] * b[4]
+    out[4] += a[5] * b[3] - a[3] * b[5]
+    out[5] += a[3] * b[4] - a[4] * b[3]
+
+
+@njit(cache=True, inline="always")
+def add_cross_force(a, f, out):
+    """out += ad*_a f = (ω × F, ω × τ + v × F)."""
+    out[0] += a[4] * f[2] - a[5] * f[1]
+    out[1] += a[5] * f[0] - a[3] * f[2]
+    out[2] += a[3] * f[1] - a[4] * f[0]
+    out[3] += a[4] * f[5] - a[5] * f[4] + a[1] * f[2] - a[2] * f[1]
+    out[4] += a[5] * f[3] - a[3] * f[5] + a[2] * f[0] - a[0] * f[2]
+    out[5] += a[3] * f[4] - a[4] * f[3] + a[0] * f[1] - a[1] * f[0]
+
+
+@njit(cache=True, inline="always")
+def mat6_vec(A, x, out):
+    """out = A x for A (6, 6) (any 2-D view, e.g. a reshaped row of the packed model)."""
+    for r in range(6):
+        s = 0.0
+        for c in range(6):
+            s += A[r, c] * x[c]
+        out[r] = s
+
+
+@njit(cache=True, inline="always")
+def add_mat6_vec(A, x, out):
+    """out += A x for A (6, 6)."""
+    for r in range(6):
+        s = 0.0
+        for c in range(6):
+            s += A[r, c] * x[c]
+        out[r] += s
+
+
+@njit(cache=True)
+def add_congruence_to_parent(R, p, A, out, work):
+    """out += X ᵀ A X with X = Ad_{g⁻¹} (6×6 inertia carried from child to parent frame).
+
+    Computed as two sweeps: work = A X column by column (X e_c = Ad_{g⁻¹} e_c), then
+    out += Xᵀ work by carrying each column of work as a wrench. ``work`` is (6, 6) scratch.
+    """
+    # columns of X = Ad_{g⁻¹}: X = [[Rᵀ, −Rᵀ p^], [0, Rᵀ]]
+    for c in range(6):
+        # x = X e_c
+        x0 = x1 = x2 = x3 = x4 = x5 = 0.0
+        if c < 3:
+            x0, x1, x2 = R[c, 0], R[c, 1], R[c, 2]
+        else:
+            k = c - 3
+            # −Rᵀ p^ e_k = −Rᵀ (p × e_k);  Rᵀ e_k
+            e0 = 1.0 if k == 0 else 0.0
+            e1 = 1.0 if k == 1 else 0.0
+            e2 = 1.0 if k == 2 else 0.0
+            c0 = p[1] * e2 - p[2] * e1
+            c1 = p[2] * e0 - p[0] * e2
+            c2 = p[0] * e1 - p[1] * e0
+            x0 = -(R[0, 0] * c0 + R[1, 0] * c1 + R[2, 0] * c2)
+            x1 = -(R[0, 1] * c0 + R[1, 1] * c1 + R[2, 1] * c2)
+            x2 = -(R[0, 2] * c0 + R[1, 2] * c1 + R[2, 2] * c2)
+            x3, x4, x5 = R[k, 0], R[k, 1], R[k, 2]
+        for r in range(6):
+            work[r, c] = A[r, 0] * x0 + A[r, 1] * x1 + A[r, 2] * x2 + A[r, 3] * x3 + A[r, 4] * x4 + A[r, 5] * x5
+    # out[:, c] += Xᵀ work[:, c]  (Xᵀ = Ad_{g⁻¹}ᵀ carries a wrench to the parent)
+    for c in range(6):
+        f0, f1, f2, f3, f4, f5 = work[0, c], work[1, c], work[2, c], work[3, c], work[4, c], work[5, c]
+        F0 = R[0, 0] * f0 + R[0, 1] * f1 + R[0, 2] * f2
+        F1 = R[1, 0] * f0 + R[1, 1] * f1 + R[1, 2] * f2
+        F2 = R[2, 0] * f0 + R[2, 1] * f1 + R[2, 2] * f2
+        out[0, c] += F0
+        out[1, c] += F1
+        out[2, c] += F2
+        out[3, c] += p[1] * F2 - p[2] * F1 + R[0, 0] * f3 + R[0, 1] * f4 + R[0, 2] * f5
+        out[4, c] += p[2] * F0 - p[0] * F2 + R[1, 0] * f3 + R[1, 1] * f4 + R[1, 2] * f5
+        out[5, c] += p[0] * F1 - p[1] * F0 + R[2, 0] * f3 + R[2, 1] * f4 + R[2, 2] * f5
+
+
+@njit(cache=True)
+def spd_inverse(D, n, out):
+    """out[:n, :n] = D[:n, :n]⁻¹ for a symmetric positive definite D, by Cholesky (n ≤ 6).
+
+    D = L Lᵀ, then out = L⁻ᵀ L⁻¹; the joint-space articulated inertia of a multi-dof joint.
+    """
+    L = np.zeros((6, 6))
+    for j in range(n):
+        s = D[j, j]
+        for k in range(j):
+            s -= L[j, k] * L[j, k]
+        L[j, j] = np.sqrt(s)
+        for i in range(j + 1, n):
+            s = D[i, j]
+            for k in range(j):
+                s -= L[i, k] * L[j, k]
+            L[i, j] = s / L[j, j]
+    # Linv = L⁻¹ (lower triangular)
+    Linv = np.zeros((6, 6))
+    for j in range(n):
+        Linv[j, j] = 1.0 / L[j, j]
+        for i in range(j + 1, n):
+            s = 0.0
+            for k in range(j, i):
+                s -= L[i, k] * Linv[k, j]
+            Linv[i, j] = s / L[i, i]
+    # out = Linvᵀ Linv
+    for i in range(n):
+        for j in range(n):
+            s = 0.0
+            for k in range(max(i, j), n):
+                s += Linv[k, i] * Linv[k, j]
+            out[i, j] = s
