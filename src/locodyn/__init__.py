@@ -23,6 +23,7 @@ from locodyn.algorithms import (
 )
 from locodyn.errors import ModelError
 from locodyn.model import Model, ModelBuilder, load_urdf
+from locodyn.model.builtin import available as available_models, load
 
 __all__ = [
     "Model",
@@ -30,6 +31,7 @@ __all__ = [
     "ModelError",
     "__version__",
     "aba",
+    "available_models",
     "center_of_mass",
     "centroidal_momentum",
     "centroidal_momentum_matrix",
@@ -39,6 +41,7 @@ __all__ = [
     "frame_pose",
     "generalized_gravity",
     "kinetic_energy",
+    "load",
     "load_urdf",
     "nonlinear_effects",
     "potential_energy",

@@ -1,0 +1,95 @@
+"""Builders of the built-in models: each turns its validated parameters (the values of its
+JSON data file, after overrides) into a :class:`~locodyn.model.model.Model`.
+
+The geometry of each model is described in its data file's "description" and in
+:mod:`locodyn.model.builtin`; lengths in m, masses in kg, angles in rad, inertias from
+:mod:`locodyn.model.builtin.shapes` (kg m², about each body's CoM, in its body frame).
+"""
+
+from __future__ import annotations
+
+from locodyn.model.builder import ModelBuilder
+from locodyn.model.builtin import shapes
+from locodyn.model.model import Model
+
+X_AXIS = (1.0, 0.0, 0.0)
+Z_AXIS = (0.0, 0.0, 1.0)
+
+
+def build_snake3d(p: dict) -> Model:
+    """N cylinders along x, head first (the base); joint k at the tail end of link k−1."""
+    n, L, r = p["n_links"], p["link_length"], p["link_radius"]
+    # m = ρ π r² L; the cylinder spans x ∈ [−L, 0] of its link frame
+    mass = shapes.cylinder_mass(p["density"], r, L)
+    inertia = shapes.cylinder_inertia(mass, r, L, X_AXIS)
+    com = (-0.5 * L, 0.0, 0.0)
+    limit = p["joint_limit"]
+    axes = p["joint_axes"]
+    b = ModelBuilder("snake3d", base="free", gravity=p["gravity"])
+    b.add_base("link_0", mass=mass, com=com, inertia=inertia)
+    for k in range(1, n):
+        b.add_body(f"link_{k}", parent=f"link_{k - 1}", joint_name=f"joint_{k}", axis=axes[(k - 1) % len(axes)],
+                   xyz=(-L, 0.0, 0.0), mass=mass, com=com, inertia=inertia, limits=(-limit, limit))
+    b.add_frame("head", body="link_0")
+    b.add_frame("tail", body=f"link_{n - 1}", xyz=(-L, 0.0, 0.0))
+    return b.build()
+
+
+def build_arm7(p: dict) -> Model:
+    """An upright chain of 8 cylinders along z (link_0 welded to the world), iiwa-like."""
+    lengths, masses, radii = p["segment_lengths"], p["link_masses"], p["link_radii"]
+    # link i: cylinder along z from its joint (z = 0) to the next joint (z = lengths[i])
+    inertia = [shapes.cylinder_inertia(masses[i], radii[i], lengths[i], Z_AXIS) for i in range(8)]
+    com = [(0.0, 0.0, 0.5 * lengths[i]) for i in range(8)]
+    b = ModelBuilder("arm7", base="fixed", gravity=p["gravity"])
+    b.add_base("link_0", mass=masses[0], com=com[0], inertia=inertia[0])
+    for i in range(1, 8):
+        limit = p["joint_limits"][i - 1]
+        b.add_body(f"link_{i}", parent=f"link_{i - 1}", joint_name=f"joint_{i}", axis=p["joint_axes"][i - 1],
+                   xyz=(0.0, 0.0, lengths[i - 1]), mass=masses[i], com=com[i], inertia=inertia[i],
+                   limits=(-limit, limit))
+    b.add_frame("tool", body="link_7", xyz=(0.0, 0.0, lengths[7]))
+    return b.build()
+
+
+def build_cat(p: dict) -> Model:
+    """Front half (base, x ∈ [0, L]) and rear half (x ∈ [−L, 0]) joined at the waist."""
+    L, r, m = p["half_length"], p["half_radius"], p["half_mass"]
+    inertia = shapes.cylinder_inertia(m, r, L, X_AXIS)
+    limits = (-p["waist_limit"], p["waist_limit"])
+    bend, turn = p["waist_axes"]
+    b = ModelBuilder("cat", base="free", gravity=p["gravity"])
+    b.add_base("front", mass=m, com=(0.5 * L, 0.0, 0.0), inertia=inertia)
+    if p["waist_dofs"] == 2:
+        # universal waist: bend (massless spine) then turn, both at the waist point
+        b.add_body("spine", parent="front", joint_name="bend", axis=bend, mass=0.0, limits=limits)
+        b.add_body("rear", parent="spine", joint_name="turn", axis=turn,
+                   mass=m, com=(-0.5 * L, 0.0, 0.0), inertia=inertia, limits=limits)
+    else:
+        b.add_body("rear", parent="front", joint_name="bend", axis=bend,
+                   mass=m, com=(-0.5 * L, 0.0, 0.0), inertia=inertia, limits=limits)
+    b.add_frame("head", body="front", xyz=(L, 0.0, 0.0))
+    b.add_frame("tail", body="rear", xyz=(-L, 0.0, 0.0))
+    return b.build()
+
+
+def build_satellite(p: dict) -> Model:
+    """A box hub (base) with three discs spinning about its axes, off its centre."""
+    b = ModelBuilder("satellite", base="free", gravity=p["gravity"])
+    b.add_base("hub", mass=p["hub_mass"], inertia=shapes.box_inertia(p["hub_mass"], p["hub_size"]))
+    m, r, h = p["rotor_mass"], p["rotor_radius"], p["rotor_thickness"]
+    for name, xyz, axis in zip(("rotor_x", "rotor_y", "rotor_z"), p["rotor_positions"], p["rotor_axes"]):
+        b.add_body(name, parent="hub", axis=axis, xyz=xyz, mass=m,
+                   inertia=shapes.disc_inertia(m, r, h, axis))
+    return b.build()
+
+
+#: model name → builder (the data file is ``<name>.json`` next to this module).
+BUILDERS = {
+    "arm7": build_arm7,
+    "cat": build_cat,
+    "satellite": build_satellite,
+    "snake3d": build_snake3d,
+}
+
+__all__ = ["BUILDERS", "build_arm7", "build_cat", "build_satellite", "build_snake3d"]
