@@ -42,13 +42,42 @@ def check_inertial(mass, inertia, where: str):
     return inertia
 
 
+def _vector(value, n: int, field: str, where: str) -> np.ndarray:
+    """``value`` as a finite float64 array of shape (n,), or a ModelError naming ``field``."""
+    try:
+        arr = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        arr = None
+    if arr is None or arr.shape != (n,) or not np.all(np.isfinite(arr)):
+        raise ModelError(f"{where}: {field} must be {n} finite numbers, found {value!r}")
+    return arr
+
+
+def _mass(mass, where: str) -> float:
+    try:
+        return float(mass)
+    except (TypeError, ValueError):
+        raise ModelError(f"{where}: mass must be a finite number ≥ 0 kg, found {mass!r}") from None
+
+
+def _limits(limits, where: str) -> tuple:
+    lo, hi = _vector(limits, 2, "limits (lower, upper)", where)
+    if lo > hi:
+        raise ModelError(f"{where}: limits must satisfy lower ≤ upper, found {tuple(limits)!r}")
+    return float(lo), float(hi)
+
+
 def _rotation(rotation, rpy, where):
     if rotation is not None:
-        R = np.asarray(rotation, dtype=np.float64)
-        if R.shape != (3, 3) or not np.allclose(R.T @ R, np.eye(3), atol=1e-9) or np.linalg.det(R) < 0:
-            raise ModelError(f"{where}: rotation must be a 3×3 rotation matrix, found {R.tolist()}")
+        try:
+            R = np.asarray(rotation, dtype=np.float64)
+        except (TypeError, ValueError):
+            R = np.zeros(0)
+        if R.shape != (3, 3) or not np.all(np.isfinite(R)) or not np.allclose(R.T @ R, np.eye(3), atol=1e-9) \
+                or np.linalg.det(R) < 0:
+            raise ModelError(f"{where}: rotation must be a 3×3 rotation matrix, found {rotation!r}")
         return R
-    return so3.rpy_to_matrix(*(float(x) for x in rpy))
+    return so3.rpy_to_matrix(*(float(x) for x in _vector(rpy, 3, "rpy", where)))
 
 
 class ModelBuilder:
@@ -115,23 +144,28 @@ class ModelBuilder:
             raise ModelError(f"{where}: add the base first (add_base)")
         if joint not in ("revolute", "prismatic"):
             raise ModelError(f"{where}: joint must be 'revolute' or 'prismatic', found {joint!r}")
-        axis = np.asarray(axis, dtype=np.float64)
+        try:
+            axis = np.asarray(axis, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise ModelError(f"{where}: joint axis must be a non-zero 3-vector, found {axis!r}") from None
         norm = np.linalg.norm(axis) if axis.shape == (3,) else 0.0
         if axis.shape != (3,) or not np.isfinite(norm) or norm < 1e-12:
             raise ModelError(f"{where}: joint axis must be a non-zero 3-vector, found {axis.tolist()}")
         parent_index = self._index(parent, where)
         placement_R = _rotation(rotation, rpy, where)
         self._add(name, parent_index, JOINT_TYPES[joint][0], joint_name or name, axis / norm, placement_R,
-                  np.asarray(xyz, dtype=np.float64), mass, com, inertia, where, limits)
+                  _vector(xyz, 3, "xyz", where), mass, com, inertia, where, _limits(limits, where))
 
     def _add(self, name, parent, jtype, joint_name, axis, R, p, mass, com, inertia, where, limits):
         if any(b["name"] == name for b in self._bodies):
             raise ModelError(f"{where}: a body of that name already exists")
         inertia = np.zeros((3, 3)) if inertia is None else inertia
-        inertia = check_inertial(float(mass), inertia, where)
-        com = np.asarray(com, dtype=np.float64)
-        if com.shape != (3,) or not np.all(np.isfinite(com)):
-            raise ModelError(f"{where}: com must be 3 finite numbers, found {com.tolist()}")
+        try:
+            inertia = np.asarray(inertia, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise ModelError(f"{where}: inertia must be a finite 3×3 matrix, found {inertia!r}") from None
+        inertia = check_inertial(_mass(mass, where), inertia, where)
+        com = _vector(com, 3, "com", where)
         self._bodies.append(dict(name=name, parent=parent, jtype=jtype, joint_name=joint_name, axis=axis,
                                  R=R, p=p, mass=float(mass), com=com, inertia=inertia, limits=limits))
 
@@ -140,7 +174,7 @@ class ModelBuilder:
         ``body``, placed by ``xyz`` (m) and ``rpy`` (rad) or ``rotation`` in the body frame."""
         where = f"frame {name!r}"
         self._frames.append((name, self._index(body, where), _rotation(rotation, rpy, where),
-                             np.asarray(xyz, dtype=np.float64)))
+                             _vector(xyz, 3, "xyz", where)))
 
     def build(self) -> Model:
         """The immutable Model."""

@@ -16,8 +16,14 @@ import numpy as np
 from locodyn.errors import ModelError
 from locodyn.lie import so3
 from locodyn.model.builder import ModelBuilder, check_inertial
+from locodyn.model.joints import BASE_TYPES
 
 SUPPORTED_JOINTS = ("revolute", "continuous", "prismatic", "fixed")
+
+
+def _count(n: int, adjective: str = "") -> str:
+    """``"1 number"``, ``"3 finite numbers"``: n numbers, in words."""
+    return f"{n} {adjective}number{'' if n == 1 else 's'}"
 
 
 class _Source:
@@ -33,14 +39,14 @@ class _Source:
         text = element.get(attr) if element is not None else None
         if text is None:
             if default is None:
-                raise self.error(where, f"missing attribute '{attr}' (expected {n} numbers)")
+                raise self.error(where, f"missing attribute '{attr}' (expected {_count(n)})")
             return np.asarray(default, dtype=np.float64)
         try:
             values = np.array([float(x) for x in text.split()], dtype=np.float64)
         except ValueError:
-            raise self.error(where, f"attribute '{attr}' must hold {n} numbers, found {text!r}") from None
+            raise self.error(where, f"attribute '{attr}' must hold {_count(n)}, found {text!r}") from None
         if values.shape != (n,) or not np.all(np.isfinite(values)):
-            raise self.error(where, f"attribute '{attr}' must hold {n} finite numbers, found {text!r}")
+            raise self.error(where, f"attribute '{attr}' must hold {_count(n, 'finite ')}, found {text!r}")
         return values
 
     def origin(self, element, where: str):
@@ -69,10 +75,7 @@ def _read_inertial(src: _Source, link) -> tuple:
     I = np.array([[comps["ixx"], comps["ixy"], comps["ixz"]],
                   [comps["ixy"], comps["iyy"], comps["iyz"]],
                   [comps["ixz"], comps["iyz"], comps["izz"]]])
-    try:
-        check_inertial(mass, I, where)
-    except ModelError as err:
-        raise src.error(where, str(err).split(": ", 1)[1]) from None
+    check_inertial(mass, I, f"{src.path}: {where}")
     return mass, com, R @ I @ R.T
 
 
@@ -113,12 +116,18 @@ def load_urdf(path, base: str = "free", gravity=(0.0, 0.0, -9.81), name: str | N
     """
     path = os.fspath(path)
     src = _Source(path)
-    if not os.path.isfile(path):
+    if base not in BASE_TYPES:
+        raise ModelError(f"{path}: base must be one of {sorted(BASE_TYPES)}, found {base!r}")
+    if not os.path.exists(path):
         raise ModelError(f"{path}: no such file")
+    if os.path.isdir(path):
+        raise ModelError(f"{path}: is a directory, expected a URDF file")
     try:
         root = ET.parse(path).getroot()
     except ET.ParseError as err:
         raise ModelError(f"{path}: not a valid XML file ({err})") from None
+    except OSError as err:
+        raise ModelError(f"{path}: cannot read the file ({err.strerror or err})") from None
     if root.tag != "robot":
         raise src.error(f"<{root.tag}>", "the root element must be <robot>")
     links = {}
@@ -141,8 +150,11 @@ def load_urdf(path, base: str = "free", gravity=(0.0, 0.0, -9.81), name: str | N
         if jname in joints:
             raise src.error(where, "defined twice")
         jtype = joint.get("type")
+        if jtype is None:
+            raise src.error(where, f"missing attribute 'type' (expected one of {list(SUPPORTED_JOINTS)})")
         if jtype not in SUPPORTED_JOINTS:
-            raise src.error(where, f"unknown or unsupported joint type {jtype!r}; expected one of {list(SUPPORTED_JOINTS)}")
+            raise src.error(where, f"unknown or unsupported joint type {jtype!r}; "
+                                   f"expected one of {list(SUPPORTED_JOINTS)}")
         ends = {}
         for tag in ("parent", "child"):
             el = joint.find(tag)
@@ -152,6 +164,8 @@ def load_urdf(path, base: str = "free", gravity=(0.0, 0.0, -9.81), name: str | N
             if lname not in links:
                 raise src.error(where, f"<{tag}> names link {lname!r}, which is not defined")
             ends[tag] = lname
+        if ends["parent"] == ends["child"]:
+            raise src.error(where, f"parent and child are the same link {ends['child']!r} (a cycle)")
         if ends["child"] in parent_of:
             raise src.error(where, f"link {ends['child']!r} already has a parent joint "
                                    f"{parent_of[ends['child']]!r} (a cycle or a closed loop)")
@@ -172,9 +186,11 @@ def load_urdf(path, base: str = "free", gravity=(0.0, 0.0, -9.81), name: str | N
         children[ends["parent"]].append(jname)
 
     roots = [n for n in links if n not in parent_of]
-    if len(roots) != 1:
-        what = "no root link (every link has a parent: a cycle)" if not roots else f"several root links {roots}"
-        raise src.error("<robot>", f"the links must form one tree; found {what}")
+    if not roots:
+        raise _cycle_error(src, next(iter(links)), parent_of, joints)
+    if len(roots) > 1:
+        raise src.error("<robot>", f"the links must form one tree; found several root links {roots} "
+                                   f"(links without a parent joint)")
 
     # Depth-first traversal; each link maps to (moving body, placement of the link in that body).
     builder_bodies = []  # dicts for ModelBuilder, parents first
@@ -208,17 +224,36 @@ def load_urdf(path, base: str = "free", gravity=(0.0, 0.0, -9.81), name: str | N
                                        axis=j["axis"], limits=j["limits"]))
         stack.extend((child, c) for c in reversed(children[child]))
     if len(visited) != len(links):
-        missing = sorted(set(links) - visited)
-        raise src.error("<robot>", f"links {missing} are not connected to the root {roots[0]!r} (a cycle)")
+        # every link has at most one parent, so a link the root does not reach sits on or below a cycle
+        unreached = next(n for n in links if n not in visited)
+        raise _cycle_error(src, unreached, parent_of, joints)
 
-    builder = ModelBuilder(name or root.get("name") or os.path.basename(path), base=base, gravity=gravity)
-    m, c, I = inertials[roots[0]]
-    builder.add_base(roots[0], mass=m, com=c, inertia=I)
-    for b in builder_bodies:
-        m, c, I = inertials[b["name"]]
-        builder.add_body(b["name"], parent=b["parent"], joint=b["joint"], joint_name=b["joint_name"],
-                         axis=b["axis"], rotation=b["R"], xyz=b["p"], mass=m, com=c, inertia=I,
-                         limits=b["limits"])
-    for fname, body, R, p in frames:
-        builder.add_frame(fname, body=body, rotation=R, xyz=p)
-    return builder.build()
+    try:
+        builder = ModelBuilder(name or root.get("name") or os.path.basename(path), base=base, gravity=gravity)
+        m, c, I = inertials[roots[0]]
+        builder.add_base(roots[0], mass=m, com=c, inertia=I)
+        for b in builder_bodies:
+            m, c, I = inertials[b["name"]]
+            builder.add_body(b["name"], parent=b["parent"], joint=b["joint"], joint_name=b["joint_name"],
+                             axis=b["axis"], rotation=b["R"], xyz=b["p"], mass=m, com=c, inertia=I,
+                             limits=b["limits"])
+        for fname, body, R, p in frames:
+            builder.add_frame(fname, body=body, rotation=R, xyz=p)
+        return builder.build()
+    except ModelError as err:
+        raise ModelError(f"{path}: {err}") from None
+
+
+def _cycle_error(src: _Source, start: str, parent_of: dict, joints: dict) -> ModelError:
+    """The error naming the joints and links of the cycle met walking up from link ``start``
+    (each link has at most one parent joint, so the walk ends on a cycle or at the root)."""
+    path = []
+    link = start
+    while link in parent_of and link not in path:
+        path.append(link)
+        link = joints[parent_of[link]]["parent"]
+    cycle = path[path.index(link):] if link in path else path
+    cycle_joints = [parent_of[n] for n in cycle]
+    return src.error(f"joint {cycle_joints[0]!r}",
+                     f"joints {cycle_joints} form a cycle through links {cycle}; "
+                     f"expected a tree (closed loops are not supported)")

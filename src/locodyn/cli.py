@@ -1,0 +1,326 @@
+"""The ``locodyn`` command.
+
+``locodyn info MODEL``   print the tree of a model (bodies, joints, masses, nq, nv, frames);
+``locodyn run MODEL``    print a summary (mass, nq/nv, condition number of M(q), timings of the
+                         algorithms) and write it to ``DIR/summary.json``.
+
+MODEL is a built-in model name (``locodyn.model.builtin``) or a path to a URDF file. Errors in
+the input (a malformed model, a missing file, an unknown name, a bad argument) print one line
+``locodyn: error: ...`` on stderr, without a traceback, and exit with code 2; nothing is written.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+import locodyn
+from locodyn.errors import ModelError
+from locodyn.model.joints import JOINT_TYPES
+
+#: Exit code of every input error (argparse's own code for bad arguments).
+EXIT_INPUT_ERROR = 2
+#: Calls timed per algorithm by ``run`` (after one first, compile or cache-load, call).
+DEFAULT_CALLS = 300
+#: Output folder of ``run``, below the current directory, one sub-folder per model.
+DEFAULT_OUT = "locodyn-out"
+
+_JOINT_NAMES = {code: name for name, (code, _, _) in JOINT_TYPES.items()}
+
+
+class InputError(Exception):
+    """An invalid command-line input that is not a model file error (unknown model name, …)."""
+
+
+# --- models -----------------------------------------------------------------------------
+
+
+def _builtin_module():
+    """``locodyn.model.builtin`` if it is there and complete, else None (imported lazily)."""
+    try:
+        from locodyn.model import builtin
+    except ImportError:
+        return None
+    if not (hasattr(builtin, "load") and hasattr(builtin, "available")):
+        return None
+    return builtin
+
+
+def _is_path(spec: str) -> bool:
+    return os.path.exists(spec) or spec.lower().endswith((".urdf", ".xml")) or os.sep in spec
+
+
+def resolve_model(spec: str, base: str | None = None):
+    """(model, label): the built-in model called ``spec`` or the URDF file at path ``spec``.
+
+    ``base`` ("free", "planar", "fixed") attaches a URDF model's root link to the world (None:
+    "free"); a built-in model keeps its own base, and a different ``base`` is an error.
+    ``label`` names the output folder (the built-in name or the file's stem).
+    """
+    if _is_path(spec):
+        model = locodyn.load_urdf(spec, base=base or "free")
+        return model, os.path.splitext(os.path.basename(spec))[0] or model.name
+    builtin = _builtin_module()
+    names = sorted(builtin.available()) if builtin is not None else []
+    if spec not in names:
+        known = f"one of {names}" if names else "none is installed"
+        raise InputError(f"unknown model {spec!r}: expected a path to a .urdf file or a built-in model name "
+                         f"({known})")
+    model = builtin.load(spec)
+    if base is not None and base != model.base:
+        raise InputError(f"--base {base}: the built-in model {spec!r} has a {model.base} base, which it "
+                         f"cannot change (--base applies to URDF files)")
+    return model, spec
+
+
+# --- info -------------------------------------------------------------------------------
+
+
+def _vec(x) -> str:
+    return "(" + ", ".join(f"{float(c):.6g}" for c in x) + ")"
+
+
+def describe(model) -> list[str]:
+    """The lines printed by ``locodyn info``: sizes, the tree indented by depth, named frames."""
+    lines = [
+        f"model: {model.name}",
+        f"base: {model.base}",
+        f"total mass: {model.total_mass:.6g} kg",
+        f"nq: {model.nq}",
+        f"nv: {model.nv}",
+        f"bodies: {model.nbodies}",
+        "tree:",
+    ]
+    depth = np.zeros(model.nbodies, dtype=int)
+    children = {i: [] for i in range(-1, model.nbodies)}
+    for i, par in enumerate(model.parents):
+        children[int(par)].append(i)
+        depth[i] = 0 if par < 0 else depth[par] + 1
+    # depth-first, so each body is printed under its parent
+    stack = list(reversed(children[-1]))
+    while stack:
+        i = stack.pop()
+        indent = "  " * (int(depth[i]) + 1)
+        if model.parents[i] < 0:
+            joint = f"base joint {model.base}"
+        else:
+            jtype = _JOINT_NAMES[int(model.joint_types[i])]
+            joint = f"joint {model.joint_names[i - 1]!r} {jtype} axis {_vec(model.axes[i])}"
+        lines.append(f"{indent}{model.body_names[i]}  [{joint}]  mass {model.masses[i]:.6g} kg")
+        stack.extend(reversed(children[i]))
+    own = set(model.body_names)
+    frames = [f for f, name in enumerate(model.frame_names) if name not in own]
+    lines.append("frames:" if frames else "frames: (none)")
+    for f in frames:
+        body = model.body_names[int(model.frame_bodies[f])]
+        lines.append(f"  {model.frame_names[f]}  on {body!r} at {_vec(model.frame_translations[f])} m")
+    return lines
+
+
+def _cmd_info(args) -> int:
+    model, _ = resolve_model(args.model, args.base)
+    print("\n".join(describe(model)))
+    return 0
+
+
+# --- run --------------------------------------------------------------------------------
+
+
+def _time(fn, calls: int) -> dict:
+    """First-call time (Numba compile or cache load) and mean time of ``calls`` more calls (s)."""
+    t0 = time.perf_counter()
+    fn()
+    first = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    for _ in range(calls):
+        fn()
+    return {"first_call_s": first, "mean_call_s": (time.perf_counter() - t0) / calls, "calls": calls}
+
+
+def summarize(model, seed: int = 0, calls: int = DEFAULT_CALLS) -> dict:
+    """The ``run`` summary of ``model`` at a random state drawn with ``seed``.
+
+    Keys: model, base, total_mass_kg, nq, nv, nbodies, seed, q (the configuration, nq),
+    mass_matrix_condition_number (2-norm condition number of M(q)), timings
+    ({rnea, crba, aba, forward_kinematics} → first_call_s, mean_call_s, calls), locodyn_version.
+
+    Raises:
+        ModelError: M(q) is not positive definite (a massless body on a moving joint).
+    """
+    rng = np.random.default_rng(seed)
+    q = model.random_configuration(rng)
+    v, a, tau = (rng.normal(size=model.nv) for _ in range(3))
+    timings = {"crba": _time(lambda: locodyn.crba(model, q), calls)}
+    M = locodyn.crba(model, q)
+    try:
+        np.linalg.cholesky(M)
+    except np.linalg.LinAlgError:
+        raise ModelError(f"model {model.name!r}: the mass matrix M(q) is not positive definite "
+                         f"(a massless body on a moving joint?); forward dynamics is undefined") from None
+    timings["rnea"] = _time(lambda: locodyn.rnea(model, q, v, a), calls)
+    timings["aba"] = _time(lambda: locodyn.aba(model, q, v, tau), calls)
+    timings["forward_kinematics"] = _time(lambda: locodyn.forward_kinematics(model, q), calls)
+    return {
+        "model": model.name,
+        "base": model.base,
+        "total_mass_kg": model.total_mass,
+        "nq": model.nq,
+        "nv": model.nv,
+        "nbodies": model.nbodies,
+        "seed": seed,
+        "q": q.tolist(),
+        "mass_matrix_condition_number": float(np.linalg.cond(M)),
+        "timings": {k: timings[k] for k in ("rnea", "crba", "aba", "forward_kinematics")},
+        "locodyn_version": locodyn.__version__,
+    }
+
+
+def write_json_atomic(path: str, data: dict) -> None:
+    """Write ``data`` to ``path`` through a temporary file in the same folder and os.replace,
+    so ``path`` is either the old file or the complete new one; the temporary file is removed
+    on any error."""
+    folder = os.path.dirname(path) or "."
+    fd, tmp = tempfile.mkstemp(dir=folder, prefix=".summary-", suffix=".json.tmp")
+    try:
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes the file private; give it the usual mode
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            json.dump(data, fh, indent=2, allow_nan=False)
+            fh.write("\n")
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+        raise
+
+
+def _missing_folders(folder: str) -> list[str]:
+    """The folders that ``os.makedirs(folder)`` would create, deepest first."""
+    missing = []
+    folder = os.path.abspath(folder)
+    while not os.path.exists(folder):
+        missing.append(folder)
+        folder = os.path.dirname(folder)
+    return missing
+
+
+def _cmd_run(args) -> int:
+    model, label = resolve_model(args.model, args.base)
+    out = args.out if args.out is not None else os.path.join(DEFAULT_OUT, label)
+    if os.path.exists(out) and not os.path.isdir(out):
+        raise InputError(f"--out {out!r}: expected a folder, found a file")
+    summary = summarize(model, seed=args.seed, calls=args.calls)
+    # write first, so that a failed write prints nothing but the error
+    path = os.path.join(out, "summary.json")
+    created = _missing_folders(out)
+    try:
+        os.makedirs(out, exist_ok=True)
+        write_json_atomic(path, summary)
+    except BaseException:
+        for folder in created:  # deepest first; leave no empty folder behind
+            try:
+                os.rmdir(folder)
+            except OSError:
+                break
+        raise
+    t = summary["timings"]
+    print(f"model: {summary['model']} (base {summary['base']})")
+    print(f"total mass: {summary['total_mass_kg']:.6g} kg")
+    print(f"nq: {summary['nq']}  nv: {summary['nv']}  bodies: {summary['nbodies']}")
+    print(f"cond M(q) (seed {args.seed}): {summary['mass_matrix_condition_number']:.6g}")
+    print(f"timings over {args.calls} calls (first call = compile or cache load):")
+    for name, rec in t.items():
+        mean_us, first_ms = rec["mean_call_s"] * 1e6, rec["first_call_s"] * 1e3
+        print(f"  {name:<20s} {mean_us:10.2f} us/call   first call {first_ms:9.2f} ms")
+    print(f"wrote {path}")
+    return 0
+
+
+# --- entry point ------------------------------------------------------------------------
+
+
+def _positive_int(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, found {text!r}") from None
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, found {text!r}")
+    return n
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, with its errors on one line: ``locodyn: error: <command>: <what> (see --help)``."""
+
+    def error(self, message):
+        command = self.prog.removeprefix("locodyn").strip()
+        where = f"{command}: " if command else ""
+        self.exit(EXIT_INPUT_ERROR, f"locodyn: error: {where}{message} (see '{self.prog} --help')\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(
+        prog="locodyn",
+        description="Locomotion dynamics of bio-inspired mobile multibody systems.",
+    )
+    parser.add_argument("--version", action="version", version=f"locodyn {locodyn.__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    model_help = "a built-in model name (snake3d, arm7, cat, satellite, ...) or a path to a .urdf file"
+    base_help = "how a URDF model's root link is attached to the world (default: free)"
+
+    info = sub.add_parser("info", help="print the tree of a model: bodies, joints, masses, nq, nv, frames")
+    info.add_argument("model", metavar="MODEL", help=model_help)
+    info.add_argument("--base", choices=("free", "planar", "fixed"), help=base_help)
+    info.set_defaults(func=_cmd_info)
+
+    run = sub.add_parser("run", help="summarize a model (mass, nq/nv, cond M(q), timings) into DIR/summary.json")
+    run.add_argument("model", metavar="MODEL", help=model_help)
+    run.add_argument("--out", metavar="DIR", help=f"output folder (default: {DEFAULT_OUT}/MODEL)")
+    run.add_argument("--seed", type=int, default=0, help="seed of the random state (default: 0)")
+    run.add_argument("--calls", type=_positive_int, default=DEFAULT_CALLS,
+                     help=f"timed calls per algorithm (default: {DEFAULT_CALLS})")
+    run.add_argument("--base", choices=("free", "planar", "fixed"), help=base_help)
+    run.set_defaults(func=_cmd_run)
+    return parser
+
+
+def _error_text(err: BaseException) -> str:
+    if isinstance(err, OSError) and err.strerror:
+        return f"{err.filename}: {err.strerror}" if err.filename else err.strerror
+    return " ".join(str(err).split("\n"))
+
+
+def main(argv=None) -> int:
+    """Run the ``locodyn`` command with ``argv`` (default: sys.argv[1:]); return the exit code."""
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exit_:  # --help, --version (0) and argument errors (2, already printed)
+        return exit_.code if isinstance(exit_.code, int) else (0 if exit_.code is None else EXIT_INPUT_ERROR)
+    try:
+        return args.func(args)
+    except BrokenPipeError:  # stdout closed early (locodyn info … | head): stop quietly
+        try:
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+        except (OSError, ValueError, AttributeError):
+            pass
+        return 1
+    except (ModelError, InputError, OSError) as err:
+        print(f"locodyn: error: {_error_text(err)}", file=sys.stderr)
+        return EXIT_INPUT_ERROR
+    except KeyboardInterrupt:
+        print("locodyn: interrupted", file=sys.stderr)
+        return 130
+
+
+__all__ = ["describe", "main", "resolve_model", "summarize", "write_json_atomic"]
