@@ -1,0 +1,46 @@
+"""The symbolic twin of the rigid-body algorithms: CasADi SX ``Function``s of the same equations.
+
+Each function takes a :class:`~locodyn.Model` and returns a ``casadi.Function`` with named
+inputs and outputs; nothing is cached (every call builds a fresh graph from the model):
+
+* :func:`rnea` ``(q, v, a[, fext]) → tau``, :func:`nonlinear_effects` ``(q, v) → nle``,
+  :func:`generalized_gravity` ``q → g``;
+* :func:`crba` ``q → M``; :func:`aba` ``(q, v, tau[, fext]) → a``;
+* :func:`forward_kinematics` ``q → W_H_F`` (4, 4) of one frame; :func:`frame_jacobian`
+  ``q → J`` (6, nv) of one frame.
+
+The recursions are transcriptions, pass for pass, of the Numba kernels of
+:mod:`locodyn.algorithms` (Numba cannot run on SX), on the same packed model data
+(``model.ints``, ``model.reals``); the tests hold them equal to the numeric core to 1e-10.
+Exact derivatives come from CasADi, e.g. ``casadi.jacobian`` of ``aba`` with respect to q, v
+and tau. ``fext=True`` adds an input ``fext`` (nb, 6): row i is the (force N, torque N m)
+applied to body i at its origin, in its frame — the layout of the numeric ``fext``.
+
+Conventions are those of the numeric core: SI units; free base q = [p (3), quaternion
+(w, x, y, z) (4), joints], v = [V (3), Ω (3) in the base frame, joint rates]; planar base
+q = [x, y, θ, joints], v = [Vx, Vy, Ω (body frame), rates]. The quaternion is normalised
+inside (as the numeric core does), so derivatives with respect to its four entries are those
+of the normalised map: they are orthogonal to q's quaternion.
+
+This package imports CasADi; ``import locodyn`` alone does not (use ``import locodyn.symbolic``).
+"""
+
+try:
+    import casadi as _casadi  # noqa: F401
+except ImportError as err:  # pragma: no cover - casadi is a declared dependency
+    raise ImportError("locodyn.symbolic needs CasADi (pip install casadi)") from err
+
+from locodyn.symbolic.aba import aba
+from locodyn.symbolic.crba import crba
+from locodyn.symbolic.kinematics import forward_kinematics, frame_jacobian
+from locodyn.symbolic.rnea import generalized_gravity, nonlinear_effects, rnea
+
+__all__ = [
+    "aba",
+    "crba",
+    "forward_kinematics",
+    "frame_jacobian",
+    "generalized_gravity",
+    "nonlinear_effects",
+    "rnea",
+]

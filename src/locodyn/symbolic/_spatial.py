@@ -1,0 +1,206 @@
+"""Spatial algebra on CasADi SX: the symbolic twin of :mod:`locodyn.lie` and of the joint
+transforms of :mod:`locodyn.model.joints`.
+
+Each function here transcribes, equation for equation, the Numba kernel of the same name
+(``so3.cross``, ``so3.axis_angle``, ``so3.quat_to_matrix``, ``joints.joint_transform``,
+``se3.motion_to_child``, ``se3.force_to_parent``, ``se3.cross_motion``, ...), so that the
+symbolic algorithms of this package read line by line like the numeric ones. Vectors are SX
+columns — 3-vectors (3, 1), twists ν = (v, ω) and wrenches f = (F, τ) (6, 1), ordered
+(linear, angular) — rotations are SX (3, 3). Constant model data enter as ``casadi.DM``, so
+that CasADi folds the products by structural zeros and ones away.
+
+:func:`body_data` unpacks ``model.ints`` / ``model.reals`` with the layout constants of
+:mod:`locodyn.model.model`: the symbolic algorithms read the same packed model data as the
+kernels.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from locodyn.model.joints import FREE, PLANAR, PRISMATIC, REVOLUTE
+from locodyn.model.model import (
+    I_IQ,
+    I_IV,
+    I_NQ,
+    I_NV,
+    I_PARENT,
+    I_TYPE,
+    R_AXIS,
+    R_INERTIA,
+    R_MASS,
+    R_POS,
+    R_ROT,
+    R_S,
+)
+
+
+@dataclass(frozen=True)
+class Body:
+    """One row of the packed model arrays, as CasADi constants.
+
+    parent (−1 for the base), jtype (joint code), iq, iv, nq, nv (slices of q and v);
+    R_place (3, 3) DM and p_place (3, 1) DM: the joint frame in the parent frame; axis (3,)
+    ndarray: unit joint axis in the body frame; S (6, nv) DM: motion subspace in the body
+    frame; inertia (6, 6) DM: spatial inertia at the body origin (kg, kg m, kg m²).
+    """
+
+    parent: int
+    jtype: int
+    iq: int
+    iv: int
+    nq: int
+    nv: int
+    R_place: ca.DM
+    p_place: ca.DM
+    axis: np.ndarray
+    S: ca.DM
+    inertia: ca.DM
+
+
+def body_data(model) -> list[Body]:
+    """The bodies of ``model`` in topological order, read from ``model.ints``/``model.reals``."""
+    out = []
+    for row_i, row_r in zip(model.ints, model.reals):
+        nvi = int(row_i[I_NV])
+        out.append(Body(
+            parent=int(row_i[I_PARENT]), jtype=int(row_i[I_TYPE]), iq=int(row_i[I_IQ]),
+            iv=int(row_i[I_IV]), nq=int(row_i[I_NQ]), nv=nvi,
+            R_place=ca.DM(row_r[R_ROT:R_POS].reshape(3, 3)),
+            p_place=ca.DM(row_r[R_POS:R_AXIS]),
+            axis=np.array(row_r[R_AXIS:R_S]),
+            S=ca.DM(row_r[R_S:R_INERTIA].reshape(6, 6)[:, :nvi]),
+            inertia=ca.DM(row_r[R_INERTIA:R_MASS].reshape(6, 6)),
+        ))
+    return out
+
+
+# --- SO(3) -------------------------------------------------------------------------
+
+
+def cross(a, b):
+    """a × b (3, 1) of two 3-vectors (so3.cross)."""
+    return ca.cross(a, b)
+
+
+def axis_angle(axis, angle):
+    """Rodrigues' R = I + sin θ a^ + (1 − cos θ) a^² (3, 3) for a constant unit ``axis`` (3,)
+    and a symbolic angle θ (rad) (so3.axis_angle)."""
+    K = ca.DM(np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]]))
+    return ca.DM.eye(3) + ca.sin(angle) * K + (1.0 - ca.cos(angle)) * ca.mtimes(K, K)
+
+
+def quat_to_matrix(quat):
+    """R (3, 3) of a quaternion (w, x, y, z) (4, 1), normalised first as so3.quat_to_matrix
+    does: the map is then defined (and differentiable) off the unit sphere too."""
+    n = ca.sqrt(quat[0] ** 2 + quat[1] ** 2 + quat[2] ** 2 + quat[3] ** 2)
+    w, x, y, z = quat[0] / n, quat[1] / n, quat[2] / n, quat[3] / n
+    return ca.vertcat(
+        ca.horzcat(1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - w * z), 2.0 * (x * z + w * y)),
+        ca.horzcat(2.0 * (x * y + w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x)),
+        ca.horzcat(2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y)),
+    )
+
+
+# --- joints ------------------------------------------------------------------------
+
+
+def joint_transform(body: Body, q):
+    """g_joint(q) = (R (3, 3), p (3, 1)): the body frame in its joint frame (joints.joint_transform).
+
+    FREE reads q[iq:iq+7] = (p (m), quaternion w x y z); PLANAR q[iq:iq+3] = (x, y (m), θ (rad));
+    REVOLUTE / PRISMATIC q[iq] (rad / m) along the constant unit axis.
+    """
+    iq = body.iq
+    if body.jtype == REVOLUTE:
+        return axis_angle(body.axis, q[iq]), ca.DM.zeros(3, 1)
+    if body.jtype == PRISMATIC:
+        return ca.DM.eye(3), ca.DM(body.axis) * q[iq]
+    if body.jtype == FREE:
+        return quat_to_matrix(q[iq + 3 : iq + 7]), q[iq : iq + 3]
+    if body.jtype == PLANAR:
+        c, s = ca.cos(q[iq + 2]), ca.sin(q[iq + 2])
+        R = ca.vertcat(ca.horzcat(c, -s, 0.0), ca.horzcat(s, c, 0.0), ca.horzcat(0.0, 0.0, 1.0))
+        return R, ca.vertcat(q[iq], q[iq + 1], 0.0)
+    return ca.DM.eye(3), ca.DM.zeros(3, 1)
+
+
+def joint_motion(body: Body, qd):
+    """S_i q̇_i (6, 1): the joint twist of the body in its frame, for rates ``qd`` (nv, 1)."""
+    if body.nv == 0:
+        return ca.DM.zeros(6, 1)
+    return ca.mtimes(body.S, qd[body.iv : body.iv + body.nv])
+
+
+# --- SE(3) operators on vectors (se3.*) --------------------------------------------
+
+
+def motion_to_child(R, p, nu):
+    """Ad_{g⁻¹} ν = (Rᵀ (v − p × ω), Rᵀ ω) (6, 1) for g = (R, p) the child in the parent."""
+    w = nu[3:6]
+    lin = nu[0:3] - cross(p, w)
+    return ca.vertcat(ca.mtimes(R.T, lin), ca.mtimes(R.T, w))
+
+
+def motion_to_parent(R, p, nu):
+    """Ad_g ν = (R v + p × R ω, R ω) (6, 1): a child-frame twist in the parent frame."""
+    Rw = ca.mtimes(R, nu[3:6])
+    return ca.vertcat(ca.mtimes(R, nu[0:3]) + cross(p, Rw), Rw)
+
+
+def force_to_parent(R, p, f):
+    """Ad_{g⁻¹}ᵀ f = (R F, p × R F + R τ) (6, 1): a child-frame wrench in the parent frame."""
+    RF = ca.mtimes(R, f[0:3])
+    return ca.vertcat(RF, cross(p, RF) + ca.mtimes(R, f[3:6]))
+
+
+def cross_motion(a, b):
+    """ad_a b = (ω_a × v_b + v_a × ω_b, ω_a × ω_b) (6, 1) for twists a, b."""
+    return ca.vertcat(cross(a[3:6], b[0:3]) + cross(a[0:3], b[3:6]), cross(a[3:6], b[3:6]))
+
+
+def cross_force(a, f):
+    """ad*_a f = (ω × F, ω × τ + v × F) (6, 1) for a twist a and a wrench f."""
+    return ca.vertcat(cross(a[3:6], f[0:3]), cross(a[3:6], f[3:6]) + cross(a[0:3], f[0:3]))
+
+
+def hat(w):
+    """w^ (3, 3) with w^ x = w × x."""
+    z = 0.0
+    return ca.vertcat(ca.horzcat(z, -w[2], w[1]), ca.horzcat(w[2], z, -w[0]), ca.horzcat(-w[1], w[0], z))
+
+
+def adjoint_inverse(R, p):
+    """Ad_{g⁻¹} (6, 6) = [[Rᵀ, −Rᵀ p^], [0, Rᵀ]] (se3.adjoint_inverse)."""
+    Rt = R.T
+    top = ca.horzcat(Rt, -ca.mtimes(Rt, hat(p)))
+    return ca.vertcat(top, ca.horzcat(ca.SX(3, 3), Rt))
+
+
+# --- linear algebra -----------------------------------------------------------------
+
+
+def solve_spd(A, B):
+    """X = A⁻¹ B for a symmetric positive definite SX ``A`` (n, n) and ``B`` (n, m), by an
+    explicit LDLᵀ factorisation (no square roots, no pivoting: A is an articulated inertia).
+
+    A = L D Lᵀ with d_k = A_kk − Σ_j L_kj² d_j, L_ik = (A_ik − Σ_j L_ij L_kj d_j) / d_k (j < k);
+    then L y = B, z = y / d, Lᵀ X = z.
+    """
+    n = A.shape[0]
+    L = [[None] * n for _ in range(n)]
+    d = [None] * n
+    for k in range(n):
+        d[k] = A[k, k] - sum((L[k][j] * L[k][j] * d[j] for j in range(k)), ca.SX(0))
+        for i in range(k + 1, n):
+            L[i][k] = (A[i, k] - sum((L[i][j] * L[k][j] * d[j] for j in range(k)), ca.SX(0))) / d[k]
+    y = [None] * n
+    for i in range(n):
+        y[i] = B[i, :] - sum((L[i][j] * y[j] for j in range(i)), ca.SX.zeros(1, B.shape[1]))
+    x = [None] * n
+    for i in range(n - 1, -1, -1):
+        x[i] = y[i] / d[i] - sum((L[j][i] * x[j] for j in range(i + 1, n)), ca.SX.zeros(1, B.shape[1]))
+    return ca.vertcat(*x)
