@@ -14,6 +14,7 @@ from locodyn.algorithms.centroidal import (
 from locodyn.algorithms.crba import crba
 from locodyn.algorithms.jacobians import frame_jacobian
 from locodyn.algorithms.kinematics import forward_kinematics, frame_pose
+from locodyn.algorithms.locomotion import LocomotionResult, locomotion_dynamics
 from locodyn.algorithms.rnea import generalized_gravity, nonlinear_effects, rnea
 
 __all__ = [
@@ -27,6 +28,8 @@ __all__ = [
     "frame_pose",
     "generalized_gravity",
     "kinetic_energy",
+    "locomotion_dynamics",
+    "LocomotionResult",
     "nonlinear_effects",
     "potential_energy",
     "rnea",
