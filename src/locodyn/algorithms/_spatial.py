@@ -164,3 +164,52 @@ def spd_inverse(D, n, out):
             for k in range(max(i, j), n):
                 s += Linv[k, i] * Linv[k, j]
             out[i, j] = s
+
+
+# --- rigid-body inertias as 10 numbers (m, h = m c, I_o about the origin), row layout
+#     [m, h0, h1, h2, I_o (9, row-major)]: what RNEA and CRBA carry (13 floats) ---------------
+
+
+@njit(cache=True, inline="always")
+def rigid_inertia_apply(J, nu, out):
+    """out = I ν = (m v − h × ω, I_o ω + h × v) for a rigid inertia row J (13,) and a twist ν."""
+    m, h0, h1, h2 = J[0], J[1], J[2], J[3]
+    v0, v1, v2, w0, w1, w2 = nu[0], nu[1], nu[2], nu[3], nu[4], nu[5]
+    out[0] = m * v0 - (h1 * w2 - h2 * w1)
+    out[1] = m * v1 - (h2 * w0 - h0 * w2)
+    out[2] = m * v2 - (h0 * w1 - h1 * w0)
+    out[3] = J[4] * w0 + J[5] * w1 + J[6] * w2 + (h1 * v2 - h2 * v1)
+    out[4] = J[7] * w0 + J[8] * w1 + J[9] * w2 + (h2 * v0 - h0 * v2)
+    out[5] = J[10] * w0 + J[11] * w1 + J[12] * w2 + (h0 * v1 - h1 * v0)
+
+
+@njit(cache=True, inline="always")
+def add_rigid_inertia_to_parent(R, p, J, out):
+    """out += the rigid inertia J (13,) of a child frame g = (R, p), expressed in the parent.
+
+    h' = R h,  h_λ += h' + m p,  I_λ += R I_o Rᵀ + 2 (p·h') 1 − h' pᵀ − p h'ᵀ + m (|p|² 1 − p pᵀ)
+    (parallel-axis theorem written with the first moment).
+    """
+    m = J[0]
+    hp0 = R[0, 0] * J[1] + R[0, 1] * J[2] + R[0, 2] * J[3]
+    hp1 = R[1, 0] * J[1] + R[1, 1] * J[2] + R[1, 2] * J[3]
+    hp2 = R[2, 0] * J[1] + R[2, 1] * J[2] + R[2, 2] * J[3]
+    out[0] += m
+    out[1] += hp0 + m * p[0]
+    out[2] += hp1 + m * p[1]
+    out[3] += hp2 + m * p[2]
+    # T = I_o Rᵀ, then R T
+    T = np.empty((3, 3))
+    for r in range(3):
+        for c in range(3):
+            T[r, c] = J[4 + 3 * r] * R[c, 0] + J[5 + 3 * r] * R[c, 1] + J[6 + 3 * r] * R[c, 2]
+    ph = p[0] * hp0 + p[1] * hp1 + p[2] * hp2
+    pp = p[0] * p[0] + p[1] * p[1] + p[2] * p[2]
+    hv = (hp0, hp1, hp2)
+    for r in range(3):
+        for c in range(3):
+            s = R[r, 0] * T[0, c] + R[r, 1] * T[1, c] + R[r, 2] * T[2, c]
+            s -= hv[r] * p[c] + p[r] * hv[c] + m * p[r] * p[c]
+            if r == c:
+                s += 2.0 * ph + m * pp
+            out[4 + 3 * r + c] += s

@@ -9,27 +9,49 @@ from numba import njit, prange
 
 from locodyn.algorithms._inputs import as_state, batch_size
 from locodyn.algorithms.kinematics import local_transforms
-from locodyn.algorithms._spatial import add_congruence_to_parent, add_force_to_parent
-from locodyn.model.model import I_IV, I_NV, I_PARENT, R_INERTIA, R_S
+from locodyn.algorithms._spatial import add_force_to_parent, add_rigid_inertia_to_parent, rigid_inertia_apply
+from locodyn.model.model import I_IV, I_NV, I_PARENT, N_RIGID, R_RIGID, R_S
+
+
+@njit(cache=True)
+def composite_rigid_inertias(ints, reals, P_R_B, P_p_B):
+    """I^c (nb, 13): inertia of the subtree rooted at each body, in that body's frame, as the
+    rigid-inertia rows [m, h (3), I_o (9)] of :mod:`locodyn.algorithms._spatial`.
+
+    I^c_λ += X_iᵀ I^c_i X_i with X_i = Ad_{g_λ,i}⁻¹ (Featherstone eq. 6.19), by the
+    parallel-axis theorem on (m, h, I_o).
+    """
+    nb = ints.shape[0]
+    Ic = np.empty((nb, N_RIGID))
+    for i in range(nb):
+        for k in range(N_RIGID):
+            Ic[i, k] = reals[i, R_RIGID + k]
+    for i in range(nb - 1, 0, -1):
+        par = ints[i, I_PARENT]
+        if par >= 0:
+            add_rigid_inertia_to_parent(P_R_B[i], P_p_B[i], Ic[i], Ic[par])
+    return Ic
 
 
 @njit(cache=True)
 def composite_inertias(ints, reals, P_R_B, P_p_B):
-    """I^c (nb, 6, 6): inertia of the subtree rooted at each body, in that body's frame.
-
-    I^c_λ += X_iᵀ I^c_i X_i with X_i = Ad_{g_λ,i}⁻¹ (Featherstone eq. 6.19).
-    """
+    """I^c (nb, 6, 6): the composite inertias of :func:`composite_rigid_inertias` as spatial
+    inertia matrices [[m 1, −h^], [h^, I_o]] ((linear, angular) ordering, body frames)."""
+    rows = composite_rigid_inertias(ints, reals, P_R_B, P_p_B)
     nb = ints.shape[0]
-    Ic = np.empty((nb, 6, 6))
-    work = np.empty((6, 6))
+    Ic = np.zeros((nb, 6, 6))
     for i in range(nb):
-        for r in range(6):
-            for c in range(6):
-                Ic[i, r, c] = reals[i, R_INERTIA + 6 * r + c]
-    for i in range(nb - 1, 0, -1):
-        par = ints[i, I_PARENT]
-        if par >= 0:
-            add_congruence_to_parent(P_R_B[i], P_p_B[i], Ic[i], Ic[par], work)
+        m, h0, h1, h2 = rows[i, 0], rows[i, 1], rows[i, 2], rows[i, 3]
+        for r in range(3):
+            Ic[i, r, r] = m
+            for c in range(3):
+                Ic[i, 3 + r, 3 + c] = rows[i, 4 + 3 * r + c]
+        # h^ in the lower-left block, −h^ in the upper-right
+        Ic[i, 4, 0], Ic[i, 5, 0], Ic[i, 3, 1] = h2, -h1, -h2
+        Ic[i, 5, 1], Ic[i, 3, 2], Ic[i, 4, 2] = h0, h1, -h0
+        for r in range(3):
+            for c in range(3):
+                Ic[i, r, 3 + c] = Ic[i, 3 + c, r]
     return Ic
 
 
@@ -38,20 +60,19 @@ def crba_kernel(ints, reals, q, M):
     """Write M (nv, nv), symmetric positive definite, for one configuration into ``M``."""
     nb = ints.shape[0]
     P_R_B, P_p_B = local_transforms(ints, reals, q)
-    Ic = composite_inertias(ints, reals, P_R_B, P_p_B)
+    Ic = composite_rigid_inertias(ints, reals, P_R_B, P_p_B)
     M[:, :] = 0.0
     F = np.empty((6, 6))  # F[k] = the k-th column I^c_i S_i,k as a wrench
     G = np.empty(6)
+    Sk = np.empty(6)
     for i in range(nb):
         nvi = ints[i, I_NV]
         iv = ints[i, I_IV]
         # F = I^c_i S_i;  M_ii = S_iᵀ F   (eq. 6.20)
         for k in range(nvi):
             for r in range(6):
-                s = 0.0
-                for c in range(6):
-                    s += Ic[i, r, c] * reals[i, R_S + 6 * c + k]
-                F[k, r] = s
+                Sk[r] = reals[i, R_S + 6 * r + k]
+            rigid_inertia_apply(Ic[i], Sk, F[k])
             for kk in range(nvi):
                 s = 0.0
                 for r in range(6):

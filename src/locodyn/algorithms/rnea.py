@@ -14,11 +14,11 @@ from locodyn.algorithms._spatial import (
     add_cross_force,
     add_cross_motion,
     add_force_to_parent,
-    mat6_vec,
     motion_to_child,
+    rigid_inertia_apply,
 )
 from locodyn.algorithms.kinematics import joint_force, joint_motion, local_transforms
-from locodyn.model.model import I_PARENT, R_INERTIA
+from locodyn.model.model import I_PARENT, N_RIGID, R_RIGID
 
 
 @njit(cache=True)
@@ -52,9 +52,9 @@ def rnea_kernel(ints, reals, gravity, q, v, a, fext, tau):
             nu[i, r] += vJ[r]
             acc[i, r] += aJ[r]
         add_cross_motion(nu[i], vJ, acc[i])
-        inertia = reals[i, R_INERTIA : R_INERTIA + 36].reshape((6, 6))
-        mat6_vec(inertia, acc[i], f[i])
-        mat6_vec(inertia, nu[i], h)
+        inertia = reals[i, R_RIGID : R_RIGID + N_RIGID]
+        rigid_inertia_apply(inertia, acc[i], f[i])
+        rigid_inertia_apply(inertia, nu[i], h)
         add_cross_force(nu[i], h, f[i])
         if has_fext:
             for r in range(6):

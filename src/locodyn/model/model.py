@@ -15,9 +15,11 @@ from locodyn.model.joints import FREE, JOINT_TYPES, PLANAR, motion_subspace
 I_PARENT, I_TYPE, I_IQ, I_IV, I_NQ, I_NV = range(6)
 N_INTS = 6
 # reals[i] = (placement R (9, row-major), placement p (3), axis (3), S (36, 6×6 row-major,
-#             first nv_i columns used), spatial inertia (36), mass (1), CoM (3))
-R_ROT, R_POS, R_AXIS, R_S, R_INERTIA, R_MASS, R_COM = 0, 9, 12, 15, 51, 87, 88
-N_REALS = 91
+#             first nv_i columns used), spatial inertia (36), mass (1), CoM (3),
+#             the rigid inertia as 13 numbers [m, h = m c (3), I_o about the body origin (9)])
+R_ROT, R_POS, R_AXIS, R_S, R_INERTIA, R_MASS, R_COM, R_RIGID = 0, 9, 12, 15, 51, 87, 88, 91
+N_RIGID = 13
+N_REALS = R_RIGID + N_RIGID
 
 
 def spatial_inertia(mass, com, inertia_com):
@@ -121,6 +123,10 @@ class Model:
             ).ravel()
             reals[i, R_MASS] = self.masses[i]
             reals[i, R_COM : R_COM + 3] = self.coms[i]
+            # the same inertia as 10 numbers: m, h = m c, I_o = I_c − m c^ c^ (the 6×6 blocks)
+            reals[i, R_RIGID] = self.masses[i]
+            reals[i, R_RIGID + 1 : R_RIGID + 4] = self.masses[i] * self.coms[i]
+            reals[i, R_RIGID + 4 : R_RIGID + 13] = reals[i, R_INERTIA:R_MASS].reshape(6, 6)[3:, 3:].ravel()
         set_ = object.__setattr__
         set_(self, "nq", int(nq_j.sum()))
         set_(self, "nv", int(nv_j.sum()))
