@@ -3,6 +3,6 @@
 Twists and wrenches are ordered (linear, angular); quaternions are (w, x, y, z).
 """
 
-from locodyn.lie import se3, so3
+from locodyn.lie import se2, se3, so3
 
-__all__ = ["so3", "se3"]
+__all__ = ["so3", "se3", "se2"]

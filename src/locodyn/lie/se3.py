@@ -19,10 +19,6 @@ from numba import njit
 
 from locodyn.lie import so3
 
-#: Below this angle (rad) the series of the SE(3) Jacobian replace the closed forms.
-SMALL_ANGLE = 1e-2
-
-
 # --- group operations ---------------------------------------------------------------
 
 
@@ -77,20 +73,18 @@ def vee(X):
 
 @njit(cache=True)
 def _q_matrix(v, w):
-    """Barfoot's Q(v, ω) (3, 3), the off-diagonal block of the SE(3) left Jacobian."""
-    theta2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2]
-    theta = np.sqrt(theta2)
+    """Barfoot's Q(v, ω) (3, 3), the off-diagonal block of the SE(3) left Jacobian.
+
+    Q = Σ_{n,m≥0} (ω^)ⁿ v^ (ω^)ᵐ / (n+m+2)!  (Barfoot & Furgale, IEEE TRO 2014).
+    """
+    theta = np.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2])
     V = so3.hat(v)
     W = so3.hat(w)
-    if theta < SMALL_ANGLE:
-        c1 = 1.0 / 6.0 - theta2 / 120.0 + theta2 * theta2 / 5040.0
-        c2 = 1.0 / 24.0 - theta2 / 720.0 + theta2 * theta2 / 40320.0
-        c3 = 1.0 / 120.0 - theta2 / 2520.0 + theta2 * theta2 / 120960.0
-    else:
-        s, c = np.sin(theta), np.cos(theta)
-        c1 = (theta - s) / (theta2 * theta)
-        c2 = (theta2 + 2.0 * c - 2.0) / (2.0 * theta2 * theta2)
-        c3 = (2.0 * theta - 3.0 * s + theta * c) / (2.0 * theta2 * theta2 * theta)
+    # c1 = (θ − sin θ)/θ³, c2 = (θ² + 2 cos θ − 2)/(2θ⁴), c3 = (2θ − 3 sin θ + θ cos θ)/(2θ⁵)
+    s4 = so3.trig_series(theta, 4)
+    c1 = so3.trig_series(theta, 3)
+    c2 = s4
+    c3 = 0.5 * s4 - 1.5 * so3.trig_series(theta, 5)
     WV = W @ V
     VW = V @ W
     WVW = WV @ W

@@ -8,9 +8,18 @@ rotation vectors (axis * angle, rad) are (3,).
 import numpy as np
 from numba import njit
 
-#: Below this angle (rad) the series expansions replace the closed forms (the series are
-#: kept to the θ⁴ term, so their truncation error is below 1e-16 there).
+#: Below this angle (rad) the series of J_l⁻¹ (kept to the θ⁴ term, truncation error
+#: below 1e-18 relative) replaces its closed form, which is 0/0 at θ = 0.
 SMALL_ANGLE = 1e-2
+
+#: Below this angle (rad) :func:`trig_series` sums its Taylor series (``SERIES_TERMS`` terms,
+#: truncation error below 1e-17 relative) instead of a closed form that cancels (θ − sin θ …).
+SERIES_ANGLE = 2.0
+SERIES_TERMS = 14
+
+#: Above this angle (rad) :func:`log` reads the axis from the symmetric part of R: the
+#: antisymmetric part, 2 sin θ a, loses the axis as θ → π (relative error ε / sin θ).
+LOG_SYMMETRIC_ANGLE = 0.5 * np.pi
 
 
 @njit(cache=True)
@@ -41,13 +50,49 @@ def cross(a, b):
 
 
 @njit(cache=True)
+def trig_series(theta, m):
+    """s_m(θ) = Σ_{n≥0} (−θ²)ⁿ / (2n + m)!, for m in 1..5 and any θ (rad), to a few ulp.
+
+    s_1 = sin θ / θ,  s_2 = (1 − cos θ) / θ²,  s_3 = (θ − sin θ) / θ³,
+    s_4 = (cos θ − 1 + θ²/2) / θ⁴,  s_5 = (sin θ − θ + θ³/6) / θ⁵:
+    the coefficients of exp and of its tangent maps on SO(3), SE(3) and SE(2)
+    (e.g. J_l = I + s_2 w^ + s_3 w^²). Even in θ.
+    """
+    t2 = theta * theta
+    if abs(theta) < SERIES_ANGLE:
+        # Σ (−θ²)ⁿ/(2n+m)!, each term from the previous one
+        fact = 1.0
+        for k in range(2, m + 1):
+            fact *= k
+        term = 1.0 / fact
+        total = term
+        for n in range(1, SERIES_TERMS):
+            term *= -t2 / ((2 * n + m - 1) * (2 * n + m))
+            total += term
+        return total
+    # s_1 exactly, s_2 = 2 sin²(θ/2)/θ² (no cancellation), then s_{m+2} = (1/m! − s_m)/θ²
+    if m % 2 == 1:
+        s, inv_fact, k = np.sin(theta) / theta, 1.0, 1
+    else:
+        h = np.sin(0.5 * theta)
+        s, inv_fact, k = 2.0 * h * h / t2, 0.5, 2
+    while k < m:
+        s = (inv_fact - s) / t2
+        inv_fact /= (k + 1) * (k + 2)
+        k += 2
+    return s
+
+
+@njit(cache=True)
 def axis_angle(axis, angle):
     """Rotation of ``angle`` rad about the unit ``axis`` (3,): Rodrigues' formula.
 
     R = I + sin(θ) a^ + (1 − cos θ) a^², valid for any θ when |a| = 1.
     """
     s = np.sin(angle)
-    c1 = 1.0 - np.cos(angle)
+    # 1 − cos θ = 2 sin²(θ/2), without the cancellation at small θ
+    h = np.sin(0.5 * angle)
+    c1 = 2.0 * h * h
     x, y, z = axis[0], axis[1], axis[2]
     R = np.empty((3, 3))
     R[0, 0] = 1.0 - c1 * (y * y + z * z)
@@ -76,7 +121,9 @@ def exp(w):
 def log(R):
     """Logarithm SO(3) → so(3): the rotation vector (3,) with angle in [0, π].
 
-    Numerically safe near 0 (series) and near π (axis read from the symmetric part).
+    Accurate to a few ulp for every angle: near 0 through θ/sin θ = 1/s_1(θ), above
+    ``LOG_SYMMETRIC_ANGLE`` with the axis read from the symmetric part of R. At θ = π
+    exactly both ±π a are logarithms; the sign is then the one of the rounding in R.
     """
     tr = R[0, 0] + R[1, 1] + R[2, 2]
     cos_theta = min(1.0, max(-1.0, 0.5 * (tr - 1.0)))
@@ -84,12 +131,8 @@ def log(R):
     # skew = 2 sin θ a, so θ = atan2(|skew|/2, cos θ) (accurate away from π)
     sin_theta = 0.5 * np.sqrt(skew[0] ** 2 + skew[1] ** 2 + skew[2] ** 2)
     theta = np.arctan2(sin_theta, cos_theta)
-    if theta < SMALL_ANGLE:
-        # θ/(2 sin θ) = 1/2 + θ²/12 + 7θ⁴/720 + O(θ⁶)
-        t2 = theta * theta
-        return (0.5 + t2 / 12.0 + 7.0 * t2 * t2 / 720.0) * skew
-    if np.pi - theta < 1e-4:
-        # near π: R ≈ 2 a aᵀ − I; take the largest diagonal for the axis, sign from skew
+    if theta > LOG_SYMMETRIC_ANGLE:
+        # (R + Rᵀ)/2 = cos θ I + (1 − cos θ) a aᵀ: axis from the largest diagonal, sign from skew
         k = 0
         if R[1, 1] > R[k, k]:
             k = 1
@@ -105,11 +148,12 @@ def log(R):
         # sign: skew = 2 sin θ a
         if a[0] * skew[0] + a[1] * skew[1] + a[2] * skew[2] < 0.0:
             a = -a
-        # refine θ from sin θ = |skew|/2 and cos θ for accuracy near π
+        # θ from sin θ = a · skew / 2 and cos θ, accurate up to π
         s = 0.5 * (a[0] * skew[0] + a[1] * skew[1] + a[2] * skew[2])
         theta = np.arctan2(s, cos_theta)
         return theta * a
-    return (theta / (2.0 * np.sin(theta))) * skew
+    # w = θ a = θ/(2 sin θ) skew
+    return (0.5 / trig_series(theta, 1)) * skew
 
 
 @njit(cache=True)
@@ -118,31 +162,28 @@ def left_jacobian(w):
 
     J_l = I + (1 − cos θ)/θ² w^ + (θ − sin θ)/θ³ w^².
     """
-    theta2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2]
-    theta = np.sqrt(theta2)
+    theta = np.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2])
     W = hat(w)
-    if theta < SMALL_ANGLE:
-        b = 0.5 - theta2 / 24.0 + theta2 * theta2 / 720.0
-        c = 1.0 / 6.0 - theta2 / 120.0 + theta2 * theta2 / 5040.0
-    else:
-        b = (1.0 - np.cos(theta)) / theta2
-        c = (theta - np.sin(theta)) / (theta2 * theta)
-    return np.eye(3) + b * W + c * (W @ W)
+    # J_l = Σ (w^)ᵏ/(k+1)! = I + s_2(θ) w^ + s_3(θ) w^²
+    return np.eye(3) + trig_series(theta, 2) * W + trig_series(theta, 3) * (W @ W)
 
 
 @njit(cache=True)
 def left_jacobian_inverse(w):
     """Inverse of :func:`left_jacobian` (3, 3).
 
-    J_l⁻¹ = I − w^/2 + (1/θ² − (1 + cos θ)/(2 θ sin θ)) w^².
+    J_l⁻¹ = I − w^/2 + (1 − (θ/2) cot(θ/2))/θ² w^², for θ = |w| < 2π.
     """
     theta2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2]
     theta = np.sqrt(theta2)
     W = hat(w)
     if theta < SMALL_ANGLE:
+        # (1 − (θ/2) cot(θ/2))/θ² = 1/12 + θ²/720 + θ⁴/30240 + O(θ⁶)
         c = 1.0 / 12.0 + theta2 / 720.0 + theta2 * theta2 / 30240.0
     else:
-        c = 1.0 / theta2 - (1.0 + np.cos(theta)) / (2.0 * theta * np.sin(theta))
+        # cot(θ/2) from the half angle: (1 + cos θ)/sin θ loses its digits as θ → π
+        half = 0.5 * theta
+        c = (1.0 - half * np.cos(half) / np.sin(half)) / theta2
     return np.eye(3) - 0.5 * W + c * (W @ W)
 
 
@@ -235,9 +276,6 @@ def quat_exp(w):
     """Unit quaternion (w, x, y, z) of the rotation vector w (3,): (cos θ/2, sin(θ/2) w/θ)."""
     theta = np.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2])
     half = 0.5 * theta
-    # sin(θ/2)/θ = 1/2 − θ²/48 + θ⁴/3840 − …
-    if theta < SMALL_ANGLE:
-        k = 0.5 - theta * theta / 48.0 + theta**4 / 3840.0
-    else:
-        k = np.sin(half) / theta
+    # sin(θ/2)/θ = s_1(θ/2)/2
+    k = 0.5 * trig_series(half, 1)
     return np.array([np.cos(half), k * w[0], k * w[1], k * w[2]])
