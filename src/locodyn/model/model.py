@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
-from locodyn.lie import se3, so3
+from locodyn.lie import se2, se3, so3
 from locodyn.model.joints import FREE, JOINT_TYPES, PLANAR, motion_subspace
 
 # Layout of the packed arrays handed to the Numba kernels (one row per body).
@@ -207,23 +207,36 @@ class Model:
             q[2] = rng.uniform(-np.pi, np.pi)
         return q
 
+    def _check_pair(self, name_a, a, size_a, name_b, b, size_b):
+        """Shapes (size,) or (batch, size) for both, with the same batch; ValueError naming them."""
+        a = np.asarray(a, dtype=np.float64)
+        b = np.asarray(b, dtype=np.float64)
+        ok_a = a.ndim in (1, 2) and a.shape[-1] == size_a
+        ok_b = b.ndim in (1, 2) and b.shape[-1] == size_b
+        if not ok_a:
+            raise ValueError(f"{name_a}: expected shape ({size_a},) or (batch, {size_a}) for model {self.name!r}, found {a.shape}")
+        if not ok_b:
+            raise ValueError(f"{name_b}: expected shape ({size_b},) or (batch, {size_b}) for model {self.name!r}, found {b.shape}")
+        if a.shape[:-1] != b.shape[:-1]:
+            raise ValueError(f"{name_b}: expected the batch shape of {name_a}, {a.shape[:-1]}, found {b.shape[:-1]} "
+                             f"(shapes {a.shape} and {b.shape})")
+        return np.ascontiguousarray(a), np.ascontiguousarray(b)
+
     def integrate(self, q, v, dt=1.0) -> np.ndarray:
         """q ⊕ v·dt (nq,): the base moves along the exponential map of its body twist
         (g ← g · exp(η dt) on SE(3) or SE(2)), the joints by q + q̇ dt. Accepts batches
         (leading dimension on q and v)."""
-        q = np.asarray(q, dtype=np.float64)
-        v = np.asarray(v, dtype=np.float64)
+        q, v = self._check_pair("q", q, self.nq, "v", v, self.nv)
         if q.ndim == 2:
-            return np.stack([self.integrate(qi, vi, dt) for qi, vi in zip(q, v)])
+            return np.stack([_integrate(self.joint_types[0], qi, vi, float(dt)) for qi, vi in zip(q, v)])
         return _integrate(self.joint_types[0], q, v, float(dt))
 
     def difference(self, q0, q1) -> np.ndarray:
         """The velocity v (nv,) with integrate(q0, v, 1) = q1: log(g0⁻¹ g1) on the base,
-        q1 − q0 on the joints."""
-        q0 = np.asarray(q0, dtype=np.float64)
-        q1 = np.asarray(q1, dtype=np.float64)
+        q1 − q0 on the joints. Accepts batches."""
+        q0, q1 = self._check_pair("q0", q0, self.nq, "q1", q1, self.nq)
         if q0.ndim == 2:
-            return np.stack([self.difference(a, b) for a, b in zip(q0, q1)])
+            return np.stack([_difference(self.joint_types[0], a, b) for a, b in zip(q0, q1)])
         return _difference(self.joint_types[0], q0, q1)
 
 
@@ -239,18 +252,11 @@ def _integrate(base_type, q, v, dt):
         out[3:7] = quat / np.sqrt(np.sum(quat * quat))
         out[7:] = q[7:] + v[6:] * dt
     elif base_type == PLANAR:
-        # SE(2) exponential of (Vx, Vy, Ω) dt, composed on the right
-        phi = v[2] * dt
-        if abs(phi) < 1e-8:
-            a, b = 1.0 - phi * phi / 6.0, 0.5 * phi
-        else:
-            a, b = np.sin(phi) / phi, (1.0 - np.cos(phi)) / phi
-        dx = (a * v[0] - b * v[1]) * dt
-        dy = (b * v[0] + a * v[1]) * dt
-        c, s = np.cos(q[2]), np.sin(q[2])
-        out[0] = q[0] + c * dx - s * dy
-        out[1] = q[1] + s * dx + c * dy
-        out[2] = q[2] + phi
+        # g ← g exp(η dt) on SE(2)
+        _, dp = se2.exp(v[:3] * dt)
+        R = se2.rotation(q[2])
+        out[:2] = q[:2] + R @ dp
+        out[2] = q[2] + v[2] * dt
         out[3:] = q[3:] + v[3:] * dt
     else:
         out[:] = q + v * dt
@@ -260,6 +266,7 @@ def _integrate(base_type, q, v, dt):
 @njit(cache=True)
 def _difference(base_type, q0, q1):
     if base_type == FREE:
+        # log(g0⁻¹ g1) on SE(3)
         R0 = so3.quat_to_matrix(q0[3:7])
         R1 = so3.quat_to_matrix(q1[3:7])
         v = np.empty(q0.shape[0] - 1)
@@ -267,20 +274,10 @@ def _difference(base_type, q0, q1):
         v[6:] = q1[7:] - q0[7:]
         return v
     if base_type == PLANAR:
+        # log(g0⁻¹ g1) on SE(2)
+        R0 = se2.rotation(q0[2])
         v = np.empty(q0.shape[0])
-        phi = np.arctan2(np.sin(q1[2] - q0[2]), np.cos(q1[2] - q0[2]))
-        c, s = np.cos(q0[2]), np.sin(q0[2])
-        dx = c * (q1[0] - q0[0]) + s * (q1[1] - q0[1])
-        dy = -s * (q1[0] - q0[0]) + c * (q1[1] - q0[1])
-        # inverse of the SE(2) left Jacobian V(φ) = [[a, −b], [b, a]]
-        if abs(phi) < 1e-8:
-            a, b = 1.0 - phi * phi / 6.0, 0.5 * phi
-        else:
-            a, b = np.sin(phi) / phi, (1.0 - np.cos(phi)) / phi
-        det = a * a + b * b
-        v[0] = (a * dx + b * dy) / det
-        v[1] = (-b * dx + a * dy) / det
-        v[2] = phi
+        v[:3] = se2.log(se2.rotation(q1[2] - q0[2]), R0.T @ (q1[:2] - q0[:2]))
         v[3:] = q1[3:] - q0[3:]
         return v
     return q1 - q0
