@@ -91,44 +91,61 @@ def add_mat6_vec(A, x, out):
 
 @njit(cache=True)
 def add_congruence_to_parent(R, p, A, out, work):
-    """out += X ᵀ A X with X = Ad_{g⁻¹} (6×6 inertia carried from child to parent frame).
+    """out += Xᵀ A X with X = Ad_{g⁻¹}: a symmetric 6×6 (articulated) inertia A carried from
+    the child frame g = (R, p) to the parent frame.
 
-    Computed as two sweeps: work = A X column by column (X e_c = Ad_{g⁻¹} e_c), then
-    out += Xᵀ work by carrying each column of work as a wrench. ``work`` is (6, 6) scratch.
+    With X = diag(Rᵀ, Rᵀ) P, P = [[1, −p^], [0, 1]]: first B_jk = R A_jk Rᵀ, then
+    Pᵀ B P = [[B11, C], [Cᵀ, B22 + p^ C + (p^ B12)ᵀ]] with C = B12 − B11 p^ (about 200
+    multiplications instead of 432 for the two dense products). ``work`` is (6, 6) scratch.
     """
-    # columns of X = Ad_{g⁻¹}: X = [[Rᵀ, −Rᵀ p^], [0, Rᵀ]]
-    for c in range(6):
-        # x = X e_c
-        x0 = x1 = x2 = x3 = x4 = x5 = 0.0
-        if c < 3:
-            x0, x1, x2 = R[c, 0], R[c, 1], R[c, 2]
-        else:
-            k = c - 3
-            # −Rᵀ p^ e_k = −Rᵀ (p × e_k);  Rᵀ e_k
-            e0 = 1.0 if k == 0 else 0.0
-            e1 = 1.0 if k == 1 else 0.0
-            e2 = 1.0 if k == 2 else 0.0
-            c0 = p[1] * e2 - p[2] * e1
-            c1 = p[2] * e0 - p[0] * e2
-            c2 = p[0] * e1 - p[1] * e0
-            x0 = -(R[0, 0] * c0 + R[1, 0] * c1 + R[2, 0] * c2)
-            x1 = -(R[0, 1] * c0 + R[1, 1] * c1 + R[2, 1] * c2)
-            x2 = -(R[0, 2] * c0 + R[1, 2] * c1 + R[2, 2] * c2)
-            x3, x4, x5 = R[k, 0], R[k, 1], R[k, 2]
-        for r in range(6):
-            work[r, c] = A[r, 0] * x0 + A[r, 1] * x1 + A[r, 2] * x2 + A[r, 3] * x3 + A[r, 4] * x4 + A[r, 5] * x5
-    # out[:, c] += Xᵀ work[:, c]  (Xᵀ = Ad_{g⁻¹}ᵀ carries a wrench to the parent)
-    for c in range(6):
-        f0, f1, f2, f3, f4, f5 = work[0, c], work[1, c], work[2, c], work[3, c], work[4, c], work[5, c]
-        F0 = R[0, 0] * f0 + R[0, 1] * f1 + R[0, 2] * f2
-        F1 = R[1, 0] * f0 + R[1, 1] * f1 + R[1, 2] * f2
-        F2 = R[2, 0] * f0 + R[2, 1] * f1 + R[2, 2] * f2
-        out[0, c] += F0
-        out[1, c] += F1
-        out[2, c] += F2
-        out[3, c] += p[1] * F2 - p[2] * F1 + R[0, 0] * f3 + R[0, 1] * f4 + R[0, 2] * f5
-        out[4, c] += p[2] * F0 - p[0] * F2 + R[1, 0] * f3 + R[1, 1] * f4 + R[1, 2] * f5
-        out[5, c] += p[0] * F1 - p[1] * F0 + R[2, 0] * f3 + R[2, 1] * f4 + R[2, 2] * f5
+    # T = A Rᵀ blockwise (T_jk = A_jk Rᵀ), into work
+    for jb in range(2):
+        for kb in range(2):
+            for r in range(3):
+                a0 = A[3 * jb + r, 3 * kb]
+                a1 = A[3 * jb + r, 3 * kb + 1]
+                a2 = A[3 * jb + r, 3 * kb + 2]
+                for c in range(3):
+                    work[3 * jb + r, 3 * kb + c] = a0 * R[c, 0] + a1 * R[c, 1] + a2 * R[c, 2]
+    # B_jk = R T_jk for the blocks (1,1), (1,2), (2,2)
+    B11 = np.empty((3, 3))
+    B12 = np.empty((3, 3))
+    B22 = np.empty((3, 3))
+    for r in range(3):
+        R0, R1, R2 = R[r, 0], R[r, 1], R[r, 2]
+        for c in range(3):
+            B11[r, c] = R0 * work[0, c] + R1 * work[1, c] + R2 * work[2, c]
+            B12[r, c] = R0 * work[0, 3 + c] + R1 * work[1, 3 + c] + R2 * work[2, 3 + c]
+            B22[r, c] = R0 * work[3, 3 + c] + R1 * work[4, 3 + c] + R2 * work[5, 3 + c]
+    p0, p1, p2 = p[0], p[1], p[2]
+    # C = B12 − B11 p^
+    C = np.empty((3, 3))
+    for r in range(3):
+        m0, m1, m2 = B11[r, 0], B11[r, 1], B11[r, 2]
+        # (M p^)[r] = (m1 p2 − m2 p1, m2 p0 − m0 p2, m0 p1 − m1 p0)
+        C[r, 0] = B12[r, 0] - (m1 * p2 - m2 * p1)
+        C[r, 1] = B12[r, 1] - (m2 * p0 - m0 * p2)
+        C[r, 2] = B12[r, 2] - (m0 * p1 - m1 * p0)
+    # D = B22 + p^ C + (p^ B12)ᵀ, with (p^ M)[:, c] = p × M[:, c]
+    for c in range(3):
+        x0, x1, x2 = C[0, c], C[1, c], C[2, c]
+        y0, y1, y2 = B12[0, c], B12[1, c], B12[2, c]
+        pc0 = p1 * x2 - p2 * x1
+        pc1 = p2 * x0 - p0 * x2
+        pc2 = p0 * x1 - p1 * x0
+        # column c of p^ B12 is row c of its transpose
+        work[c, 0] = p1 * y2 - p2 * y1
+        work[c, 1] = p2 * y0 - p0 * y2
+        work[c, 2] = p0 * y1 - p1 * y0
+        work[3, c] = pc0
+        work[4, c] = pc1
+        work[5, c] = pc2
+    for r in range(3):
+        for c in range(3):
+            out[r, c] += B11[r, c]
+            out[r, 3 + c] += C[r, c]
+            out[3 + c, r] += C[r, c]
+            out[3 + r, 3 + c] += B22[r, c] + work[3 + r, c] + work[r, c]
 
 
 @njit(cache=True)

@@ -15,8 +15,8 @@ REFERENCES = {"body": 0, "world": 1, "world_aligned": 2}
 
 
 @njit(cache=True)
-def jacobian_kernel(ints, reals, q, nv, body, B_R_F, B_p_F, reference):
-    """J (6, nv) of a frame placed at (B_R_F, B_p_F) on ``body``.
+def jacobian_kernel(ints, reals, q, body, B_R_F, B_p_F, reference, J):
+    """Write J (6, nv) of a frame placed at (B_R_F, B_p_F) on ``body`` into ``J``.
 
     Column block of an ancestor joint j: Ad_{g_W,j} S_j in the world ("world"), then
     Ad_{g_W,F}⁻¹ of it in the frame ("body"), or rotated by W_R_F ("world_aligned").
@@ -25,7 +25,7 @@ def jacobian_kernel(ints, reals, q, nv, body, B_R_F, B_p_F, reference):
     W_R_B, W_p_B = world_poses(ints, P_R_B, P_p_B)
     W_R_F = W_R_B[body] @ B_R_F
     W_p_F = W_p_B[body] + W_R_B[body] @ B_p_F
-    J = np.zeros((6, nv))
+    J[:, :] = 0.0
     j = body
     while j >= 0:
         iv = ints[j, I_IV]
@@ -41,15 +41,12 @@ def jacobian_kernel(ints, reals, q, nv, body, B_R_F, B_p_F, reference):
                 col[:3] = lin
             J[:, iv + k] = col
         j = ints[j, I_PARENT]
-    return J
 
 
 @njit(cache=True, parallel=True)
-def jacobian_batch_kernel(ints, reals, q, nv, body, B_R_F, B_p_F, reference):
-    out = np.empty((q.shape[0], 6, nv))
+def jacobian_batch_kernel(ints, reals, q, body, B_R_F, B_p_F, reference, J):
     for k in prange(q.shape[0]):
-        out[k] = jacobian_kernel(ints, reals, q[k], nv, body, B_R_F, B_p_F, reference)
-    return out
+        jacobian_kernel(ints, reals, q[k], body, B_R_F, B_p_F, reference, J[k])
 
 
 def frame_jacobian(model, q, frame, reference: str = "body") -> np.ndarray:
@@ -72,9 +69,11 @@ def frame_jacobian(model, q, frame, reference: str = "body") -> np.ndarray:
         raise ValueError(f"reference: expected one of {sorted(REFERENCES)}, found {reference!r}")
     q = as_state(model, "q", q, model.nq)
     f = model.frame_index(frame)
-    args = (model.ints, model.reals, q, model.nv, int(model.frame_bodies[f]),
-            np.ascontiguousarray(model.frame_rotations[f]), np.ascontiguousarray(model.frame_translations[f]),
-            REFERENCES[reference])
+    J = np.empty(q.shape[:-1] + (6, model.nv))
+    args = (model.ints, model.reals, q, int(model.frame_bodies[f]), model.frame_rotations[f],
+            model.frame_translations[f], REFERENCES[reference], J)
     if batch_size(q) is None:
-        return jacobian_kernel(*args)
-    return jacobian_batch_kernel(*args)
+        jacobian_kernel(*args)
+    else:
+        jacobian_batch_kernel(*args)
+    return J

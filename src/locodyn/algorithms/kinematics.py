@@ -99,24 +99,22 @@ def body_twists(ints, reals, P_R_B, P_p_B, v):
 
 
 @njit(cache=True)
-def _fk(ints, reals, q):
+def _fk(ints, reals, q, W_H_B):
     P_R_B, P_p_B = local_transforms(ints, reals, q)
     W_R_B, W_p_B = world_poses(ints, P_R_B, P_p_B)
-    nb = ints.shape[0]
-    H = np.zeros((nb, 4, 4))
-    for i in range(nb):
-        H[i, :3, :3] = W_R_B[i]
-        H[i, :3, 3] = W_p_B[i]
-        H[i, 3, 3] = 1.0
-    return H
+    for i in range(ints.shape[0]):
+        for r in range(3):
+            for c in range(3):
+                W_H_B[i, r, c] = W_R_B[i, r, c]
+            W_H_B[i, r, 3] = W_p_B[i, r]
+            W_H_B[i, 3, r] = 0.0
+        W_H_B[i, 3, 3] = 1.0
 
 
 @njit(cache=True, parallel=True)
-def _fk_batch(ints, reals, q):
-    out = np.empty((q.shape[0], ints.shape[0], 4, 4))
+def _fk_batch(ints, reals, q, W_H_B):
     for k in prange(q.shape[0]):
-        out[k] = _fk(ints, reals, q[k])
-    return out
+        _fk(ints, reals, q[k], W_H_B[k])
 
 
 def forward_kinematics(model, q) -> np.ndarray:
@@ -131,9 +129,12 @@ def forward_kinematics(model, q) -> np.ndarray:
         (batch, nb, 4, 4).
     """
     q = as_state(model, "q", q, model.nq)
+    W_H_B = np.empty(q.shape[:-1] + (model.nbodies, 4, 4))
     if batch_size(q) is None:
-        return _fk(model.ints, model.reals, q)
-    return _fk_batch(model.ints, model.reals, q)
+        _fk(model.ints, model.reals, q, W_H_B)
+    else:
+        _fk_batch(model.ints, model.reals, q, W_H_B)
+    return W_H_B
 
 
 def frame_pose(model, q, frame) -> np.ndarray:
