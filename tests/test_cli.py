@@ -150,8 +150,6 @@ BUILTIN = {"snake3d": ("free", 16, 15), "arm7": ("fixed", 7, 7), "cat": ("free",
 
 @pytest.mark.parametrize("name", sorted(BUILTIN))
 def test_builtin_models(capsys, tmp_path, name):
-    if cli._builtin_module() is None:
-        pytest.skip("locodyn.model.builtin is not there yet")
     base, nq, nv = BUILTIN[name]
     assert main(["info", name]) == 0
     lines = capsys.readouterr().out.splitlines()

@@ -41,17 +41,6 @@ class InputError(Exception):
 # --- models -----------------------------------------------------------------------------
 
 
-def _builtin_module():
-    """``locodyn.model.builtin`` if it is there and complete, else None (imported lazily)."""
-    try:
-        from locodyn.model import builtin
-    except ImportError:
-        return None
-    if not (hasattr(builtin, "load") and hasattr(builtin, "available")):
-        return None
-    return builtin
-
-
 def _is_path(spec: str) -> bool:
     return os.path.exists(spec) or spec.lower().endswith((".urdf", ".xml")) or os.sep in spec
 
@@ -66,13 +55,11 @@ def resolve_model(spec: str, base: str | None = None):
     if _is_path(spec):
         model = locodyn.load_urdf(spec, base=base or "free")
         return model, os.path.splitext(os.path.basename(spec))[0] or model.name
-    builtin = _builtin_module()
-    names = sorted(builtin.available()) if builtin is not None else []
+    names = sorted(locodyn.available_models())
     if spec not in names:
-        known = f"one of {names}" if names else "none is installed"
         raise InputError(f"unknown model {spec!r}: expected a path to a .urdf file or a built-in model name "
-                         f"({known})")
-    model = builtin.load(spec)
+                         f"(one of {names})")
+    model = locodyn.load(spec)
     if base is not None and base != model.base:
         raise InputError(f"--base {base}: the built-in model {spec!r} has a {model.base} base, which it "
                          f"cannot change (--base applies to URDF files)")
