@@ -29,7 +29,6 @@ import csv
 from pathlib import Path
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 from locodyn.gaits.program import SPLINE, Gait, GaitError, make_program
 
@@ -76,6 +75,8 @@ def _validate(t, y, columns, locate, prefix, bc):
 def _spline_gait(t, y, names, bc) -> Gait:
     """The SPLINE program: knots t (m,), then CubicSpline coefficients c (4, m − 1, n)."""
     # r_i(t) = Σ_k c[k, j, i] (t − t_j)^(3−k) on [t_j, t_{j+1}], C² at the knots
+    from scipy.interpolate import CubicSpline  # imported here: scipy is slow to import
+
     spline = CubicSpline(t, y, axis=0, bc_type=bc)
     c = np.ascontiguousarray(spline.c, dtype=np.float64)
     m, n = y.shape
