@@ -171,7 +171,7 @@ def aba(model, q, v, tau, fext=None) -> np.ndarray:
     fext = as_fext(model, fext, batch)
     qdd = np.empty(v.shape)
     if batch is None:
-        aba_kernel(model.ints, model.reals, model.gravity, q, v, tau, fext, qdd)
+        aba_kernel(*model.kernel_data, q, v, tau, fext, qdd)
     else:
-        aba_batch_kernel(model.ints, model.reals, model.gravity, q, v, tau, fext, qdd)
+        aba_batch_kernel(*model.kernel_data, q, v, tau, fext, qdd)
     return qdd

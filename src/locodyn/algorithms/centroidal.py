@@ -112,8 +112,8 @@ def center_of_mass(model, q) -> np.ndarray:
     """Position of the centre of mass (3,) in the world (m); (batch, 3) for a batch of q."""
     q = as_state(model, "q", q, model.nq)
     if batch_size(q) is None:
-        return com_kernel(model.ints, model.reals, q)
-    return _com_batch(model.ints, model.reals, q)
+        return com_kernel(*model.kernel_data[:2], q)
+    return _com_batch(*model.kernel_data[:2], q)
 
 
 def centroidal_momentum(model, q, v) -> np.ndarray:
@@ -130,8 +130,8 @@ def centroidal_momentum_matrix(model, q, v=None):
     batch = batch_size(q)
     v = np.zeros(q.shape[:-1] + (model.nv,)) if v is None else as_state(model, "v", v, model.nv, batch)
     if batch is None:
-        return centroidal_kernel(model.ints, model.reals, q, v, model.nv)
-    return _centroidal_batch(model.ints, model.reals, q, v, model.nv)
+        return centroidal_kernel(*model.kernel_data[:2], q, v, model.nv)
+    return _centroidal_batch(*model.kernel_data[:2], q, v, model.nv)
 
 
 def kinetic_energy(model, q, v):
@@ -140,8 +140,8 @@ def kinetic_energy(model, q, v):
     batch = batch_size(q)
     v = as_state(model, "v", v, model.nv, batch)
     if batch is None:
-        return kinetic_energy_kernel(model.ints, model.reals, q, v)
-    return _kinetic_batch(model.ints, model.reals, q, v)
+        return kinetic_energy_kernel(*model.kernel_data[:2], q, v)
+    return _kinetic_batch(*model.kernel_data[:2], q, v)
 
 
 def potential_energy(model, q):
@@ -149,5 +149,5 @@ def potential_energy(model, q):
     (batch,) for a batch."""
     q = as_state(model, "q", q, model.nq)
     if batch_size(q) is None:
-        return potential_energy_kernel(model.ints, model.reals, model.gravity, q)
-    return _potential_batch(model.ints, model.reals, model.gravity, q)
+        return potential_energy_kernel(*model.kernel_data, q)
+    return _potential_batch(*model.kernel_data, q)

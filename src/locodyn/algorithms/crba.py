@@ -113,7 +113,7 @@ def crba(model, q) -> np.ndarray:
     q = as_state(model, "q", q, model.nq)
     M = np.empty(q.shape[:-1] + (model.nv, model.nv))
     if batch_size(q) is None:
-        crba_kernel(model.ints, model.reals, q, M)
+        crba_kernel(*model.kernel_data[:2], q, M)
     else:
-        crba_batch_kernel(model.ints, model.reals, q, M)
+        crba_batch_kernel(*model.kernel_data[:2], q, M)
     return M

@@ -70,7 +70,7 @@ def frame_jacobian(model, q, frame, reference: str = "body") -> np.ndarray:
     q = as_state(model, "q", q, model.nq)
     f = model.frame_index(frame)
     J = np.empty(q.shape[:-1] + (6, model.nv))
-    args = (model.ints, model.reals, q, int(model.frame_bodies[f]), model.frame_rotations[f],
+    args = (*model.kernel_data[:2], q, int(model.frame_bodies[f]), model.frame_rotations[f],
             model.frame_translations[f], REFERENCES[reference], J)
     if batch_size(q) is None:
         jacobian_kernel(*args)

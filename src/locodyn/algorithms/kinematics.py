@@ -131,9 +131,9 @@ def forward_kinematics(model, q) -> np.ndarray:
     q = as_state(model, "q", q, model.nq)
     W_H_B = np.empty(q.shape[:-1] + (model.nbodies, 4, 4))
     if batch_size(q) is None:
-        _fk(model.ints, model.reals, q, W_H_B)
+        _fk(*model.kernel_data[:2], q, W_H_B)
     else:
-        _fk_batch(model.ints, model.reals, q, W_H_B)
+        _fk_batch(*model.kernel_data[:2], q, W_H_B)
     return W_H_B
 
 

@@ -275,7 +275,7 @@ def locomotion_dynamics(model, q, v, joint_acc, fext=None, passive=None, passive
     qdd = np.empty(lead + (model.nv,))
     tau = np.empty(lead + (model.nv,))
     wrenches = np.empty(lead + (model.nbodies, 6))
-    args = (model.ints, model.reals, model.gravity, q, v, qdd_in, tau_in, imposed, fext, qdd, tau, wrenches)
+    args = (*model.kernel_data, q, v, qdd_in, tau_in, imposed, fext, qdd, tau, wrenches)
     if batch is None:
         hybrid_kernel(*args)
     else:

@@ -98,9 +98,9 @@ def rnea(model, q, v, a, fext=None) -> np.ndarray:
     fext = as_fext(model, fext, batch)
     tau = np.empty(v.shape)
     if batch is None:
-        rnea_kernel(model.ints, model.reals, model.gravity, q, v, a, fext, tau)
+        rnea_kernel(*model.kernel_data, q, v, a, fext, tau)
     else:
-        rnea_batch_kernel(model.ints, model.reals, model.gravity, q, v, a, fext, tau)
+        rnea_batch_kernel(*model.kernel_data, q, v, a, fext, tau)
     return tau
 
 

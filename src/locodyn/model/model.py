@@ -71,6 +71,8 @@ class Model:
         frame_names, frame_bodies, frame_rotations, frame_translations: named frames (every body
             has one of its own name, at its origin) and their placement in their body.
         gravity: (3,) m/s² in the world frame.
+        ints, reals: the packed per-body arrays read by the Numba kernels (layout at the top of
+            this module); ``kernel_data`` = (ints, reals, gravity) as handed to them (private).
     """
 
     name: str
@@ -98,6 +100,7 @@ class Model:
     idx_v: np.ndarray = field(init=False, repr=False)
     ints: np.ndarray = field(init=False, repr=False)
     reals: np.ndarray = field(init=False, repr=False)
+    kernel_data: tuple = field(init=False, repr=False)
 
     def __post_init__(self):
         nb = len(self.body_names)
@@ -132,8 +135,14 @@ class Model:
         set_(self, "nv", int(nv_j.sum()))
         set_(self, "idx_q", _frozen(idx_q, np.int64))
         set_(self, "idx_v", _frozen(idx_v, np.int64))
-        set_(self, "ints", _frozen(ints, np.int64))
-        set_(self, "reals", _frozen(reals))
+        # the kernels get writable arrays (Numba dispatches on read-only arrays about 0.15 µs
+        # slower each); the public attributes are read-only views of the same memory
+        gravity = np.array(self.gravity, dtype=np.float64)
+        set_(self, "kernel_data", (ints, reals, gravity))
+        set_(self, "ints", ints.view())
+        set_(self, "reals", reals.view())
+        self.ints.setflags(write=False)
+        self.reals.setflags(write=False)
 
     # --- sizes and look-ups ---------------------------------------------------------
 
