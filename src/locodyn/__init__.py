@@ -6,7 +6,16 @@ Conventions: SI units; poses are body frames in the world; twists and wrenches a
 
 __version__ = "0.1.0"
 
+import os as _os
+
+# Batched calls run Numba prange loops on its OpenMP layer. OpenMP threads that spin while they
+# wait make a parallel batch slower than one thread as soon as another process holds a core
+# (measured: 2.5x slower on this 2-core machine under load); passive waiting costs nothing
+# measurable on a batch. A value the user set is kept.
+_os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+
 from locodyn.algorithms import (
+    GeometricPhase,
     aba,
     center_of_mass,
     centroidal_momentum,
@@ -16,8 +25,11 @@ from locodyn.algorithms import (
     frame_jacobian,
     frame_pose,
     generalized_gravity,
+    geometric_phase,
     kinetic_energy,
+    locked_inertia,
     locomotion_dynamics,
+    mechanical_connection,
     LocomotionResult,
     nonlinear_effects,
     potential_energy,
@@ -26,12 +38,18 @@ from locodyn.algorithms import (
 from locodyn.errors import ModelError
 from locodyn.model import Model, ModelBuilder, load_urdf
 from locodyn.model.builtin import available as available_models, load
+from locodyn.sim import Trajectory, simulate
+from locodyn import forces, gaits  # noqa: E402  (subpackages: locodyn.gaits.sinusoid, ...)
 
 __all__ = [
+    "GeometricPhase",
     "Model",
     "ModelBuilder",
     "ModelError",
+    "Trajectory",
     "__version__",
+    "forces",
+    "gaits",
     "aba",
     "available_models",
     "center_of_mass",
@@ -42,12 +60,16 @@ __all__ = [
     "frame_jacobian",
     "frame_pose",
     "generalized_gravity",
+    "geometric_phase",
     "kinetic_energy",
     "load",
     "load_urdf",
+    "locked_inertia",
     "locomotion_dynamics",
     "LocomotionResult",
+    "mechanical_connection",
     "nonlinear_effects",
     "potential_energy",
     "rnea",
+    "simulate",
 ]

@@ -11,6 +11,7 @@ from locodyn.algorithms.centroidal import (
     kinetic_energy,
     potential_energy,
 )
+from locodyn.algorithms.connection import GeometricPhase, geometric_phase, locked_inertia, mechanical_connection
 from locodyn.algorithms.crba import crba
 from locodyn.algorithms.jacobians import frame_jacobian
 from locodyn.algorithms.kinematics import forward_kinematics, frame_pose
@@ -18,6 +19,7 @@ from locodyn.algorithms.locomotion import LocomotionResult, locomotion_dynamics
 from locodyn.algorithms.rnea import generalized_gravity, nonlinear_effects, rnea
 
 __all__ = [
+    "GeometricPhase",
     "aba",
     "center_of_mass",
     "centroidal_momentum",
@@ -26,8 +28,11 @@ __all__ = [
     "forward_kinematics",
     "frame_jacobian",
     "frame_pose",
+    "geometric_phase",
     "generalized_gravity",
     "kinetic_energy",
+    "locked_inertia",
+    "mechanical_connection",
     "locomotion_dynamics",
     "LocomotionResult",
     "nonlinear_effects",
