@@ -1,0 +1,40 @@
+"""The Numba kernel that evaluates a bound force program (see :mod:`locodyn.forces.base`).
+
+Op codes (``ops = [K, (code, offset, arg0, arg1) × K]``):
+
+=============  ==================================================================================
+GRAVITY (1)    :class:`~locodyn.forces.gravity.Gravity`: params = g (3), then (m, c (3)) per body
+VISCOUS_DRAG   :class:`~locodyn.forces.drag.ViscousDrag`: params = (c_l, c_a), then c (3) per body
+(2)
+=============  ==================================================================================
+
+To add a model: give it a code, a kernel ``kernel(params, offset, ..., out)`` that *adds* its
+wrenches to ``out``, and a branch below.
+"""
+
+from numba import njit
+
+from locodyn.forces.base import HEADER, O_CODE, O_OFFSET, OP_WIDTH
+from locodyn.forces.drag import VISCOUS_DRAG, drag_kernel
+from locodyn.forces.gravity import GRAVITY, gravity_kernel
+
+
+@njit(cache=True)
+def evaluate_forces(ops, params, t, W_R_B, W_p_B, B_v_B, out):
+    """Write the external wrenches (nb, 6) of the program (ops, params) into ``out``.
+
+    t (s); W_R_B (nb, 3, 3), W_p_B (nb, 3): body poses in the world (m); B_v_B (nb, 6): body
+    twists (linear m/s, angular rad/s) in the body frames. Each wrench (N, N m) is in its body
+    frame at the body origin. No allocation: callable at every integrator stage.
+    """
+    for i in range(out.shape[0]):
+        for r in range(6):
+            out[i, r] = 0.0
+    for k in range(ops[0]):
+        b = HEADER + OP_WIDTH * k
+        code = ops[b + O_CODE]
+        o = ops[b + O_OFFSET]
+        if code == GRAVITY:
+            gravity_kernel(params, o, W_R_B, out)
+        elif code == VISCOUS_DRAG:
+            drag_kernel(params, o, B_v_B, out)

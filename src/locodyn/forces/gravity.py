@@ -1,0 +1,71 @@
+"""Uniform gravity as an external wrench model: the weight m_i g of each body at its CoM.
+
+For models built with zero gravity (``locodyn.load(name, gravity=(0, 0, 0))``, or a
+``ModelBuilder`` / URDF with ``gravity=(0, 0, 0)``). The model's own ``gravity`` is always
+applied by the dynamics algorithms (as a base acceleration −g, Featherstone's trick), so adding
+:class:`Gravity` to a model that already has gravity counts the weight twice.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from locodyn.forces.base import ForceModel, as_vector3, com_table
+
+#: op code of the instruction (see :mod:`locodyn.forces.evaluate`)
+GRAVITY = 1
+
+
+@njit(cache=True)
+def gravity_kernel(params, o, W_R_B, out):
+    """out[i] += the weight of body i as a body-frame wrench at its origin.
+
+    params[o:o+3] = g (m/s², world), then per body (m_i kg, c_i (3,) m in the body frame):
+    F_i = m_i W_R_iᵀ g,  τ_i = c_i × F_i.
+    """
+    g0, g1, g2 = params[o], params[o + 1], params[o + 2]
+    for i in range(W_R_B.shape[0]):
+        b = o + 3 + 4 * i
+        m = params[b]
+        # F = m Rᵀ g (world weight in body axes)
+        f0 = m * (W_R_B[i, 0, 0] * g0 + W_R_B[i, 1, 0] * g1 + W_R_B[i, 2, 0] * g2)
+        f1 = m * (W_R_B[i, 0, 1] * g0 + W_R_B[i, 1, 1] * g1 + W_R_B[i, 2, 1] * g2)
+        f2 = m * (W_R_B[i, 0, 2] * g0 + W_R_B[i, 1, 2] * g1 + W_R_B[i, 2, 2] * g2)
+        c0, c1, c2 = params[b + 1], params[b + 2], params[b + 3]
+        out[i, 0] += f0
+        out[i, 1] += f1
+        out[i, 2] += f2
+        # τ = c × F (moment about the body origin of a force applied at the CoM)
+        out[i, 3] += c1 * f2 - c2 * f1
+        out[i, 4] += c2 * f0 - c0 * f2
+        out[i, 5] += c0 * f1 - c1 * f0
+
+
+class Gravity(ForceModel):
+    """The weight of every body, m_i g applied at its centre of mass.
+
+    Args:
+        g: (3,) gravitational acceleration in the world frame (m/s²), default (0, 0, −9.81).
+
+    Wrench on body i (body frame, at its origin): F_i = m_i W_R_iᵀ g, τ_i = c_i × F_i, with
+    c_i its CoM in the body frame. Meant for models built with zero gravity: the model's own
+    ``gravity`` is always applied by the dynamics, so do not use both (that doubles the weight).
+    """
+
+    def __init__(self, g=(0.0, 0.0, -9.81)):
+        self.g = as_vector3("Gravity: g", g)
+
+    def instruction(self, model):
+        return GRAVITY, np.concatenate([self.g, com_table(model).reshape(-1)]), 0, 0
+
+    def wrenches(self, model, t, W_H_B, B_v_B):
+        out = np.zeros((model.nbodies, 6))
+        for i in range(model.nbodies):
+            F = model.masses[i] * (W_H_B[i, :3, :3].T @ self.g)
+            out[i, :3] = F
+            out[i, 3:] = np.cross(model.coms[i], F)
+        return out
+
+    def __repr__(self):
+        return f"Gravity(g={tuple(self.g.tolist())})"

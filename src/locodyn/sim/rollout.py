@@ -1,0 +1,223 @@
+"""The rollout loop: from (q0, v0) along an output time grid, one Numba kernel for the whole run.
+
+:func:`rollout_kernel` is the fast path (compiled gait and force programs, constant torques:
+no Python call per step). :func:`rollout_python` is the documented slow path for Python
+callables (gait, τ(t, q, v), forces): the same loop, in Python, calling the same compiled
+stage pieces (:mod:`locodyn.sim.stage`) with the callables in between.
+
+Output grid: the fixed-step methods take one step per output interval (h = t_{k+1} − t_k). The
+adaptive method takes as many steps as its error control needs inside each interval, the last
+one clipped to land on t_{k+1} (step clipping, no dense output), so every output is a step point.
+At every output time the dynamics is evaluated once at the state (the first stage of the next
+step), which gives the recorded base acceleration, torques and wrenches.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from locodyn.sim.integrators import (
+    MAX_ATTEMPTS,
+    MIN_STEP_FRACTION,
+    base_exp,
+    combine,
+    next_step,
+    stage_point,
+)
+from locodyn.sim.stage import (
+    assemble,
+    body_state,
+    compiled_forces,
+    dynamics,
+    impose,
+    passive_torques,
+    record,
+    restart,
+    stage,
+)
+
+#: status codes returned by the rollouts
+OK, TOO_MANY_STEPS, STEP_UNDERFLOW = 0, 1, 2
+
+
+@njit(cache=True)
+def _advance(sys, q_n, Y1, Y0):
+    """g_n ← g_n exp(Θ₁), Y0 ← (0, r₁, v₁): the new step start."""
+    q_old = q_n.copy()
+    base_exp(sys.base_type, q_old, Y1[: sys.nvb], q_n)
+    for r in range(Y0.shape[0]):
+        Y0[r] = Y1[r]
+    for r in range(sys.nvb):
+        Y0[r] = 0.0
+
+
+@njit(cache=True)
+def rollout_kernel(sys, A, b, c, e, order, adaptive, rtol, atol, h0, times, q0, v0, w,
+                   Q, V, BASE_ACC, TAU, WRENCHES, KE, PE, stats):
+    """Integrate from (q0, v0) at times[0] and write every output row k at times[k].
+
+    A, b, c, e, order: the tableau (:func:`locodyn.sim.integrators.tableau`); ``adaptive``: use
+    e for error control with rtol, atol, first trial step h0 (s). ``stats`` (4,) int64 receives
+    (accepted steps, rejected steps, stage evaluations, time index of a failure). Returns a status.
+    """
+    s = b.shape[0]
+    nY = sys.nvb + sys.nj + v0.shape[0]
+    K = np.empty((s, nY))
+    Y0 = np.zeros(nY)
+    Ys = np.empty(nY)
+    Y1 = np.empty(nY)
+    q_n = q0.copy()
+    for j in range(sys.nj):
+        Y0[sys.nvb + j] = q0[sys.nqb + j]
+    for k in range(v0.shape[0]):
+        Y0[sys.nvb + sys.nj + k] = v0[k]
+    h = h0
+    span = times[times.shape[0] - 1] - times[0]
+    for k in range(times.shape[0]):
+        t = times[k]
+        # the dynamics at the output state: recorded, and the first stage of the next step
+        stage(sys, t, q_n, Y0, w, K[0])
+        stats[2] += 1
+        record(sys, k, w, Q, V, BASE_ACC, TAU, WRENCHES, KE, PE)
+        restart(sys, w, Y0)
+        if k == times.shape[0] - 1:
+            break
+        t_next = times[k + 1]
+        tc = t
+        fresh = True
+        attempts = 0
+        while tc < t_next:
+            rem = t_next - tc
+            clipped = (not adaptive) or h >= rem
+            hh = rem if clipped else h
+            if not fresh:
+                stage(sys, tc, q_n, Y0, w, K[0])
+                stats[2] += 1
+                restart(sys, w, Y0)
+                fresh = True
+            # stages i = 1 … s−1 at t + c_i h, Y0 + h Σ_j a_ij K_j
+            for i in range(1, s):
+                stage_point(Y0, K, A, i, hh, Ys)
+                stage(sys, tc + c[i] * hh, q_n, Ys, w, K[i])
+            stats[2] += s - 1
+            err = combine(Y0, K, b, e, hh, sys.integrated, rtol, atol, Y1)
+            attempts += 1
+            if not adaptive or err <= 1.0:
+                tc = t_next if clipped else tc + hh
+                _advance(sys, q_n, Y1, Y0)
+                fresh = False
+                stats[0] += 1
+                if adaptive:
+                    hn = next_step(hh, err, order)
+                    h = max(hn, h) if clipped else hn
+            else:
+                stats[1] += 1
+                h = next_step(hh, err, order)
+                if h < MIN_STEP_FRACTION * span:
+                    stats[3] = k
+                    return STEP_UNDERFLOW
+            if attempts > MAX_ATTEMPTS:
+                stats[3] = k
+                return TOO_MANY_STEPS
+    return OK
+
+
+def rollout_python(sys, tab, adaptive, rtol, atol, h0, times, q0, v0, w, out, stats,
+                   gait=None, tau=None, forces=(), compiled_forces_on=False):
+    """The slow path: :func:`rollout_kernel`'s loop in Python, for Python callables.
+
+    ``gait``: an object with ``evaluate(t) -> (r, ṙ, r̈)`` or None; ``tau``: ``tau(t, q, v) ->
+    (nj,)`` added to the passive joints' torques, or None; ``forces``: callables
+    ``f(t, W_H_B (nb, 4, 4), B_v_B (nb, 6)) -> (nb, 6)`` added to the compiled force program
+    (run when ``compiled_forces_on``). ``out`` = (Q, V, BASE_ACC, TAU, WRENCHES, KE, PE).
+    """
+    A, b, c, e, order = tab
+    nb = sys.ints.shape[0]
+    nvb, nj = sys.nvb, sys.nj
+    use_fext = compiled_forces_on or bool(forces)
+
+    def stage_py(t, q_n, Y, dY):
+        assemble(sys, q_n, Y, w.q, w.v)
+        if gait is not None:
+            r, rd, rdd = gait.evaluate(t)
+            impose(sys, r, rd, rdd, w.q, w.v, w.qdd_in)
+        passive_torques(sys, w.q, w.v, w.tau_in)
+        if tau is not None:
+            w.tau_in[nvb:] += _checked(tau(t, w.q.copy(), w.v.copy()), (nj,), "tau(t, q, v)", t)
+        if compiled_forces_on:
+            compiled_forces(sys, t, w.q, w.v, w.fext)
+        else:
+            w.fext[:] = 0.0
+        if forces:
+            W_R_B, W_p_B, B_v_B = body_state(sys, w.q, w.v)
+            W_H_B = np.zeros((nb, 4, 4))
+            W_H_B[:, :3, :3] = W_R_B
+            W_H_B[:, :3, 3] = W_p_B
+            W_H_B[:, 3, 3] = 1.0
+            for f in forces:
+                w.fext[:] += _checked(f(t, W_H_B.copy(), B_v_B.copy()), (nb, 6), f"force {f!r}", t)
+        dynamics(sys, Y, w, use_fext, dY)
+
+    s = b.shape[0]
+    nY = nvb + nj + v0.shape[0]
+    K = np.empty((s, nY))
+    Y0 = np.zeros(nY)
+    Y0[nvb:nvb + nj] = q0[sys.nqb:]
+    Y0[nvb + nj:] = v0
+    Ys, Y1 = np.empty(nY), np.empty(nY)
+    q_n = q0.copy()
+    h = h0
+    span = times[-1] - times[0]
+    for k in range(times.shape[0]):
+        t = float(times[k])
+        stage_py(t, q_n, Y0, K[0])
+        stats[2] += 1
+        record(sys, k, w, *out)
+        restart(sys, w, Y0)
+        if k == times.shape[0] - 1:
+            break
+        t_next = float(times[k + 1])
+        tc, fresh, attempts = t, True, 0
+        while tc < t_next:
+            rem = t_next - tc
+            clipped = (not adaptive) or h >= rem
+            hh = rem if clipped else h
+            if not fresh:
+                stage_py(tc, q_n, Y0, K[0])
+                stats[2] += 1
+                restart(sys, w, Y0)
+                fresh = True
+            for i in range(1, s):
+                stage_point(Y0, K, A, i, hh, Ys)
+                stage_py(tc + c[i] * hh, q_n, Ys, K[i])
+            stats[2] += s - 1
+            err = combine(Y0, K, b, e, hh, sys.integrated, rtol, atol, Y1)
+            attempts += 1
+            if not adaptive or err <= 1.0:
+                tc = t_next if clipped else tc + hh
+                _advance(sys, q_n, Y1, Y0)
+                fresh = False
+                stats[0] += 1
+                if adaptive:
+                    hn = next_step(hh, err, order)
+                    h = max(hn, h) if clipped else hn
+            else:
+                stats[1] += 1
+                h = next_step(hh, err, order)
+                if h < MIN_STEP_FRACTION * span:
+                    stats[3] = k
+                    return STEP_UNDERFLOW
+            if attempts > MAX_ATTEMPTS:
+                stats[3] = k
+                return TOO_MANY_STEPS
+    return OK
+
+
+def _checked(value, shape, label, t):
+    a = np.asarray(value, dtype=np.float64)
+    if a.shape != shape:
+        raise ValueError(f"{label} at t = {t} returned shape {a.shape}, expected {shape}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{label} at t = {t} returned non-finite values")
+    return a

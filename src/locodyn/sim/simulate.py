@@ -1,0 +1,269 @@
+"""``simulate``: argument checks, the packing of the problem into flat arrays, and the choice
+between the compiled rollout and the Python slow path."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from locodyn.forces.base import BoundForces, ForceModel, bind_forces
+from locodyn.gaits.program import Gait, as_gait
+from locodyn.model.model import Model
+from locodyn.sim.integrators import INTEGRATORS, tableau
+from locodyn.sim.rollout import OK, STEP_UNDERFLOW, rollout_kernel, rollout_python
+from locodyn.sim.stage import System, make_work
+from locodyn.sim.trajectory import Trajectory
+
+#: relative tolerance on |quaternion| = 1 in q0 (it is then normalised exactly)
+QUAT_NORM_TOL = 1e-6
+#: default tolerances of the adaptive integrator
+DEFAULT_RTOL, DEFAULT_ATOL = 1e-8, 1e-10
+
+
+def simulate(model, q0, v0, *, duration, dt, gait=None, imposed=None, tau=None, stiffness=0.0, damping=0.0,
+             rest=0.0, forces=(), integrator="rk4", rtol=None, atol=None) -> Trajectory:
+    """Simulate a mobile multibody system with imposed (gait-driven) and passive joints.
+
+    Args:
+        model: the Model (free, planar or fixed base).
+        q0: (nq,) initial configuration (free base [p, quaternion (w, x, y, z), joints]).
+        v0: (nv,) initial velocity (base twist η in the base frame, joint rates).
+        duration: simulated time (s) > 0; dt: output spacing (s) > 0 — and the step of the
+            fixed-step integrators. Outputs at t = 0, dt, 2 dt, …, the last one at ``duration``.
+        gait: None (every joint passive: forward dynamics) or a :class:`~locodyn.gaits.Gait` (a
+            Python callable ``f(t) -> (r, ṙ, r̈)`` works too, with ``imposed``, on the slow path).
+            The imposed joints follow it exactly at every stage and output time; their entries
+            of q0 and v0 are overwritten by it.
+        imposed: names of the joints the gait drives, in the order of its outputs; default the
+            gait's ``joint_names``, else the first ``gait.n`` joints in model order.
+        tau: torques added on the passive joints: None, an (nj,) array (constant; N m or N), or a
+            callable ``tau(t, q, v) -> (nj,)`` (slow path). Entries of imposed joints are ignored.
+        stiffness, damping, rest: the spring–damper law τ = −k (r − r₀) − c ṙ of the passive
+            joints: each a scalar, an (nj,) array (joint order) or a dict {joint name: value};
+            k in N m/rad (N/m), c in N m s/rad (N s/m), r₀ in rad (m). Ignored on imposed joints.
+        forces: external wrench models — a :class:`~locodyn.forces.ForceModel` (compiled), a
+            BoundForces, or a callable ``f(t, W_H_B (nb, 4, 4), B_v_B (nb, 6)) -> (nb, 6)`` of
+            body-frame wrenches at the body origins (slow path); one or a sequence. The model's
+            own gravity is always applied: do not add ``Gravity`` to a model that has gravity.
+        integrator: "rk4" (Runge–Kutta–Munthe-Kaas, order 4), "euler" (explicit Euler on the
+            group, order 1) or "adaptive" (RKMK Dormand–Prince 5(4) with error control on the
+            flat coordinates (Θ, r, v) of the integrated components, its steps clipped to land on
+            every output time).
+        rtol, atol: tolerances of "adaptive" (defaults 1e-8, 1e-10); not for the others.
+
+    Returns:
+        a :class:`Trajectory`. With only compiled parts (program gait, ForceModels, constant τ)
+        the whole rollout is one Numba kernel; Python callables run the same loop in Python.
+    """
+    if not isinstance(model, Model):
+        raise TypeError(f"model: expected a locodyn Model, found {type(model).__name__}")
+    q0 = _initial_q(model, q0)
+    v0 = _vector(model, "v0", v0, model.nv)
+    times = _times(duration, dt)
+    if integrator not in INTEGRATORS:
+        raise ValueError(f"integrator must be one of {list(INTEGRATORS)}, found {integrator!r}")
+    adaptive = integrator == "adaptive"
+    if not adaptive and (rtol is not None or atol is not None):
+        raise ValueError(f"rtol and atol apply to integrator='adaptive' only, not {integrator!r}")
+    rtol = _positive("rtol", DEFAULT_RTOL if rtol is None else rtol)
+    atol = _positive("atol", DEFAULT_ATOL if atol is None else atol)
+    gait, names = _gait(model, gait, imposed)
+    nj = model.nv - model.nv_base
+    is_imposed = np.zeros(nj, dtype=np.bool_)
+    for name in names:
+        is_imposed[model.joint_names.index(name)] = True
+    passive = ~is_imposed
+    k = _per_joint(model, "stiffness", stiffness, is_imposed) * passive
+    c = _per_joint(model, "damping", damping, is_imposed) * passive
+    r0 = _per_joint(model, "rest", rest, is_imposed) * passive
+    tau_fn, tau0 = None, np.zeros(nj)
+    if callable(tau):
+        tau_fn = tau
+    elif tau is not None:
+        tau0 = _vector(model, "tau", tau, nj) * passive
+    compiled, python_forces = _forces(model, forces)
+    sys = _system(model, gait, names, is_imposed, compiled, k, r0, c, tau0)
+    tab = tableau(integrator)
+    N = times.shape[0]
+    nb, nvb = model.nbodies, model.nv_base
+    out = (np.empty((N, model.nq)), np.empty((N, model.nv)), np.empty((N, nvb)), np.empty((N, nj)),
+           np.empty((N, nb, 6)), np.empty(N), np.empty(N))
+    stats = np.zeros(4, dtype=np.int64)
+    w = make_work(model.nq, model.nv, nb, 0 if gait is None else gait.n)
+    h0 = times[1] - times[0]
+    slow = tau_fn is not None or python_forces or (gait is not None and not gait.compiled)
+    if slow:
+        status = rollout_python(sys, tab, adaptive, rtol, atol, h0, times, q0, v0, w, out, stats, gait=gait,
+                                tau=tau_fn, forces=python_forces, compiled_forces_on=sys.force_ops[0] > 0)
+    else:
+        A, b, cc, e, order = tab
+        status = rollout_kernel(sys, A, b, cc, e, order, adaptive, rtol, atol, h0, times, q0, v0, w, *out, stats)
+    if status != OK:
+        why = "its step size fell below the floor" if status == STEP_UNDERFLOW else "it took too many steps"
+        raise RuntimeError(f"simulate: the adaptive integrator failed after t = {times[stats[3]]:g} s ({why}); "
+                           f"loosen rtol/atol or check the model and inputs")
+    Q = out[0]
+    if not np.all(np.isfinite(Q)) or not np.all(np.isfinite(out[1])):
+        bad = int(np.flatnonzero(~np.isfinite(Q).all(axis=1) | ~np.isfinite(out[1]).all(axis=1))[0])
+        raise RuntimeError(f"simulate: the state became non-finite at t = {times[bad]:g} s "
+                           f"(integrator {integrator!r}, dt = {dt}); try a smaller dt")
+    return Trajectory(times, Q, out[1], out[2], out[3], out[4], out[5], out[6], tuple(model.joint_names),
+                      tuple(names), model.name, model.base, integrator,
+                      {"steps": int(stats[0]), "rejected": int(stats[1]), "evaluations": int(stats[2])})
+
+
+# --- argument checks ---------------------------------------------------------------------
+
+
+def _vector(model, label, x, size):
+    try:
+        a = np.array(x, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"{label}: expected {size} numbers for model {model.name!r}, found {x!r}") from None
+    if a.shape != (size,):
+        raise ValueError(f"{label}: expected shape ({size},) for model {model.name!r}, found {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{label}: entries must be finite, found {a.tolist()}")
+    return a
+
+
+def _initial_q(model, q0):
+    q0 = _vector(model, "q0", q0, model.nq)
+    if model.base == "free":
+        n = np.linalg.norm(q0[3:7])
+        if abs(n - 1.0) > QUAT_NORM_TOL:
+            raise ValueError(f"q0: the base quaternion q0[3:7] = {q0[3:7].tolist()} must have unit norm, "
+                             f"found {n}")
+        q0[3:7] /= n
+    return q0
+
+
+def _times(duration, dt):
+    for label, x in (("duration", duration), ("dt", dt)):
+        if not isinstance(x, (int, float, np.integer, np.floating)) or not math.isfinite(x) or x <= 0:
+            raise ValueError(f"{label} must be a finite number > 0 (s), found {x!r}")
+    if dt > duration:
+        raise ValueError(f"dt = {dt} s must not exceed duration = {duration} s")
+    n = math.ceil(duration / dt - 1e-9)
+    times = dt * np.arange(n + 1, dtype=np.float64)
+    times[-1] = duration
+    return times
+
+
+def _positive(label, x):
+    try:
+        x = float(x)
+    except (TypeError, ValueError):
+        raise ValueError(f"{label} must be a finite number > 0, found {x!r}") from None
+    if not math.isfinite(x) or x <= 0.0:
+        raise ValueError(f"{label} must be a finite number > 0, found {x!r}")
+    return x
+
+
+def _gait(model, gait, imposed):
+    """(Gait or None, names of the imposed joints in gait-output order)."""
+    if gait is None:
+        if imposed is not None:
+            raise ValueError("imposed: names the joints a gait drives, but gait is None")
+        return None, ()
+    if imposed is not None:
+        if isinstance(imposed, str):
+            imposed = (imposed,)
+        imposed = tuple(imposed)
+    try:
+        gait = as_gait(gait, None if isinstance(gait, Gait) else (len(imposed) if imposed else None))
+    except ValueError as exc:
+        raise ValueError(f"gait: {exc}") from None
+    nj = model.nv - model.nv_base
+    if imposed is None:
+        if gait.joint_names is not None:
+            imposed = tuple(gait.joint_names)
+        elif gait.n > nj:
+            raise ValueError(f"gait: drives {gait.n} joints but model {model.name!r} has {nj}")
+        else:
+            imposed = tuple(model.joint_names[: gait.n])
+    elif gait.joint_names is not None and tuple(gait.joint_names) != imposed:
+        raise ValueError(f"imposed: {list(imposed)} differs from the gait's joint_names {list(gait.joint_names)}")
+    if len(imposed) != gait.n:
+        raise ValueError(f"imposed: {len(imposed)} joint names for a gait of {gait.n} outputs")
+    for name in imposed:
+        if name not in model.joint_names:
+            raise ValueError(f"imposed: model {model.name!r} has no joint {name!r}; joints: {list(model.joint_names)}")
+    if len(set(imposed)) != len(imposed):
+        raise ValueError(f"imposed: repeated joint names in {list(imposed)}")
+    return gait, imposed
+
+
+def _per_joint(model, label, value, is_imposed):
+    """A spring–damper parameter as an (nj,) array: scalar, (nj,) array or {name: value}."""
+    nj = is_imposed.shape[0]
+    if isinstance(value, dict):
+        out = np.zeros(nj)
+        for name, x in value.items():
+            if name not in model.joint_names:
+                raise ValueError(f"{label}: model {model.name!r} has no joint {name!r}; "
+                                 f"joints: {list(model.joint_names)}")
+            j = model.joint_names.index(name)
+            if is_imposed[j]:
+                raise ValueError(f"{label}: joint {name!r} is imposed by the gait; a spring–damper acts on "
+                                 f"passive joints only")
+            out[j] = _finite(label, x)
+        return out
+    a = np.asarray(value, dtype=np.float64) if not isinstance(value, str) else None
+    if a is None or a.shape not in ((), (nj,)):
+        raise ValueError(f"{label}: expected a scalar, ({nj},) or a dict {{joint name: value}}, found {value!r}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{label}: entries must be finite, found {value!r}")
+    return np.broadcast_to(a, (nj,)).astype(np.float64)
+
+
+def _finite(label, x):
+    try:
+        x = float(x)
+    except (TypeError, ValueError):
+        raise ValueError(f"{label}: expected a finite number, found {x!r}") from None
+    if not math.isfinite(x):
+        raise ValueError(f"{label}: expected a finite number, found {x!r}")
+    return x
+
+
+def _forces(model, forces):
+    """(BoundForces of the compiled models, list of Python callables)."""
+    if forces is None:
+        forces = ()
+    if isinstance(forces, (ForceModel, BoundForces)) or (callable(forces) and not isinstance(forces, (list, tuple))):
+        forces = (forces,)
+    compiled, python = [], []
+    for f in forces:
+        if isinstance(f, ForceModel):
+            compiled.append(f)
+        elif isinstance(f, BoundForces):
+            if f.model is not model:
+                raise ValueError(f"forces: {f!r} is bound to another model than {model.name!r}")
+            compiled.extend(f.models)
+        elif callable(f):
+            python.append(f)
+        else:
+            raise TypeError(f"forces: expected ForceModel instances or callables f(t, W_H_B, B_v_B), "
+                            f"found {type(f).__name__}")
+    return bind_forces(model, compiled), python
+
+
+def _system(model, gait, names, is_imposed, bound, k, r0, c, tau0) -> System:
+    nqb, nvb = model.nq_base, model.nv_base
+    nj = model.nv - nvb
+    mask = np.zeros(model.nbodies, dtype=np.bool_)
+    mask[1:] = is_imposed
+    idx = np.array([model.joint_names.index(n) for n in names], dtype=np.int64)
+    integrated = np.concatenate([np.ones(nvb, dtype=np.bool_), ~is_imposed, np.ones(nvb, dtype=np.bool_),
+                                 ~is_imposed])
+    if gait is not None and gait.compiled:
+        ops, params = np.array(gait.ops, dtype=np.int64), np.array(gait.params, dtype=np.float64)
+    else:
+        ops, params = np.zeros(2, dtype=np.int64), np.zeros(0)
+    return System(np.array(model.ints), np.array(model.reals), np.array(model.gravity, dtype=np.float64),
+                  int(model.joint_types[0]), nqb, nvb, nj, mask, ops, params, nqb + idx, nvb + idx,
+                  np.array(bound.ops, dtype=np.int64), np.array(bound.params, dtype=np.float64),
+                  np.ascontiguousarray(k), np.ascontiguousarray(r0), np.ascontiguousarray(c),
+                  np.ascontiguousarray(tau0), integrated)
