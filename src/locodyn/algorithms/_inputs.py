@@ -1,8 +1,13 @@
 """Argument checks shared by the public algorithm functions (shapes, dtype, batches)."""
 
 import numpy as np
+from numba import njit
 
-_F64 = np.dtype(np.float64)
+from locodyn.model.model import I_IQ, I_IV, I_NQ, I_NV
+
+ND = np.ndarray
+F64 = np.dtype(np.float64)
+_F64 = F64
 EMPTY_FEXT = np.zeros((0, 6))
 EMPTY_FEXT_BATCH = np.zeros((0, 0, 6))
 
@@ -45,3 +50,11 @@ def as_fext(model, fext, batch: int | None):
             f"{model.name!r}, found {arr.shape}"
         )
     return arr
+
+
+@njit(cache=True, inline="always")
+def sizes_match(ints, q, v):
+    """True when q (nq,) and v (nv,) fit the model of the packed ``ints`` (the kernels' own
+    guard on the fast path, which skips the Python-side shape checks)."""
+    last = ints.shape[0] - 1
+    return q.shape[0] == ints[last, I_IQ] + ints[last, I_NQ] and v.shape[0] == ints[last, I_IV] + ints[last, I_NV]

@@ -7,7 +7,7 @@ joint to the world), in body frames with (linear, angular) ordering.
 import numpy as np
 from numba import njit, prange
 
-from locodyn.algorithms._inputs import as_fext, as_state, batch_size
+from locodyn.algorithms._inputs import EMPTY_FEXT, F64, ND, as_fext, as_state, batch_size, sizes_match
 from locodyn.algorithms._spatial import (
     add_congruence_to_parent,
     add_cross_force,
@@ -24,7 +24,9 @@ from locodyn.model.model import I_IV, I_NV, I_PARENT, R_INERTIA, R_S
 @njit(cache=True)
 def aba_kernel(ints, reals, gravity, q, v, tau, fext, qdd):
     """Write v̇ (nv,) for one state into ``qdd``; ``fext`` (nb, 6) body-frame wrenches or an
-    empty (0, 6) array."""
+    empty (0, 6) array. Returns False (computing nothing) when the sizes do not fit the model."""
+    if not (sizes_match(ints, q, v) and tau.shape[0] == v.shape[0] and qdd.shape[0] == v.shape[0]):
+        return False
     nb = ints.shape[0]
     P_R_B, P_p_B = local_transforms(ints, reals, q)
     nu = np.zeros((nb, 6))
@@ -139,6 +141,7 @@ def aba_kernel(ints, reals, gravity, q, v, tau, fext, qdd):
         for k in range(nvi):
             for r in range(6):
                 acc[i, r] += reals[i, R_S + 6 * r + k] * qdd[iv + k]
+    return True
 
 
 @njit(cache=True, parallel=True)
@@ -164,6 +167,12 @@ def aba(model, q, v, tau, fext=None) -> np.ndarray:
         v̇ (nv,) — for a free base, η̇ in the base frame first. Batches (leading dimension on
         q, v, tau, fext) give (batch, nv).
     """
+    # fast path: one state as float64 vectors, sizes checked by the kernel
+    if (fext is None and type(q) is ND and type(v) is ND and type(tau) is ND and q.dtype is F64
+            and v.dtype is F64 and tau.dtype is F64 and q.ndim == 1 and v.ndim == 1 and tau.ndim == 1):
+        qdd = np.empty(model.nv)
+        if aba_kernel(*model.kernel_data, q, v, tau, EMPTY_FEXT, qdd):
+            return qdd
     q = as_state(model, "q", q, model.nq)
     batch = batch_size(q)
     v = as_state(model, "v", v, model.nv, batch)

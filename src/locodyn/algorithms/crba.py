@@ -7,10 +7,11 @@ column block F = I^c_i S_i carried up the support chain.
 import numpy as np
 from numba import njit, prange
 
-from locodyn.algorithms._inputs import as_state, batch_size
+from locodyn.algorithms._inputs import F64, ND, as_state, batch_size
 from locodyn.algorithms.kinematics import local_transforms
-from locodyn.algorithms._spatial import add_force_to_parent, add_rigid_inertia_to_parent, rigid_inertia_apply
-from locodyn.model.model import I_IV, I_NV, I_PARENT, N_RIGID, R_RIGID, R_S
+from locodyn.algorithms._spatial import add_rigid_inertia_to_parent, rigid_inertia_apply
+from locodyn.model.joints import REVOLUTE
+from locodyn.model.model import I_IV, I_NV, I_PARENT, I_TYPE, N_RIGID, R_AXIS, R_RIGID, R_S
 
 
 @njit(cache=True)
@@ -78,22 +79,37 @@ def crba_kernel(ints, reals, q, M):
                 for r in range(6):
                     s += reals[i, R_S + 6 * r + kk] * F[k, r]
                 M[iv + kk, iv + k] = s
-        # M_ji = S_jᵀ X…ᵀ F for every ancestor j, and M_ij = M_jiᵀ   (eq. 6.21)
-        j = i
-        while ints[j, I_PARENT] >= 0:
-            for k in range(nvi):
-                G[:] = 0.0
-                add_force_to_parent(P_R_B[j], P_p_B[j], F[k], G)
-                F[k] = G
-            j = ints[j, I_PARENT]
-            jv = ints[j, I_IV]
-            for k in range(nvi):
+        # M_ji = S_jᵀ X…ᵀ F for every ancestor j, and M_ij = M_jiᵀ   (eq. 6.21); the column is
+        # carried in scalars (the inner loop of an O(n²) walk)
+        for k in range(nvi):
+            f0, f1, f2, f3, f4, f5 = F[k, 0], F[k, 1], F[k, 2], F[k, 3], F[k, 4], F[k, 5]
+            col = iv + k
+            j = i
+            while ints[j, I_PARENT] >= 0:
+                # f ← Ad_{g_λ,j}⁻ᵀ f = (R F, p × R F + R τ)
+                R = P_R_B[j]
+                p0, p1, p2 = P_p_B[j, 0], P_p_B[j, 1], P_p_B[j, 2]
+                F0 = R[0, 0] * f0 + R[0, 1] * f1 + R[0, 2] * f2
+                F1 = R[1, 0] * f0 + R[1, 1] * f1 + R[1, 2] * f2
+                F2 = R[2, 0] * f0 + R[2, 1] * f1 + R[2, 2] * f2
+                T0 = p1 * F2 - p2 * F1 + R[0, 0] * f3 + R[0, 1] * f4 + R[0, 2] * f5
+                T1 = p2 * F0 - p0 * F2 + R[1, 0] * f3 + R[1, 1] * f4 + R[1, 2] * f5
+                T2 = p0 * F1 - p1 * F0 + R[2, 0] * f3 + R[2, 1] * f4 + R[2, 2] * f5
+                f0, f1, f2, f3, f4, f5 = F0, F1, F2, T0, T1, T2
+                j = ints[j, I_PARENT]
+                jv = ints[j, I_IV]
+                if ints[j, I_TYPE] == REVOLUTE:
+                    m = reals[j, R_AXIS] * f3 + reals[j, R_AXIS + 1] * f4 + reals[j, R_AXIS + 2] * f5
+                    M[jv, col] = m
+                    M[col, jv] = m
+                    continue
+                G[0], G[1], G[2], G[3], G[4], G[5] = f0, f1, f2, f3, f4, f5
                 for kk in range(ints[j, I_NV]):
-                    s = 0.0
+                    m = 0.0
                     for r in range(6):
-                        s += reals[j, R_S + 6 * r + kk] * F[k, r]
-                    M[jv + kk, iv + k] = s
-                    M[iv + k, jv + kk] = s
+                        m += reals[j, R_S + 6 * r + kk] * G[r]
+                    M[jv + kk, col] = m
+                    M[col, jv + kk] = m
 
 
 @njit(cache=True, parallel=True)
@@ -110,6 +126,10 @@ def crba(model, q) -> np.ndarray:
     system in the base frame (𝕄 of the reference talk). ``q`` may be a batch (batch, nq),
     giving (batch, nv, nv).
     """
+    if type(q) is ND and q.dtype is F64 and q.ndim == 1 and q.shape[0] == model.nq:
+        M = np.empty((model.nv, model.nv))
+        crba_kernel(*model.kernel_data[:2], q, M)
+        return M
     q = as_state(model, "q", q, model.nq)
     M = np.empty(q.shape[:-1] + (model.nv, model.nv))
     if batch_size(q) is None:

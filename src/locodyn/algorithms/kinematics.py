@@ -8,7 +8,7 @@ from numba import njit, prange
 
 from locodyn.algorithms._inputs import as_state, batch_size
 from locodyn.algorithms._spatial import motion_to_child
-from locodyn.model.joints import joint_transform
+from locodyn.model.joints import REVOLUTE, joint_transform
 from locodyn.model.model import I_IQ, I_IV, I_NV, I_PARENT, I_TYPE, R_AXIS, R_POS, R_ROT, R_S
 
 
@@ -16,7 +16,9 @@ from locodyn.model.model import I_IQ, I_IV, I_NV, I_PARENT, I_TYPE, R_AXIS, R_PO
 def local_transforms(ints, reals, q):
     """P_R_B (nb, 3, 3), P_p_B (nb, 3): each body frame in its parent frame (the world for the base).
 
-    g_parent,i = placement_i · g_joint_i(q) (Featherstone's X_J X_T, as poses).
+    g_parent,i = placement_i · g_joint_i(q) (Featherstone's X_J X_T, as poses). Revolute joints,
+    the common case, are written out in scalars (Rodrigues, then the product with the placement);
+    the other joint types go through :func:`joint_transform`.
     """
     nb = ints.shape[0]
     P_R_B = np.empty((nb, 3, 3))
@@ -24,6 +26,24 @@ def local_transforms(ints, reals, q):
     R_j = np.empty((3, 3))
     p_j = np.empty(3)
     for i in range(nb):
+        if ints[i, I_TYPE] == REVOLUTE:
+            # R_j = I + sin θ a^ + (1 − cos θ) a^²,  p_j = 0
+            theta = q[ints[i, I_IQ]]
+            s = np.sin(theta)
+            c1 = 1.0 - np.cos(theta)
+            x, y, z = reals[i, R_AXIS], reals[i, R_AXIS + 1], reals[i, R_AXIS + 2]
+            r00, r01, r02 = 1.0 - c1 * (y * y + z * z), -s * z + c1 * x * y, s * y + c1 * x * z
+            r10, r11, r12 = s * z + c1 * x * y, 1.0 - c1 * (x * x + z * z), -s * x + c1 * y * z
+            r20, r21, r22 = -s * y + c1 * x * z, s * x + c1 * y * z, 1.0 - c1 * (x * x + y * y)
+            for r in range(3):
+                a0 = reals[i, R_ROT + 3 * r]
+                a1 = reals[i, R_ROT + 3 * r + 1]
+                a2 = reals[i, R_ROT + 3 * r + 2]
+                P_R_B[i, r, 0] = a0 * r00 + a1 * r10 + a2 * r20
+                P_R_B[i, r, 1] = a0 * r01 + a1 * r11 + a2 * r21
+                P_R_B[i, r, 2] = a0 * r02 + a1 * r12 + a2 * r22
+                P_p_B[i, r] = reals[i, R_POS + r]
+            continue
         joint_transform(ints[i, I_TYPE], reals[i, R_AXIS:R_S], q, ints[i, I_IQ], R_j, p_j)
         # R = R_place R_j,  p = p_place + R_place p_j
         for r in range(3):
@@ -60,23 +80,34 @@ def world_poses(ints, P_R_B, P_p_B):
 def joint_motion(ints, reals, i, qd, out):
     """out = S_i q̇_i (6,): the joint twist of body i in its body frame, for the rates ``qd`` (nv,)."""
     iv = ints[i, I_IV]
-    nvi = ints[i, I_NV]
-    for r in range(6):
-        s = 0.0
-        for k in range(nvi):
-            s += reals[i, R_S + 6 * r + k] * qd[iv + k]
-        out[r] = s
+    if ints[i, I_TYPE] == REVOLUTE:
+        # S = (0, a): a pure rotation about the axis
+        w = qd[iv]
+        out[0] = out[1] = out[2] = 0.0
+        out[3] = reals[i, R_AXIS] * w
+        out[4] = reals[i, R_AXIS + 1] * w
+        out[5] = reals[i, R_AXIS + 2] * w
+    else:
+        nvi = ints[i, I_NV]
+        for r in range(6):
+            s = 0.0
+            for k in range(nvi):
+                s += reals[i, R_S + 6 * r + k] * qd[iv + k]
+            out[r] = s
 
 
 @njit(cache=True, inline="always")
 def joint_force(ints, reals, i, f, out):
     """out[iv:iv+nv_i] = S_iᵀ f: the generalized force of a body-frame wrench f (6,) on joint i."""
     iv = ints[i, I_IV]
-    for k in range(ints[i, I_NV]):
-        s = 0.0
-        for r in range(6):
-            s += reals[i, R_S + 6 * r + k] * f[r]
-        out[iv + k] = s
+    if ints[i, I_TYPE] == REVOLUTE:
+        out[iv] = reals[i, R_AXIS] * f[3] + reals[i, R_AXIS + 1] * f[4] + reals[i, R_AXIS + 2] * f[5]
+    else:
+        for k in range(ints[i, I_NV]):
+            s = 0.0
+            for r in range(6):
+                s += reals[i, R_S + 6 * r + k] * f[r]
+            out[iv + k] = s
 
 
 @njit(cache=True)

@@ -9,7 +9,7 @@ in the base frame; with the base acceleration of the locomotion problem, they va
 import numpy as np
 from numba import njit, prange
 
-from locodyn.algorithms._inputs import as_fext, as_state, batch_size
+from locodyn.algorithms._inputs import EMPTY_FEXT, F64, ND, as_fext, as_state, batch_size, sizes_match
 from locodyn.algorithms._spatial import (
     add_cross_force,
     add_cross_motion,
@@ -24,18 +24,19 @@ from locodyn.model.model import I_PARENT, N_RIGID, R_RIGID
 @njit(cache=True)
 def rnea_kernel(ints, reals, gravity, q, v, a, fext, tau):
     """Write τ (nv,) for one state into ``tau``; ``fext`` (nb, 6) body-frame wrenches or an
-    empty (0, 6) array. (Results are written into caller-owned arrays: returning a new array
-    from a kernel costs about 1 µs of boxing per call.)"""
+    empty (0, 6) array. Returns False (and computes nothing) when q, v, a, tau do not fit the
+    model. (Results go into caller-owned arrays: returning a new array from a kernel costs
+    about 1 µs of boxing per call.)"""
+    if not (sizes_match(ints, q, v) and a.shape[0] == v.shape[0] and tau.shape[0] == v.shape[0]):
+        return False
     nb = ints.shape[0]
     P_R_B, P_p_B = local_transforms(ints, reals, q)
-    nu = np.zeros((nb, 6))
-    acc = np.zeros((nb, 6))
-    f = np.empty((nb, 6))
-    a_world = np.zeros(6)
-    a_world[:3] = -gravity
-    vJ = np.empty(6)
-    aJ = np.empty(6)
-    h = np.empty(6)
+    work = np.zeros((3, nb, 6))
+    nu, acc, f = work[0], work[1], work[2]
+    tmp = np.zeros((4, 6))
+    a_world, vJ, aJ, h = tmp[0], tmp[1], tmp[2], tmp[3]
+    for r in range(3):
+        a_world[r] = -gravity[r]
     has_fext = fext.shape[0] > 0
     # forward pass: ν_i = X_i ν_λ + S q̇,  a_i = X_i a_λ + S q̈ + ν_i × S q̇,
     #               f_i = I_i a_i + ν_i ×* I_i ν_i − f_ext,i   (Featherstone eq. 5.7–5.9)
@@ -65,6 +66,7 @@ def rnea_kernel(ints, reals, gravity, q, v, a, fext, tau):
         par = ints[i, I_PARENT]
         if par >= 0:
             add_force_to_parent(P_R_B[i], P_p_B[i], f[i], f[par])
+    return True
 
 
 @njit(cache=True, parallel=True)
@@ -91,6 +93,13 @@ def rnea(model, q, v, a, fext=None) -> np.ndarray:
         τ (nv,) generalized forces (N, N m; for a free base the first 6 are the base wrench in
         the base frame). With a leading batch dimension on q, v, a (and fext), τ is (batch, nv).
     """
+    # fast path: one state as float64 vectors, sizes checked by the kernel (Python costs ~0.1 µs
+    # per attribute test here, so this path makes the fewest)
+    if (fext is None and type(q) is ND and type(v) is ND and type(a) is ND and q.dtype is F64
+            and v.dtype is F64 and a.dtype is F64 and q.ndim == 1 and v.ndim == 1 and a.ndim == 1):
+        tau = np.empty(model.nv)
+        if rnea_kernel(*model.kernel_data, q, v, a, EMPTY_FEXT, tau):
+            return tau
     q = as_state(model, "q", q, model.nq)
     batch = batch_size(q)
     v = as_state(model, "v", v, model.nv, batch)

@@ -53,7 +53,7 @@ def motion_subspace(jtype, axis):
     return S
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def joint_transform(jtype, axis, q, iq, R, p):
     """Write g_joint(q) = (R (3, 3), p (3,)), the body frame in its joint frame, into R and p.
 
