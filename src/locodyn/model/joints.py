@@ -62,19 +62,8 @@ def joint_transform(jtype, axis, q, iq, R, p):
     """
     p[0] = p[1] = p[2] = 0.0
     if jtype == REVOLUTE:
-        # Rodrigues: R = I + sin θ a^ + (1 − cos θ) a^²
-        s = np.sin(q[iq])
-        c1 = 1.0 - np.cos(q[iq])
-        x, y, z = axis[0], axis[1], axis[2]
-        R[0, 0] = 1.0 - c1 * (y * y + z * z)
-        R[0, 1] = -s * z + c1 * x * y
-        R[0, 2] = s * y + c1 * x * z
-        R[1, 0] = s * z + c1 * x * y
-        R[1, 1] = 1.0 - c1 * (x * x + z * z)
-        R[1, 2] = -s * x + c1 * y * z
-        R[2, 0] = -s * y + c1 * x * z
-        R[2, 1] = s * x + c1 * y * z
-        R[2, 2] = 1.0 - c1 * (x * x + y * y)
+        # Rodrigues (the kinematics kernels write this case out in scalars themselves)
+        R[:, :] = so3.axis_angle(axis, q[iq])
         return
     for r in range(3):
         for c in range(3):
