@@ -351,7 +351,7 @@ def test_se3_hat_vee_exp(xi):
 @given(poses3(), poses3(), poses3(), vec3)
 def test_se3_group_axioms(g1, g2, g3, x):
     # compose = product of homogeneous matrices; associativity; identity; inverse; action
-    H1, H2, H3 = hom(*g1), hom(*g2), hom(*g3)
+    H1, H2 = hom(*g1), hom(*g2)
     g12 = se3.compose(*g1, *g2)
     assert close(hom(*g12), H1 @ H2)
     assert close(hom(*se3.compose(*g12, *g3)), hom(*se3.compose(*g1, *se3.compose(*g2, *g3))))

@@ -1,17 +1,17 @@
 """Composite rigid body algorithm: the joint-space inertia matrix M(q).
 
 Featherstone (2008), Table 6.2: composite inertias I^c_i accumulated leaf to root, then each
-column block F = I^c_i S_i carried up the support chain.
+column block F = I^c_i S_i projected on the support chain — here in world coordinates, where
+both steps are sums and dot products (see :func:`crba_kernel`).
 """
 
 import numpy as np
 from numba import njit, prange
 
 from locodyn.algorithms._inputs import F64, ND, as_state, batch_size
-from locodyn.algorithms.kinematics import local_transforms
-from locodyn.algorithms._spatial import add_rigid_inertia_to_parent, rigid_inertia_apply
-from locodyn.model.joints import REVOLUTE
-from locodyn.model.model import I_IV, I_NV, I_PARENT, I_TYPE, N_RIGID, R_AXIS, R_RIGID, R_S
+from locodyn.algorithms._spatial import add_rigid_inertia_to_parent, motion_to_parent, rigid_inertia_apply
+from locodyn.algorithms.kinematics import local_transforms, world_poses
+from locodyn.model.model import I_IV, I_NV, I_PARENT, N_RIGID, R_RIGID, R_S
 
 
 @njit(cache=True)
@@ -58,58 +58,58 @@ def composite_inertias(ints, reals, P_R_B, P_p_B):
 
 @njit(cache=True)
 def crba_kernel(ints, reals, q, M):
-    """Write M (nv, nv), symmetric positive definite, for one configuration into ``M``."""
+    """Write M (nv, nv), symmetric positive definite, for one configuration into ``M``.
+
+    The CRBA in world coordinates (as Pinocchio does): the motion subspaces Ad_{g_W,i} S_i and the
+    composite inertias are expressed once in the world frame, where composing a subtree is a sum;
+    then M_ji = (Ad_{g_W,j} S_j)ᵀ I^c_i (Ad_{g_W,i} S_i) for j on the support of i (eq. 6.20–6.21,
+    frame-invariant), a 6-term dot product per pair instead of a wrench carried joint by joint.
+    """
     nb = ints.shape[0]
     P_R_B, P_p_B = local_transforms(ints, reals, q)
-    Ic = composite_rigid_inertias(ints, reals, P_R_B, P_p_B)
-    M[:, :] = 0.0
-    F = np.empty((6, 6))  # F[k] = the k-th column I^c_i S_i,k as a wrench
-    G = np.empty(6)
+    W_R_B, W_p_B = world_poses(ints, P_R_B, P_p_B)
+    nv = M.shape[0]
+    M[:, :] = 0.0  # entries of joints on different branches stay zero
+    # world-frame motion subspace columns: J[:, iv + k] = Ad_{g_W,i} S_i,k
+    J = np.empty((nv, 6))
     Sk = np.empty(6)
     for i in range(nb):
-        nvi = ints[i, I_NV]
         iv = ints[i, I_IV]
-        # F = I^c_i S_i;  M_ii = S_iᵀ F   (eq. 6.20)
-        for k in range(nvi):
+        for k in range(ints[i, I_NV]):
             for r in range(6):
                 Sk[r] = reals[i, R_S + 6 * r + k]
-            rigid_inertia_apply(Ic[i], Sk, F[k])
-            for kk in range(nvi):
-                s = 0.0
-                for r in range(6):
-                    s += reals[i, R_S + 6 * r + kk] * F[k, r]
-                M[iv + kk, iv + k] = s
-        # M_ji = S_jᵀ X…ᵀ F for every ancestor j, and M_ij = M_jiᵀ   (eq. 6.21); the column is
-        # carried in scalars (the inner loop of an O(n²) walk)
+            motion_to_parent(W_R_B[i], W_p_B[i], Sk, J[iv + k])
+    # world-frame composite inertias: I^c_i = Σ over the subtree of the bodies' world inertias
+    Ic = np.zeros((nb, N_RIGID))
+    for i in range(nb):
+        add_rigid_inertia_to_parent(W_R_B[i], W_p_B[i], reals[i, R_RIGID : R_RIGID + N_RIGID], Ic[i])
+    for i in range(nb - 1, 0, -1):
+        par = ints[i, I_PARENT]
+        if par >= 0:
+            for k in range(N_RIGID):
+                Ic[par, k] += Ic[i, k]
+    F = np.empty(6)
+    for i in range(nb):
+        iv = ints[i, I_IV]
+        nvi = ints[i, I_NV]
         for k in range(nvi):
-            f0, f1, f2, f3, f4, f5 = F[k, 0], F[k, 1], F[k, 2], F[k, 3], F[k, 4], F[k, 5]
             col = iv + k
-            j = i
-            while ints[j, I_PARENT] >= 0:
-                # f ← Ad_{g_λ,j}⁻ᵀ f = (R F, p × R F + R τ)
-                R = P_R_B[j]
-                p0, p1, p2 = P_p_B[j, 0], P_p_B[j, 1], P_p_B[j, 2]
-                F0 = R[0, 0] * f0 + R[0, 1] * f1 + R[0, 2] * f2
-                F1 = R[1, 0] * f0 + R[1, 1] * f1 + R[1, 2] * f2
-                F2 = R[2, 0] * f0 + R[2, 1] * f1 + R[2, 2] * f2
-                T0 = p1 * F2 - p2 * F1 + R[0, 0] * f3 + R[0, 1] * f4 + R[0, 2] * f5
-                T1 = p2 * F0 - p0 * F2 + R[1, 0] * f3 + R[1, 1] * f4 + R[1, 2] * f5
-                T2 = p0 * F1 - p1 * F0 + R[2, 0] * f3 + R[2, 1] * f4 + R[2, 2] * f5
-                f0, f1, f2, f3, f4, f5 = F0, F1, F2, T0, T1, T2
-                j = ints[j, I_PARENT]
+            # F = I^c_i J_col; M_{col', col} = J_col'ᵀ F for the joint's own columns and its support
+            rigid_inertia_apply(Ic[i], J[col], F)
+            for kk in range(nvi):
+                m = 0.0
+                for r in range(6):
+                    m += J[iv + kk, r] * F[r]
+                M[iv + kk, col] = m
+            j = ints[i, I_PARENT]
+            while j >= 0:
                 jv = ints[j, I_IV]
-                if ints[j, I_TYPE] == REVOLUTE:
-                    m = reals[j, R_AXIS] * f3 + reals[j, R_AXIS + 1] * f4 + reals[j, R_AXIS + 2] * f5
-                    M[jv, col] = m
-                    M[col, jv] = m
-                    continue
-                G[0], G[1], G[2], G[3], G[4], G[5] = f0, f1, f2, f3, f4, f5
                 for kk in range(ints[j, I_NV]):
-                    m = 0.0
-                    for r in range(6):
-                        m += reals[j, R_S + 6 * r + kk] * G[r]
+                    Jr = J[jv + kk]
+                    m = Jr[0] * F[0] + Jr[1] * F[1] + Jr[2] * F[2] + Jr[3] * F[3] + Jr[4] * F[4] + Jr[5] * F[5]
                     M[jv + kk, col] = m
                     M[col, jv + kk] = m
+                j = ints[j, I_PARENT]
 
 
 @njit(cache=True, parallel=True)
