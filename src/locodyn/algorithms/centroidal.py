@@ -4,24 +4,32 @@ import numpy as np
 from numba import njit, prange
 
 from locodyn.algorithms._inputs import as_state, batch_size
-from locodyn.algorithms.crba import composite_inertias
+from locodyn.algorithms._spatial import add_force_to_parent, rigid_inertia_apply
+from locodyn.algorithms.crba import composite_rigid_inertias
 from locodyn.algorithms.kinematics import body_twists, local_transforms, world_poses
-from locodyn.lie import se3
-from locodyn.model.model import I_IV, I_NV, R_COM, R_INERTIA, R_MASS, R_S
+from locodyn.model.model import I_IV, I_NV, N_RIGID, R_COM, R_MASS, R_RIGID, R_S
 
 
 @njit(cache=True)
-def com_kernel(ints, reals, q):
-    """c (3,): Σ m_i (W_R_i c_i + W_p_i) / Σ m_i (m, world frame)."""
-    P_R_B, P_p_B = local_transforms(ints, reals, q)
-    W_R_B, W_p_B = world_poses(ints, P_R_B, P_p_B)
+def _com(ints, reals, W_R_B, W_p_B):
+    """c (3,) = Σ m_i (W_R_i c_i + W_p_i) / Σ m_i (m, world frame), from the world poses."""
     c = np.zeros(3)
     mass = 0.0
     for i in range(ints.shape[0]):
         m = reals[i, R_MASS]
-        c += m * (W_R_B[i] @ reals[i, R_COM : R_COM + 3] + W_p_B[i])
+        for r in range(3):
+            c[r] += m * (W_R_B[i, r, 0] * reals[i, R_COM] + W_R_B[i, r, 1] * reals[i, R_COM + 1]
+                         + W_R_B[i, r, 2] * reals[i, R_COM + 2] + W_p_B[i, r])
         mass += m
     return c / mass
+
+
+@njit(cache=True)
+def com_kernel(ints, reals, q):
+    """Centre of mass (3,) in the world (m)."""
+    P_R_B, P_p_B = local_transforms(ints, reals, q)
+    W_R_B, W_p_B = world_poses(ints, P_R_B, P_p_B)
+    return _com(ints, reals, W_R_B, W_p_B)
 
 
 @njit(cache=True)
@@ -34,23 +42,29 @@ def centroidal_kernel(ints, reals, q, v, nv):
     """
     P_R_B, P_p_B = local_transforms(ints, reals, q)
     W_R_B, W_p_B = world_poses(ints, P_R_B, P_p_B)
-    Ic = composite_inertias(ints, reals, P_R_B, P_p_B)
-    c = np.zeros(3)
-    mass = 0.0
-    for i in range(ints.shape[0]):
-        m = reals[i, R_MASS]
-        c += m * (W_R_B[i] @ reals[i, R_COM : R_COM + 3] + W_p_B[i])
-        mass += m
-    c /= mass
+    Ic = composite_rigid_inertias(ints, reals, P_R_B, P_p_B)
+    c = _com(ints, reals, W_R_B, W_p_B)
     A = np.zeros((6, nv))
+    tmp = np.empty((3, 6))
+    Sk, f, h = tmp[0], tmp[1], tmp[2]
     for i in range(ints.shape[0]):
         iv = ints[i, I_IV]
-        S = reals[i, R_S : R_S + 36].reshape(6, 6)
         for k in range(ints[i, I_NV]):
-            h = se3.force_to_parent(W_R_B[i], W_p_B[i], Ic[i] @ S[:, k])
-            h[3:] -= np.cross(c, h[:3])
+            for r in range(6):
+                Sk[r] = reals[i, R_S + 6 * r + k]
+            rigid_inertia_apply(Ic[i], Sk, f)
+            h[:] = 0.0
+            add_force_to_parent(W_R_B[i], W_p_B[i], f, h)
+            # σ_G = σ_O − c × p
+            h[3] -= c[1] * h[2] - c[2] * h[1]
+            h[4] -= c[2] * h[0] - c[0] * h[2]
+            h[5] -= c[0] * h[1] - c[1] * h[0]
             A[:, iv + k] = h
-    return A @ v, A
+    hG = np.zeros(6)
+    for r in range(6):
+        for j in range(nv):
+            hG[r] += A[r, j] * v[j]
+    return hG, A
 
 
 @njit(cache=True)
@@ -58,9 +72,12 @@ def kinetic_energy_kernel(ints, reals, q, v):
     """T = ½ Σ ν_iᵀ I_i ν_i (J)."""
     P_R_B, P_p_B = local_transforms(ints, reals, q)
     nu = body_twists(ints, reals, P_R_B, P_p_B, v)
+    h = np.empty(6)
     T = 0.0
     for i in range(ints.shape[0]):
-        T += 0.5 * nu[i] @ (reals[i, R_INERTIA : R_INERTIA + 36].reshape(6, 6) @ nu[i])
+        rigid_inertia_apply(reals[i, R_RIGID : R_RIGID + N_RIGID], nu[i], h)
+        for r in range(6):
+            T += 0.5 * nu[i, r] * h[r]
     return T
 
 
@@ -71,7 +88,10 @@ def potential_energy_kernel(ints, reals, gravity, q):
     W_R_B, W_p_B = world_poses(ints, P_R_B, P_p_B)
     U = 0.0
     for i in range(ints.shape[0]):
-        U -= reals[i, R_MASS] * gravity @ (W_R_B[i] @ reals[i, R_COM : R_COM + 3] + W_p_B[i])
+        m = reals[i, R_MASS]
+        for r in range(3):
+            U -= m * gravity[r] * (W_R_B[i, r, 0] * reals[i, R_COM] + W_R_B[i, r, 1] * reals[i, R_COM + 1]
+                                   + W_R_B[i, r, 2] * reals[i, R_COM + 2] + W_p_B[i, r])
     return U
 
 
