@@ -7,14 +7,16 @@ Gallot & Boyer, IEEE TRO 2007), in the form of Featherstone's hybrid dynamics (2
    acceleration still unknown;
 2. backward pass — the inertia of each body and of what it carries, accumulated leaf to root:
    through an *imposed* joint (q̈ known) the subtree is carried rigidly (the locked, composite
-   inertia I^A_λ += Xᵀ I^A X, bias p^A_λ += Xᵀ (p^A + I^A (c + S q̈))); through a *passive* joint
-   (τ known: zero, a spring–damper or a user law) it is articulated (ABA projection);
+   inertia I^A_λ += I^A, bias p^A_λ += p^A + I^A (c + S q̈), all in the base frame); through a
+   *passive* joint (τ known: zero, a spring–damper or a user law) it is articulated (ABA
+   projection);
 3. the reference body's Newton–Euler (Poincaré) equations  I^A_0 η̇ + p^A_0 = 0  give η̇;
 4. forward pass — body accelerations, passive q̈, and the wrenches f_i = I^A_i a_i + p^A_i
    transmitted by each joint, whose projections S_iᵀ f_i are the imposed joints' torques.
 
 O(n), and it never forms M(q). The base is itself a passive joint with zero torque (a free or
-planar base); on a fixed base the algorithm reduces to hybrid inverse/forward dynamics.
+planar base); on a fixed base the algorithm reduces to hybrid inverse/forward dynamics. The
+kernel is shared with ABA: :mod:`locodyn.algorithms.articulated`.
 """
 
 from __future__ import annotations
@@ -25,17 +27,7 @@ import numpy as np
 from numba import njit, prange
 
 from locodyn.algorithms._inputs import as_fext, as_state, batch_size
-from locodyn.algorithms._spatial import (
-    add_congruence_to_parent,
-    add_cross_force,
-    add_cross_motion,
-    add_force_to_parent,
-    mat6_vec,
-    motion_to_child,
-    spd_inverse,
-)
-from locodyn.algorithms.kinematics import joint_motion, local_transforms
-from locodyn.model.model import I_IV, I_NV, I_PARENT, R_INERTIA, R_S
+from locodyn.algorithms.articulated import articulated_kernel
 
 
 @njit(cache=True)
@@ -46,152 +38,10 @@ def hybrid_kernel(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext, qdd
     generalized force tau_in[iv:iv+nv_i] is known (the base of a free/planar model is passive with
     τ = 0). Writes v̇ (nv,) into ``qdd`` (imposed entries copied), τ (nv,) into ``tau`` (passive
     entries copied), and the joint wrenches (nb, 6) — what the parent exerts on body i, in body i's
-    frame, (force, torque) — into ``wrenches``.
+    frame, (force, torque) — into ``wrenches``. The passes are those of the module docstring,
+    computed by :func:`locodyn.algorithms.articulated.articulated_kernel`.
     """
-    nb = ints.shape[0]
-    P_R_B, P_p_B = local_transforms(ints, reals, q)
-    nu = np.zeros((nb, 6))
-    c = np.zeros((nb, 6))
-    IA = np.empty((nb, 6, 6))
-    pA = np.zeros((nb, 6))
-    vJ = np.empty(6)
-    h = np.empty(6)
-    has_fext = fext.shape[0] > 0
-    # pass 1: ν_i = X_i ν_λ + S q̇,  c_i = ν_i × S q̇,  I^A_i = I_i,  p^A_i = ν_i ×* I_i ν_i − f_ext
-    for i in range(nb):
-        par = ints[i, I_PARENT]
-        joint_motion(ints, reals, i, v, vJ)
-        if par >= 0:
-            motion_to_child(P_R_B[i], P_p_B[i], nu[par], nu[i])
-        for r in range(6):
-            nu[i, r] += vJ[r]
-        add_cross_motion(nu[i], vJ, c[i])
-        for r in range(6):
-            for col in range(6):
-                IA[i, r, col] = reals[i, R_INERTIA + 6 * r + col]
-        mat6_vec(IA[i], nu[i], h)
-        add_cross_force(nu[i], h, pA[i])
-        if has_fext:
-            for r in range(6):
-                pA[i, r] -= fext[i, r]
-    # pass 2 (leaves to root)
-    U = np.zeros((nb, 6, 6))
-    Dinv = np.zeros((nb, 6, 6))
-    u = np.zeros((nb, 6))
-    UDinv = np.empty((6, 6))
-    Ia = np.empty((6, 6))
-    pa = np.empty(6)
-    work = np.empty((6, 6))
-    aJ = np.empty(6)
-    for i in range(nb - 1, -1, -1):
-        nvi = ints[i, I_NV]
-        iv = ints[i, I_IV]
-        par = ints[i, I_PARENT]
-        if imposed[i]:
-            # imposed joint: carried rigidly, p^a = p^A + I^A (c + S q̈)   (locked inertia)
-            if par < 0:
-                continue
-            joint_motion(ints, reals, i, qdd_in, aJ)
-            for r in range(6):
-                aJ[r] += c[i, r]
-            mat6_vec(IA[i], aJ, pa)
-            for r in range(6):
-                pa[r] += pA[i, r]
-            add_congruence_to_parent(P_R_B[i], P_p_B[i], IA[i], IA[par], work)
-            add_force_to_parent(P_R_B[i], P_p_B[i], pa, pA[par])
-            continue
-        # passive joint: U = I^A S, D = Sᵀ U, u = τ − Sᵀ p^A, articulated (ABA eq. 7.38–7.44)
-        for k in range(nvi):
-            for r in range(6):
-                s = 0.0
-                for col in range(6):
-                    s += IA[i, r, col] * reals[i, R_S + 6 * col + k]
-                U[i, k, r] = s
-            s = tau_in[iv + k]
-            for r in range(6):
-                s -= reals[i, R_S + 6 * r + k] * pA[i, r]
-            u[i, k] = s
-        if nvi == 1:
-            d = 0.0
-            for r in range(6):
-                d += reals[i, R_S + 6 * r] * U[i, 0, r]
-            Dinv[i, 0, 0] = 1.0 / d
-        elif nvi > 1:
-            D = np.empty((6, 6))
-            for k in range(nvi):
-                for kk in range(nvi):
-                    s = 0.0
-                    for r in range(6):
-                        s += reals[i, R_S + 6 * r + kk] * U[i, k, r]
-                    D[kk, k] = s
-            spd_inverse(D, nvi, Dinv[i])
-        if par < 0:
-            continue
-        for k in range(nvi):
-            for r in range(6):
-                s = 0.0
-                for kk in range(nvi):
-                    s += U[i, kk, r] * Dinv[i, kk, k]
-                UDinv[k, r] = s
-        for r in range(6):
-            for col in range(6):
-                s = IA[i, r, col]
-                for k in range(nvi):
-                    s -= UDinv[k, r] * U[i, k, col]
-                Ia[r, col] = s
-        mat6_vec(Ia, c[i], pa)
-        for r in range(6):
-            s = pA[i, r] + pa[r]
-            for k in range(nvi):
-                s += UDinv[k, r] * u[i, k]
-            pa[r] = s
-        add_congruence_to_parent(P_R_B[i], P_p_B[i], Ia, IA[par], work)
-        add_force_to_parent(P_R_B[i], P_p_B[i], pa, pA[par])
-    # pass 3 (root to leaves): a' = X a_λ + c; passive: q̈ = D⁻¹ (u − Uᵀ a'); imposed: q̈ given;
-    #   a = a' + S q̈;  f_i = I^A_i a_i + p^A_i;  τ_i = S_iᵀ f_i   (Featherstone §9.2)
-    acc = np.empty((nb, 6))
-    a_world = np.zeros(6)
-    a_world[:3] = -gravity
-    rhs = np.empty(6)
-    for i in range(nb):
-        par = ints[i, I_PARENT]
-        if par >= 0:
-            motion_to_child(P_R_B[i], P_p_B[i], acc[par], acc[i])
-        else:
-            motion_to_child(P_R_B[i], P_p_B[i], a_world, acc[i])
-        for r in range(6):
-            acc[i, r] += c[i, r]
-        nvi = ints[i, I_NV]
-        iv = ints[i, I_IV]
-        if imposed[i]:
-            for k in range(nvi):
-                qdd[iv + k] = qdd_in[iv + k]
-        else:
-            for k in range(nvi):
-                s = u[i, k]
-                for r in range(6):
-                    s -= U[i, k, r] * acc[i, r]
-                rhs[k] = s
-            for k in range(nvi):
-                s = 0.0
-                for kk in range(nvi):
-                    s += Dinv[i, k, kk] * rhs[kk]
-                qdd[iv + k] = s
-        for k in range(nvi):
-            for r in range(6):
-                acc[i, r] += reals[i, R_S + 6 * r + k] * qdd[iv + k]
-        mat6_vec(IA[i], acc[i], wrenches[i])
-        for r in range(6):
-            wrenches[i, r] += pA[i, r]
-        if imposed[i]:
-            for k in range(nvi):
-                s = 0.0
-                for r in range(6):
-                    s += reals[i, R_S + 6 * r + k] * wrenches[i, r]
-                tau[iv + k] = s
-        else:
-            for k in range(nvi):
-                tau[iv + k] = tau_in[iv + k]
+    articulated_kernel(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext, qdd, tau, wrenches, True)
 
 
 @njit(cache=True, parallel=True)
