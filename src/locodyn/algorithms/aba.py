@@ -8,7 +8,17 @@ joint to the world), with (linear, angular) ordering and every quantity in the b
 import numpy as np
 from numba import njit, prange
 
-from locodyn.algorithms._inputs import EMPTY_FEXT, F64, ND, as_fext, as_state, batch_size, sizes_match
+from locodyn.algorithms._inputs import (
+    STATE_SIGNATURE,
+    EMPTY_FEXT,
+    F64,
+    ND,
+    FastCall,
+    as_fext,
+    as_state,
+    batch_size,
+    sizes_match,
+)
 from locodyn.algorithms.articulated import articulated_kernel
 
 
@@ -37,6 +47,9 @@ def aba_batch_kernel(ints, reals, gravity, q, v, tau, fext, qdd):
         aba_kernel(ints, reals, gravity, q[k], v[k], tau[k], fk, qdd[k])
 
 
+_FAST = FastCall(aba_kernel, STATE_SIGNATURE)
+
+
 def aba(model, q, v, tau, fext=None) -> np.ndarray:
     """Forward dynamics by the articulated body algorithm, O(n).
 
@@ -55,7 +68,7 @@ def aba(model, q, v, tau, fext=None) -> np.ndarray:
     if (fext is None and type(q) is ND and type(v) is ND and type(tau) is ND and q.dtype is F64
             and v.dtype is F64 and tau.dtype is F64 and q.ndim == 1 and v.ndim == 1 and tau.ndim == 1):
         qdd = np.empty(model.nv)
-        if aba_kernel(*model.kernel_data, q, v, tau, EMPTY_FEXT, qdd):
+        if _FAST.fn(*model.kernel_data, q, v, tau, EMPTY_FEXT, qdd):
             return qdd
     q = as_state(model, "q", q, model.nq)
     batch = batch_size(q)

@@ -8,7 +8,7 @@ both steps are sums and dot products (see :func:`crba_kernel`).
 import numpy as np
 from numba import njit, prange
 
-from locodyn.algorithms._inputs import F64, ND, as_state, batch_size
+from locodyn.algorithms._inputs import CONFIG_SIGNATURE, F64, ND, FastCall, as_state, batch_size
 from locodyn.algorithms._spatial import add_rigid_inertia_to_parent, motion_to_parent, rigid_inertia_apply
 from locodyn.algorithms.kinematics import local_transforms, world_poses
 from locodyn.model.model import I_IV, I_NV, I_PARENT, N_RIGID, R_RIGID, R_S
@@ -119,6 +119,9 @@ def crba_batch_kernel(ints, reals, q, M):
         crba_kernel(ints, reals, q[k], M[k])
 
 
+_FAST = FastCall(crba_kernel, CONFIG_SIGNATURE)
+
+
 def crba(model, q) -> np.ndarray:
     """The joint-space inertia matrix M(q) (nv, nv), full and symmetric (kg, kg m, kg m²).
 
@@ -128,7 +131,7 @@ def crba(model, q) -> np.ndarray:
     """
     if type(q) is ND and q.dtype is F64 and q.ndim == 1 and q.shape[0] == model.nq:
         M = np.empty((model.nv, model.nv))
-        crba_kernel(*model.kernel_data[:2], q, M)
+        _FAST.fn(*model.kernel_data[:2], q, M)
         return M
     q = as_state(model, "q", q, model.nq)
     M = np.empty(q.shape[:-1] + (model.nv, model.nv))

@@ -9,7 +9,17 @@ in the base frame; with the base acceleration of the locomotion problem, they va
 import numpy as np
 from numba import njit, prange
 
-from locodyn.algorithms._inputs import EMPTY_FEXT, F64, ND, as_fext, as_state, batch_size, sizes_match
+from locodyn.algorithms._inputs import (
+    STATE_SIGNATURE,
+    EMPTY_FEXT,
+    F64,
+    ND,
+    FastCall,
+    as_fext,
+    as_state,
+    batch_size,
+    sizes_match,
+)
 from locodyn.algorithms._spatial import (
     add_cross_force,
     add_cross_motion,
@@ -78,6 +88,9 @@ def rnea_batch_kernel(ints, reals, gravity, q, v, a, fext, tau):
         rnea_kernel(ints, reals, gravity, q[k], v[k], a[k], fk, tau[k])
 
 
+_FAST = FastCall(rnea_kernel, STATE_SIGNATURE)
+
+
 def rnea(model, q, v, a, fext=None) -> np.ndarray:
     """Inverse dynamics by the recursive Newton–Euler algorithm, O(n).
 
@@ -98,7 +111,7 @@ def rnea(model, q, v, a, fext=None) -> np.ndarray:
     if (fext is None and type(q) is ND and type(v) is ND and type(a) is ND and q.dtype is F64
             and v.dtype is F64 and a.dtype is F64 and q.ndim == 1 and v.ndim == 1 and a.ndim == 1):
         tau = np.empty(model.nv)
-        if rnea_kernel(*model.kernel_data, q, v, a, EMPTY_FEXT, tau):
+        if _FAST.fn(*model.kernel_data, q, v, a, EMPTY_FEXT, tau):
             return tau
     q = as_state(model, "q", q, model.nq)
     batch = batch_size(q)
