@@ -20,6 +20,8 @@ import numpy as np
 from numba import njit
 
 from locodyn.lie.so3 import trig_series
+# group operations (compose, inverse, act, to_homogeneous) are dimension-free: shared with SE(2)/SE(3)
+from locodyn.lie._rigid import act, compose, inverse, to_homogeneous  # noqa: F401 (re-exported)
 
 # --- rotations of the plane ----------------------------------------------------------
 
@@ -40,37 +42,6 @@ def rotation(theta):
 def angle(R):
     """The angle θ in [−π, π] (rad) of a rotation R (2, 2): atan2(R₁₀, R₀₀)."""
     return np.arctan2(R[1, 0], R[0, 0])
-
-
-# --- group operations ---------------------------------------------------------------
-
-
-@njit(cache=True)
-def compose(R_ab, p_ab, R_bc, p_bc):
-    """g_ac = g_ab · g_bc, returned as (R_ac (2, 2), p_ac (2,))."""
-    return R_ab @ R_bc, p_ab + R_ab @ p_bc
-
-
-@njit(cache=True)
-def inverse(R, p):
-    """g⁻¹ = (Rᵀ, −Rᵀ p), as (R (2, 2), p (2,))."""
-    Rt = R.T.copy()
-    return Rt, -(Rt @ p)
-
-
-@njit(cache=True)
-def act(R, p, x):
-    """Action on a point x (2,) (m): g · x = R x + p."""
-    return R @ x + p
-
-
-@njit(cache=True)
-def to_homogeneous(R, p):
-    """The (3, 3) homogeneous matrix [[R, p], [0, 1]] of g."""
-    H = np.eye(3)
-    H[:2, :2] = R
-    H[:2, 2] = p
-    return H
 
 
 # --- Lie algebra ------------------------------------------------------------------

@@ -18,37 +18,8 @@ import numpy as np
 from numba import njit
 
 from locodyn.lie import so3
-
-# --- group operations ---------------------------------------------------------------
-
-
-@njit(cache=True)
-def compose(R_ab, p_ab, R_bc, p_bc):
-    """g_ac = g_ab · g_bc, returned as (R_ac (3, 3), p_ac (3,))."""
-    return R_ab @ R_bc, p_ab + R_ab @ p_bc
-
-
-@njit(cache=True)
-def inverse(R, p):
-    """g⁻¹ = (Rᵀ, −Rᵀ p)."""
-    Rt = R.T.copy()
-    return Rt, -(Rt @ p)
-
-
-@njit(cache=True)
-def act(R, p, x):
-    """Action on a point x (3,): g · x = R x + p."""
-    return R @ x + p
-
-
-@njit(cache=True)
-def to_homogeneous(R, p):
-    """The (4, 4) homogeneous matrix of g."""
-    H = np.eye(4)
-    H[:3, :3] = R
-    H[:3, 3] = p
-    return H
-
+# group operations (compose, inverse, act, to_homogeneous) are dimension-free: shared with SE(2)/SE(3)
+from locodyn.lie._rigid import act, compose, inverse, to_homogeneous  # noqa: F401 (re-exported)
 
 # --- Lie algebra ------------------------------------------------------------------
 
