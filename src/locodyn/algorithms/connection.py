@@ -126,40 +126,41 @@ def _connection_batch(ints, reals, q, A):
 
 
 @njit(cache=True)
-def rkmk4_se3(xi, h):
-    """g(T) (R (3, 3), p (3,)) of ġ = g ξ^ from g(0) = identity, by RKMK4 (Munthe-Kaas 1998).
+def _group_exp(xi):
+    """exp on SE(3) for a (6,) twist, on SE(2) for a (3,) twist: (R (d, d), p (d,))."""
+    if xi.shape[0] == 6:
+        return se3.exp(xi)
+    return se2.exp(xi)
 
-    ``xi`` (2 N + 1, 6): the body twist at t = 0, h/2, h, …, N h. Each step writes
-    g_{k+1} = g_k exp(Θ), Θ̇ = dexp⁻¹_{−Θ} ξ (right trivialisation of dexp), by RK4 on Θ.
+
+@njit(cache=True)
+def _group_dexp_inverse(xi):
+    """dexp⁻¹ on SE(3) for a (6,) twist, on SE(2) for a (3,) twist."""
+    if xi.shape[0] == 6:
+        return se3.dexp_inverse(xi)
+    return se2.dexp_inverse(xi)
+
+
+@njit(cache=True)
+def rkmk4(xi, h):
+    """g(T) (R (d, d), p (d,)) of ġ = g ξ^ from g(0) = identity, by RKMK4 (Munthe-Kaas 1998), on
+    SE(3) for ``xi`` (2 N + 1, 6) and on SE(2) for ``xi`` (2 N + 1, 3).
+
+    ``xi``: the body twist at t = 0, h/2, h, …, N h. Each step writes g_{k+1} = g_k exp(Θ),
+    Θ̇ = dexp⁻¹_{−Θ} ξ (right trivialisation of dexp), by RK4 on Θ.
     """
-    R = np.eye(3)
-    p = np.zeros(3)
+    d = 3 if xi.shape[1] == 6 else 2
+    R = np.eye(d)
+    p = np.zeros(d)
     for k in range((xi.shape[0] - 1) // 2):
         x0, x1, x2 = xi[2 * k], xi[2 * k + 1], xi[2 * k + 2]
         # k1 = ξ(t), k2 = dexp⁻¹_{−h k1/2} ξ(t + h/2), k3 = dexp⁻¹_{−h k2/2} ξ(t + h/2),
         # k4 = dexp⁻¹_{−h k3} ξ(t + h);  Θ = h (k1 + 2 k2 + 2 k3 + k4) / 6
         k1 = x0.copy()
-        k2 = se3.dexp_inverse(-0.5 * h * k1) @ x1
-        k3 = se3.dexp_inverse(-0.5 * h * k2) @ x1
-        k4 = se3.dexp_inverse(-h * k3) @ x2
-        dR, dp = se3.exp(h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4))
-        p = p + R @ dp
-        R = R @ dR
-    return R, p
-
-
-@njit(cache=True)
-def rkmk4_se2(xi, h):
-    """:func:`rkmk4_se3` on SE(2): ``xi`` (2 N + 1, 3) → g(T) as (R (2, 2), p (2,))."""
-    R = np.eye(2)
-    p = np.zeros(2)
-    for k in range((xi.shape[0] - 1) // 2):
-        x0, x1, x2 = xi[2 * k], xi[2 * k + 1], xi[2 * k + 2]
-        k1 = x0.copy()
-        k2 = se2.dexp_inverse(-0.5 * h * k1) @ x1
-        k3 = se2.dexp_inverse(-0.5 * h * k2) @ x1
-        k4 = se2.dexp_inverse(-h * k3) @ x2
-        dR, dp = se2.exp(h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4))
+        k2 = _group_dexp_inverse(-0.5 * h * k1) @ x1
+        k3 = _group_dexp_inverse(-0.5 * h * k2) @ x1
+        k4 = _group_dexp_inverse(-h * k3) @ x2
+        dR, dp = _group_exp(h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4))
         p = p + R @ dp
         R = R @ dR
     return R, p
@@ -371,9 +372,9 @@ def geometric_phase(model, gait_loop, *, period=None, steps=2000) -> GeometricPh
     xi = -np.einsum("kaj,kj->ka", mechanical_connection(model, r), rd)
     h = T / steps
     if model.base == "free":
-        R, p = rkmk4_se3(np.ascontiguousarray(xi), h)
+        R, p = rkmk4(np.ascontiguousarray(xi), h)
         return GeometricPhase(se3.to_homogeneous(R, p), se3.log(R, p))
-    R, p = rkmk4_se2(np.ascontiguousarray(xi), h)
+    R, p = rkmk4(np.ascontiguousarray(xi), h)
     return GeometricPhase(se2.to_homogeneous(R, p), se2.log(R, p))
 
 
