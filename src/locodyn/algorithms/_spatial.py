@@ -34,6 +34,21 @@ def motion_to_parent(R, p, nu, out):
 
 
 @njit(cache=True, inline="always")
+def motion_to_parent_in_place(R, p, nu):
+    """nu ← Ad_g ν = (R v + p × R ω, R ω)."""
+    w0 = R[0, 0] * nu[3] + R[0, 1] * nu[4] + R[0, 2] * nu[5]
+    w1 = R[1, 0] * nu[3] + R[1, 1] * nu[4] + R[1, 2] * nu[5]
+    w2 = R[2, 0] * nu[3] + R[2, 1] * nu[4] + R[2, 2] * nu[5]
+    l0 = R[0, 0] * nu[0] + R[0, 1] * nu[1] + R[0, 2] * nu[2]
+    l1 = R[1, 0] * nu[0] + R[1, 1] * nu[1] + R[1, 2] * nu[2]
+    l2 = R[2, 0] * nu[0] + R[2, 1] * nu[1] + R[2, 2] * nu[2]
+    nu[0] = l0 + p[1] * w2 - p[2] * w1
+    nu[1] = l1 + p[2] * w0 - p[0] * w2
+    nu[2] = l2 + p[0] * w1 - p[1] * w0
+    nu[3], nu[4], nu[5] = w0, w1, w2
+
+
+@njit(cache=True, inline="always")
 def add_force_to_parent(R, p, f, out):
     """out += Ad_{g⁻¹}ᵀ f = (R F, p × R F + R τ)."""
     F0 = R[0, 0] * f[0] + R[0, 1] * f[1] + R[0, 2] * f[2]
@@ -136,18 +151,30 @@ def add_rigid_inertia_to_parent(R, p, J, out):
     out[1] += hp0 + m * p[0]
     out[2] += hp1 + m * p[1]
     out[3] += hp2 + m * p[2]
-    # T = I_o Rᵀ, then R T
-    T = np.empty((3, 3))
-    for r in range(3):
-        for c in range(3):
-            T[r, c] = J[4 + 3 * r] * R[c, 0] + J[5 + 3 * r] * R[c, 1] + J[6 + 3 * r] * R[c, 2]
-    ph = p[0] * hp0 + p[1] * hp1 + p[2] * hp2
-    pp = p[0] * p[0] + p[1] * p[1] + p[2] * p[2]
-    hv = (hp0, hp1, hp2)
-    for r in range(3):
-        for c in range(3):
-            s = R[r, 0] * T[0, c] + R[r, 1] * T[1, c] + R[r, 2] * T[2, c]
-            s -= hv[r] * p[c] + p[r] * hv[c] + m * p[r] * p[c]
-            if r == c:
-                s += 2.0 * ph + m * pp
-            out[4 + 3 * r + c] += s
+    # T = I_o Rᵀ (row-major scalars), then the symmetric R T
+    t00 = J[4] * R[0, 0] + J[5] * R[0, 1] + J[6] * R[0, 2]
+    t01 = J[4] * R[1, 0] + J[5] * R[1, 1] + J[6] * R[1, 2]
+    t02 = J[4] * R[2, 0] + J[5] * R[2, 1] + J[6] * R[2, 2]
+    t10 = J[7] * R[0, 0] + J[8] * R[0, 1] + J[9] * R[0, 2]
+    t11 = J[7] * R[1, 0] + J[8] * R[1, 1] + J[9] * R[1, 2]
+    t12 = J[7] * R[2, 0] + J[8] * R[2, 1] + J[9] * R[2, 2]
+    t20 = J[10] * R[0, 0] + J[11] * R[0, 1] + J[12] * R[0, 2]
+    t21 = J[10] * R[1, 0] + J[11] * R[1, 1] + J[12] * R[1, 2]
+    t22 = J[10] * R[2, 0] + J[11] * R[2, 1] + J[12] * R[2, 2]
+    p0, p1, p2 = p[0], p[1], p[2]
+    diag = 2.0 * (p0 * hp0 + p1 * hp1 + p2 * hp2) + m * (p0 * p0 + p1 * p1 + p2 * p2)
+    a00 = R[0, 0] * t00 + R[0, 1] * t10 + R[0, 2] * t20 - 2.0 * hp0 * p0 - m * p0 * p0 + diag
+    a11 = R[1, 0] * t01 + R[1, 1] * t11 + R[1, 2] * t21 - 2.0 * hp1 * p1 - m * p1 * p1 + diag
+    a22 = R[2, 0] * t02 + R[2, 1] * t12 + R[2, 2] * t22 - 2.0 * hp2 * p2 - m * p2 * p2 + diag
+    a01 = R[0, 0] * t01 + R[0, 1] * t11 + R[0, 2] * t21 - hp0 * p1 - p0 * hp1 - m * p0 * p1
+    a02 = R[0, 0] * t02 + R[0, 1] * t12 + R[0, 2] * t22 - hp0 * p2 - p0 * hp2 - m * p0 * p2
+    a12 = R[1, 0] * t02 + R[1, 1] * t12 + R[1, 2] * t22 - hp1 * p2 - p1 * hp2 - m * p1 * p2
+    out[4] += a00
+    out[5] += a01
+    out[6] += a02
+    out[7] += a01
+    out[8] += a11
+    out[9] += a12
+    out[10] += a02
+    out[11] += a12
+    out[12] += a22

@@ -9,9 +9,10 @@ import numpy as np
 from numba import njit, prange
 
 from locodyn.algorithms._inputs import CONFIG_SIGNATURE, F64, ND, FastCall, as_state, batch_size
-from locodyn.algorithms._spatial import add_rigid_inertia_to_parent, motion_to_parent, rigid_inertia_apply
-from locodyn.algorithms.kinematics import local_transforms, world_poses
-from locodyn.model.model import I_IV, I_NV, I_PARENT, N_RIGID, R_RIGID, R_S
+from locodyn.algorithms._spatial import add_rigid_inertia_to_parent, motion_to_parent_in_place
+from locodyn.algorithms.kinematics import compose_poses_into, local_transforms_into
+from locodyn.model.joints import REVOLUTE
+from locodyn.model.model import I_IV, I_NV, I_PARENT, I_TYPE, N_RIGID, R_AXIS, R_RIGID, R_S
 
 
 @njit(cache=True)
@@ -60,55 +61,79 @@ def composite_inertias(ints, reals, P_R_B, P_p_B):
 def crba_kernel(ints, reals, q, M):
     """Write M (nv, nv), symmetric positive definite, for one configuration into ``M``.
 
-    The CRBA in world coordinates (as Pinocchio does): the motion subspaces Ad_{g_W,i} S_i and the
-    composite inertias are expressed once in the world frame, where composing a subtree is a sum;
-    then M_ji = (Ad_{g_W,j} S_j)ᵀ I^c_i (Ad_{g_W,i} S_i) for j on the support of i (eq. 6.20–6.21,
-    frame-invariant), a 6-term dot product per pair instead of a wrench carried joint by joint.
+    The CRBA with every quantity in one frame, the base frame B0 (as Pinocchio does in the world
+    frame): the joint columns S_b = Ad_{g_0,i} S_i and the composite inertias are expressed once
+    there, where composing a subtree is a sum; then M_ji = S_b,jᵀ I^c_i S_b,i for j on the
+    support of i (eq. 6.20–6.21, frame-invariant), a 6-term dot product per pair instead of a
+    wrench carried joint by joint. The base frame rather than the world keeps the rounding
+    independent of where the robot is.
     """
     nb = ints.shape[0]
-    P_R_B, P_p_B = local_transforms(ints, reals, q)
-    W_R_B, W_p_B = world_poses(ints, P_R_B, P_p_B)
     nv = M.shape[0]
-    M[:, :] = 0.0  # entries of joints on different branches stay zero
-    # world-frame motion subspace columns: J[:, iv + k] = Ad_{g_W,i} S_i,k
-    J = np.empty((nv, 6))
-    Sk = np.empty(6)
+    # local and base-frame poses (leading-axis slices are free views; a reshape is not)
+    R_all = np.empty((2 * nb, 3, 3))
+    p_all = np.empty((2 * nb, 3))
+    P_R_B, R_b = R_all[:nb], R_all[nb:]
+    P_p_B, p_b = p_all[:nb], p_all[nb:]
+    Ic = np.zeros((nb, N_RIGID))
+    Sb = np.empty((nv, 6))
+    local_transforms_into(ints, reals, q, P_R_B, P_p_B)
+    compose_poses_into(ints, P_R_B, P_p_B, True, R_b, p_b)
+    # S_b = Ad_{g_0,i} S_i (revolute: (p × R a, R a)); I^c_i = the body's inertia in B0
     for i in range(nb):
         iv = ints[i, I_IV]
-        for k in range(ints[i, I_NV]):
-            for r in range(6):
-                Sk[r] = reals[i, R_S + 6 * r + k]
-            motion_to_parent(W_R_B[i], W_p_B[i], Sk, J[iv + k])
-    # world-frame composite inertias: I^c_i = Σ over the subtree of the bodies' world inertias
-    Ic = np.zeros((nb, N_RIGID))
-    for i in range(nb):
-        add_rigid_inertia_to_parent(W_R_B[i], W_p_B[i], reals[i, R_RIGID : R_RIGID + N_RIGID], Ic[i])
+        R = R_b[i]
+        p0, p1, p2 = p_b[i, 0], p_b[i, 1], p_b[i, 2]
+        if ints[i, I_TYPE] == REVOLUTE:
+            x, y, z = reals[i, R_AXIS], reals[i, R_AXIS + 1], reals[i, R_AXIS + 2]
+            w0 = R[0, 0] * x + R[0, 1] * y + R[0, 2] * z
+            w1 = R[1, 0] * x + R[1, 1] * y + R[1, 2] * z
+            w2 = R[2, 0] * x + R[2, 1] * y + R[2, 2] * z
+            Sb[iv, 0] = p1 * w2 - p2 * w1
+            Sb[iv, 1] = p2 * w0 - p0 * w2
+            Sb[iv, 2] = p0 * w1 - p1 * w0
+            Sb[iv, 3], Sb[iv, 4], Sb[iv, 5] = w0, w1, w2
+        else:
+            for k in range(ints[i, I_NV]):
+                col = Sb[iv + k]
+                for r in range(6):
+                    col[r] = reals[i, R_S + 6 * r + k]
+                motion_to_parent_in_place(R, p_b[i], col)
+        add_rigid_inertia_to_parent(R, p_b[i], reals[i, R_RIGID : R_RIGID + N_RIGID], Ic[i])
+    # I^c_λ += I^c_i, leaves to root (no change of frame)
     for i in range(nb - 1, 0, -1):
         par = ints[i, I_PARENT]
-        if par >= 0:
-            for k in range(N_RIGID):
-                Ic[par, k] += Ic[i, k]
-    F = np.empty(6)
+        for k in range(N_RIGID):
+            Ic[par, k] += Ic[i, k]
+    M[:, :] = 0.0  # entries of joints on different branches stay zero
     for i in range(nb):
         iv = ints[i, I_IV]
         nvi = ints[i, I_NV]
+        J = Ic[i]
+        m, h0, h1, h2 = J[0], J[1], J[2], J[3]
         for k in range(nvi):
             col = iv + k
-            # F = I^c_i J_col; M_{col', col} = J_col'ᵀ F for the joint's own columns and its support
-            rigid_inertia_apply(Ic[i], J[col], F)
-            for kk in range(nvi):
-                m = 0.0
-                for r in range(6):
-                    m += J[iv + kk, r] * F[r]
-                M[iv + kk, col] = m
+            # F = I^c_i S_b,col = (m v − h × ω, I_o ω + h × v)
+            v0, v1, v2, w0, w1, w2 = Sb[col, 0], Sb[col, 1], Sb[col, 2], Sb[col, 3], Sb[col, 4], Sb[col, 5]
+            f0 = m * v0 - (h1 * w2 - h2 * w1)
+            f1 = m * v1 - (h2 * w0 - h0 * w2)
+            f2 = m * v2 - (h0 * w1 - h1 * w0)
+            f3 = J[4] * w0 + J[5] * w1 + J[6] * w2 + (h1 * v2 - h2 * v1)
+            f4 = J[7] * w0 + J[8] * w1 + J[9] * w2 + (h2 * v0 - h0 * v2)
+            f5 = J[10] * w0 + J[11] * w1 + J[12] * w2 + (h0 * v1 - h1 * v0)
+            # M_{col', col} = S_b,col'ᵀ F for the joint's own columns, then up its support
+            for kk in range(k + 1):
+                r = iv + kk
+                e = Sb[r, 0] * f0 + Sb[r, 1] * f1 + Sb[r, 2] * f2 + Sb[r, 3] * f3 + Sb[r, 4] * f4 + Sb[r, 5] * f5
+                M[r, col] = e
+                M[col, r] = e
             j = ints[i, I_PARENT]
             while j >= 0:
                 jv = ints[j, I_IV]
-                for kk in range(ints[j, I_NV]):
-                    Jr = J[jv + kk]
-                    m = Jr[0] * F[0] + Jr[1] * F[1] + Jr[2] * F[2] + Jr[3] * F[3] + Jr[4] * F[4] + Jr[5] * F[5]
-                    M[jv + kk, col] = m
-                    M[col, jv + kk] = m
+                for r in range(jv, jv + ints[j, I_NV]):
+                    e = Sb[r, 0] * f0 + Sb[r, 1] * f1 + Sb[r, 2] * f2 + Sb[r, 3] * f3 + Sb[r, 4] * f4 + Sb[r, 5] * f5
+                    M[r, col] = e
+                    M[col, r] = e
                 j = ints[j, I_PARENT]
 
 

@@ -8,25 +8,50 @@ from numba import njit, prange
 
 from locodyn.algorithms._inputs import as_state, batch_size
 from locodyn.algorithms._spatial import motion_to_child
-from locodyn.model.joints import REVOLUTE, joint_transform
-from locodyn.model.model import I_IQ, I_IV, I_NV, I_PARENT, I_TYPE, R_AXIS, R_POS, R_ROT, R_S
+from locodyn.model.joints import FREE, REVOLUTE, joint_transform
+from locodyn.model.model import (
+    I_FLAGS,
+    I_IQ,
+    I_IV,
+    I_NV,
+    I_PARENT,
+    I_TYPE,
+    PLACEMENT_ROTATION_IDENTITY,
+    R_AXIS,
+    R_POS,
+    R_ROT,
+    R_S,
+)
 
 
 @njit(cache=True)
 def local_transforms(ints, reals, q):
     """P_R_B (nb, 3, 3), P_p_B (nb, 3): each body frame in its parent frame (the world for the base).
 
-    g_parent,i = placement_i · g_joint_i(q) (Featherstone's X_J X_T, as poses). Revolute joints,
-    the common case, are written out in scalars (Rodrigues, then the product with the placement);
-    the other joint types go through :func:`joint_transform`.
+    Allocating form of :func:`local_transforms_into`.
     """
     nb = ints.shape[0]
     P_R_B = np.empty((nb, 3, 3))
     P_p_B = np.empty((nb, 3))
-    R_j = np.empty((3, 3))
-    p_j = np.empty(3)
+    local_transforms_into(ints, reals, q, P_R_B, P_p_B)
+    return P_R_B, P_p_B
+
+
+@njit(cache=True)
+def local_transforms_into(ints, reals, q, P_R_B, P_p_B):
+    """Write P_R_B (nb, 3, 3), P_p_B (nb, 3): each body frame in its parent frame (the world for
+    the base).
+
+    g_parent,i = placement_i · g_joint_i(q) (Featherstone's X_J X_T, as poses), in scalars: the
+    revolute (Rodrigues) and free (unit quaternion) joints are written out, the others go through
+    :func:`joint_transform`; the product with the placement rotation is skipped where that
+    rotation is exactly the identity (bit-identical: x·1 + y·0 = x).
+    """
+    nb = ints.shape[0]
     for i in range(nb):
-        if ints[i, I_TYPE] == REVOLUTE:
+        jtype = ints[i, I_TYPE]
+        p0 = p1 = p2 = 0.0
+        if jtype == REVOLUTE:
             # R_j = I + sin θ a^ + (1 − cos θ) a^²,  p_j = 0
             theta = q[ints[i, I_IQ]]
             s = np.sin(theta)
@@ -35,25 +60,40 @@ def local_transforms(ints, reals, q):
             r00, r01, r02 = 1.0 - c1 * (y * y + z * z), -s * z + c1 * x * y, s * y + c1 * x * z
             r10, r11, r12 = s * z + c1 * x * y, 1.0 - c1 * (x * x + z * z), -s * x + c1 * y * z
             r20, r21, r22 = -s * y + c1 * x * z, s * x + c1 * y * z, 1.0 - c1 * (x * x + y * y)
-            for r in range(3):
-                a0 = reals[i, R_ROT + 3 * r]
-                a1 = reals[i, R_ROT + 3 * r + 1]
-                a2 = reals[i, R_ROT + 3 * r + 2]
-                P_R_B[i, r, 0] = a0 * r00 + a1 * r10 + a2 * r20
-                P_R_B[i, r, 1] = a0 * r01 + a1 * r11 + a2 * r21
-                P_R_B[i, r, 2] = a0 * r02 + a1 * r12 + a2 * r22
-                P_p_B[i, r] = reals[i, R_POS + r]
+        elif jtype == FREE:
+            # R_j of the unit quaternion (w, x, y, z) = q[iq+3:iq+7] (normalised here), p_j = q[iq:iq+3]
+            iq = ints[i, I_IQ]
+            p0, p1, p2 = q[iq], q[iq + 1], q[iq + 2]
+            w, x, y, z = q[iq + 3], q[iq + 4], q[iq + 5], q[iq + 6]
+            n2 = 2.0 / (w * w + x * x + y * y + z * z)
+            r00, r01, r02 = 1.0 - n2 * (y * y + z * z), n2 * (x * y - w * z), n2 * (x * z + w * y)
+            r10, r11, r12 = n2 * (x * y + w * z), 1.0 - n2 * (x * x + z * z), n2 * (y * z - w * x)
+            r20, r21, r22 = n2 * (x * z - w * y), n2 * (y * z + w * x), 1.0 - n2 * (x * x + y * y)
+        else:
+            R_j = P_R_B[i]
+            p_j = P_p_B[i]
+            joint_transform(jtype, reals[i, R_AXIS:R_S], q, ints[i, I_IQ], R_j, p_j)
+            r00, r01, r02 = R_j[0, 0], R_j[0, 1], R_j[0, 2]
+            r10, r11, r12 = R_j[1, 0], R_j[1, 1], R_j[1, 2]
+            r20, r21, r22 = R_j[2, 0], R_j[2, 1], R_j[2, 2]
+            p0, p1, p2 = p_j[0], p_j[1], p_j[2]
+        if ints[i, I_FLAGS] & PLACEMENT_ROTATION_IDENTITY:
+            P_R_B[i, 0, 0], P_R_B[i, 0, 1], P_R_B[i, 0, 2] = r00, r01, r02
+            P_R_B[i, 1, 0], P_R_B[i, 1, 1], P_R_B[i, 1, 2] = r10, r11, r12
+            P_R_B[i, 2, 0], P_R_B[i, 2, 1], P_R_B[i, 2, 2] = r20, r21, r22
+            P_p_B[i, 0] = reals[i, R_POS] + p0
+            P_p_B[i, 1] = reals[i, R_POS + 1] + p1
+            P_p_B[i, 2] = reals[i, R_POS + 2] + p2
             continue
-        joint_transform(ints[i, I_TYPE], reals[i, R_AXIS:R_S], q, ints[i, I_IQ], R_j, p_j)
         # R = R_place R_j,  p = p_place + R_place p_j
         for r in range(3):
             a0 = reals[i, R_ROT + 3 * r]
             a1 = reals[i, R_ROT + 3 * r + 1]
             a2 = reals[i, R_ROT + 3 * r + 2]
-            for c in range(3):
-                P_R_B[i, r, c] = a0 * R_j[0, c] + a1 * R_j[1, c] + a2 * R_j[2, c]
-            P_p_B[i, r] = reals[i, R_POS + r] + a0 * p_j[0] + a1 * p_j[1] + a2 * p_j[2]
-    return P_R_B, P_p_B
+            P_R_B[i, r, 0] = a0 * r00 + a1 * r10 + a2 * r20
+            P_R_B[i, r, 1] = a0 * r01 + a1 * r11 + a2 * r21
+            P_R_B[i, r, 2] = a0 * r02 + a1 * r12 + a2 * r22
+            P_p_B[i, r] = reals[i, R_POS + r] + a0 * p0 + a1 * p1 + a2 * p2
 
 
 @njit(cache=True)
@@ -62,18 +102,29 @@ def world_poses(ints, P_R_B, P_p_B):
     nb = ints.shape[0]
     W_R_B = np.empty((nb, 3, 3))
     W_p_B = np.empty((nb, 3))
+    compose_poses_into(ints, P_R_B, P_p_B, False, W_R_B, W_p_B)
+    return W_R_B, W_p_B
+
+
+@njit(cache=True)
+def compose_poses_into(ints, P_R_B, P_p_B, base_at_identity, R_out, p_out):
+    """Write R_out (nb, 3, 3), p_out (nb, 3): the body poses composed along the tree,
+    g_i = g_parent · g_parent,i, from the root's own pose (the world frame) or, with
+    ``base_at_identity``, from the identity (every pose then in the base frame, B0)."""
+    nb = ints.shape[0]
     for i in range(nb):
         par = ints[i, I_PARENT]
         if par < 0:
-            W_R_B[i] = P_R_B[i]
-            W_p_B[i] = P_p_B[i]
+            for r in range(3):
+                for c in range(3):
+                    R_out[i, r, c] = (1.0 if r == c else 0.0) if base_at_identity else P_R_B[i, r, c]
+                p_out[i, r] = 0.0 if base_at_identity else P_p_B[i, r]
             continue
         for r in range(3):
-            a0, a1, a2 = W_R_B[par, r, 0], W_R_B[par, r, 1], W_R_B[par, r, 2]
+            a0, a1, a2 = R_out[par, r, 0], R_out[par, r, 1], R_out[par, r, 2]
             for c in range(3):
-                W_R_B[i, r, c] = a0 * P_R_B[i, 0, c] + a1 * P_R_B[i, 1, c] + a2 * P_R_B[i, 2, c]
-            W_p_B[i, r] = W_p_B[par, r] + a0 * P_p_B[i, 0] + a1 * P_p_B[i, 1] + a2 * P_p_B[i, 2]
-    return W_R_B, W_p_B
+                R_out[i, r, c] = a0 * P_R_B[i, 0, c] + a1 * P_R_B[i, 1, c] + a2 * P_R_B[i, 2, c]
+            p_out[i, r] = p_out[par, r] + a0 * P_p_B[i, 0] + a1 * P_p_B[i, 1] + a2 * P_p_B[i, 2]
 
 
 @njit(cache=True, inline="always")

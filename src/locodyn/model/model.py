@@ -11,9 +11,11 @@ from locodyn.lie import se2, se3, so3
 from locodyn.model.joints import FREE, JOINT_TYPES, PLANAR, motion_subspace
 
 # Layout of the packed arrays handed to the Numba kernels (one row per body).
-# ints[i]  = (parent, joint type, first q index, first v index, nq_i, nv_i)
-I_PARENT, I_TYPE, I_IQ, I_IV, I_NQ, I_NV = range(6)
-N_INTS = 6
+# ints[i]  = (parent, joint type, first q index, first v index, nq_i, nv_i, flags)
+I_PARENT, I_TYPE, I_IQ, I_IV, I_NQ, I_NV, I_FLAGS = range(7)
+N_INTS = 7
+#: flag bit: the joint's placement rotation is exactly the identity (the kernels skip the product)
+PLACEMENT_ROTATION_IDENTITY = 1
 # reals[i] = (placement R (9, row-major), placement p (3), axis (3), S (36, 6×6 row-major,
 #             first nv_i columns used), spatial inertia (36), mass (1), CoM (3),
 #             the rigid inertia as 13 numbers [m, h = m c (3), I_o about the body origin (9)])
@@ -114,7 +116,8 @@ class Model:
         ints = np.zeros((nb, N_INTS), dtype=np.int64)
         reals = np.zeros((nb, N_REALS))
         for i in range(nb):
-            ints[i] = (self.parents[i], self.joint_types[i], idx_q[i], idx_v[i], nq_j[i], nv_j[i])
+            flags = PLACEMENT_ROTATION_IDENTITY if np.array_equal(self.placement_rotations[i], np.eye(3)) else 0
+            ints[i] = (self.parents[i], self.joint_types[i], idx_q[i], idx_v[i], nq_j[i], nv_j[i], flags)
             reals[i, R_ROT:R_POS] = self.placement_rotations[i].ravel()
             reals[i, R_POS:R_AXIS] = self.placement_translations[i]
             reals[i, R_AXIS:R_S] = self.axes[i]
