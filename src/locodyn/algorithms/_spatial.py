@@ -86,11 +86,22 @@ def add_cross_force(a, f, out):
 
 @njit(cache=True)
 def spd_inverse(D, n, out):
-    """out[:n, :n] = D[:n, :n]⁻¹ for a symmetric positive definite D, by Cholesky (n ≤ 6).
+    """out[:n, :n] = D[:n, :n]⁻¹ for a symmetric positive definite D, by Cholesky (n ≤ 6)."""
+    scratch = np.empty((12, 6))
+    spd_inverse_into(D, n, out, scratch)
+
+
+@njit(cache=True)
+def spd_inverse_into(D, n, out, scratch):
+    """out[:n, :n] = D[:n, :n]⁻¹ for a symmetric positive definite D, by Cholesky (n ≤ 6), with
+    a caller-owned ``scratch`` (12, 6).
 
     D = L Lᵀ, then out = L⁻ᵀ L⁻¹; the joint-space articulated inertia of a multi-dof joint.
     """
-    L = np.zeros((6, 6))
+    L = scratch[:6]
+    Linv = scratch[6:]
+    L[:, :] = 0.0
+    Linv[:, :] = 0.0
     for j in range(n):
         s = D[j, j]
         for k in range(j):
@@ -102,7 +113,6 @@ def spd_inverse(D, n, out):
                 s -= L[i, k] * L[j, k]
             L[i, j] = s / L[j, j]
     # Linv = L⁻¹ (lower triangular)
-    Linv = np.zeros((6, 6))
     for j in range(n):
         Linv[j, j] = 1.0 / L[j, j]
         for i in range(j + 1, n):

@@ -19,12 +19,13 @@ from locodyn.algorithms._spatial import (
     add_cross_motion,
     add_force_to_parent,
     add_rigid_inertia_to_parent,
-    motion_to_parent,
+    motion_to_parent_in_place,
     rigid_inertia_apply,
-    spd_inverse,
+    spd_inverse_into,
 )
-from locodyn.algorithms.kinematics import local_transforms, world_poses
-from locodyn.model.model import I_IV, I_NV, I_PARENT, N_RIGID, R_RIGID, R_S
+from locodyn.algorithms.kinematics import compose_poses_into, local_transforms_into
+from locodyn.model.joints import REVOLUTE
+from locodyn.model.model import I_IV, I_NV, I_PARENT, I_TYPE, N_RIGID, R_AXIS, R_RIGID, R_S
 
 
 @njit(cache=True)
@@ -41,70 +42,95 @@ def articulated_kernel(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext
     """
     nb = ints.shape[0]
     nv = v.shape[0]
-    P_R_B, P_p_B = local_transforms(ints, reals, q)
+    # workspaces: few allocations (about 40 ns each here), carved by leading-axis slices (free views)
+    R_all = np.empty((2 * nb, 3, 3))
+    p_all = np.empty((2 * nb, 3))
+    P_R_B, B0_R_B = R_all[:nb], R_all[nb:]
+    P_p_B, B0_p_B = p_all[:nb], p_all[nb:]
+    rows = np.empty((4 * nb + 4 * nv + 27, 6))
+    nu, c, pA, acc = rows[:nb], rows[nb : 2 * nb], rows[2 * nb : 3 * nb], rows[3 * nb : 4 * nb]
+    o = 4 * nb
+    # one row per dof: S_b, U = I^A S_b, the rows of D⁻¹; u (nv,) in the first column of the last block
+    Sb, U, Dinv = rows[o : o + nv], rows[o + nv : o + 2 * nv], rows[o + 2 * nv : o + 3 * nv]
+    u = rows[o + 3 * nv : o + 4 * nv, 0]
+    o += 4 * nv
+    D, UDinv = rows[o : o + 6], rows[o + 6 : o + 12]
+    vJ, h, fb = rows[o + 12], rows[o + 13], rows[o + 14]  # rows o + 15 … o + 26: Cholesky scratch
+    IA = np.empty((nb, 6, 6))
+    rigid = np.empty(N_RIGID)
+    local_transforms_into(ints, reals, q, P_R_B, P_p_B)
     # poses in the base frame (the base at the identity), gravity g_0 = R_0ᵀ g in it
-    g0 = P_R_B[0].T @ gravity
-    P_R_B[0] = np.eye(3)
-    P_p_B[0] = 0.0
-    B0_R_B, B0_p_B = world_poses(ints, P_R_B, P_p_B)
-    Sb = np.empty((nv, 6))  # joint columns in the base frame, one row per dof
-    nu = np.empty((nb, 6))
-    c = np.zeros((nb, 6))
-    IA = np.zeros((nb, 6, 6))
-    pA = np.zeros((nb, 6))
-    tmp = np.zeros((4, 6))
-    Sk, vJ, h, fb = tmp[0], tmp[1], tmp[2], tmp[3]
-    rigid = np.zeros(N_RIGID)
+    R0 = P_R_B[0]
+    g00 = R0[0, 0] * gravity[0] + R0[1, 0] * gravity[1] + R0[2, 0] * gravity[2]
+    g01 = R0[0, 1] * gravity[0] + R0[1, 1] * gravity[1] + R0[2, 1] * gravity[2]
+    g02 = R0[0, 2] * gravity[0] + R0[1, 2] * gravity[1] + R0[2, 2] * gravity[2]
+    compose_poses_into(ints, P_R_B, P_p_B, True, B0_R_B, B0_p_B)
     has_fext = fext.shape[0] > 0
-    # pass 1: S_b = Ad S, ν_i = ν_λ + S_b q̇, c_i = ν_i × S_b q̇, I^A_i = I_i,
-    #         p^A_i = ν_i ×* I_i ν_i − f_ext,i   (Featherstone eq. 7.34–7.37)
+    # pass 1: S_b = Ad S (revolute: (p × R a, R a)), ν_i = ν_λ + S_b q̇, c_i = ν_i × S_b q̇,
+    #         I^A_i = I_i, p^A_i = ν_i ×* I_i ν_i − f_ext,i   (Featherstone eq. 7.34–7.37)
     for i in range(nb):
         iv = ints[i, I_IV]
         nvi = ints[i, I_NV]
-        vJ[:] = 0.0
-        for k in range(nvi):
+        R = B0_R_B[i]
+        p = B0_p_B[i]
+        if ints[i, I_TYPE] == REVOLUTE:
+            x, y, z = reals[i, R_AXIS], reals[i, R_AXIS + 1], reals[i, R_AXIS + 2]
+            w0 = R[0, 0] * x + R[0, 1] * y + R[0, 2] * z
+            w1 = R[1, 0] * x + R[1, 1] * y + R[1, 2] * z
+            w2 = R[2, 0] * x + R[2, 1] * y + R[2, 2] * z
+            Sb[iv, 0] = p[1] * w2 - p[2] * w1
+            Sb[iv, 1] = p[2] * w0 - p[0] * w2
+            Sb[iv, 2] = p[0] * w1 - p[1] * w0
+            Sb[iv, 3], Sb[iv, 4], Sb[iv, 5] = w0, w1, w2
             for r in range(6):
-                Sk[r] = reals[i, R_S + 6 * r + k]
-            motion_to_parent(B0_R_B[i], B0_p_B[i], Sk, Sb[iv + k])
-            for r in range(6):
-                vJ[r] += Sb[iv + k, r] * v[iv + k]
+                vJ[r] = Sb[iv, r] * v[iv]
+        else:
+            vJ[:] = 0.0
+            for k in range(nvi):
+                col = Sb[iv + k]
+                for r in range(6):
+                    col[r] = reals[i, R_S + 6 * r + k]
+                motion_to_parent_in_place(R, p, col)
+                for r in range(6):
+                    vJ[r] += col[r] * v[iv + k]
         par = ints[i, I_PARENT]
         for r in range(6):
             nu[i, r] = vJ[r] + (nu[par, r] if par >= 0 else 0.0)
+            c[i, r] = 0.0
         add_cross_motion(nu[i], vJ, c[i])
         # the body's inertia in the base frame, as the 6×6 [[m 1, −h^], [h^, I_o]]
         rigid[:] = 0.0
-        add_rigid_inertia_to_parent(B0_R_B[i], B0_p_B[i], reals[i, R_RIGID : R_RIGID + N_RIGID], rigid)
+        add_rigid_inertia_to_parent(R, p, reals[i, R_RIGID : R_RIGID + N_RIGID], rigid)
         m, h0, h1, h2 = rigid[0], rigid[1], rigid[2], rigid[3]
-        for r in range(3):
-            IA[i, r, r] = m
-            for col in range(3):
-                IA[i, 3 + r, 3 + col] = rigid[4 + 3 * r + col]
-        IA[i, 4, 0], IA[i, 5, 0], IA[i, 3, 1] = h2, -h1, -h2
-        IA[i, 5, 1], IA[i, 3, 2], IA[i, 4, 2] = h0, h1, -h0
+        Ii = IA[i]
         for r in range(3):
             for col in range(3):
-                IA[i, r, 3 + col] = IA[i, 3 + col, r]
+                Ii[r, col] = m if r == col else 0.0
+                Ii[3 + r, 3 + col] = rigid[4 + 3 * r + col]
+        Ii[3, 0], Ii[4, 0], Ii[5, 0] = 0.0, h2, -h1
+        Ii[3, 1], Ii[4, 1], Ii[5, 1] = -h2, 0.0, h0
+        Ii[3, 2], Ii[4, 2], Ii[5, 2] = h1, -h0, 0.0
+        for r in range(3):
+            for col in range(3):
+                Ii[r, 3 + col] = Ii[3 + col, r]
         rigid_inertia_apply(rigid, nu[i], h)
+        for r in range(6):
+            pA[i, r] = 0.0
         add_cross_force(nu[i], h, pA[i])
         if has_fext:
             fb[:] = 0.0
-            add_force_to_parent(B0_R_B[i], B0_p_B[i], fext[i], fb)
+            add_force_to_parent(R, p, fext[i], fb)
             for r in range(6):
                 pA[i, r] -= fb[r]
     # pass 2 (leaves to root), no change of frame between a body and its parent:
     #   imposed: I^A_λ += I^A,  p^A_λ += p^A + I^A (c + S_b q̈)                  (locked subtree)
     #   passive: U = I^A S_b, D = S_bᵀ U, u = τ − S_bᵀ p^A,
     #            I^A_λ += I^A − U D⁻¹ Uᵀ,  p^A_λ += p^A + I^a c + U D⁻¹ u        (eq. 7.38–7.44)
-    U = np.zeros((nb, 6, 6))
-    Dinv = np.zeros((nb, 6, 6))
-    u = np.zeros((nb, 6))
-    D = np.empty((6, 6))
-    UDinv = np.empty((6, 6))
     for i in range(nb - 1, -1, -1):
         nvi = ints[i, I_NV]
         iv = ints[i, I_IV]
         par = ints[i, I_PARENT]
+        Ii = IA[i]
         if imposed[i]:
             if par < 0:
                 continue
@@ -115,61 +141,63 @@ def articulated_kernel(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext
             for r in range(6):
                 s = pA[i, r]
                 for col in range(6):
-                    IA[par, r, col] += IA[i, r, col]
-                    s += IA[i, r, col] * vJ[col]
+                    IA[par, r, col] += Ii[r, col]
+                    s += Ii[r, col] * vJ[col]
                 pA[par, r] += s
             continue
         for k in range(nvi):
             for r in range(6):
-                s = 0.0
-                for col in range(6):
-                    s += IA[i, r, col] * Sb[iv + k, col]
-                U[i, k, r] = s
+                U[iv + k, r] = (Ii[r, 0] * Sb[iv + k, 0] + Ii[r, 1] * Sb[iv + k, 1] + Ii[r, 2] * Sb[iv + k, 2]
+                                + Ii[r, 3] * Sb[iv + k, 3] + Ii[r, 4] * Sb[iv + k, 4] + Ii[r, 5] * Sb[iv + k, 5])
             s = tau_in[iv + k]
             for r in range(6):
                 s -= Sb[iv + k, r] * pA[i, r]
-            u[i, k] = s
+            u[iv + k] = s
         if nvi == 1:
             d = 0.0
             for r in range(6):
-                d += Sb[iv, r] * U[i, 0, r]
-            Dinv[i, 0, 0] = 1.0 / d
+                d += Sb[iv, r] * U[iv, r]
+            Dinv[iv, 0] = 1.0 / d
         elif nvi > 1:
             for k in range(nvi):
                 for kk in range(nvi):
                     s = 0.0
                     for r in range(6):
-                        s += Sb[iv + kk, r] * U[i, k, r]
+                        s += Sb[iv + kk, r] * U[iv + k, r]
                     D[kk, k] = s
-            spd_inverse(D, nvi, Dinv[i])
+            spd_inverse_into(D, nvi, Dinv[iv : iv + nvi], rows[o + 15 :])
         if par < 0:
             continue
         for k in range(nvi):
             for r in range(6):
                 s = 0.0
                 for kk in range(nvi):
-                    s += U[i, kk, r] * Dinv[i, kk, k]
+                    s += U[iv + kk, r] * Dinv[iv + kk, k]
                 UDinv[k, r] = s
         for r in range(6):
             s = pA[i, r]
             for k in range(nvi):
-                s += UDinv[k, r] * u[i, k]
+                s += UDinv[k, r] * u[iv + k]
             for col in range(6):
-                a_rc = IA[i, r, col]
+                a_rc = Ii[r, col]
                 for k in range(nvi):
-                    a_rc -= UDinv[k, r] * U[i, k, col]
+                    a_rc -= UDinv[k, r] * U[iv + k, col]
                 IA[par, r, col] += a_rc
                 s += a_rc * c[i, col]
             pA[par, r] += s
     # pass 3 (root to leaves): a' = a_λ + c; passive: q̈ = D⁻¹ (u − Uᵀ a'); imposed: q̈ given;
     #   a = a' + S_b q̈;  f_i = I^A_i a_i + p^A_i;  τ_i = S_bᵀ f_i   (eq. 7.45–7.47; §9.2)
-    acc = np.empty((nb, 6))
-    rhs = np.empty(6)
     for i in range(nb):
         par = ints[i, I_PARENT]
-        for r in range(6):
-            a_par = acc[par, r] if par >= 0 else (-g0[r] if r < 3 else 0.0)
-            acc[i, r] = a_par + c[i, r]
+        if par >= 0:
+            for r in range(6):
+                acc[i, r] = acc[par, r] + c[i, r]
+        else:
+            acc[i, 0] = c[i, 0] - g00
+            acc[i, 1] = c[i, 1] - g01
+            acc[i, 2] = c[i, 2] - g02
+            for r in range(3, 6):
+                acc[i, r] = c[i, r]
         nvi = ints[i, I_NV]
         iv = ints[i, I_IV]
         if imposed[i]:
@@ -177,14 +205,14 @@ def articulated_kernel(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext
                 qdd[iv + k] = qdd_in[iv + k]
         else:
             for k in range(nvi):
-                s = u[i, k]
+                s = u[iv + k]
                 for r in range(6):
-                    s -= U[i, k, r] * acc[i, r]
-                rhs[k] = s
+                    s -= U[iv + k, r] * acc[i, r]
+                h[k] = s
             for k in range(nvi):
                 s = 0.0
                 for kk in range(nvi):
-                    s += Dinv[i, k, kk] * rhs[kk]
+                    s += Dinv[iv + k, kk] * h[kk]
                 qdd[iv + k] = s
         for k in range(nvi):
             for r in range(6):
