@@ -27,7 +27,7 @@ from locodyn.algorithms._spatial import (
     motion_to_child,
     rigid_inertia_apply,
 )
-from locodyn.algorithms.kinematics import joint_force, joint_motion, local_transforms
+from locodyn.algorithms.kinematics import joint_force, joint_motion, local_transforms_into
 from locodyn.model.model import I_PARENT, N_RIGID, R_RIGID
 
 
@@ -40,13 +40,16 @@ def rnea_kernel(ints, reals, gravity, q, v, a, fext, tau):
     if not (sizes_match(ints, q, v) and a.shape[0] == v.shape[0] and tau.shape[0] == v.shape[0]):
         return False
     nb = ints.shape[0]
-    P_R_B, P_p_B = local_transforms(ints, reals, q)
-    work = np.zeros((3, nb, 6))
-    nu, acc, f = work[0], work[1], work[2]
-    tmp = np.zeros((4, 6))
-    a_world, vJ, aJ, h = tmp[0], tmp[1], tmp[2], tmp[3]
+    # two allocations (about 40 ns each here), carved by leading-axis slices (free views)
+    P_R_B = np.empty((nb, 3, 3))
+    rows = np.empty((4 * nb + 4, 6))
+    P_p_B = rows[3 * nb + 4 :, :3]
+    nu, acc, f = rows[:nb], rows[nb : 2 * nb], rows[2 * nb : 3 * nb]
+    a_world, vJ, aJ, h = rows[3 * nb], rows[3 * nb + 1], rows[3 * nb + 2], rows[3 * nb + 3]
+    local_transforms_into(ints, reals, q, P_R_B, P_p_B)
     for r in range(3):
         a_world[r] = -gravity[r]
+        a_world[3 + r] = 0.0
     has_fext = fext.shape[0] > 0
     # forward pass: ν_i = X_i ν_λ + S q̇,  a_i = X_i a_λ + S q̈ + ν_i × S q̇,
     #               f_i = I_i a_i + ν_i ×* I_i ν_i − f_ext,i   (Featherstone eq. 5.7–5.9)
@@ -58,6 +61,7 @@ def rnea_kernel(ints, reals, gravity, q, v, a, fext, tau):
             motion_to_child(P_R_B[i], P_p_B[i], nu[par], nu[i])
             motion_to_child(P_R_B[i], P_p_B[i], acc[par], acc[i])
         else:
+            nu[i, :] = 0.0
             motion_to_child(P_R_B[i], P_p_B[i], a_world, acc[i])
         for r in range(6):
             nu[i, r] += vJ[r]
