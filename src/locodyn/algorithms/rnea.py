@@ -20,15 +20,9 @@ from locodyn.algorithms._inputs import (
     batch_size,
     sizes_match,
 )
-from locodyn.algorithms._spatial import (
-    add_cross_force,
-    add_cross_motion,
-    add_force_to_parent,
-    motion_to_child,
-    rigid_inertia_apply,
-)
 from locodyn.algorithms.kinematics import joint_force, joint_motion, local_transforms_into
-from locodyn.model.model import I_PARENT, N_RIGID, R_RIGID
+from locodyn.model.joints import REVOLUTE
+from locodyn.model.model import I_IV, I_PARENT, I_TYPE, R_AXIS, R_RIGID
 
 
 @njit(cache=True)
@@ -40,46 +34,108 @@ def rnea_kernel(ints, reals, gravity, q, v, a, fext, tau):
     if not (sizes_match(ints, q, v) and a.shape[0] == v.shape[0] and tau.shape[0] == v.shape[0]):
         return False
     nb = ints.shape[0]
-    # two allocations (about 40 ns each here), carved by leading-axis slices (free views)
+    # two allocations (about 40 ns each here), carved by leading-axis slices (free views); the
+    # passes index the arrays directly, in scalars: handing row views to small helpers made the
+    # backward pass about 6× slower (Numba 0.68)
     P_R_B = np.empty((nb, 3, 3))
-    rows = np.empty((4 * nb + 4, 6))
-    P_p_B = rows[3 * nb + 4 :, :3]
+    rows = np.empty((4 * nb + 2, 6))
+    P_p_B = rows[3 * nb + 2 :, :3]
     nu, acc, f = rows[:nb], rows[nb : 2 * nb], rows[2 * nb : 3 * nb]
-    a_world, vJ, aJ, h = rows[3 * nb], rows[3 * nb + 1], rows[3 * nb + 2], rows[3 * nb + 3]
+    vJ, aJ = rows[3 * nb], rows[3 * nb + 1]
     local_transforms_into(ints, reals, q, P_R_B, P_p_B)
-    for r in range(3):
-        a_world[r] = -gravity[r]
-        a_world[3 + r] = 0.0
     has_fext = fext.shape[0] > 0
     # forward pass: ν_i = X_i ν_λ + S q̇,  a_i = X_i a_λ + S q̈ + ν_i × S q̇,
-    #               f_i = I_i a_i + ν_i ×* I_i ν_i − f_ext,i   (Featherstone eq. 5.7–5.9)
+    #               f_i = I_i a_i + ν_i ×* I_i ν_i − f_ext,i   (Featherstone eq. 5.7–5.9),
+    # with X_i ν = Ad_{g_λ,i}⁻¹ ν = (Rᵀ (v − p × ω), Rᵀ ω) and a_0 = (−g, 0) for the root's parent
     for i in range(nb):
         par = ints[i, I_PARENT]
-        joint_motion(ints, reals, i, v, vJ)
-        joint_motion(ints, reals, i, a, aJ)
-        if par >= 0:
-            motion_to_child(P_R_B[i], P_p_B[i], nu[par], nu[i])
-            motion_to_child(P_R_B[i], P_p_B[i], acc[par], acc[i])
+        iv = ints[i, I_IV]
+        if ints[i, I_TYPE] == REVOLUTE:
+            # S = (0, a)
+            x, y, z = reals[i, R_AXIS], reals[i, R_AXIS + 1], reals[i, R_AXIS + 2]
+            j0 = j1 = j2 = 0.0
+            j3, j4, j5 = x * v[iv], y * v[iv], z * v[iv]
+            k0 = k1 = k2 = 0.0
+            k3, k4, k5 = x * a[iv], y * a[iv], z * a[iv]
         else:
-            nu[i, :] = 0.0
-            motion_to_child(P_R_B[i], P_p_B[i], a_world, acc[i])
-        for r in range(6):
-            nu[i, r] += vJ[r]
-            acc[i, r] += aJ[r]
-        add_cross_motion(nu[i], vJ, acc[i])
-        inertia = reals[i, R_RIGID : R_RIGID + N_RIGID]
-        rigid_inertia_apply(inertia, acc[i], f[i])
-        rigid_inertia_apply(inertia, nu[i], h)
-        add_cross_force(nu[i], h, f[i])
+            joint_motion(ints, reals, i, v, vJ)
+            joint_motion(ints, reals, i, a, aJ)
+            j0, j1, j2, j3, j4, j5 = vJ[0], vJ[1], vJ[2], vJ[3], vJ[4], vJ[5]
+            k0, k1, k2, k3, k4, k5 = aJ[0], aJ[1], aJ[2], aJ[3], aJ[4], aJ[5]
+        if par >= 0:
+            u0, u1, u2, u3, u4, u5 = nu[par, 0], nu[par, 1], nu[par, 2], nu[par, 3], nu[par, 4], nu[par, 5]
+            b0, b1, b2, b3, b4, b5 = acc[par, 0], acc[par, 1], acc[par, 2], acc[par, 3], acc[par, 4], acc[par, 5]
+        else:
+            u0 = u1 = u2 = u3 = u4 = u5 = 0.0
+            b0, b1, b2 = -gravity[0], -gravity[1], -gravity[2]
+            b3 = b4 = b5 = 0.0
+        p0, p1, p2 = P_p_B[i, 0], P_p_B[i, 1], P_p_B[i, 2]
+        R00, R01, R02 = P_R_B[i, 0, 0], P_R_B[i, 0, 1], P_R_B[i, 0, 2]
+        R10, R11, R12 = P_R_B[i, 1, 0], P_R_B[i, 1, 1], P_R_B[i, 1, 2]
+        R20, R21, R22 = P_R_B[i, 2, 0], P_R_B[i, 2, 1], P_R_B[i, 2, 2]
+        # ν_i = X_i ν_λ + S q̇
+        l0, l1, l2 = u0 - (p1 * u5 - p2 * u4), u1 - (p2 * u3 - p0 * u5), u2 - (p0 * u4 - p1 * u3)
+        n0 = R00 * l0 + R10 * l1 + R20 * l2 + j0
+        n1 = R01 * l0 + R11 * l1 + R21 * l2 + j1
+        n2 = R02 * l0 + R12 * l1 + R22 * l2 + j2
+        n3 = R00 * u3 + R10 * u4 + R20 * u5 + j3
+        n4 = R01 * u3 + R11 * u4 + R21 * u5 + j4
+        n5 = R02 * u3 + R12 * u4 + R22 * u5 + j5
+        # a_i = X_i a_λ + S q̈ + ν_i × S q̇  (ad_ν vJ = (ω × vJ_lin + v × vJ_ang, ω × vJ_ang))
+        l0, l1, l2 = b0 - (p1 * b5 - p2 * b4), b1 - (p2 * b3 - p0 * b5), b2 - (p0 * b4 - p1 * b3)
+        e0 = R00 * l0 + R10 * l1 + R20 * l2 + k0 + (n4 * j2 - n5 * j1 + n1 * j5 - n2 * j4)
+        e1 = R01 * l0 + R11 * l1 + R21 * l2 + k1 + (n5 * j0 - n3 * j2 + n2 * j3 - n0 * j5)
+        e2 = R02 * l0 + R12 * l1 + R22 * l2 + k2 + (n3 * j1 - n4 * j0 + n0 * j4 - n1 * j3)
+        e3 = R00 * b3 + R10 * b4 + R20 * b5 + k3 + (n4 * j5 - n5 * j4)
+        e4 = R01 * b3 + R11 * b4 + R21 * b5 + k4 + (n5 * j3 - n3 * j5)
+        e5 = R02 * b3 + R12 * b4 + R22 * b5 + k5 + (n3 * j4 - n4 * j3)
+        nu[i, 0], nu[i, 1], nu[i, 2], nu[i, 3], nu[i, 4], nu[i, 5] = n0, n1, n2, n3, n4, n5
+        acc[i, 0], acc[i, 1], acc[i, 2], acc[i, 3], acc[i, 4], acc[i, 5] = e0, e1, e2, e3, e4, e5
+        # f_i = I a_i + ν_i ×* (I ν_i), I ν = (m v − h × ω, I_o ω + h × v) on the rigid row (m, h, I_o)
+        m = reals[i, R_RIGID]
+        h0, h1, h2 = reals[i, R_RIGID + 1], reals[i, R_RIGID + 2], reals[i, R_RIGID + 3]
+        I00, I01, I02 = reals[i, R_RIGID + 4], reals[i, R_RIGID + 5], reals[i, R_RIGID + 6]
+        I10, I11, I12 = reals[i, R_RIGID + 7], reals[i, R_RIGID + 8], reals[i, R_RIGID + 9]
+        I20, I21, I22 = reals[i, R_RIGID + 10], reals[i, R_RIGID + 11], reals[i, R_RIGID + 12]
+        g0 = m * n0 - (h1 * n5 - h2 * n4)
+        g1 = m * n1 - (h2 * n3 - h0 * n5)
+        g2 = m * n2 - (h0 * n4 - h1 * n3)
+        g3 = I00 * n3 + I01 * n4 + I02 * n5 + (h1 * n2 - h2 * n1)
+        g4 = I10 * n3 + I11 * n4 + I12 * n5 + (h2 * n0 - h0 * n2)
+        g5 = I20 * n3 + I21 * n4 + I22 * n5 + (h0 * n1 - h1 * n0)
+        # ad*_ν g = (ω × g_lin, ω × g_ang + v × g_lin)
+        f[i, 0] = m * e0 - (h1 * e5 - h2 * e4) + (n4 * g2 - n5 * g1)
+        f[i, 1] = m * e1 - (h2 * e3 - h0 * e5) + (n5 * g0 - n3 * g2)
+        f[i, 2] = m * e2 - (h0 * e4 - h1 * e3) + (n3 * g1 - n4 * g0)
+        f[i, 3] = I00 * e3 + I01 * e4 + I02 * e5 + (h1 * e2 - h2 * e1) + (n4 * g5 - n5 * g4 + n1 * g2 - n2 * g1)
+        f[i, 4] = I10 * e3 + I11 * e4 + I12 * e5 + (h2 * e0 - h0 * e2) + (n5 * g3 - n3 * g5 + n2 * g0 - n0 * g2)
+        f[i, 5] = I20 * e3 + I21 * e4 + I22 * e5 + (h0 * e1 - h1 * e0) + (n3 * g4 - n4 * g3 + n0 * g1 - n1 * g0)
         if has_fext:
             for r in range(6):
                 f[i, r] -= fext[i, r]
-    # backward pass: τ_i = S_iᵀ f_i,  f_λ += X_iᵀ f_i   (Featherstone eq. 5.10–5.11)
+    # backward pass: τ_i = S_iᵀ f_i,  f_λ += X_iᵀ f_i = (R F, p × R F + R τ)   (eq. 5.10–5.11)
     for i in range(nb - 1, -1, -1):
-        joint_force(ints, reals, i, f[i], tau)
+        f0, f1, f2, f3, f4, f5 = f[i, 0], f[i, 1], f[i, 2], f[i, 3], f[i, 4], f[i, 5]
+        if ints[i, I_TYPE] == REVOLUTE:
+            tau[ints[i, I_IV]] = reals[i, R_AXIS] * f3 + reals[i, R_AXIS + 1] * f4 + reals[i, R_AXIS + 2] * f5
+        else:
+            joint_force(ints, reals, i, f[i], tau)
         par = ints[i, I_PARENT]
-        if par >= 0:
-            add_force_to_parent(P_R_B[i], P_p_B[i], f[i], f[par])
+        if par < 0:
+            continue
+        R00, R01, R02 = P_R_B[i, 0, 0], P_R_B[i, 0, 1], P_R_B[i, 0, 2]
+        R10, R11, R12 = P_R_B[i, 1, 0], P_R_B[i, 1, 1], P_R_B[i, 1, 2]
+        R20, R21, R22 = P_R_B[i, 2, 0], P_R_B[i, 2, 1], P_R_B[i, 2, 2]
+        p0, p1, p2 = P_p_B[i, 0], P_p_B[i, 1], P_p_B[i, 2]
+        F0 = R00 * f0 + R01 * f1 + R02 * f2
+        F1 = R10 * f0 + R11 * f1 + R12 * f2
+        F2 = R20 * f0 + R21 * f1 + R22 * f2
+        f[par, 0] += F0
+        f[par, 1] += F1
+        f[par, 2] += F2
+        f[par, 3] += p1 * F2 - p2 * F1 + R00 * f3 + R01 * f4 + R02 * f5
+        f[par, 4] += p2 * F0 - p0 * F2 + R10 * f3 + R11 * f4 + R12 * f5
+        f[par, 5] += p0 * F1 - p1 * F0 + R20 * f3 + R21 * f4 + R22 * f5
     return True
 
 
