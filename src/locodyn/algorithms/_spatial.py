@@ -188,3 +188,50 @@ def add_rigid_inertia_to_parent(R, p, J, out):
     out[10] += a02
     out[11] += a12
     out[12] += a22
+
+
+@njit(cache=True, inline="always")
+def set_rigid_inertia_in_parent(R_all, p_all, i, reals, col, out, k):
+    """out[k] = the rigid inertia row reals[i, col : col + 13] of body i, whose frame is
+    g = (R_all[i], p_all[i]) in the frame of expression: h' = R h, h = h' + m p,
+    I = R I_o Rᵀ + 2 (p·h') 1 − h' pᵀ − p h'ᵀ + m (|p|² 1 − p pᵀ) (parallel axes, first moment).
+
+    Arrays and indices rather than row views: Numba keeps scalar code over indexed arrays in
+    registers, where views handed to a helper cost several times more.
+    """
+    m = reals[i, col]
+    R00, R01, R02 = R_all[i, 0, 0], R_all[i, 0, 1], R_all[i, 0, 2]
+    R10, R11, R12 = R_all[i, 1, 0], R_all[i, 1, 1], R_all[i, 1, 2]
+    R20, R21, R22 = R_all[i, 2, 0], R_all[i, 2, 1], R_all[i, 2, 2]
+    p0, p1, p2 = p_all[i, 0], p_all[i, 1], p_all[i, 2]
+    c0, c1, c2 = reals[i, col + 1], reals[i, col + 2], reals[i, col + 3]
+    hp0 = R00 * c0 + R01 * c1 + R02 * c2
+    hp1 = R10 * c0 + R11 * c1 + R12 * c2
+    hp2 = R20 * c0 + R21 * c1 + R22 * c2
+    out[k, 0] = m
+    out[k, 1] = hp0 + m * p0
+    out[k, 2] = hp1 + m * p1
+    out[k, 3] = hp2 + m * p2
+    # T = I_o Rᵀ, then the symmetric R T
+    J00, J01, J02 = reals[i, col + 4], reals[i, col + 5], reals[i, col + 6]
+    J10, J11, J12 = reals[i, col + 7], reals[i, col + 8], reals[i, col + 9]
+    J20, J21, J22 = reals[i, col + 10], reals[i, col + 11], reals[i, col + 12]
+    t00 = J00 * R00 + J01 * R01 + J02 * R02
+    t01 = J00 * R10 + J01 * R11 + J02 * R12
+    t02 = J00 * R20 + J01 * R21 + J02 * R22
+    t10 = J10 * R00 + J11 * R01 + J12 * R02
+    t11 = J10 * R10 + J11 * R11 + J12 * R12
+    t12 = J10 * R20 + J11 * R21 + J12 * R22
+    t20 = J20 * R00 + J21 * R01 + J22 * R02
+    t21 = J20 * R10 + J21 * R11 + J22 * R12
+    t22 = J20 * R20 + J21 * R21 + J22 * R22
+    diag = 2.0 * (p0 * hp0 + p1 * hp1 + p2 * hp2) + m * (p0 * p0 + p1 * p1 + p2 * p2)
+    a00 = R00 * t00 + R01 * t10 + R02 * t20 - 2.0 * hp0 * p0 - m * p0 * p0 + diag
+    a11 = R10 * t01 + R11 * t11 + R12 * t21 - 2.0 * hp1 * p1 - m * p1 * p1 + diag
+    a22 = R20 * t02 + R21 * t12 + R22 * t22 - 2.0 * hp2 * p2 - m * p2 * p2 + diag
+    a01 = R00 * t01 + R01 * t11 + R02 * t21 - hp0 * p1 - p0 * hp1 - m * p0 * p1
+    a02 = R00 * t02 + R01 * t12 + R02 * t22 - hp0 * p2 - p0 * hp2 - m * p0 * p2
+    a12 = R10 * t02 + R11 * t12 + R12 * t22 - hp1 * p2 - p1 * hp2 - m * p1 * p2
+    out[k, 4], out[k, 5], out[k, 6] = a00, a01, a02
+    out[k, 7], out[k, 8], out[k, 9] = a01, a11, a12
+    out[k, 10], out[k, 11], out[k, 12] = a02, a12, a22

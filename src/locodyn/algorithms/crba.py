@@ -9,10 +9,10 @@ import numpy as np
 from numba import njit, prange
 
 from locodyn.algorithms._inputs import CONFIG_SIGNATURE, F64, ND, FastCall, as_state, batch_size
-from locodyn.algorithms._spatial import add_rigid_inertia_to_parent, motion_to_parent_in_place
+from locodyn.algorithms._spatial import add_rigid_inertia_to_parent, motion_to_parent_in_place, set_rigid_inertia_in_parent
 from locodyn.algorithms.kinematics import compose_poses_into, local_transforms_into
 from locodyn.model.joints import REVOLUTE
-from locodyn.model.model import I_IV, I_NV, I_PARENT, I_TYPE, N_RIGID, R_AXIS, R_RIGID, R_S
+from locodyn.model.model import I_IV, I_NV, I_PARENT, I_RUN, I_TYPE, N_RIGID, R_AXIS, R_RIGID, R_S
 
 
 @njit(cache=True)
@@ -75,20 +75,19 @@ def crba_kernel(ints, reals, q, M):
     p_all = np.empty((2 * nb, 3))
     P_R_B, R_b = R_all[:nb], R_all[nb:]
     P_p_B, p_b = p_all[:nb], p_all[nb:]
-    Ic = np.zeros((nb, N_RIGID))
+    Ic = np.empty((nb, N_RIGID))
     Sb = np.empty((nv, 6))
     local_transforms_into(ints, reals, q, P_R_B, P_p_B)
     compose_poses_into(ints, P_R_B, P_p_B, True, R_b, p_b)
     # S_b = Ad_{g_0,i} S_i (revolute: (p × R a, R a)); I^c_i = the body's inertia in B0
     for i in range(nb):
         iv = ints[i, I_IV]
-        R = R_b[i]
         p0, p1, p2 = p_b[i, 0], p_b[i, 1], p_b[i, 2]
         if ints[i, I_TYPE] == REVOLUTE:
             x, y, z = reals[i, R_AXIS], reals[i, R_AXIS + 1], reals[i, R_AXIS + 2]
-            w0 = R[0, 0] * x + R[0, 1] * y + R[0, 2] * z
-            w1 = R[1, 0] * x + R[1, 1] * y + R[1, 2] * z
-            w2 = R[2, 0] * x + R[2, 1] * y + R[2, 2] * z
+            w0 = R_b[i, 0, 0] * x + R_b[i, 0, 1] * y + R_b[i, 0, 2] * z
+            w1 = R_b[i, 1, 0] * x + R_b[i, 1, 1] * y + R_b[i, 1, 2] * z
+            w2 = R_b[i, 2, 0] * x + R_b[i, 2, 1] * y + R_b[i, 2, 2] * z
             Sb[iv, 0] = p1 * w2 - p2 * w1
             Sb[iv, 1] = p2 * w0 - p0 * w2
             Sb[iv, 2] = p0 * w1 - p1 * w0
@@ -98,8 +97,8 @@ def crba_kernel(ints, reals, q, M):
                 col = Sb[iv + k]
                 for r in range(6):
                     col[r] = reals[i, R_S + 6 * r + k]
-                motion_to_parent_in_place(R, p_b[i], col)
-        add_rigid_inertia_to_parent(R, p_b[i], reals[i, R_RIGID : R_RIGID + N_RIGID], Ic[i])
+                motion_to_parent_in_place(R_b[i], p_b[i], col)
+        set_rigid_inertia_in_parent(R_b, p_b, i, reals, R_RIGID, Ic, i)
     # I^c_λ += I^c_i, leaves to root (no change of frame)
     for i in range(nb - 1, 0, -1):
         par = ints[i, I_PARENT]
@@ -109,8 +108,10 @@ def crba_kernel(ints, reals, q, M):
     for i in range(nb):
         iv = ints[i, I_IV]
         nvi = ints[i, I_NV]
-        J = Ic[i]
-        m, h0, h1, h2 = J[0], J[1], J[2], J[3]
+        m, h0, h1, h2 = Ic[i, 0], Ic[i, 1], Ic[i, 2], Ic[i, 3]
+        I00, I01, I02 = Ic[i, 4], Ic[i, 5], Ic[i, 6]
+        I10, I11, I12 = Ic[i, 7], Ic[i, 8], Ic[i, 9]
+        I20, I21, I22 = Ic[i, 10], Ic[i, 11], Ic[i, 12]
         for k in range(nvi):
             col = iv + k
             # F = I^c_i S_b,col = (m v − h × ω, I_o ω + h × v)
@@ -118,23 +119,24 @@ def crba_kernel(ints, reals, q, M):
             f0 = m * v0 - (h1 * w2 - h2 * w1)
             f1 = m * v1 - (h2 * w0 - h0 * w2)
             f2 = m * v2 - (h0 * w1 - h1 * w0)
-            f3 = J[4] * w0 + J[5] * w1 + J[6] * w2 + (h1 * v2 - h2 * v1)
-            f4 = J[7] * w0 + J[8] * w1 + J[9] * w2 + (h2 * v0 - h0 * v2)
-            f5 = J[10] * w0 + J[11] * w1 + J[12] * w2 + (h0 * v1 - h1 * v0)
+            f3 = I00 * w0 + I01 * w1 + I02 * w2 + (h1 * v2 - h2 * v1)
+            f4 = I10 * w0 + I11 * w1 + I12 * w2 + (h2 * v0 - h0 * v2)
+            f5 = I20 * w0 + I21 * w1 + I22 * w2 + (h0 * v1 - h1 * v0)
             # M_{col', col} = S_b,col'ᵀ F for the joint's own columns, then up its support
             for kk in range(k + 1):
                 r = iv + kk
                 e = Sb[r, 0] * f0 + Sb[r, 1] * f1 + Sb[r, 2] * f2 + Sb[r, 3] * f3 + Sb[r, 4] * f4 + Sb[r, 5] * f5
                 M[r, col] = e
                 M[col, r] = e
+            # the support, a run of consecutive bodies (one contiguous dof range) at a time
             j = ints[i, I_PARENT]
             while j >= 0:
-                jv = ints[j, I_IV]
-                for r in range(jv, jv + ints[j, I_NV]):
+                start = ints[j, I_RUN]
+                for r in range(ints[start, I_IV], ints[j, I_IV] + ints[j, I_NV]):
                     e = Sb[r, 0] * f0 + Sb[r, 1] * f1 + Sb[r, 2] * f2 + Sb[r, 3] * f3 + Sb[r, 4] * f4 + Sb[r, 5] * f5
                     M[r, col] = e
                     M[col, r] = e
-                j = ints[j, I_PARENT]
+                j = ints[start, I_PARENT]
 
 
 @njit(cache=True, parallel=True)

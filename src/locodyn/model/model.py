@@ -11,9 +11,12 @@ from locodyn.lie import se2, se3, so3
 from locodyn.model.joints import FREE, JOINT_TYPES, PLANAR, motion_subspace
 
 # Layout of the packed arrays handed to the Numba kernels (one row per body).
-# ints[i]  = (parent, joint type, first q index, first v index, nq_i, nv_i, flags)
-I_PARENT, I_TYPE, I_IQ, I_IV, I_NQ, I_NV, I_FLAGS = range(7)
-N_INTS = 7
+# ints[i]  = (parent, joint type, first q index, first v index, nq_i, nv_i, flags, run start):
+#   run start = the first body j of the longest run j, j+1, …, i in which each body's parent is
+#   the body before it; the dofs of a run are contiguous, so a walk up the support of body i
+#   can take one run (one dof range) at a time
+I_PARENT, I_TYPE, I_IQ, I_IV, I_NQ, I_NV, I_FLAGS, I_RUN = range(8)
+N_INTS = 8
 #: flag bit: the joint's placement rotation is exactly the identity (the kernels skip the product)
 PLACEMENT_ROTATION_IDENTITY = 1
 # reals[i] = (placement R (9, row-major), placement p (3), axis (3), S (36, 6×6 row-major,
@@ -117,7 +120,9 @@ class Model:
         reals = np.zeros((nb, N_REALS))
         for i in range(nb):
             flags = PLACEMENT_ROTATION_IDENTITY if np.array_equal(self.placement_rotations[i], np.eye(3)) else 0
-            ints[i] = (self.parents[i], self.joint_types[i], idx_q[i], idx_v[i], nq_j[i], nv_j[i], flags)
+            par = int(self.parents[i])
+            run = ints[par, I_RUN] if par >= 0 and par == i - 1 else i
+            ints[i] = (par, self.joint_types[i], idx_q[i], idx_v[i], nq_j[i], nv_j[i], flags, run)
             reals[i, R_ROT:R_POS] = self.placement_rotations[i].ravel()
             reals[i, R_POS:R_AXIS] = self.placement_translations[i]
             reals[i, R_AXIS:R_S] = self.axes[i]
