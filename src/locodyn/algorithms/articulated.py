@@ -15,12 +15,9 @@ import numpy as np
 from numba import njit
 
 from locodyn.algorithms._spatial import (
-    add_cross_force,
-    add_cross_motion,
     add_force_to_parent,
-    add_rigid_inertia_to_parent,
     motion_to_parent_in_place,
-    rigid_inertia_apply,
+    set_rigid_inertia_in_parent,
     spd_inverse_into,
 )
 from locodyn.algorithms.kinematics import compose_poses_into, local_transforms_into
@@ -57,7 +54,7 @@ def articulated_kernel(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext
     D, UDinv = rows[o : o + 6], rows[o + 6 : o + 12]
     vJ, h, fb = rows[o + 12], rows[o + 13], rows[o + 14]  # rows o + 15 … o + 26: Cholesky scratch
     IA = np.empty((nb, 6, 6))
-    rigid = np.empty(N_RIGID)
+    rigid = np.empty((1, N_RIGID))
     local_transforms_into(ints, reals, q, P_R_B, P_p_B)
     # poses in the base frame (the base at the identity), gravity g_0 = R_0ᵀ g in it
     R0 = P_R_B[0]
@@ -71,55 +68,76 @@ def articulated_kernel(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext
     for i in range(nb):
         iv = ints[i, I_IV]
         nvi = ints[i, I_NV]
-        R = B0_R_B[i]
-        p = B0_p_B[i]
         if ints[i, I_TYPE] == REVOLUTE:
             x, y, z = reals[i, R_AXIS], reals[i, R_AXIS + 1], reals[i, R_AXIS + 2]
-            w0 = R[0, 0] * x + R[0, 1] * y + R[0, 2] * z
-            w1 = R[1, 0] * x + R[1, 1] * y + R[1, 2] * z
-            w2 = R[2, 0] * x + R[2, 1] * y + R[2, 2] * z
-            Sb[iv, 0] = p[1] * w2 - p[2] * w1
-            Sb[iv, 1] = p[2] * w0 - p[0] * w2
-            Sb[iv, 2] = p[0] * w1 - p[1] * w0
+            w0 = B0_R_B[i, 0, 0] * x + B0_R_B[i, 0, 1] * y + B0_R_B[i, 0, 2] * z
+            w1 = B0_R_B[i, 1, 0] * x + B0_R_B[i, 1, 1] * y + B0_R_B[i, 1, 2] * z
+            w2 = B0_R_B[i, 2, 0] * x + B0_R_B[i, 2, 1] * y + B0_R_B[i, 2, 2] * z
+            p0, p1, p2 = B0_p_B[i, 0], B0_p_B[i, 1], B0_p_B[i, 2]
+            Sb[iv, 0] = p1 * w2 - p2 * w1
+            Sb[iv, 1] = p2 * w0 - p0 * w2
+            Sb[iv, 2] = p0 * w1 - p1 * w0
             Sb[iv, 3], Sb[iv, 4], Sb[iv, 5] = w0, w1, w2
-            for r in range(6):
-                vJ[r] = Sb[iv, r] * v[iv]
+            qd = v[iv]
+            j0, j1, j2, j3, j4, j5 = Sb[iv, 0] * qd, Sb[iv, 1] * qd, Sb[iv, 2] * qd, w0 * qd, w1 * qd, w2 * qd
         else:
             vJ[:] = 0.0
             for k in range(nvi):
                 col = Sb[iv + k]
                 for r in range(6):
                     col[r] = reals[i, R_S + 6 * r + k]
-                motion_to_parent_in_place(R, p, col)
+                motion_to_parent_in_place(B0_R_B[i], B0_p_B[i], col)
                 for r in range(6):
                     vJ[r] += col[r] * v[iv + k]
+            j0, j1, j2, j3, j4, j5 = vJ[0], vJ[1], vJ[2], vJ[3], vJ[4], vJ[5]
         par = ints[i, I_PARENT]
-        for r in range(6):
-            nu[i, r] = vJ[r] + (nu[par, r] if par >= 0 else 0.0)
-            c[i, r] = 0.0
-        add_cross_motion(nu[i], vJ, c[i])
-        # the body's inertia in the base frame, as the 6×6 [[m 1, −h^], [h^, I_o]]
-        rigid[:] = 0.0
-        add_rigid_inertia_to_parent(R, p, reals[i, R_RIGID : R_RIGID + N_RIGID], rigid)
-        m, h0, h1, h2 = rigid[0], rigid[1], rigid[2], rigid[3]
-        Ii = IA[i]
+        if par >= 0:
+            n0, n1, n2 = nu[par, 0] + j0, nu[par, 1] + j1, nu[par, 2] + j2
+            n3, n4, n5 = nu[par, 3] + j3, nu[par, 4] + j4, nu[par, 5] + j5
+        else:
+            n0, n1, n2, n3, n4, n5 = j0, j1, j2, j3, j4, j5
+        nu[i, 0], nu[i, 1], nu[i, 2], nu[i, 3], nu[i, 4], nu[i, 5] = n0, n1, n2, n3, n4, n5
+        # c = ν × S_b q̇ = (ω × vJ_lin + v × vJ_ang, ω × vJ_ang)
+        c[i, 0] = n4 * j2 - n5 * j1 + n1 * j5 - n2 * j4
+        c[i, 1] = n5 * j0 - n3 * j2 + n2 * j3 - n0 * j5
+        c[i, 2] = n3 * j1 - n4 * j0 + n0 * j4 - n1 * j3
+        c[i, 3] = n4 * j5 - n5 * j4
+        c[i, 4] = n5 * j3 - n3 * j5
+        c[i, 5] = n3 * j4 - n4 * j3
+        # the body's inertia in the base frame (m, h, I_o), then as the 6×6 [[m 1, −h^], [h^, I_o]]
+        set_rigid_inertia_in_parent(B0_R_B, B0_p_B, i, reals, R_RIGID, rigid, 0)
+        m, h0, h1, h2 = rigid[0, 0], rigid[0, 1], rigid[0, 2], rigid[0, 3]
+        I00, I01, I02 = rigid[0, 4], rigid[0, 5], rigid[0, 6]
+        I10, I11, I12 = rigid[0, 7], rigid[0, 8], rigid[0, 9]
+        I20, I21, I22 = rigid[0, 10], rigid[0, 11], rigid[0, 12]
         for r in range(3):
             for col in range(3):
-                Ii[r, col] = m if r == col else 0.0
-                Ii[3 + r, 3 + col] = rigid[4 + 3 * r + col]
-        Ii[3, 0], Ii[4, 0], Ii[5, 0] = 0.0, h2, -h1
-        Ii[3, 1], Ii[4, 1], Ii[5, 1] = -h2, 0.0, h0
-        Ii[3, 2], Ii[4, 2], Ii[5, 2] = h1, -h0, 0.0
-        for r in range(3):
-            for col in range(3):
-                Ii[r, 3 + col] = Ii[3 + col, r]
-        rigid_inertia_apply(rigid, nu[i], h)
-        for r in range(6):
-            pA[i, r] = 0.0
-        add_cross_force(nu[i], h, pA[i])
+                IA[i, r, col] = m if r == col else 0.0
+        IA[i, 3, 3], IA[i, 3, 4], IA[i, 3, 5] = I00, I01, I02
+        IA[i, 4, 3], IA[i, 4, 4], IA[i, 4, 5] = I10, I11, I12
+        IA[i, 5, 3], IA[i, 5, 4], IA[i, 5, 5] = I20, I21, I22
+        IA[i, 3, 0], IA[i, 4, 0], IA[i, 5, 0] = 0.0, h2, -h1
+        IA[i, 3, 1], IA[i, 4, 1], IA[i, 5, 1] = -h2, 0.0, h0
+        IA[i, 3, 2], IA[i, 4, 2], IA[i, 5, 2] = h1, -h0, 0.0
+        IA[i, 0, 3], IA[i, 0, 4], IA[i, 0, 5] = 0.0, h2, -h1
+        IA[i, 1, 3], IA[i, 1, 4], IA[i, 1, 5] = -h2, 0.0, h0
+        IA[i, 2, 3], IA[i, 2, 4], IA[i, 2, 5] = h1, -h0, 0.0
+        # p^A = ν ×* (I ν), I ν = (m v − h × ω, I_o ω + h × v), ad*_ν g = (ω × g_lin, ω × g_ang + v × g_lin)
+        g0 = m * n0 - (h1 * n5 - h2 * n4)
+        g1 = m * n1 - (h2 * n3 - h0 * n5)
+        g2 = m * n2 - (h0 * n4 - h1 * n3)
+        g3 = I00 * n3 + I01 * n4 + I02 * n5 + (h1 * n2 - h2 * n1)
+        g4 = I10 * n3 + I11 * n4 + I12 * n5 + (h2 * n0 - h0 * n2)
+        g5 = I20 * n3 + I21 * n4 + I22 * n5 + (h0 * n1 - h1 * n0)
+        pA[i, 0] = n4 * g2 - n5 * g1
+        pA[i, 1] = n5 * g0 - n3 * g2
+        pA[i, 2] = n3 * g1 - n4 * g0
+        pA[i, 3] = n4 * g5 - n5 * g4 + n1 * g2 - n2 * g1
+        pA[i, 4] = n5 * g3 - n3 * g5 + n2 * g0 - n0 * g2
+        pA[i, 5] = n3 * g4 - n4 * g3 + n0 * g1 - n1 * g0
         if has_fext:
             fb[:] = 0.0
-            add_force_to_parent(R, p, fext[i], fb)
+            add_force_to_parent(B0_R_B[i], B0_p_B[i], fext[i], fb)
             for r in range(6):
                 pA[i, r] -= fb[r]
     # pass 2 (leaves to root), no change of frame between a body and its parent:
@@ -130,7 +148,6 @@ def articulated_kernel(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext
         nvi = ints[i, I_NV]
         iv = ints[i, I_IV]
         par = ints[i, I_PARENT]
-        Ii = IA[i]
         if imposed[i]:
             if par < 0:
                 continue
@@ -141,24 +158,42 @@ def articulated_kernel(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext
             for r in range(6):
                 s = pA[i, r]
                 for col in range(6):
-                    IA[par, r, col] += Ii[r, col]
-                    s += Ii[r, col] * vJ[col]
+                    IA[par, r, col] += IA[i, r, col]
+                    s += IA[i, r, col] * vJ[col]
                 pA[par, r] += s
+            continue
+        if nvi == 1:
+            # one dof (revolute, prismatic): D = S_bᵀ U a scalar, I^a = I^A − U Uᵀ / D
+            for r in range(6):
+                U[iv, r] = (IA[i, r, 0] * Sb[iv, 0] + IA[i, r, 1] * Sb[iv, 1] + IA[i, r, 2] * Sb[iv, 2]
+                            + IA[i, r, 3] * Sb[iv, 3] + IA[i, r, 4] * Sb[iv, 4] + IA[i, r, 5] * Sb[iv, 5])
+            d = (Sb[iv, 0] * U[iv, 0] + Sb[iv, 1] * U[iv, 1] + Sb[iv, 2] * U[iv, 2]
+                 + Sb[iv, 3] * U[iv, 3] + Sb[iv, 4] * U[iv, 4] + Sb[iv, 5] * U[iv, 5])
+            ui = tau_in[iv] - (Sb[iv, 0] * pA[i, 0] + Sb[iv, 1] * pA[i, 1] + Sb[iv, 2] * pA[i, 2]
+                               + Sb[iv, 3] * pA[i, 3] + Sb[iv, 4] * pA[i, 4] + Sb[iv, 5] * pA[i, 5])
+            dinv = 1.0 / d
+            Dinv[iv, 0] = dinv
+            u[iv] = ui
+            if par < 0:
+                continue
+            for r in range(6):
+                kr = U[iv, r] * dinv
+                acc_r = pA[i, r] + kr * ui
+                for col in range(6):
+                    a_rc = IA[i, r, col] - kr * U[iv, col]
+                    IA[par, r, col] += a_rc
+                    acc_r += a_rc * c[i, col]
+                pA[par, r] += acc_r
             continue
         for k in range(nvi):
             for r in range(6):
-                U[iv + k, r] = (Ii[r, 0] * Sb[iv + k, 0] + Ii[r, 1] * Sb[iv + k, 1] + Ii[r, 2] * Sb[iv + k, 2]
-                                + Ii[r, 3] * Sb[iv + k, 3] + Ii[r, 4] * Sb[iv + k, 4] + Ii[r, 5] * Sb[iv + k, 5])
+                U[iv + k, r] = (IA[i, r, 0] * Sb[iv + k, 0] + IA[i, r, 1] * Sb[iv + k, 1] + IA[i, r, 2] * Sb[iv + k, 2]
+                                + IA[i, r, 3] * Sb[iv + k, 3] + IA[i, r, 4] * Sb[iv + k, 4] + IA[i, r, 5] * Sb[iv + k, 5])
             s = tau_in[iv + k]
             for r in range(6):
                 s -= Sb[iv + k, r] * pA[i, r]
             u[iv + k] = s
-        if nvi == 1:
-            d = 0.0
-            for r in range(6):
-                d += Sb[iv, r] * U[iv, r]
-            Dinv[iv, 0] = 1.0 / d
-        elif nvi > 1:
+        if nvi > 1:
             for k in range(nvi):
                 for kk in range(nvi):
                     s = 0.0
@@ -179,7 +214,7 @@ def articulated_kernel(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext
             for k in range(nvi):
                 s += UDinv[k, r] * u[iv + k]
             for col in range(6):
-                a_rc = Ii[r, col]
+                a_rc = IA[i, r, col]
                 for k in range(nvi):
                     a_rc -= UDinv[k, r] * U[iv + k, col]
                 IA[par, r, col] += a_rc
