@@ -12,7 +12,7 @@ from locodyn.algorithms._inputs import CONFIG_SIGNATURE, F64, ND, FastCall, as_s
 from locodyn.algorithms._spatial import add_rigid_inertia_to_parent, motion_to_parent_in_place, set_rigid_inertia_in_parent
 from locodyn.algorithms.kinematics import compose_poses_into, local_transforms_into
 from locodyn.model.joints import REVOLUTE
-from locodyn.model.model import I_IV, I_NV, I_PARENT, I_RUN, I_TYPE, N_RIGID, R_AXIS, R_RIGID, R_S
+from locodyn.model.model import I_IQ, I_IV, I_NQ, I_NV, I_PARENT, I_RUN, I_TYPE, N_RIGID, R_AXIS, R_RIGID, R_S
 
 
 @njit(cache=True)
@@ -59,7 +59,8 @@ def composite_inertias(ints, reals, P_R_B, P_p_B):
 
 @njit(cache=True)
 def crba_kernel(ints, reals, q, M):
-    """Write M (nv, nv), symmetric positive definite, for one configuration into ``M``.
+    """Write M (nv, nv), symmetric positive definite, for one configuration into ``M``; returns
+    False (computing nothing) when q or M do not fit the model.
 
     The CRBA with every quantity in one frame, the base frame B0 (as Pinocchio does in the world
     frame): the joint columns S_b = Ad_{g_0,i} S_i and the composite inertias are expressed once
@@ -68,6 +69,10 @@ def crba_kernel(ints, reals, q, M):
     wrench carried joint by joint. The base frame rather than the world keeps the rounding
     independent of where the robot is.
     """
+    last = ints.shape[0] - 1
+    if not (q.shape[0] == ints[last, I_IQ] + ints[last, I_NQ]
+            and M.shape[0] == ints[last, I_IV] + ints[last, I_NV] == M.shape[1]):
+        return False
     nb = ints.shape[0]
     nv = M.shape[0]
     # local and base-frame poses (leading-axis slices are free views; a reshape is not)
@@ -137,6 +142,7 @@ def crba_kernel(ints, reals, q, M):
                     M[r, col] = e
                     M[col, r] = e
                 j = ints[start, I_PARENT]
+    return True
 
 
 @njit(cache=True, parallel=True)
@@ -156,14 +162,16 @@ def crba(model, q) -> np.ndarray:
     system in the base frame (𝕄 of the reference talk). ``q`` may be a batch (batch, nq),
     giving (batch, nv, nv).
     """
-    if type(q) is ND and q.dtype is F64 and q.ndim == 1 and q.shape[0] == model.nq:
-        M = np.empty((model.nv, model.nv))
-        _FAST.fn(*model.kernel_data[:2], q, M)
-        return M
+    # fast path: one configuration as a float64 vector, its size checked by the kernel
+    if type(q) is ND and q.dtype is F64 and q.ndim == 1:
+        nv = model.nv
+        M = np.empty((nv, nv))
+        if _FAST.fn(*model.kernel_tree, q, M):
+            return M
     q = as_state(model, "q", q, model.nq)
     M = np.empty(q.shape[:-1] + (model.nv, model.nv))
     if batch_size(q) is None:
-        crba_kernel(*model.kernel_data[:2], q, M)
+        crba_kernel(*model.kernel_tree, q, M)
     else:
-        crba_batch_kernel(*model.kernel_data[:2], q, M)
+        crba_batch_kernel(*model.kernel_tree, q, M)
     return M

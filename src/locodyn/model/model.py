@@ -77,7 +77,8 @@ class Model:
             has one of its own name, at its origin) and their placement in their body.
         gravity: (3,) m/s² in the world frame.
         ints, reals: the packed per-body arrays read by the Numba kernels (layout at the top of
-            this module); ``kernel_data`` = (ints, reals, gravity) as handed to them (private).
+            this module); ``kernel_data`` = (ints, reals, gravity) as handed to them, and
+            ``kernel_tree`` = (ints, reals) for the kernels that need no gravity (private).
     """
 
     name: str
@@ -106,6 +107,7 @@ class Model:
     ints: np.ndarray = field(init=False, repr=False)
     reals: np.ndarray = field(init=False, repr=False)
     kernel_data: tuple = field(init=False, repr=False)
+    kernel_tree: tuple = field(init=False, repr=False)
 
     def __post_init__(self):
         nb = len(self.body_names)
@@ -147,6 +149,7 @@ class Model:
         # slower each); the public attributes are read-only views of the same memory
         gravity = np.array(self.gravity, dtype=np.float64)
         set_(self, "kernel_data", (ints, reals, gravity))
+        set_(self, "kernel_tree", (ints, reals))
         set_(self, "ints", ints.view())
         set_(self, "reals", reals.view())
         self.ints.setflags(write=False)
