@@ -75,13 +75,14 @@ def crba_kernel(ints, reals, q, M):
         return False
     nb = ints.shape[0]
     nv = M.shape[0]
-    # local and base-frame poses (leading-axis slices are free views; a reshape is not)
+    # two allocations (about 40 ns each here), carved by slices (free views; a reshape is not):
+    # local and base-frame rotations; composite inertias, base-frame joint columns, positions
     R_all = np.empty((2 * nb, 3, 3))
-    p_all = np.empty((2 * nb, 3))
     P_R_B, R_b = R_all[:nb], R_all[nb:]
-    P_p_B, p_b = p_all[:nb], p_all[nb:]
-    Ic = np.empty((nb, N_RIGID))
-    Sb = np.empty((nv, 6))
+    rows = np.empty((3 * nb + nv, N_RIGID))
+    Ic = rows[:nb]
+    P_p_B, p_b = rows[nb : 2 * nb, :3], rows[2 * nb : 3 * nb, :3]
+    Sb = rows[3 * nb :, :6]
     local_transforms_into(ints, reals, q, P_R_B, P_p_B)
     compose_poses_into(ints, P_R_B, P_p_B, True, R_b, p_b)
     # S_b = Ad_{g_0,i} S_i (revolute: (p × R a, R a)); I^c_i = the body's inertia in B0
