@@ -62,28 +62,6 @@ def add_force_to_parent(R, p, f, out):
     out[5] += p[0] * F1 - p[1] * F0 + R[2, 0] * f[3] + R[2, 1] * f[4] + R[2, 2] * f[5]
 
 
-@njit(cache=True, inline="always")
-def add_cross_motion(a, b, out):
-    """out += ad_a b = (ω_a × v_b + v_a × ω_b, ω_a × ω_b)."""
-    out[0] += a[4] * b[2] - a[5] * b[1] + a[1] * b[5] - a[2] * b[4]
-    out[1] += a[5] * b[0] - a[3] * b[2] + a[2] * b[3] - a[0] * b[5]
-    out[2] += a[3] * b[1] - a[4] * b[0] + a[0] * b[4] - a[1] * b[3]
-    out[3] += a[4] * b[5] - a[5] * b[4]
-    out[4] += a[5] * b[3] - a[3] * b[5]
-    out[5] += a[3] * b[4] - a[4] * b[3]
-
-
-@njit(cache=True, inline="always")
-def add_cross_force(a, f, out):
-    """out += ad*_a f = (ω × F, ω × τ + v × F)."""
-    out[0] += a[4] * f[2] - a[5] * f[1]
-    out[1] += a[5] * f[0] - a[3] * f[2]
-    out[2] += a[3] * f[1] - a[4] * f[0]
-    out[3] += a[4] * f[5] - a[5] * f[4] + a[1] * f[2] - a[2] * f[1]
-    out[4] += a[5] * f[3] - a[3] * f[5] + a[2] * f[0] - a[0] * f[2]
-    out[5] += a[3] * f[4] - a[4] * f[3] + a[0] * f[1] - a[1] * f[0]
-
-
 @njit(cache=True)
 def spd_inverse(D, n, out):
     """out[:n, :n] = D[:n, :n]⁻¹ for a symmetric positive definite D, by Cholesky (n ≤ 6)."""
