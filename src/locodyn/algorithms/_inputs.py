@@ -1,7 +1,7 @@
 """Argument checks shared by the public algorithm functions (shapes, dtype, batches)."""
 
 import numpy as np
-from numba import njit, types
+from numba import get_num_threads, njit, types
 
 from locodyn.model.model import I_IQ, I_IV, I_NQ, I_NV
 
@@ -31,6 +31,13 @@ def as_state(model, name: str, x, size: int, batch: int | None = None) -> np.nda
         return arr
     want = f"({size},) or (batch, {size})" if batch is None else f"({batch}, {size})"
     raise ValueError(f"{name}: expected shape {want} for model {model.name!r}, found {arr.shape}")
+
+
+def batch_chunks() -> int:
+    """How many runs of consecutive states a batched kernel splits its batch into: a few per
+    Numba thread, each run allocating its scratch once (an allocation is about 40 ns here, a
+    tenth of a small model's call)."""
+    return 4 * get_num_threads()
 
 
 def batch_size(q: np.ndarray) -> int | None:

@@ -6,9 +6,9 @@ both steps are sums and dot products (see :func:`crba_kernel`).
 """
 
 import numpy as np
-from numba import njit, prange
+from numba import njit, prange, uint64
 
-from locodyn.algorithms._inputs import CONFIG_SIGNATURE, F64, ND, FastCall, as_state, batch_size
+from locodyn.algorithms._inputs import CONFIG_SIGNATURE, F64, ND, FastCall, as_state, batch_chunks, batch_size
 from locodyn.algorithms._spatial import add_rigid_inertia_to_parent, motion_to_parent_in_place, set_rigid_inertia_in_parent
 from locodyn.algorithms.kinematics import compose_poses_into, local_transforms_into
 from locodyn.model.joints import REVOLUTE
@@ -58,9 +58,29 @@ def composite_inertias(ints, reals, P_R_B, P_p_B):
 
 
 @njit(cache=True)
+def crba_workspace(nb, nv):
+    """The two scratch arrays of :func:`crba_into` for nb bodies and nv dofs (about 40 ns each
+    to allocate here, so a batch allocates them once per chunk, not per configuration)."""
+    return np.empty((2 * nb, 3, 3)), np.empty((3 * nb + nv, N_RIGID))
+
+
+@njit(cache=True)
 def crba_kernel(ints, reals, q, M):
     """Write M (nv, nv), symmetric positive definite, for one configuration into ``M``; returns
-    False (computing nothing) when q or M do not fit the model.
+    False (computing nothing) when q or M do not fit the model."""
+    last = ints.shape[0] - 1
+    if not (q.shape[0] == ints[last, I_IQ] + ints[last, I_NQ]
+            and M.shape[0] == ints[last, I_IV] + ints[last, I_NV] == M.shape[1]):
+        return False
+    R_all, rows = crba_workspace(ints.shape[0], M.shape[0])
+    crba_into(ints, reals, q, M, R_all, rows)
+    return True
+
+
+@njit(cache=True, inline="always")
+def crba_into(ints, reals, q, M, R_all, rows):
+    """Write M (nv, nv) for one configuration q (nq,) that fits the model, using the scratch
+    arrays of :func:`crba_workspace`.
 
     The CRBA with every quantity in one frame, the base frame B0 (as Pinocchio does in the world
     frame): the joint columns S_b = Ad_{g_0,i} S_i and the composite inertias are expressed once
@@ -69,27 +89,23 @@ def crba_kernel(ints, reals, q, M):
     wrench carried joint by joint. The base frame rather than the world keeps the rounding
     independent of where the robot is.
     """
-    last = ints.shape[0] - 1
-    if not (q.shape[0] == ints[last, I_IQ] + ints[last, I_NQ]
-            and M.shape[0] == ints[last, I_IV] + ints[last, I_NV] == M.shape[1]):
-        return False
     nb = ints.shape[0]
     nv = M.shape[0]
-    # two allocations (about 40 ns each here), carved by slices (free views; a reshape is not):
-    # local and base-frame rotations; composite inertias, base-frame joint columns, positions
-    R_all = np.empty((2 * nb, 3, 3))
+    # the scratch carved by leading-axis slices, free views that stay C-contiguous (a reshape
+    # is not free; a column slice makes every index 20 % dearer): local and base-frame
+    # rotations; rows of composite inertias, local and base-frame positions (the first 3
+    # entries), joint columns (the first 6)
     P_R_B, R_b = R_all[:nb], R_all[nb:]
-    rows = np.empty((3 * nb + nv, N_RIGID))
-    Ic = rows[:nb]
-    P_p_B, p_b = rows[nb : 2 * nb, :3], rows[2 * nb : 3 * nb, :3]
-    Sb = rows[3 * nb :, :6]
+    Ic, P_p_B, p_b, Sb = rows[:nb], rows[nb : 2 * nb], rows[2 * nb : 3 * nb], rows[3 * nb :]
     local_transforms_into(ints, reals, q, P_R_B, P_p_B)
     compose_poses_into(ints, P_R_B, P_p_B, True, R_b, p_b)
-    # S_b = Ad_{g_0,i} S_i (revolute: (p × R a, R a)); I^c_i = the body's inertia in B0
+    # S_b = Ad_{g_0,i} S_i (revolute: (p × R a, R a)); I^c_i = the body's inertia in B0, where
+    # the root's S and inertia are its own (g_0,0 = identity, bit-identical)
     for i in range(nb):
         iv = ints[i, I_IV]
+        root = ints[i, I_PARENT] < 0
         p0, p1, p2 = p_b[i, 0], p_b[i, 1], p_b[i, 2]
-        if ints[i, I_TYPE] == REVOLUTE:
+        if ints[i, I_TYPE] == REVOLUTE and not root:
             x, y, z = reals[i, R_AXIS], reals[i, R_AXIS + 1], reals[i, R_AXIS + 2]
             w0 = R_b[i, 0, 0] * x + R_b[i, 0, 1] * y + R_b[i, 0, 2] * z
             w1 = R_b[i, 1, 0] * x + R_b[i, 1, 1] * y + R_b[i, 1, 2] * z
@@ -103,14 +119,21 @@ def crba_kernel(ints, reals, q, M):
                 col = Sb[iv + k]
                 for r in range(6):
                     col[r] = reals[i, R_S + 6 * r + k]
-                motion_to_parent_in_place(R_b[i], p_b[i], col)
-        set_rigid_inertia_in_parent(R_b, p_b, i, reals, R_RIGID, Ic, i)
+                if not root:
+                    motion_to_parent_in_place(R_b[i], p_b[i], col)
+        if root:
+            for k in range(N_RIGID):
+                Ic[i, k] = reals[i, R_RIGID + k]
+        else:
+            set_rigid_inertia_in_parent(R_b, p_b, i, reals, R_RIGID, Ic, i)
     # I^c_λ += I^c_i, leaves to root (no change of frame)
     for i in range(nb - 1, 0, -1):
         par = ints[i, I_PARENT]
         for k in range(N_RIGID):
             Ic[par, k] += Ic[i, k]
-    M[:, :] = 0.0  # entries of joints on different branches stay zero
+    # M_ji = S_b,jᵀ (I^c_i S_b,i) over the support (eq. 6.21). Indices into M and S_b are
+    # unsigned (uint64) there: Numba then skips the negative-index wraparound, a third of the
+    # cost of these inner loops; nothing else is computed with them (uint64 with int64 is float)
     for i in range(nb):
         iv = ints[i, I_IV]
         nvi = ints[i, I_NV]
@@ -119,7 +142,7 @@ def crba_kernel(ints, reals, q, M):
         I10, I11, I12 = Ic[i, 7], Ic[i, 8], Ic[i, 9]
         I20, I21, I22 = Ic[i, 10], Ic[i, 11], Ic[i, 12]
         for k in range(nvi):
-            col = iv + k
+            col = uint64(iv + k)
             # F = I^c_i S_b,col = (m v − h × ω, I_o ω + h × v)
             v0, v1, v2, w0, w1, w2 = Sb[col, 0], Sb[col, 1], Sb[col, 2], Sb[col, 3], Sb[col, 4], Sb[col, 5]
             f0 = m * v0 - (h1 * w2 - h2 * w1)
@@ -129,28 +152,42 @@ def crba_kernel(ints, reals, q, M):
             f4 = I10 * w0 + I11 * w1 + I12 * w2 + (h2 * v0 - h0 * v2)
             f5 = I20 * w0 + I21 * w1 + I22 * w2 + (h0 * v1 - h1 * v0)
             # M_{col', col} = S_b,col'ᵀ F for the joint's own columns, then up its support
-            for kk in range(k + 1):
-                r = iv + kk
+            for r in range(uint64(iv), col + uint64(1)):
                 e = Sb[r, 0] * f0 + Sb[r, 1] * f1 + Sb[r, 2] * f2 + Sb[r, 3] * f3 + Sb[r, 4] * f4 + Sb[r, 5] * f5
                 M[r, col] = e
                 M[col, r] = e
-            # the support, a run of consecutive bodies (one contiguous dof range) at a time
+            # the support, a run of consecutive bodies (one contiguous dof range) at a time; the
+            # dofs between two runs (other branches) couple with none of the joint's: zeros, so
+            # that each entry of M is written once (no clearing pass)
+            hi = iv
             j = ints[i, I_PARENT]
             while j >= 0:
                 start = ints[j, I_RUN]
-                for r in range(ints[start, I_IV], ints[j, I_IV] + ints[j, I_NV]):
+                lo, top = ints[start, I_IV], ints[j, I_IV] + ints[j, I_NV]
+                for r in range(uint64(top), uint64(hi)):
+                    M[r, col] = 0.0
+                    M[col, r] = 0.0
+                for r in range(uint64(lo), uint64(top)):
                     e = Sb[r, 0] * f0 + Sb[r, 1] * f1 + Sb[r, 2] * f2 + Sb[r, 3] * f3 + Sb[r, 4] * f4 + Sb[r, 5] * f5
                     M[r, col] = e
                     M[col, r] = e
+                hi = lo
                 j = ints[start, I_PARENT]
-    return True
+            for r in range(uint64(hi)):
+                M[r, col] = 0.0
+                M[col, r] = 0.0
 
 
 @njit(cache=True, parallel=True)
-def crba_batch_kernel(ints, reals, q, M):
-    """M (batch, nv, nv) for a batch of configurations, in parallel."""
-    for k in prange(q.shape[0]):
-        crba_kernel(ints, reals, q[k], M[k])
+def crba_batch_kernel(ints, reals, q, M, chunks):
+    """M (batch, nv, nv) for a batch of configurations, in parallel: ``chunks`` runs of
+    consecutive configurations, each with its own scratch."""
+    batch = q.shape[0]
+    chunks = min(batch, chunks)
+    for c in prange(chunks):
+        R_all, rows = crba_workspace(ints.shape[0], M.shape[1])
+        for k in range(c * batch // chunks, (c + 1) * batch // chunks):
+            crba_into(ints, reals, q[k], M[k], R_all, rows)
 
 
 _FAST = FastCall(crba_kernel, CONFIG_SIGNATURE)
@@ -174,5 +211,5 @@ def crba(model, q) -> np.ndarray:
     if batch_size(q) is None:
         crba_kernel(*model.kernel_tree, q, M)
     else:
-        crba_batch_kernel(*model.kernel_tree, q, M)
+        crba_batch_kernel(*model.kernel_tree, q, M, batch_chunks())
     return M

@@ -1,0 +1,49 @@
+"""The batched kernels split a batch into runs of consecutive states (chunks), each with its own
+scratch; the CRBA writes every entry of M once, with no clearing pass. Checked against
+Pinocchio on outputs filled with NaN beforehand, for chunk counts below, equal to and above the
+batch size, so that a state skipped, computed twice into the wrong slot or an entry left
+unwritten shows."""
+
+import importlib
+
+import numpy as np
+import pytest
+
+from pinocchio_bridge import PinocchioTwin
+
+#: relative agreement with Pinocchio (float64 recursions)
+RTOL = 1e-9
+#: a batch size that no chunk count below divides
+BATCH = 13
+
+crba_module = importlib.import_module("locodyn.algorithms.crba")
+
+
+def _agree(ours, theirs, what):
+    scale = max(1.0, np.abs(theirs).max())
+    err = np.abs(ours - theirs).max()
+    assert err <= RTOL * scale, f"{what}: max |ours − Pinocchio| = {err:.3e} (scale {scale:.3e})"
+
+
+@pytest.mark.parametrize("shape", ["chain", "branched"])
+@pytest.mark.parametrize("base", ["free", "fixed"])
+def test_crba_kernel_writes_every_entry(random_model, rng, base, shape):
+    case = random_model(base, shape, 12, 5)
+    model = case.model
+    twin = PinocchioTwin(case.text, model)
+    q = model.random_configuration(rng)
+    M = np.full((model.nv, model.nv), np.nan)
+    assert crba_module.crba_kernel(*model.kernel_tree, q, M)
+    _agree(M, twin.crba(q), f"crba {base} {shape}")
+
+
+@pytest.mark.parametrize("chunks", [1, 3, BATCH, 64])
+def test_crba_batch_chunks_cover_the_batch(random_model, rng, chunks):
+    case = random_model("free", "branched", 12, 5)
+    model = case.model
+    twin = PinocchioTwin(case.text, model)
+    Q = np.stack([model.random_configuration(rng) for _ in range(BATCH)])
+    M = np.full((BATCH, model.nv, model.nv), np.nan)
+    crba_module.crba_batch_kernel(*model.kernel_tree, Q, M, chunks)
+    for k in range(BATCH):
+        _agree(M[k], twin.crba(Q[k]), f"crba item {k} of {BATCH} in {chunks} chunks")
