@@ -90,7 +90,6 @@ def crba_into(ints, reals, q, M, R_all, rows):
     independent of where the robot is.
     """
     nb = ints.shape[0]
-    nv = M.shape[0]
     # the scratch carved by leading-axis slices, free views that stay C-contiguous (a reshape
     # is not free; a column slice makes every index 20 % dearer): local and base-frame
     # rotations; rows of composite inertias, local and base-frame positions (the first 3
