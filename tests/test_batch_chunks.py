@@ -1,4 +1,4 @@
-"""The batched kernels split a batch into runs of consecutive states (chunks), each with its own
+"""The batched CRBA and ABA split a batch into runs of consecutive states (chunks), each with its own
 scratch; the CRBA writes every entry of M once, with no clearing pass. Checked against
 Pinocchio on outputs filled with NaN beforehand, for chunk counts below, equal to and above the
 batch size, so that a state skipped, computed twice into the wrong slot or an entry left
@@ -17,6 +17,7 @@ RTOL = 1e-9
 BATCH = 13
 
 crba_module = importlib.import_module("locodyn.algorithms.crba")
+aba_module = importlib.import_module("locodyn.algorithms.aba")
 
 
 def _agree(ours, theirs, what):
@@ -47,3 +48,19 @@ def test_crba_batch_chunks_cover_the_batch(random_model, rng, chunks):
     crba_module.crba_batch_kernel(*model.kernel_tree, Q, M, chunks)
     for k in range(BATCH):
         _agree(M[k], twin.crba(Q[k]), f"crba item {k} of {BATCH} in {chunks} chunks")
+
+
+@pytest.mark.parametrize("with_fext", [False, True])
+@pytest.mark.parametrize("chunks", [1, 3, BATCH, 64])
+def test_aba_batch_chunks_cover_the_batch(random_model, rng, chunks, with_fext):
+    case = random_model("free", "branched", 12, 5)
+    model = case.model
+    twin = PinocchioTwin(case.text, model)
+    Q = np.stack([model.random_configuration(rng) for _ in range(BATCH)])
+    V, T = rng.normal(size=(2, BATCH, model.nv))
+    F = rng.normal(size=(BATCH, model.nbodies, 6)) if with_fext else np.zeros((0, 0, 6))
+    qdd = np.full((BATCH, model.nv), np.nan)
+    aba_module.aba_batch_kernel(*model.kernel_data, Q, V, T, F, qdd, chunks)
+    for k in range(BATCH):
+        theirs = twin.aba(Q[k], V[k], T[k], F[k] if with_fext else None)
+        _agree(qdd[k], theirs, f"aba item {k} of {BATCH} in {chunks} chunks (fext: {with_fext})")

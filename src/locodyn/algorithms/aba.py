@@ -16,10 +16,11 @@ from locodyn.algorithms._inputs import (
     FastCall,
     as_fext,
     as_state,
+    batch_chunks,
     batch_size,
     sizes_match,
 )
-from locodyn.algorithms.articulated import articulated_kernel
+from locodyn.algorithms.articulated import articulated_into, articulated_kernel, articulated_workspace
 
 
 @njit(cache=True)
@@ -39,12 +40,19 @@ def aba_kernel(ints, reals, gravity, q, v, tau, fext, qdd):
 
 
 @njit(cache=True, parallel=True)
-def aba_batch_kernel(ints, reals, gravity, q, v, tau, fext, qdd):
-    """v̇ (batch, nv) for a batch of states, in parallel."""
+def aba_batch_kernel(ints, reals, gravity, q, v, tau, fext, qdd, chunks):
+    """v̇ (batch, nv) for a batch of states, in parallel: ``chunks`` runs of consecutive states,
+    each with its own scratch."""
+    batch = q.shape[0]
+    chunks = min(batch, chunks)
     empty = np.zeros((0, 6))
-    for k in prange(q.shape[0]):
-        fk = fext[k] if fext.shape[0] > 0 else empty
-        aba_kernel(ints, reals, gravity, q[k], v[k], tau[k], fk, qdd[k])
+    for c in prange(chunks):
+        R_all, rows, IA, rigid = articulated_workspace(ints.shape[0], v.shape[1])
+        passive = np.zeros(ints.shape[0], dtype=np.bool_)
+        for k in range(c * batch // chunks, (c + 1) * batch // chunks):
+            fk = fext[k] if fext.shape[0] > 0 else empty
+            articulated_into(ints, reals, gravity, q[k], v[k], tau[k], tau[k], passive, fk, qdd[k], tau[k],
+                             empty, False, R_all, rows, IA, rigid)
 
 
 _FAST = FastCall(aba_kernel, STATE_SIGNATURE)
@@ -79,5 +87,5 @@ def aba(model, q, v, tau, fext=None) -> np.ndarray:
     if batch is None:
         aba_kernel(*model.kernel_data, q, v, tau, fext, qdd)
     else:
-        aba_batch_kernel(*model.kernel_data, q, v, tau, fext, qdd)
+        aba_batch_kernel(*model.kernel_data, q, v, tau, fext, qdd, batch_chunks())
     return qdd

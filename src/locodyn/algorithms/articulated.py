@@ -26,6 +26,14 @@ from locodyn.model.model import I_IV, I_NV, I_PARENT, I_TYPE, N_RIGID, R_AXIS, R
 
 
 @njit(cache=True)
+def articulated_workspace(nb, nv):
+    """The scratch arrays of :func:`articulated_into` for nb bodies and nv dofs: rotations
+    (2 nb, 3, 3), rows (6 nb + 4 nv + 27, 6), articulated inertias (nb, 6, 6), one rigid-inertia
+    row (1, 13). About 40 ns each to allocate here: a batch allocates them once per chunk."""
+    return np.empty((2 * nb, 3, 3)), np.empty((6 * nb + 4 * nv + 27, 6)), np.empty((nb, 6, 6)), np.empty((1, N_RIGID))
+
+
+@njit(cache=True)
 def articulated_kernel(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext, qdd, tau, wrenches, outputs):
     """Hybrid dynamics of one state, in the base frame.
 
@@ -37,24 +45,30 @@ def articulated_kernel(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext
         outputs: when True, also write τ (nv,) into ``tau`` (passive entries copied) and the joint
             wrenches (nb, 6) — what the parent exerts on body i, in body i's frame — into ``wrenches``.
     """
+    R_all, rows, IA, rigid = articulated_workspace(ints.shape[0], v.shape[0])
+    articulated_into(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext, qdd, tau, wrenches, outputs,
+                     R_all, rows, IA, rigid)
+
+
+@njit(cache=True, inline="always")
+def articulated_into(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext, qdd, tau, wrenches, outputs,
+                     R_all, rows, IA, rigid):
+    """:func:`articulated_kernel` on the scratch arrays of :func:`articulated_workspace`."""
     nb = ints.shape[0]
     nv = v.shape[0]
-    # workspaces: few allocations (about 40 ns each here), carved by leading-axis slices (free views)
-    R_all = np.empty((2 * nb, 3, 3))
-    p_all = np.empty((2 * nb, 3))
+    # the scratch carved by leading-axis slices (free views that stay C-contiguous): local and
+    # base-frame rotations; rows of twists, bias accelerations, bias forces, accelerations,
+    # local and base-frame positions (the first 3 entries)
     P_R_B, B0_R_B = R_all[:nb], R_all[nb:]
-    P_p_B, B0_p_B = p_all[:nb], p_all[nb:]
-    rows = np.empty((4 * nb + 4 * nv + 27, 6))
     nu, c, pA, acc = rows[:nb], rows[nb : 2 * nb], rows[2 * nb : 3 * nb], rows[3 * nb : 4 * nb]
-    o = 4 * nb
+    P_p_B, B0_p_B = rows[4 * nb : 5 * nb], rows[5 * nb : 6 * nb]
+    o = 6 * nb
     # one row per dof: S_b, U = I^A S_b, the rows of D⁻¹; u (nv,) in the first column of the last block
     Sb, U, Dinv = rows[o : o + nv], rows[o + nv : o + 2 * nv], rows[o + 2 * nv : o + 3 * nv]
     u = rows[o + 3 * nv : o + 4 * nv, 0]
     o += 4 * nv
     D, UDinv = rows[o : o + 6], rows[o + 6 : o + 12]
     vJ, h, fb = rows[o + 12], rows[o + 13], rows[o + 14]  # rows o + 15 … o + 26: Cholesky scratch
-    IA = np.empty((nb, 6, 6))
-    rigid = np.empty((1, N_RIGID))
     local_transforms_into(ints, reals, q, P_R_B, P_p_B)
     # poses in the base frame (the base at the identity), gravity g_0 = R_0ᵀ g in it
     R0 = P_R_B[0]
