@@ -39,20 +39,27 @@ def aba_kernel(ints, reals, gravity, q, v, tau, fext, qdd):
     return True
 
 
+@njit(cache=True)
+def aba_run(ints, reals, gravity, q, v, tau, fext, qdd, start, stop):
+    """v̇[k] for the states k, start ≤ k < stop, on one scratch; ``fext`` (batch, nb, 6) or
+    empty (0, 0, 6)."""
+    R_all, rows, IA, rigid = articulated_workspace(ints.shape[0], v.shape[1])
+    passive = np.zeros(ints.shape[0], dtype=np.bool_)
+    empty = np.zeros((0, 6))
+    for k in range(start, stop):
+        fk = fext[k] if fext.shape[0] > 0 else empty
+        articulated_into(ints, reals, gravity, q[k], v[k], tau[k], tau[k], passive, fk, qdd[k], tau[k],
+                         empty, False, R_all, rows, IA, rigid)
+
+
 @njit(cache=True, parallel=True)
 def aba_batch_kernel(ints, reals, gravity, q, v, tau, fext, qdd, chunks):
-    """v̇ (batch, nv) for a batch of states, in parallel: ``chunks`` runs of consecutive states,
-    each with its own scratch."""
+    """v̇ (batch, nv) for a batch of states, in parallel: ``chunks`` runs of consecutive states
+    (:func:`aba_run`; the parallel body stays one call, which keeps its compilation short)."""
     batch = q.shape[0]
     chunks = min(batch, chunks)
-    empty = np.zeros((0, 6))
     for c in prange(chunks):
-        R_all, rows, IA, rigid = articulated_workspace(ints.shape[0], v.shape[1])
-        passive = np.zeros(ints.shape[0], dtype=np.bool_)
-        for k in range(c * batch // chunks, (c + 1) * batch // chunks):
-            fk = fext[k] if fext.shape[0] > 0 else empty
-            articulated_into(ints, reals, gravity, q[k], v[k], tau[k], tau[k], passive, fk, qdd[k], tau[k],
-                             empty, False, R_all, rows, IA, rigid)
+        aba_run(ints, reals, gravity, q, v, tau, fext, qdd, c * batch // chunks, (c + 1) * batch // chunks)
 
 
 _FAST = FastCall(aba_kernel, STATE_SIGNATURE)

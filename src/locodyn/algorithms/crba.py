@@ -177,16 +177,23 @@ def crba_into(ints, reals, q, M, R_all, rows):
                 M[col, r] = 0.0
 
 
+@njit(cache=True)
+def crba_run(ints, reals, q, M, start, stop):
+    """M[k] for the configurations q[k], start ≤ k < stop, on one scratch."""
+    R_all, rows = crba_workspace(ints.shape[0], M.shape[1])
+    for k in range(start, stop):
+        crba_into(ints, reals, q[k], M[k], R_all, rows)
+
+
 @njit(cache=True, parallel=True)
 def crba_batch_kernel(ints, reals, q, M, chunks):
     """M (batch, nv, nv) for a batch of configurations, in parallel: ``chunks`` runs of
-    consecutive configurations, each with its own scratch."""
+    consecutive configurations (:func:`crba_run`; the parallel body stays one call, which keeps
+    its compilation short)."""
     batch = q.shape[0]
     chunks = min(batch, chunks)
     for c in prange(chunks):
-        R_all, rows = crba_workspace(ints.shape[0], M.shape[1])
-        for k in range(c * batch // chunks, (c + 1) * batch // chunks):
-            crba_into(ints, reals, q[k], M[k], R_all, rows)
+        crba_run(ints, reals, q, M, c * batch // chunks, (c + 1) * batch // chunks)
 
 
 _FAST = FastCall(crba_kernel, CONFIG_SIGNATURE)
