@@ -62,6 +62,7 @@ def aba_batch_kernel(ints, reals, gravity, q, v, tau, fext, qdd, chunks):
         aba_run(ints, reals, gravity, q, v, tau, fext, qdd, c * batch // chunks, (c + 1) * batch // chunks)
 
 
+_empty = np.empty  # bound once: the fast path is counted in 10 ns steps
 _FAST = FastCall(aba_kernel, STATE_SIGNATURE)
 
 
@@ -82,8 +83,9 @@ def aba(model, q, v, tau, fext=None) -> np.ndarray:
     # fast path: one state as float64 vectors, sizes checked by the kernel
     if (fext is None and type(q) is ND and type(v) is ND and type(tau) is ND and q.dtype is F64
             and v.dtype is F64 and tau.dtype is F64 and q.ndim == 1 and v.ndim == 1 and tau.ndim == 1):
-        qdd = np.empty(model.nv)
-        if _FAST.fn(*model.kernel_data, q, v, tau, EMPTY_FEXT, qdd):
+        qdd = _empty(model.nv)
+        ints, reals, gravity = model.kernel_data
+        if _FAST.fn(ints, reals, gravity, q, v, tau, EMPTY_FEXT, qdd):
             return qdd
     q = as_state(model, "q", q, model.nq)
     batch = batch_size(q)

@@ -196,6 +196,7 @@ def crba_batch_kernel(ints, reals, q, M, chunks):
         crba_run(ints, reals, q, M, c * batch // chunks, (c + 1) * batch // chunks)
 
 
+_empty = np.empty  # bound once: the fast path is counted in 10 ns steps
 _FAST = FastCall(crba_kernel, CONFIG_SIGNATURE)
 
 
@@ -206,11 +207,12 @@ def crba(model, q) -> np.ndarray:
     system in the base frame (𝕄 of the reference talk). ``q`` may be a batch (batch, nq),
     giving (batch, nv, nv).
     """
-    # fast path: one configuration as a float64 vector, its size checked by the kernel
+    # fast path: one configuration as a float64 vector, its size checked by the kernel (each
+    # Python step costs here: the shape is prebuilt, the pair unpacked without a star call)
     if type(q) is ND and q.dtype is F64 and q.ndim == 1:
-        nv = model.nv
-        M = np.empty((nv, nv))
-        if _FAST.fn(*model.kernel_tree, q, M):
+        M = _empty(model.matrix_shape)
+        ints, reals = model.kernel_tree
+        if _FAST.fn(ints, reals, q, M):
             return M
     q = as_state(model, "q", q, model.nq)
     M = np.empty(q.shape[:-1] + (model.nv, model.nv))

@@ -34,12 +34,13 @@ def rnea_kernel(ints, reals, gravity, q, v, a, fext, tau):
     if not (sizes_match(ints, q, v) and a.shape[0] == v.shape[0] and tau.shape[0] == v.shape[0]):
         return False
     nb = ints.shape[0]
-    # two allocations (about 40 ns each here), carved by leading-axis slices (free views); the
-    # passes index the arrays directly, in scalars: handing row views to small helpers made the
-    # backward pass about 6× slower (Numba 0.68)
+    # two allocations (about 40 ns each here), carved by leading-axis slices (free views that
+    # stay C-contiguous; positions in the first 3 entries of their rows); the passes index the
+    # arrays directly, in scalars: handing row views to small helpers made the backward pass
+    # about 6× slower (Numba 0.68)
     P_R_B = np.empty((nb, 3, 3))
     rows = np.empty((4 * nb + 2, 6))
-    P_p_B = rows[3 * nb + 2 :, :3]
+    P_p_B = rows[3 * nb + 2 :]
     nu, acc, f = rows[:nb], rows[nb : 2 * nb], rows[2 * nb : 3 * nb]
     vJ, aJ = rows[3 * nb], rows[3 * nb + 1]
     local_transforms_into(ints, reals, q, P_R_B, P_p_B)
@@ -148,6 +149,7 @@ def rnea_batch_kernel(ints, reals, gravity, q, v, a, fext, tau):
         rnea_kernel(ints, reals, gravity, q[k], v[k], a[k], fk, tau[k])
 
 
+_empty = np.empty  # bound once: the fast path is counted in 10 ns steps
 _FAST = FastCall(rnea_kernel, STATE_SIGNATURE)
 
 
@@ -170,8 +172,9 @@ def rnea(model, q, v, a, fext=None) -> np.ndarray:
     # per attribute test here, so this path makes the fewest)
     if (fext is None and type(q) is ND and type(v) is ND and type(a) is ND and q.dtype is F64
             and v.dtype is F64 and a.dtype is F64 and q.ndim == 1 and v.ndim == 1 and a.ndim == 1):
-        tau = np.empty(model.nv)
-        if _FAST.fn(*model.kernel_data, q, v, a, EMPTY_FEXT, tau):
+        tau = _empty(model.nv)
+        ints, reals, gravity = model.kernel_data
+        if _FAST.fn(ints, reals, gravity, q, v, a, EMPTY_FEXT, tau):
             return tau
     q = as_state(model, "q", q, model.nq)
     batch = batch_size(q)

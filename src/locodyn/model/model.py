@@ -78,7 +78,9 @@ class Model:
         gravity: (3,) m/s² in the world frame.
         ints, reals: the packed per-body arrays read by the Numba kernels (layout at the top of
             this module); ``kernel_data`` = (ints, reals, gravity) as handed to them, and
-            ``kernel_tree`` = (ints, reals) for the kernels that need no gravity (private).
+            ``kernel_tree`` = (ints, reals) for the kernels that need no gravity, and
+            ``matrix_shape`` = (nv, nv), prebuilt for the outputs of the single-state fast paths
+            (private).
     """
 
     name: str
@@ -108,6 +110,7 @@ class Model:
     reals: np.ndarray = field(init=False, repr=False)
     kernel_data: tuple = field(init=False, repr=False)
     kernel_tree: tuple = field(init=False, repr=False)
+    matrix_shape: tuple = field(init=False, repr=False)
 
     def __post_init__(self):
         nb = len(self.body_names)
@@ -150,6 +153,7 @@ class Model:
         gravity = np.array(self.gravity, dtype=np.float64)
         set_(self, "kernel_data", (ints, reals, gravity))
         set_(self, "kernel_tree", (ints, reals))
+        set_(self, "matrix_shape", (self.nv, self.nv))
         set_(self, "ints", ints.view())
         set_(self, "reals", reals.view())
         self.ints.setflags(write=False)
