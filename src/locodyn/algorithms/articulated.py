@@ -21,7 +21,7 @@ from locodyn.algorithms._spatial import (
     spd_inverse_into,
 )
 from locodyn.algorithms.kinematics import compose_poses_into, local_transforms_into
-from locodyn.model.joints import REVOLUTE
+from locodyn.model.joints import FREE, REVOLUTE
 from locodyn.model.model import I_IV, I_NV, I_PARENT, I_TYPE, N_RIGID, R_AXIS, R_RIGID, R_S
 
 
@@ -199,6 +199,22 @@ def articulated_into(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext, 
                     acc_r += a_rc * c[i, col]
                 pA[par, r] += acc_r
             continue
+        if par < 0 and ints[i, I_TYPE] == FREE:
+            # a free root (S_b = 1): D = I^A_0 and u = τ − p^A; factor D = L Lᵀ (Cholesky) into
+            # the D rows, solved in pass 3 — no U, no inverse (the base is the last body here)
+            for j in range(6):
+                s = IA[i, j, j]
+                for k in range(j):
+                    s -= D[j, k] * D[j, k]
+                D[j, j] = np.sqrt(s)
+                for r in range(j + 1, 6):
+                    s = IA[i, r, j]
+                    for k in range(j):
+                        s -= D[r, k] * D[j, k]
+                    D[r, j] = s / D[j, j]
+            for k in range(6):
+                u[iv + k] = tau_in[iv + k] - pA[i, k]
+            continue
         for k in range(nvi):
             for r in range(6):
                 U[iv + k, r] = (IA[i, r, 0] * Sb[iv + k, 0] + IA[i, r, 1] * Sb[iv + k, 1] + IA[i, r, 2] * Sb[iv + k, 2]
@@ -252,6 +268,21 @@ def articulated_into(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext, 
         if imposed[i]:
             for k in range(nvi):
                 qdd[iv + k] = qdd_in[iv + k]
+        elif par < 0 and ints[i, I_TYPE] == FREE:
+            # free root: a_0 = (I^A_0)⁻¹ u by the factor L of pass 2 (L y = u, Lᵀ a_0 = y), and
+            # q̈ = a_0 − a' (the same as D⁻¹ (u − Uᵀ a') with U = D = I^A_0)
+            for j in range(6):
+                s = u[iv + j]
+                for k in range(j):
+                    s -= D[j, k] * h[k]
+                h[j] = s / D[j, j]
+            for j in range(5, -1, -1):
+                s = h[j]
+                for k in range(j + 1, 6):
+                    s -= D[k, j] * h[k]
+                h[j] = s / D[j, j]
+            for k in range(6):
+                qdd[iv + k] = h[k] - acc[i, k]
         else:
             for k in range(nvi):
                 s = u[iv + k]
