@@ -10,7 +10,7 @@ from numba import njit, prange, uint64
 
 from locodyn.algorithms._inputs import CONFIG_SIGNATURE, F64, ND, FastCall, as_state, batch_chunks, batch_size
 from locodyn.algorithms._spatial import add_rigid_inertia_to_parent, motion_to_parent_in_place, set_rigid_inertia_in_parent
-from locodyn.algorithms.kinematics import compose_poses_into, local_transforms_into
+from locodyn.algorithms.kinematics import compose_poses_inline, local_transforms_inline
 from locodyn.model.joints import REVOLUTE
 from locodyn.model.model import I_IQ, I_IV, I_NQ, I_NV, I_PARENT, I_RUN, I_TYPE, N_RIGID, R_AXIS, R_RIGID, R_S
 
@@ -96,8 +96,8 @@ def crba_into(ints, reals, q, M, R_all, rows):
     # entries), joint columns (the first 6)
     P_R_B, R_b = R_all[:nb], R_all[nb:]
     Ic, P_p_B, p_b, Sb = rows[:nb], rows[nb : 2 * nb], rows[2 * nb : 3 * nb], rows[3 * nb :]
-    local_transforms_into(ints, reals, q, P_R_B, P_p_B)
-    compose_poses_into(ints, P_R_B, P_p_B, True, R_b, p_b)
+    local_transforms_inline(ints, reals, q, P_R_B, P_p_B)
+    compose_poses_inline(ints, P_R_B, P_p_B, True, R_b, p_b)
     # S_b = Ad_{g_0,i} S_i (revolute: (p × R a, R a)); I^c_i = the body's inertia in B0, where
     # the root's S and inertia are its own (g_0,0 = identity, bit-identical)
     for i in range(nb):

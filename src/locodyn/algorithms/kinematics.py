@@ -127,6 +127,14 @@ def compose_poses_into(ints, P_R_B, P_p_B, base_at_identity, R_out, p_out):
             p_out[i, r] = p_out[par, r] + a0 * P_p_B[i, 0] + a1 * P_p_B[i, 1] + a2 * P_p_B[i, 2]
 
 
+#: :func:`local_transforms_into` and :func:`compose_poses_into` inlined where they are called
+#: (Numba IR inlining; never called on their own, so not cached): a call between compiled
+#: functions costs about 12 ns per array argument here, 5 % of a 14-DoF CRBA. The CRBA uses
+#: them; elsewhere the extra compile time (each caller its own copy) outweighs the gain.
+local_transforms_inline = njit(inline="always")(local_transforms_into.py_func)
+compose_poses_inline = njit(inline="always")(compose_poses_into.py_func)
+
+
 @njit(cache=True, inline="always")
 def joint_motion(ints, reals, i, qd, out):
     """out = S_i q̇_i (6,): the joint twist of body i in its body frame, for the rates ``qd`` (nv,)."""
