@@ -129,8 +129,9 @@ def compose_poses_into(ints, P_R_B, P_p_B, base_at_identity, R_out, p_out):
 
 #: :func:`local_transforms_into` and :func:`compose_poses_into` inlined where they are called
 #: (Numba IR inlining; never called on their own, so not cached): a call between compiled
-#: functions costs about 12 ns per array argument here, 5 % of a 14-DoF CRBA. The CRBA uses
-#: them; elsewhere the extra compile time (each caller its own copy) outweighs the gain.
+#: functions costs about 12 ns per array argument here, 5 % of a 14-DoF CRBA. The CRBA and the
+#: RNEA use them; in the articulated kernel (inlined into three callers) the extra compile time
+#: outweighs a 2 % gain.
 local_transforms_inline = njit(inline="always")(local_transforms_into.py_func)
 compose_poses_inline = njit(inline="always")(compose_poses_into.py_func)
 

@@ -20,7 +20,7 @@ from locodyn.algorithms._inputs import (
     batch_size,
     sizes_match,
 )
-from locodyn.algorithms.kinematics import joint_force, joint_motion, local_transforms_into
+from locodyn.algorithms.kinematics import joint_force, joint_motion, local_transforms_inline
 from locodyn.model.joints import REVOLUTE
 from locodyn.model.model import I_IV, I_PARENT, I_TYPE, R_AXIS, R_RIGID
 
@@ -43,7 +43,7 @@ def rnea_kernel(ints, reals, gravity, q, v, a, fext, tau):
     P_p_B = rows[3 * nb + 2 :]
     nu, acc, f = rows[:nb], rows[nb : 2 * nb], rows[2 * nb : 3 * nb]
     vJ, aJ = rows[3 * nb], rows[3 * nb + 1]
-    local_transforms_into(ints, reals, q, P_R_B, P_p_B)
+    local_transforms_inline(ints, reals, q, P_R_B, P_p_B)
     has_fext = fext.shape[0] > 0
     # forward pass: ν_i = X_i ν_λ + S q̇,  a_i = X_i a_λ + S q̈ + ν_i × S q̇,
     #               f_i = I_i a_i + ν_i ×* I_i ν_i − f_ext,i   (Featherstone eq. 5.7–5.9),
