@@ -69,6 +69,37 @@ def spd_inverse(D, n, out):
     spd_inverse_into(D, n, out, scratch)
 
 
+@njit(cache=True, inline="always")
+def cholesky_into(A, n, L):
+    """Write the lower factor L[:n, :n] of a symmetric positive definite A[:n, :n] = L Lᵀ
+    (Cholesky, n ≤ 6; reads the lower triangle of A, leaves L above the diagonal as it was)."""
+    for j in range(n):
+        s = A[j, j]
+        for k in range(j):
+            s -= L[j, k] * L[j, k]
+        L[j, j] = np.sqrt(s)
+        for i in range(j + 1, n):
+            s = A[i, j]
+            for k in range(j):
+                s -= L[i, k] * L[j, k]
+            L[i, j] = s / L[j, j]
+
+
+@njit(cache=True, inline="always")
+def cholesky_solve_in_place(L, n, b):
+    """b[:n] ← A⁻¹ b for A = L Lᵀ (:func:`cholesky_into`): L y = b, then Lᵀ x = y."""
+    for j in range(n):
+        s = b[j]
+        for k in range(j):
+            s -= L[j, k] * b[k]
+        b[j] = s / L[j, j]
+    for j in range(n - 1, -1, -1):
+        s = b[j]
+        for k in range(j + 1, n):
+            s -= L[k, j] * b[k]
+        b[j] = s / L[j, j]
+
+
 @njit(cache=True)
 def spd_inverse_into(D, n, out, scratch):
     """out[:n, :n] = D[:n, :n]⁻¹ for a symmetric positive definite D, by Cholesky (n ≤ 6), with
@@ -80,16 +111,7 @@ def spd_inverse_into(D, n, out, scratch):
     Linv = scratch[6:]
     L[:, :] = 0.0
     Linv[:, :] = 0.0
-    for j in range(n):
-        s = D[j, j]
-        for k in range(j):
-            s -= L[j, k] * L[j, k]
-        L[j, j] = np.sqrt(s)
-        for i in range(j + 1, n):
-            s = D[i, j]
-            for k in range(j):
-                s -= L[i, k] * L[j, k]
-            L[i, j] = s / L[j, j]
+    cholesky_into(D, n, L)
     # Linv = L⁻¹ (lower triangular)
     for j in range(n):
         Linv[j, j] = 1.0 / L[j, j]

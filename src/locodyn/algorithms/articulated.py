@@ -16,6 +16,8 @@ from numba import njit
 
 from locodyn.algorithms._spatial import (
     add_force_to_parent,
+    cholesky_into,
+    cholesky_solve_in_place,
     motion_to_parent_in_place,
     set_rigid_inertia_in_parent,
     spd_inverse_into,
@@ -202,16 +204,7 @@ def articulated_into(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext, 
         if par < 0 and ints[i, I_TYPE] == FREE:
             # a free root (S_b = 1): D = I^A_0 and u = τ − p^A; factor D = L Lᵀ (Cholesky) into
             # the D rows, solved in pass 3 — no U, no inverse (the base is the last body here)
-            for j in range(6):
-                s = IA[i, j, j]
-                for k in range(j):
-                    s -= D[j, k] * D[j, k]
-                D[j, j] = np.sqrt(s)
-                for r in range(j + 1, 6):
-                    s = IA[i, r, j]
-                    for k in range(j):
-                        s -= D[r, k] * D[j, k]
-                    D[r, j] = s / D[j, j]
+            cholesky_into(IA[i], 6, D)
             for k in range(6):
                 u[iv + k] = tau_in[iv + k] - pA[i, k]
             continue
@@ -271,16 +264,9 @@ def articulated_into(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext, 
         elif par < 0 and ints[i, I_TYPE] == FREE:
             # free root: a_0 = (I^A_0)⁻¹ u by the factor L of pass 2 (L y = u, Lᵀ a_0 = y), and
             # q̈ = a_0 − a' (the same as D⁻¹ (u − Uᵀ a') with U = D = I^A_0)
-            for j in range(6):
-                s = u[iv + j]
-                for k in range(j):
-                    s -= D[j, k] * h[k]
-                h[j] = s / D[j, j]
-            for j in range(5, -1, -1):
-                s = h[j]
-                for k in range(j + 1, 6):
-                    s -= D[k, j] * h[k]
-                h[j] = s / D[j, j]
+            for k in range(6):
+                h[k] = u[iv + k]
+            cholesky_solve_in_place(D, 6, h)
             for k in range(6):
                 qdd[iv + k] = h[k] - acc[i, k]
         else:

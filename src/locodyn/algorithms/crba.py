@@ -91,9 +91,9 @@ def crba_into(ints, reals, q, M, R_all, rows):
     """
     nb = ints.shape[0]
     # the scratch carved by leading-axis slices, free views that stay C-contiguous (a reshape
-    # is not free; a column slice makes every index 20 % dearer): local and base-frame
-    # rotations; rows of composite inertias, local and base-frame positions (the first 3
-    # entries), joint columns (the first 6)
+    # is not free; a column slice is non-contiguous, every index into it 20 % dearer): local
+    # and base-frame rotations; rows of composite inertias, local and base-frame positions (the
+    # first 3 entries), joint columns (the first 6)
     P_R_B, R_b = R_all[:nb], R_all[nb:]
     Ic, P_p_B, p_b, Sb = rows[:nb], rows[nb : 2 * nb], rows[2 * nb : 3 * nb], rows[3 * nb :]
     local_transforms_inline(ints, reals, q, P_R_B, P_p_B)
