@@ -1,4 +1,4 @@
-"""The batched CRBA and ABA split a batch into runs of consecutive states (chunks), each with its own
+"""The batched RNEA, CRBA and ABA split a batch into runs of consecutive states (chunks), each with its own
 scratch; the CRBA writes every entry of M once, with no clearing pass. Checked against
 Pinocchio on outputs filled with NaN beforehand, for chunk counts below, equal to and above the
 batch size, so that a state skipped, computed twice into the wrong slot or an entry left
@@ -18,6 +18,7 @@ BATCH = 13
 
 crba_module = importlib.import_module("locodyn.algorithms.crba")
 aba_module = importlib.import_module("locodyn.algorithms.aba")
+rnea_module = importlib.import_module("locodyn.algorithms.rnea")
 
 
 def _agree(ours, theirs, what):
@@ -64,3 +65,19 @@ def test_aba_batch_chunks_cover_the_batch(random_model, rng, chunks, with_fext):
     for k in range(BATCH):
         theirs = twin.aba(Q[k], V[k], T[k], F[k] if with_fext else None)
         _agree(qdd[k], theirs, f"aba item {k} of {BATCH} in {chunks} chunks (fext: {with_fext})")
+
+
+@pytest.mark.parametrize("with_fext", [False, True])
+@pytest.mark.parametrize("chunks", [1, 3, BATCH, 64])
+def test_rnea_batch_chunks_cover_the_batch(random_model, rng, chunks, with_fext):
+    case = random_model("free", "branched", 12, 5)
+    model = case.model
+    twin = PinocchioTwin(case.text, model)
+    Q = np.stack([model.random_configuration(rng) for _ in range(BATCH)])
+    V, A = rng.normal(size=(2, BATCH, model.nv))
+    F = rng.normal(size=(BATCH, model.nbodies, 6)) if with_fext else np.zeros((0, 0, 6))
+    tau = np.full((BATCH, model.nv), np.nan)
+    rnea_module.rnea_batch_kernel(*model.kernel_data, Q, V, A, F, tau, chunks)
+    for k in range(BATCH):
+        theirs = twin.rnea(Q[k], V[k], A[k], F[k] if with_fext else None)
+        _agree(tau[k], theirs, f"rnea item {k} of {BATCH} in {chunks} chunks (fext: {with_fext})")

@@ -17,12 +17,20 @@ from locodyn.algorithms._inputs import (
     FastCall,
     as_fext,
     as_state,
+    batch_chunks,
     batch_size,
     sizes_match,
 )
 from locodyn.algorithms.kinematics import joint_force, joint_motion, local_transforms_inline
 from locodyn.model.joints import REVOLUTE
 from locodyn.model.model import I_IV, I_PARENT, I_TYPE, R_AXIS, R_RIGID
+
+
+@njit(cache=True)
+def rnea_workspace(nb):
+    """The two scratch arrays of :func:`rnea_into` for nb bodies: rotations (nb, 3, 3), rows
+    (4 nb + 2, 6). About 40 ns each to allocate here: a batch allocates them once per chunk."""
+    return np.empty((nb, 3, 3)), np.empty((4 * nb + 2, 6))
 
 
 @njit(cache=True)
@@ -33,13 +41,20 @@ def rnea_kernel(ints, reals, gravity, q, v, a, fext, tau):
     about 1 µs of boxing per call.)"""
     if not (sizes_match(ints, q, v) and a.shape[0] == v.shape[0] and tau.shape[0] == v.shape[0]):
         return False
+    P_R_B, rows = rnea_workspace(ints.shape[0])
+    rnea_into(ints, reals, gravity, q, v, a, fext, tau, P_R_B, rows)
+    return True
+
+
+@njit(cache=True, inline="always")
+def rnea_into(ints, reals, gravity, q, v, a, fext, tau, P_R_B, rows):
+    """:func:`rnea_kernel` for a state that fits the model, on the scratch arrays of
+    :func:`rnea_workspace`."""
     nb = ints.shape[0]
-    # two allocations (about 40 ns each here), carved by leading-axis slices (free views that
-    # stay C-contiguous; positions in the first 3 entries of their rows); the passes index the
-    # arrays directly, in scalars: handing row views to small helpers made the backward pass
-    # about 6× slower (Numba 0.68)
-    P_R_B = np.empty((nb, 3, 3))
-    rows = np.empty((4 * nb + 2, 6))
+    # the scratch rows carved by leading-axis slices (free views that stay C-contiguous;
+    # positions in the first 3 entries of their rows); the passes index the arrays directly, in
+    # scalars: handing row views to small helpers made the backward pass about 6× slower
+    # (Numba 0.68)
     P_p_B = rows[3 * nb + 2 :]
     nu, acc, f = rows[:nb], rows[nb : 2 * nb], rows[2 * nb : 3 * nb]
     vJ, aJ = rows[3 * nb], rows[3 * nb + 1]
@@ -137,16 +152,27 @@ def rnea_kernel(ints, reals, gravity, q, v, a, fext, tau):
         f[par, 3] += p1 * F2 - p2 * F1 + R00 * f3 + R01 * f4 + R02 * f5
         f[par, 4] += p2 * F0 - p0 * F2 + R10 * f3 + R11 * f4 + R12 * f5
         f[par, 5] += p0 * F1 - p1 * F0 + R20 * f3 + R21 * f4 + R22 * f5
-    return True
+
+
+@njit(cache=True)
+def rnea_run(ints, reals, gravity, q, v, a, fext, tau, start, stop):
+    """τ[k] for the states k, start ≤ k < stop, on one scratch; ``fext`` (batch, nb, 6) or
+    empty (0, 0, 6)."""
+    P_R_B, rows = rnea_workspace(ints.shape[0])
+    empty = np.zeros((0, 6))
+    for k in range(start, stop):
+        fk = fext[k] if fext.shape[0] > 0 else empty
+        rnea_into(ints, reals, gravity, q[k], v[k], a[k], fk, tau[k], P_R_B, rows)
 
 
 @njit(cache=True, parallel=True)
-def rnea_batch_kernel(ints, reals, gravity, q, v, a, fext, tau):
-    """τ (batch, nv) for a batch of states, in parallel; ``fext`` (batch, nb, 6) or (0, 0, 6)."""
-    empty = np.zeros((0, 6))
-    for k in prange(q.shape[0]):
-        fk = fext[k] if fext.shape[0] > 0 else empty
-        rnea_kernel(ints, reals, gravity, q[k], v[k], a[k], fk, tau[k])
+def rnea_batch_kernel(ints, reals, gravity, q, v, a, fext, tau, chunks):
+    """τ (batch, nv) for a batch of states, in parallel: ``chunks`` runs of consecutive states
+    (:func:`rnea_run`; the parallel body stays one call, which keeps its compilation short)."""
+    batch = q.shape[0]
+    chunks = min(batch, chunks)
+    for c in prange(chunks):
+        rnea_run(ints, reals, gravity, q, v, a, fext, tau, c * batch // chunks, (c + 1) * batch // chunks)
 
 
 _empty = np.empty  # bound once: the fast path is counted in 10 ns steps
@@ -185,7 +211,7 @@ def rnea(model, q, v, a, fext=None) -> np.ndarray:
     if batch is None:
         rnea_kernel(*model.kernel_data, q, v, a, fext, tau)
     else:
-        rnea_batch_kernel(*model.kernel_data, q, v, a, fext, tau)
+        rnea_batch_kernel(*model.kernel_data, q, v, a, fext, tau, batch_chunks())
     return tau
 
 
