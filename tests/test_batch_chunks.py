@@ -51,33 +51,23 @@ def test_crba_batch_chunks_cover_the_batch(random_model, rng, chunks):
         _agree(M[k], twin.crba(Q[k]), f"crba item {k} of {BATCH} in {chunks} chunks")
 
 
-@pytest.mark.parametrize("with_fext", [False, True])
-@pytest.mark.parametrize("chunks", [1, 3, BATCH, 64])
-def test_aba_batch_chunks_cover_the_batch(random_model, rng, chunks, with_fext):
-    case = random_model("free", "branched", 12, 5)
-    model = case.model
-    twin = PinocchioTwin(case.text, model)
-    Q = np.stack([model.random_configuration(rng) for _ in range(BATCH)])
-    V, T = rng.normal(size=(2, BATCH, model.nv))
-    F = rng.normal(size=(BATCH, model.nbodies, 6)) if with_fext else np.zeros((0, 0, 6))
-    qdd = np.full((BATCH, model.nv), np.nan)
-    aba_module.aba_batch_kernel(*model.kernel_data, Q, V, T, F, qdd, chunks)
-    for k in range(BATCH):
-        theirs = twin.aba(Q[k], V[k], T[k], F[k] if with_fext else None)
-        _agree(qdd[k], theirs, f"aba item {k} of {BATCH} in {chunks} chunks (fext: {with_fext})")
+#: batched kernels of a state (q, v, x) → y, named as the Pinocchio twin's method for one state
+STATE_KERNELS = {"aba": aba_module.aba_batch_kernel, "rnea": rnea_module.rnea_batch_kernel}
 
 
 @pytest.mark.parametrize("with_fext", [False, True])
 @pytest.mark.parametrize("chunks", [1, 3, BATCH, 64])
-def test_rnea_batch_chunks_cover_the_batch(random_model, rng, chunks, with_fext):
+@pytest.mark.parametrize("algorithm", sorted(STATE_KERNELS))
+def test_state_batch_chunks_cover_the_batch(random_model, rng, algorithm, chunks, with_fext):
+    """aba (x = τ, y = v̇) and rnea (x = v̇, y = τ)."""
     case = random_model("free", "branched", 12, 5)
     model = case.model
     twin = PinocchioTwin(case.text, model)
     Q = np.stack([model.random_configuration(rng) for _ in range(BATCH)])
-    V, A = rng.normal(size=(2, BATCH, model.nv))
+    V, X = rng.normal(size=(2, BATCH, model.nv))
     F = rng.normal(size=(BATCH, model.nbodies, 6)) if with_fext else np.zeros((0, 0, 6))
-    tau = np.full((BATCH, model.nv), np.nan)
-    rnea_module.rnea_batch_kernel(*model.kernel_data, Q, V, A, F, tau, chunks)
+    Y = np.full((BATCH, model.nv), np.nan)
+    STATE_KERNELS[algorithm](*model.kernel_data, Q, V, X, F, Y, chunks)
     for k in range(BATCH):
-        theirs = twin.rnea(Q[k], V[k], A[k], F[k] if with_fext else None)
-        _agree(tau[k], theirs, f"rnea item {k} of {BATCH} in {chunks} chunks (fext: {with_fext})")
+        theirs = getattr(twin, algorithm)(Q[k], V[k], X[k], F[k] if with_fext else None)
+        _agree(Y[k], theirs, f"{algorithm} item {k} of {BATCH} in {chunks} chunks (fext: {with_fext})")
