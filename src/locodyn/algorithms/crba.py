@@ -9,7 +9,7 @@ import numpy as np
 from numba import njit, prange, uint64
 
 from locodyn.algorithms._inputs import CONFIG_SIGNATURE, F64, ND, FastCall, as_state, batch_chunks, batch_size
-from locodyn.algorithms._spatial import add_rigid_inertia_to_parent, motion_to_parent_in_place, set_rigid_inertia_in_parent
+from locodyn.algorithms._spatial import CONTRACT, add_rigid_inertia_to_parent, motion_to_parent_in_place, set_rigid_inertia_in_parent
 from locodyn.algorithms.kinematics import compose_poses_inline, local_transforms_inline
 from locodyn.model.joints import REVOLUTE
 from locodyn.model.model import I_IQ, I_IV, I_NQ, I_NV, I_PARENT, I_RUN, I_TYPE, N_RIGID, R_AXIS, R_RIGID, R_S
@@ -64,7 +64,7 @@ def crba_workspace(nb, nv):
     return np.empty((2 * nb, 3, 3)), np.empty((3 * nb + nv, N_RIGID))
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=CONTRACT)
 def crba_kernel(ints, reals, q, M):
     """Write M (nv, nv), symmetric positive definite, for one configuration into ``M``; returns
     False (computing nothing) when q or M do not fit the model."""
@@ -177,7 +177,7 @@ def crba_into(ints, reals, q, M, R_all, rows):
                 M[col, r] = 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=CONTRACT)
 def crba_run(ints, reals, q, M, start, stop):
     """M[k] for the configurations q[k], start ≤ k < stop, on one scratch."""
     R_all, rows = crba_workspace(ints.shape[0], M.shape[1])

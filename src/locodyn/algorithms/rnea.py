@@ -21,6 +21,7 @@ from locodyn.algorithms._inputs import (
     batch_size,
     sizes_match,
 )
+from locodyn.algorithms._spatial import CONTRACT
 from locodyn.algorithms.kinematics import joint_force, joint_motion, local_transforms_inline
 from locodyn.model.joints import REVOLUTE
 from locodyn.model.model import I_IV, I_PARENT, I_TYPE, R_AXIS, R_RIGID
@@ -33,7 +34,7 @@ def rnea_workspace(nb):
     return np.empty((nb, 3, 3)), np.empty((4 * nb + 2, 6))
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=CONTRACT)
 def rnea_kernel(ints, reals, gravity, q, v, a, fext, tau):
     """Write τ (nv,) for one state into ``tau``; ``fext`` (nb, 6) body-frame wrenches or an
     empty (0, 6) array. Returns False (and computes nothing) when q, v, a, tau do not fit the
@@ -154,7 +155,7 @@ def rnea_into(ints, reals, gravity, q, v, a, fext, tau, P_R_B, rows):
         f[par, 5] += p0 * F1 - p1 * F0 + R20 * f3 + R21 * f4 + R22 * f5
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=CONTRACT)
 def rnea_run(ints, reals, gravity, q, v, a, fext, tau, start, stop):
     """τ[k] for the states k, start ≤ k < stop, on one scratch; ``fext`` (batch, nb, 6) or
     empty (0, 0, 6)."""
