@@ -11,13 +11,13 @@ from numba import njit
 
 #: The floating-point freedom of the CRBA and RNEA kernels (Numba ``fastmath``, a set as Numba
 #: requires): contraction only, a·b + c evaluated as one fused multiply-add (one rounding instead
-#: of two; M stays exactly symmetric, each entry is computed once), which halves the instructions of the 6-term dot products of the
-#: CRBA fill and of every spatial transform: 6-17 % per state. No reassociation, no finite-math or
-#: signed-zero assumptions: a NaN or an infinity in the input still reaches the output. Helpers
-#: declared ``inline="always"`` take the flags of the kernel they are inlined into. The
-#: articulated kernel (ABA) goes without: its single-state and batched forms are inlined into
-#: differently specialised callers, where contraction may fuse different pairs and the batch would
-#: no longer equal the loop bit for bit (it differs by 1e-14 relative) for a 6 % gain.
+#: of two; M stays exactly symmetric, each entry being computed once). It halves the instructions
+#: of the 6-term dot products of the CRBA fill and of every spatial transform: 6-17 % per state.
+#: No reassociation, no finite-math or signed-zero assumptions: a NaN or an infinity in the input
+#: still reaches the output. Helpers declared ``inline="always"`` take the flags of the kernel they
+#: are inlined into. The articulated kernel (ABA) goes without: its single-state and batched forms
+#: are inlined into differently specialised callers, where contraction may fuse different pairs,
+#: and the batch would no longer equal the loop bit for bit (1e-14 relative apart) for a 6 % gain.
 CONTRACT = {"contract"}
 
 
