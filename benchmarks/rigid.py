@@ -47,6 +47,10 @@ ALGORITHMS = ("rnea", "crba", "aba")
 SINGLE_TARGETS = {"snake": 1.0, "biped": 1.5}
 BATCH_TARGET = 1.0 / 3.0
 WARM_START_TARGET_S = 2.0
+#: the batch rows are timed in this many passes over the three models, tens of seconds apart,
+#: each side keeping its best pass: the parallel call needs the second core, which other tenants
+#: of a shared machine take for seconds to minutes at a time (one pass measures their load)
+BATCH_PASSES = 3
 
 
 # --- timing ----------------------------------------------------------------------------
@@ -149,6 +153,46 @@ def batched_calls(pair, rng, batch, repeat, budget_s) -> dict:
                      "locodyn_1thread_us": t_one / batch * 1e6}
     out["crba"]["pinocchio_convention"] = conv_name
     return out
+
+
+def best_of_passes(passes: list[dict]) -> dict:
+    """One batch row per algorithm from the :func:`batched_calls` of several passes: each time
+    (locodyn, Pinocchio, locodyn on one thread) the minimum over the passes, the ratio of those
+    minima, and every pass's own ratio (``pass_ratios``) to show the spread."""
+    out = {}
+    for algo, first in passes[0].items():
+        rows = [p[algo] for p in passes]
+        best = dict(first)
+        for key in ("locodyn_us", "pinocchio_us", "locodyn_1thread_us"):
+            best[key] = min(r[key] for r in rows)
+        best["ratio"] = best["locodyn_us"] / best["pinocchio_us"]
+        best["speedup"] = 1.0 / best["ratio"]
+        best["pass_ratios"] = [r["ratio"] for r in rows]
+        out[algo] = best
+    return out
+
+
+def timed_rows(pairs, rng, passes, repeat, budget_s) -> tuple[dict, dict]:
+    """(single, batch) rows per model, with their targets: the single calls once, the batch in
+    ``passes`` passes over all the models (:func:`best_of_passes`), on the same batch each time."""
+    single, batch_passes = {}, {name: [] for name in pairs}
+    for k in range(passes):
+        for name, pair in pairs.items():
+            if k == 0:
+                print(f"timing {name} (nv = {pair.model.nv}) ...", file=sys.stderr, flush=True)
+                single[name] = single_calls(pair, rng, repeat, budget_s)
+                for r in single[name].values():
+                    r["target"] = SINGLE_TARGETS.get(name)
+                    r["pass"] = None if r["target"] is None else bool(r["ratio"] <= r["target"])
+            else:
+                print(f"batch pass {k + 1}/{passes}: {name} ...", file=sys.stderr, flush=True)
+            batch_rng = np.random.default_rng([SEED, list(MODELS).index(name)])
+            batch_passes[name].append(batched_calls(pair, batch_rng, BATCH, repeat, budget_s))
+    batch = {name: best_of_passes(runs) for name, runs in batch_passes.items()}
+    for per in batch.values():
+        for r in per.values():
+            r["target"], r["pass"] = BATCH_TARGET, bool(r["ratio"] <= BATCH_TARGET)
+    return single, batch
 
 
 def symbolic_builds(pairs, repeat) -> dict | None:
@@ -286,7 +330,7 @@ def print_table(results: dict) -> None:
     print(f"(1-min load average {la[0]:.1f} at start, {la[1]:.1f} at end, on {results['machine']['cores']} cores)")
     print(f"(batch rows: µs per state over {results['settings']['batch']} states; locodyn's batched call on "
           f"{results['machine']['numba_threads']} Numba threads ({results['machine']['numba_threading_layer']}), "
-          f"Pinocchio a Python loop)")
+          f"Pinocchio a Python loop; best of {results['settings']['batch_passes']} passes, each pass's ratio in the JSON)")
     sym = results["symbolic"]
     print("\nsymbolic twin build (CasADi SX Function), ms:")
     if sym is None:
@@ -313,12 +357,15 @@ def main(argv=None) -> int:
     parser.add_argument("--json", default=DEFAULT_JSON, help=f"where to write the results (default {DEFAULT_JSON})")
     args = parser.parse_args(argv)
     repeat, budget_s, warm_runs = (3, 0.02, 1) if args.quick else (7, 0.1, 3)
+    passes = 1 if args.quick else BATCH_PASSES
     rng = np.random.default_rng(SEED)
 
     load_start = os.getloadavg()
     pairs = {name: build_pair(name) for name in MODELS}
     results = {"settings": {"quick": args.quick, "batch": BATCH, "repeat": repeat, "budget_s": budget_s,
-                            "seed": SEED, "timer": "timeit, min over repeats, alternating locodyn/Pinocchio"},
+                            "seed": SEED, "batch_passes": passes,
+                            "timer": "timeit, min over repeats, alternating locodyn/Pinocchio; "
+                                     "batch rows: min over the passes"},
                "models": {}, "agreement": {}, "single": {}, "batch": {}}
     for name, pair in pairs.items():
         m = pair.model
@@ -326,16 +373,7 @@ def main(argv=None) -> int:
         # same problem first: both libraries agree to 1e-9 on single and batched inputs
         results["agreement"][name] = {"single": check_agreement(pair, *random_inputs(m, rng)),
                                       "batch": check_agreement(pair, *random_inputs(m, rng, BATCH))}
-    for name, pair in pairs.items():
-        print(f"timing {name} (nv = {pair.model.nv}) ...", file=sys.stderr, flush=True)
-        single = single_calls(pair, rng, repeat, budget_s)
-        for r in single.values():
-            r["target"] = SINGLE_TARGETS.get(name)
-            r["pass"] = None if r["target"] is None else bool(r["ratio"] <= r["target"])
-        batch = batched_calls(pair, rng, BATCH, repeat, budget_s)
-        for r in batch.values():
-            r["target"], r["pass"] = BATCH_TARGET, bool(r["ratio"] <= BATCH_TARGET)
-        results["single"][name], results["batch"][name] = single, batch
+    results["single"], results["batch"] = timed_rows(pairs, rng, passes, repeat, budget_s)
     print("symbolic twin builds ...", file=sys.stderr, flush=True)
     results["symbolic"] = symbolic_builds(pairs, 1 if args.quick else 3)
     print("start-up (cold compile, then warm) ...", file=sys.stderr, flush=True)
