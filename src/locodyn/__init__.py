@@ -35,7 +35,7 @@ from locodyn.algorithms import (
     potential_energy,
     rnea,
 )
-from locodyn.errors import ModelError
+from locodyn.errors import ModelError, UnknownNameError
 from locodyn.model import Model, ModelBuilder, load_urdf
 from locodyn.model.builtin import available as available_models, load
 from locodyn.sim import Trajectory, simulate
@@ -46,6 +46,7 @@ __all__ = [
     "Model",
     "ModelBuilder",
     "ModelError",
+    "UnknownNameError",
     "Trajectory",
     "__version__",
     "forces",

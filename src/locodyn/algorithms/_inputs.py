@@ -12,24 +12,36 @@ EMPTY_FEXT = np.zeros((0, 6))
 EMPTY_FEXT_BATCH = np.zeros((0, 0, 6))
 
 
-def as_state(model, name: str, x, size: int, batch: int | None = None) -> np.ndarray:
+#: ``batch`` of :func:`as_state` for the argument that sets the batch (q): one state or a batch
+EITHER = object()
+
+
+def as_state(model, name: str, x, size: int, batch=EITHER) -> np.ndarray:
     """``x`` as a contiguous float64 array of shape (size,) or (batch, size).
 
+    ``batch``: ``EITHER`` (the default, for q, which sets it) accepts (size,) and (B, size);
+    ``None`` (q is one state) accepts only (size,); an int B only (B, size).
     Raises ValueError naming the argument, the expected shape and the shape found.
     """
     # fast path: already a float64 array of the right shape (the per-call cost matters here)
     if type(x) is np.ndarray and x.dtype is _F64:
         shape = x.shape
-        if len(shape) == 1 and batch is None and shape[0] == size:
-            return x
-        if len(shape) == 2 and shape[1] == size and (batch is None or shape[0] == batch):
+        if len(shape) == 1:
+            if shape[0] == size and (batch is None or batch is EITHER):
+                return x
+        elif len(shape) == 2 and shape[1] == size and (batch is EITHER or shape[0] == batch):
             return x
     arr = np.ascontiguousarray(x, dtype=np.float64)
-    if arr.ndim == 1 and arr.shape[0] == size and batch is None:
+    if arr.ndim == 1 and arr.shape[0] == size and (batch is None or batch is EITHER):
         return arr
-    if arr.ndim == 2 and arr.shape[1] == size and (batch is None or arr.shape[0] == batch):
+    if arr.ndim == 2 and arr.shape[1] == size and (batch is EITHER or arr.shape[0] == batch):
         return arr
-    want = f"({size},) or (batch, {size})" if batch is None else f"({batch}, {size})"
+    if batch is EITHER:
+        want = f"({size},) or (batch, {size})"
+    elif batch is None:
+        want = f"({size},), one state like q"
+    else:
+        want = f"({batch}, {size}), a batch like q"
     raise ValueError(f"{name}: expected shape {want} for model {model.name!r}, found {arr.shape}")
 
 

@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
+from locodyn.errors import UnknownNameError
 from locodyn.lie import se2, se3, so3
 from locodyn.model.joints import FREE, JOINT_TYPES, PLANAR, motion_subspace
 
@@ -186,18 +187,19 @@ class Model:
         try:
             return self.body_names.index(name)
         except ValueError:
-            raise KeyError(f"model {self.name!r} has no body {name!r}; bodies: {list(self.body_names)}") from None
+            raise UnknownNameError(f"model {self.name!r} has no body {name!r}; bodies: {list(self.body_names)}") from None
 
     def frame_index(self, frame) -> int:
         """Index of a frame given by name or index."""
-        if isinstance(frame, (int, np.integer)):
+        if isinstance(frame, (int, np.integer)) and not isinstance(frame, bool):
             if not 0 <= frame < len(self.frame_names):
-                raise IndexError(f"frame index {frame} out of range [0, {len(self.frame_names)})")
+                raise IndexError(f"frame: index {frame} out of range [0, {len(self.frame_names)}) for model "
+                                 f"{self.name!r}")
             return int(frame)
         try:
             return self.frame_names.index(frame)
         except ValueError:
-            raise KeyError(f"model {self.name!r} has no frame {frame!r}; frames: {list(self.frame_names)}") from None
+            raise UnknownNameError(f"model {self.name!r} has no frame {frame!r}; frames: {list(self.frame_names)}") from None
 
     def joint_q_index(self, joint_name: str) -> int:
         """Index in q of the (one-dof) joint called ``joint_name``."""
