@@ -52,12 +52,24 @@ SPECS = [
 IDS = [f"{b}-{n}-{'tree' if br else 'chain'}" for b, n, br, _ in SPECS]
 
 
-@pytest.fixture(scope="module", params=SPECS, ids=IDS)
-def model(request, tmp_path_factory):
-    base, n, branched, seed = request.param
+FREE = [(spec, name) for spec, name in zip(SPECS, IDS) if spec[0] == "free"]
+
+
+def _load(spec, tmp_path_factory):
+    base, n, branched, seed = spec
     path = tmp_path_factory.mktemp("urdf") / f"{base}_{n}.urdf"
     path.write_text(random_urdf(np.random.default_rng(seed), n, branched=branched))
     return locodyn.load_urdf(str(path), base=base)
+
+
+@pytest.fixture(scope="module", params=SPECS, ids=IDS)
+def model(request, tmp_path_factory):
+    return _load(request.param, tmp_path_factory)
+
+
+@pytest.fixture(scope="module", params=[s for s, _ in FREE], ids=[n for _, n in FREE])
+def free_model(request, tmp_path_factory):
+    return _load(request.param, tmp_path_factory)
 
 
 def _states(model, seed=0):
@@ -168,6 +180,27 @@ def test_frame_jacobian_matches_numeric(model):
             for q, _, _, _ in _states(model):
                 assert_close(_np(f(q)), locodyn.frame_jacobian(model, q, name, ref), EQ_TOL,
                              f"J of {name} ({ref})", allow_zero=on_fixed_root)
+
+
+#: scales of the base quaternion for the normalisation test (a quaternion off the unit sphere)
+QUAT_SCALES = (0.6, 1.7)
+
+
+@pytest.mark.parametrize("scale", QUAT_SCALES)
+def test_non_unit_base_quaternion_is_normalised(free_model, scale):
+    """The twin at a scaled base quaternion equals the numeric core at the unit one: both treat q
+    through R(q/|q|) (the derivative tests rely on this), and every value test above is at |q| = 1."""
+    model = free_model
+    f_rnea, f_crba, f_aba = sym.rnea(model), sym.crba(model), sym.aba(model)
+    f_pose = sym.forward_kinematics(model, _moving_frame(model))
+    for q, v, a, _ in _states(model):
+        q_off = q.copy()
+        q_off[3:7] *= scale
+        assert_close(_np(f_rnea(q_off, v, a)).ravel(), locodyn.rnea(model, q, v, a), EQ_TOL, "rnea off |q| = 1")
+        assert_close(_np(f_crba(q_off)), locodyn.crba(model, q), EQ_TOL, "crba off |q| = 1")
+        assert_close(_np(f_aba(q_off, v, a)).ravel(), locodyn.aba(model, q, v, a), EQ_TOL, "aba off |q| = 1")
+        assert_close(_np(f_pose(q_off)), locodyn.frame_pose(model, q, _moving_frame(model)), EQ_TOL,
+                     "pose off |q| = 1")
 
 
 # --- exact derivatives ----------------------------------------------------------------
