@@ -1,4 +1,5 @@
-"""Cross-algorithm identities of the rigid-body algorithms on random trees (no external oracle).
+"""Cross-algorithm identities of the rigid-body algorithms on random trees (no external oracle,
+except Pinocchio's Coriolis matrix for the skew symmetry of Ṁ − 2C).
 
 Each identity holds exactly in exact arithmetic and relates two algorithms computed by
 different recursions (or one algorithm and a finite difference of another):
@@ -6,8 +7,10 @@ different recursions (or one algorithm and a finite difference of another):
 * ABA(q, v, RNEA(q, v, a)) = a, with and without external wrenches;
 * CRBA column i = RNEA(q, v, e_i) − RNEA(q, v, 0) (gravity on); M symmetric positive definite;
   T = ½ vᵀ M v;
-* Ṁ − 2C skew-symmetric, for the Coriolis matrix C built from the derivatives of M (below), with
-  C v = the nonlinear effects without gravity; vᵀ Ṁ v = 2 vᵀ b(q, v) for random v;
+* Ṁ − 2C skew-symmetric, for Pinocchio's Coriolis matrix C (computeCoriolisMatrix) and Ṁ the
+  derivative of our CRBA along the motion, with C v = our nonlinear effects without gravity (and
+  the check shown to fail for a wrong M or a wrong C); C v = b for the Christoffel C built from
+  the derivatives of our M alone (= Pinocchio's C on a fixed base); vᵀ Ṁ v = 2 vᵀ b(q, v);
 * power balance d(T + U)/dt = τᵀ v, and its integral along an RK4 trajectory (zero gravity),
   whose residual decreases at order 4;
 * frame Jacobians = derivatives of frame poses along ``model.integrate(q, δ e_i)``;
@@ -35,6 +38,11 @@ SYM_TOL = 1e-15
 #: central-difference step and the agreement it allows (h² truncation + eps / h rounding)
 FD_STEP = 1e-5
 FD_RTOL = 1e-7
+#: Ṁ and ∂_k M by Richardson-extrapolated central differences of crba at this step: the h⁴
+#: truncation (~1e-12) and the eps·|M|/h rounding (~1e-13 |M|) both stay well under MDOT_RTOL
+#: (measured: skew defect ≤ 8e-11 × max(1, |M|, |Ṁ|, |C|) over the cases below, five states each)
+MDOT_STEP = 1e-3
+MDOT_RTOL = 1e-9
 #: integrate ∘ difference round trip
 ROUND_TRIP_RTOL = 1e-12
 #: batch against the loop of single calls (same kernel, run in parallel)
@@ -60,8 +68,14 @@ def model(request, random_model):
 
 
 @pytest.fixture(params=CASES, ids=_ids(CASES))
-def model_no_gravity(request, random_model):
-    return random_model(*request.param, gravity=NO_GRAVITY).model
+def case_no_gravity(request, random_model):
+    """The random case (URDF text and model) in zero gravity."""
+    return random_model(*request.param, gravity=NO_GRAVITY)
+
+
+@pytest.fixture
+def model_no_gravity(case_no_gravity):
+    return case_no_gravity.model
 
 
 def assert_close(actual, expected, what: str, rtol: float):
@@ -132,11 +146,22 @@ def central(f, x0, direction, h=FD_STEP):
     return (f(x0(h * direction)) - f(x0(-h * direction))) / (2.0 * h)
 
 
+def richardson(f, x0, direction, h=MDOT_STEP):
+    """(4 D(h/2) − D(h)) / 3 with D(h) = :func:`central` at step h: the h² term of the central
+    difference cancels, leaving an O(h⁴) truncation."""
+    return (4.0 * central(f, x0, direction, 0.5 * h) - central(f, x0, direction, h)) / 3.0
+
+
+def mass_matrix_rate(model, q, direction, crba=None):
+    """d/dt M(integrate(q, t · direction)) at t = 0 (nv, nv), by :func:`richardson` on ``crba``
+    (default ld.crba; a test passes a wrong one to show that the checks fail)."""
+    crba = crba or (lambda qq: ld.crba(model, qq))
+    return richardson(crba, lambda d: model.integrate(q, d), direction)
+
+
 def mass_matrix_derivatives(model, q):
-    """∂_k M (nv, nv, nv), k first: central differences of crba along integrate(q, ±h e_k)."""
-    E = np.eye(model.nv)
-    return np.array([central(lambda qq: ld.crba(model, qq), lambda d: model.integrate(q, d), E[k])
-                     for k in range(model.nv)])
+    """∂_k M (nv, nv, nv), k first: :func:`mass_matrix_rate` along each e_k."""
+    return np.array([mass_matrix_rate(model, q, e) for e in np.eye(model.nv)])
 
 
 # --- dynamics identities ------------------------------------------------------------------
@@ -175,14 +200,16 @@ def test_kinetic_energy_is_half_v_M_v(model, rng):
     assert_close(T, 0.5 * v @ ld.crba(model, q) @ v, "kinetic energy", IDENTITY_RTOL)
 
 
-def coriolis_matrix(model, q, v, dM):
-    """C(q, v) (nv, nv) with C v = b(q, v) (nonlinear effects without gravity) and Ṁ − 2C skew.
+def christoffel_coriolis(model, q, v, dM):
+    """C(q, v) (nv, nv) of Hamel's equations from the derivatives ∂_k M (``dM``).
 
-    Hamel's equations for the quasi-velocities v (body-frame base twist, joint rates) read
+    For the quasi-velocities v (body-frame base twist, joint rates) the equations read
     d/dt(M v) − ad_vᵀ (M v) − ½ (vᵀ ∂_k M v)_k = τ, with ∂_k the derivative along
     integrate(q, δ e_k). So C = C_Γ − K(M v): C_Γ,ij = ½ Σ_k (∂_k M_ij + ∂_j M_ik − ∂_i M_jk) v_k
-    (the Christoffel construction; Ṁ − 2 C_Γ = Σ_k (∂_i M_jk − ∂_j M_ik) v_k is skew), and
-    K(p) w = ad_wᵀ p, skew since ⟨p, ad_w u⟩ = −⟨p, ad_u w⟩ (zero for a fixed base).
+    (the Christoffel construction) and K(p) w = ad_wᵀ p (zero for a fixed base).
+
+    Ṁ − 2C is skew for this C whatever M is (both terms are built from the same ∂_k M): only
+    C v = b is a check, and it is made below; the skew symmetry is checked with Pinocchio's C.
     """
     C_gamma = 0.5 * (np.einsum("kij,k->ij", dM, v) + np.einsum("jik,k->ij", dM, v)
                      - np.einsum("ijk,k->ij", dM, v))
@@ -191,18 +218,74 @@ def coriolis_matrix(model, q, v, dM):
     return C_gamma - K
 
 
-def test_coriolis_skew_symmetry(model_no_gravity, rng):
-    """C v = nonlinear_effects (zero gravity), and Ṁ − 2C is skew, with Ṁ the central difference
-    of crba along q(t) = integrate(q, v t)."""
-    model = model_no_gravity
-    q, v, *_ = state(model, rng)
-    b = ld.nonlinear_effects(model, q, v)
-    C = coriolis_matrix(model, q, v, mass_matrix_derivatives(model, q))
-    assert_close(C @ v, b, "C v vs nonlinear_effects", FD_RTOL)
-    Mdot = central(lambda qq: ld.crba(model, qq), lambda d: model.integrate(q, d), v)
+def pinocchio_twin(case):
+    """The Pinocchio twin of a random case (tests/pinocchio_bridge.py); the tests that need it
+    are skipped without Pinocchio, the rest of this module does not need it."""
+    pytest.importorskip("pinocchio")
+    from pinocchio_bridge import PinocchioTwin
+
+    return PinocchioTwin(case.text, case.model)
+
+
+def pinocchio_coriolis(twin, q, v):
+    """Pinocchio's C(q, v) (computeCoriolisMatrix), rows and columns in our v order.
+
+    Pinocchio's quaternion is (x, y, z, w) and a planar q is (x, y, cos θ, sin θ); its free-flyer
+    and planar velocities are in the base (local) frame like ours: the bridge maps q and permutes
+    v by joint name, nothing else. Its C satisfies C v = b(q, v) and Ṁ = C + Cᵀ along
+    integrate(q, v t)."""
+    import pinocchio as pin
+
+    Cp = pin.computeCoriolisMatrix(twin.pm, twin.pd, twin.q_to_pin(q), twin.v_to_pin(v))
+    return twin.matrix_from_pin(Cp).copy()
+
+
+def skew_defect(Mdot, C):
+    """max |N + Nᵀ| for N = Ṁ − 2C: zero iff Ṁ − 2C is skew-symmetric."""
     N = Mdot - 2.0 * C
-    assert_close(N + N.T, np.zeros_like(N), "Mdot - 2C skew", FD_RTOL * max(1.0, np.abs(N).max()))
-    assert np.abs(N).max() > 1e3 * FD_RTOL  # not vacuous: N itself is far from zero
+    return float(np.abs(N + N.T).max())
+
+
+def test_coriolis_skew_symmetry(case_no_gravity, rng):
+    """Ṁ − 2C is skew, with C = Pinocchio's computeCoriolisMatrix (an independent C) and Ṁ the
+    extrapolated central difference of our crba along q(t) = integrate(q, v t); and C v = our
+    nonlinear_effects (zero gravity).
+
+    Not vacuous: the same check fails, by orders of magnitude, for a wrong M (our M scaled by
+    1 + 0.01 q_last, a configuration-dependent error) and for a wrong C (Pinocchio's plus a
+    symmetric perturbation of relative size 1e-6); and N = Ṁ − 2C itself is far from zero."""
+    model = case_no_gravity.model
+    twin = pinocchio_twin(case_no_gravity)
+    q, v, *_ = state(model, rng)
+    C = pinocchio_coriolis(twin, q, v)
+    assert_close(C @ v, ld.nonlinear_effects(model, q, v), "Pinocchio's C v vs nonlinear_effects", IDENTITY_RTOL)
+    M = ld.crba(model, q)
+    Mdot = mass_matrix_rate(model, q, v)
+    scale = max(1.0, np.abs(M).max(), np.abs(Mdot).max(), np.abs(C).max())
+    tol = MDOT_RTOL * scale
+    defect = skew_defect(Mdot, C)
+    assert defect <= tol, f"Mdot - 2C not skew: max |N + Nᵀ| = {defect:.3e} > {tol:.3e}"
+    assert np.abs(Mdot - 2.0 * C).max() > 1e-3 * scale  # N itself is not zero
+    # a wrong M and a wrong C fail the same check
+    wrong_M = mass_matrix_rate(model, q, v, crba=lambda qq: ld.crba(model, qq) * (1.0 + 0.01 * qq[-1]))
+    E = rng.normal(size=C.shape)
+    wrong_C = C + 1e-6 * scale * (E + E.T)
+    for what, defect in (("wrong M", skew_defect(wrong_M, C)), ("wrong C", skew_defect(Mdot, wrong_C))):
+        assert defect > 1e3 * tol, f"{what}: the skew check does not catch it ({defect:.3e})"
+
+
+def test_christoffel_coriolis_reproduces_nonlinear_effects(case_no_gravity, rng):
+    """C v = nonlinear_effects (zero gravity) for the C of :func:`christoffel_coriolis`, built from
+    the derivatives of our crba alone: b(q, v) of the RNEA is the Coriolis term of M(q). On a
+    fixed base this C is Pinocchio's computeCoriolisMatrix entry by entry (the Christoffel
+    symbols of the first kind); on a moving base the two differ by a matrix D with D v = 0."""
+    model = case_no_gravity.model
+    q, v, *_ = state(model, rng)
+    C = christoffel_coriolis(model, q, v, mass_matrix_derivatives(model, q))
+    assert_close(C @ v, ld.nonlinear_effects(model, q, v), "Christoffel C v vs nonlinear_effects", MDOT_RTOL)
+    if model.base == "fixed":
+        C_pin = pinocchio_coriolis(pinocchio_twin(case_no_gravity), q, v)
+        assert_close(C, C_pin, "Christoffel C vs Pinocchio's C", MDOT_RTOL)
 
 
 def test_energy_identity_v_Mdot_v(model_no_gravity, rng):
