@@ -249,8 +249,10 @@ class GeometricPhase(NamedTuple):
 
 
 def _gait_period(gait) -> float:
-    """The period (s) of a compiled periodic gait: 1/f for sinusoids and serpenoids (the longest
-    period when several are commensurate), the knot span of a periodic spline."""
+    """The period (s) of a compiled periodic gait: 1/f for sinusoids and serpenoids, the knot span
+    of a periodic spline; with several terms, the longest of their periods, which every other
+    period must divide (1 Hz + 2 Hz: 1 s). Terms whose common period is longer than the longest
+    (1 Hz + 1.5 Hz: 2 s) or that have none (1 Hz + √2 Hz) are refused: pass period=."""
     if getattr(gait, "period", None) is not None:
         return float(gait.period)
     if gait.ops is None:
@@ -272,7 +274,9 @@ def _gait_period(gait) -> float:
         raise ValueError("geometric_phase: the gait has no periodic term; pass period=")
     T = max(periods)
     if any(abs(T / p - round(T / p)) > 1e-9 for p in periods):
-        raise ValueError(f"geometric_phase: the gait's periods {periods} are not commensurate; pass period=")
+        raise ValueError(f"geometric_phase: the gait's periods {[float(p) for p in periods]} s do not all divide "
+                         f"the longest, {float(T)} s "
+                         "(they are not commensurate, or their common period is longer); pass period=")
     return T
 
 
@@ -345,29 +349,39 @@ def geometric_phase(model, gait_loop, *, period=None, steps=2000) -> GeometricPh
         :class:`GeometricPhase` (displacement (4, 4) or (3, 3), twist (6,) or (3,)).
 
     Raises:
-        ValueError: fixed base, a gait that does not drive every joint, or a loop that does not
-            close (‖r(T) − r(0)‖ > LOOP_CLOSURE_TOL (1 + max |r|)).
+        ValueError: fixed base; ``steps`` not a positive integer; a period not positive; a gait
+            whose period cannot be inferred (a callable gait, a ramp, a clamped spline, no
+            periodic term, periods that do not all divide the longest) and no ``period``; a
+            gait that does not drive every joint; a path of the wrong shape; a ``gait_loop``
+            neither a Gait nor a callable; or a loop that does not close
+            (max |r(T) − r(0)| > LOOP_CLOSURE_TOL (1 + max |r|)).
     """
     if model.base == "fixed":
         raise ValueError(f"model {model.name!r} has a fixed base: no geometric phase")
+    integral = isinstance(steps, (int, np.integer)) or (isinstance(steps, (float, np.floating))
+                                                        and float(steps).is_integer())
+    if not (integral and steps >= 1):
+        raise ValueError(f"geometric_phase: steps must be a positive integer, found {steps!r}")
     steps = int(steps)
-    if steps < 1:
-        raise ValueError(f"steps must be a positive integer, found {steps}")
     if hasattr(gait_loop, "evaluate"):
         T = float(period) if period is not None else _gait_period(gait_loop)
         if not T > 0.0:
-            raise ValueError(f"period must be positive, found {T}")
+            raise ValueError(f"geometric_phase: period must be positive, found {T}")
         times = np.linspace(0.0, T, 2 * steps + 1)
         r, rd = _sample_gait(model, gait_loop, times)
     elif callable(gait_loop):
         T = 1.0
         r, rd = _sample_path(model, gait_loop, np.linspace(0.0, 1.0, 2 * steps + 1))
     else:
-        raise ValueError(f"gait_loop must be a locodyn Gait or a callable s -> r(s), found {type(gait_loop).__name__}")
+        raise ValueError("geometric_phase: gait_loop must be a locodyn Gait or a callable s -> r(s), found "
+                         f"{type(gait_loop).__name__}")
     gap = np.max(np.abs(r[-1] - r[0]))
     if gap > LOOP_CLOSURE_TOL * (1.0 + np.max(np.abs(r))):
-        raise ValueError(f"geometric_phase: the shape loop does not close: |r(T) − r(0)| = {gap:.3g} "
-                         f"(T = {T} s); pass the gait's period")
+        if hasattr(gait_loop, "evaluate"):
+            raise ValueError(f"geometric_phase: the shape loop does not close: |r(T) − r(0)| = {gap:.3g} "
+                             f"(T = {T} s); pass the gait's period")
+        raise ValueError(f"geometric_phase: the shape loop does not close: |r(1) − r(0)| = {gap:.3g}; a path "
+                         "s -> r(s) must return to r(0) at s = 1")
     # ξ(t) = −𝒜(r(t)) ṙ(t) at the RKMK4 nodes t = 0, h/2, h, …
     xi = -np.einsum("kaj,kj->ka", mechanical_connection(model, r), rd)
     h = T / steps
