@@ -1,0 +1,184 @@
+"""Deliberate bugs, one at a time, in a copy of the project: which tests catch each?
+
+A check of the test suite, not part of it (it takes minutes: each bug in a compiled kernel
+recompiles the kernels in its copy). For each mutation below the script copies the project's
+files (tracked and untracked, not ignored) into a temporary folder, applies the edit (each
+``old`` text must occur exactly once), clears Numba's caches there (a kernel calling an edited
+kernel of another file would keep its stale machine code), runs the mutation's test files
+with that copy first on ``sys.path``, and reports the tests that fail. A mutation that no test
+catches is a gap in the suite.
+
+    python tools/mutations.py                 # every mutation, on its own test files
+    python tools/mutations.py --list          # names and where each bug goes
+    python tools/mutations.py record-base-acc-sign period-shortest
+    python tools/mutations.py --all-tests     # the whole suite for each (slow)
+
+Exit code: 0 when every mutation run was caught, 1 when one was not, 2 on a broken mutation
+(its ``old`` text is no longer in the file: update the list).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@dataclass(frozen=True)
+class Mutation:
+    """A deliberate bug: in ``file``, each ``old`` text replaced by its ``new``; ``tests``: the
+    test files (or node ids) that are expected to catch it."""
+
+    name: str
+    file: str
+    edits: tuple[tuple[str, str], ...]
+    tests: tuple[str, ...]
+    what: str
+
+
+MUTATIONS = (
+    Mutation("record-base-acc-sign", "src/locodyn/sim/stage.py",
+             (("BASE_ACC[k, r] = w.qdd[r]", "BASE_ACC[k, r] = -w.qdd[r]"),),
+             ("tests/test_sim.py", "tests/test_sim_*.py"),
+             "the recorded base_acc of a Trajectory with its sign flipped"),
+    Mutation("record-tau-row", "src/locodyn/sim/stage.py",
+             (("TAU[k, j] = w.tau[nvb + j]", "TAU[k, j] = w.tau[nvb + j] * 1.001"),),
+             ("tests/test_sim.py", "tests/test_sim_*.py"),
+             "the recorded joint torques off by 0.1 %"),
+    Mutation("passive-spring-sign", "src/locodyn/sim/stage.py",
+             (("sys.tau0[j] - sys.stiffness[j] * (q[iq] - sys.rest[j])",
+               "sys.tau0[j] + sys.stiffness[j] * (q[iq] - sys.rest[j])"),),
+             ("tests/test_sim.py", "tests/test_sim_*.py"),
+             "the passive joints' spring pushing away from its rest angle"),
+    Mutation("period-shortest", "src/locodyn/algorithms/connection.py",
+             (("T = max(periods)", "T = min(periods)"),),
+             ("tests/test_connection.py", "tests/test_connection_*.py"),
+             "the period of a gait loop taken as the shortest of its terms"),
+    Mutation("phase-no-dexp-inverse", "src/locodyn/algorithms/connection.py",
+             (("k2 = _group_dexp_inverse(-0.5 * h * k1) @ x1", "k2 = x1.copy()"),
+              ("k3 = _group_dexp_inverse(-0.5 * h * k2) @ x1", "k3 = x1.copy()"),
+              ("k4 = _group_dexp_inverse(-h * k3) @ x2", "k4 = x2.copy()")),
+             ("tests/test_connection.py", "tests/test_connection_*.py"),
+             "the geometric phase integrated without the dexp⁻¹ correction"),
+    Mutation("symbolic-no-quat-normalisation", "src/locodyn/symbolic/_spatial.py",
+             (("n = ca.sqrt(quat[0] ** 2 + quat[1] ** 2 + quat[2] ** 2 + quat[3] ** 2)", "n = 1.0"),),
+             ("tests/test_symbolic.py",),
+             "the symbolic twin without quaternion normalisation"),
+    Mutation("se2-step-without-V", "src/locodyn/sim/integrators.py",
+             (("_, dp = se2.exp(theta[:3])", "dp = theta[:2].copy()"),),
+             ("tests/test_sim.py", "tests/test_sim_*.py"),
+             "the SE(2) base step without V(Θ)"),
+    Mutation("joint-wrench-torque-sign", "src/locodyn/algorithms/articulated.py",
+             (("wrenches[i, 3 + r] = R[0, r] * t0 + R[1, r] * t1 + R[2, r] * t2",
+               "wrenches[i, 3 + r] = -(R[0, r] * t0 + R[1, r] * t1 + R[2, r] * t2)"),),
+             ("tests/test_locomotion.py", "tests/test_vs_pinocchio.py", "tests/test_pin_*.py"),
+             "the torque part of the joint wrenches with its sign flipped"),
+    Mutation("batch-shape-check", "src/locodyn/algorithms/_inputs.py",
+             (("if shape[0] == size and (batch is None or batch is EITHER):", "if shape[0] == size:"),
+              ("elif len(shape) == 2 and shape[1] == size and (batch is EITHER or shape[0] == batch):",
+               "elif len(shape) == 2 and shape[1] == size:"),
+              ("if arr.ndim == 1 and arr.shape[0] == size and (batch is None or batch is EITHER):",
+               "if arr.ndim == 1 and arr.shape[0] == size:"),
+              ("if arr.ndim == 2 and arr.shape[1] == size and (batch is EITHER or arr.shape[0] == batch):",
+               "if arr.ndim == 2 and arr.shape[1] == size:")),
+             ("tests/test_input_errors.py",),
+             "one state q taken with a batched v (the check of batch sizes removed)"),
+)
+
+
+def project_files() -> list[str]:
+    """The project's files: tracked and untracked, not ignored (what a fresh clone would hold)."""
+    out = subprocess.run(["git", "ls-files", "--cached", "--others", "--exclude-standard", "-z"], cwd=ROOT,
+                         check=True, capture_output=True).stdout
+    return [f for f in out.decode().split("\0") if f and (ROOT / f).is_file()]
+
+
+def make_copy(dest: Path, files: list[str]) -> None:
+    for f in files:
+        (dest / f).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(ROOT / f, dest / f)
+
+
+def apply(mutation: Mutation, copy: Path) -> None:
+    path = copy / mutation.file
+    text = path.read_text()
+    for old, new in mutation.edits:
+        n = text.count(old)
+        if n != 1:
+            raise LookupError(f"{mutation.name}: {mutation.file} holds {n} copies of {old!r}, expected 1")
+        text = text.replace(old, new)
+    path.write_text(text)
+
+
+def test_targets(mutation: Mutation, copy: Path, all_tests: bool) -> list[str]:
+    if all_tests:
+        return ["tests"]
+    found = []
+    for pattern in mutation.tests:
+        found += sorted(str(p.relative_to(copy)) for p in copy.glob(pattern))
+    return found
+
+
+def run(mutation: Mutation, all_tests: bool, timeout: float) -> tuple[bool, list[str], float]:
+    """(caught, failing test ids, seconds) for one mutation."""
+    with tempfile.TemporaryDirectory(prefix=f"mutation-{mutation.name}-") as tmp:
+        copy = Path(tmp)
+        make_copy(copy, project_files())
+        apply(mutation, copy)
+        env = dict(os.environ, PYTHONPATH=str(copy / "src") + os.pathsep + os.environ.get("PYTHONPATH", ""),
+                   NUMBA_CACHE_DIR=str(copy / ".numba-cache"))
+        targets = test_targets(mutation, copy, all_tests)
+        start = time.perf_counter()
+        proc = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-rf", *targets],
+                              cwd=copy, env=env, capture_output=True, text=True, timeout=timeout)
+        seconds = time.perf_counter() - start
+        failed = re.findall(r"^FAILED (\S+)", proc.stdout, flags=re.M)
+        errors = re.findall(r"^ERROR (\S+)", proc.stdout, flags=re.M)
+        if proc.returncode not in (0, 1):
+            failed += errors or [f"pytest exit {proc.returncode}: {proc.stdout.strip().splitlines()[-1:]}"]
+        return bool(failed), failed, seconds
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("names", nargs="*", help="mutations to run (default: all)")
+    ap.add_argument("--list", action="store_true", help="list the mutations and exit")
+    ap.add_argument("--all-tests", action="store_true", help="run the whole suite for each mutation")
+    ap.add_argument("--timeout", type=float, default=1800.0, help="seconds per mutation (default 1800)")
+    args = ap.parse_args(argv)
+    by_name = {m.name: m for m in MUTATIONS}
+    unknown = [n for n in args.names if n not in by_name]
+    if unknown:
+        ap.error(f"unknown mutation(s) {unknown}; known: {sorted(by_name)}")
+    chosen = [by_name[n] for n in args.names] or list(MUTATIONS)
+    if args.list:
+        for m in chosen:
+            print(f"{m.name:32s} {m.file}: {m.what}")
+        return 0
+    missed = broken = 0
+    for m in chosen:
+        try:
+            caught, failed, seconds = run(m, args.all_tests, args.timeout)
+        except LookupError as e:
+            print(f"BROKEN  {e}")
+            broken += 1
+            continue
+        missed += not caught
+        print(f"{'caught' if caught else 'MISSED'}  {m.name} ({m.what}; {seconds:.0f} s)", flush=True)
+        for test in failed:
+            print(f"        {test}")
+    print(f"{len(chosen) - missed - broken} caught, {missed} missed, {broken} broken")
+    return 2 if broken else (1 if missed else 0)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
