@@ -47,9 +47,6 @@ URDF_CASES = [
     ("inertia_not_positive_definite",
      robot(link("pelvis", inertia='ixx="-0.1" iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"')),
      ["link 'pelvis'", "positive", "-0.1"]),
-    ("inertia_triangle_inequality",
-     robot(link("pelvis", inertia='ixx="0.1" iyy="0.1" izz="0.5" ixy="0" ixz="0" iyz="0"')),
-     ["link 'pelvis'", "triangle inequality", "0.5"]),
     ("unknown_joint_type", robot(*CHAIN, joint("hip", "pelvis", "thigh", jtype="ball")),
      ["joint 'hip'", "'ball'", "revolute"]),
     ("missing_joint_type", robot(*CHAIN, '<joint name="hip"><parent link="pelvis"/><child link="thigh"/></joint>'),
@@ -99,17 +96,41 @@ URDF_CASES = [
 ]
 
 
-@pytest.mark.parametrize("text, fragments", [c[1:] for c in URDF_CASES], ids=[c[0] for c in URDF_CASES])
-def test_malformed_urdf(tmp_path, text, fragments):
+# repairable with strict=False (tests/test_urdf_inertia.py), a ModelError with strict=True
+STRICT_CASES = [
+    ("inertia_triangle_inequality",
+     robot(link("pelvis", inertia='ixx="0.1" iyy="0.1" izz="0.5" ixy="0" ixz="0" iyz="0"')),
+     ["link 'pelvis'", "triangle inequality", "0.5", "strict=True"]),
+    ("inertia_a_hair_negative",
+     robot(link("pelvis", inertia='ixx="-1e-5" iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"')),
+     ["link 'pelvis'", "positive", "-1e-05", "strict=True"]),
+    ("massless_with_inertia", robot(link("pelvis"), link("tip", mass="0"), joint("weld", "pelvis", "tip", "fixed")),
+     ["link 'tip'", "massless", "strict=True"]),
+]
+
+
+def _assert_model_error(tmp_path, text, fragments, strict):
     path = tmp_path / "broken.urdf"
     path.write_text(text)
     with pytest.raises(ModelError) as info:
-        load_urdf(path)
+        load_urdf(path, strict=strict)
     message = str(info.value)
     assert message.startswith(f"{path}: ")
     for fragment in fragments:
         assert fragment in message, (fragment, message)
     assert "\n" not in message
+
+
+@pytest.mark.parametrize("strict", [False, True])
+@pytest.mark.parametrize("text, fragments", [c[1:] for c in URDF_CASES], ids=[c[0] for c in URDF_CASES])
+def test_malformed_urdf(tmp_path, text, fragments, strict):
+    """Really broken input is a ModelError whatever ``strict``."""
+    _assert_model_error(tmp_path, text, fragments, strict)
+
+
+@pytest.mark.parametrize("text, fragments", [c[1:] for c in STRICT_CASES], ids=[c[0] for c in STRICT_CASES])
+def test_strict_refuses_what_it_would_repair(tmp_path, text, fragments):
+    _assert_model_error(tmp_path, text, fragments, strict=True)
 
 
 def test_missing_file(tmp_path):
@@ -136,8 +157,8 @@ def test_bad_base_argument(tmp_path):
 # --- builder errors -----------------------------------------------------------------------
 
 
-def _builder():
-    b = ModelBuilder("toy", base="fixed")
+def _builder(strict=True):
+    b = ModelBuilder("toy", base="fixed", strict=strict)
     b.add_base("support", mass=1.0, inertia=np.eye(3) * 0.1)
     return b
 
@@ -157,7 +178,9 @@ BUILDER_CASES = [
     ("bad_inertia_shape", dict(mass=1.0, inertia=np.eye(2)), ["body 'arm'", "3×3"]),
     ("asymmetric_inertia", dict(mass=1.0, inertia=np.array([[1.0, 0.5, 0], [0, 1.0, 0], [0, 0, 1.0]])),
      ["body 'arm'", "symmetric"]),
-    ("massless_with_inertia", dict(mass=0.0, inertia=np.eye(3)), ["body 'arm'", "massless"]),
+    ("massless_with_inertia", dict(mass=0.0, inertia=np.eye(3)), ["body 'arm'", "massless", "strict=True"]),
+    ("triangle_inequality", dict(mass=1.0, inertia=np.diag([0.1, 0.1, 0.3])), ["body 'arm'", "triangle", "0.3"]),
+    ("indefinite_inertia", dict(mass=1.0, inertia=np.diag([-0.05, 0.1, 0.1])), ["body 'arm'", "positive", "-0.05"]),
     ("limits_reversed", dict(mass=1.0, limits=(1.0, -1.0)), ["body 'arm'", "lower ≤ upper", "(1.0, -1.0)"]),
     ("limits_not_a_pair", dict(mass=1.0, limits=(1.0,)), ["body 'arm'", "limits", "2 finite numbers"]),
 ]

@@ -17,3 +17,15 @@ class UnknownNameError(KeyError):
 
     def __str__(self) -> str:
         return str(self.args[0]) if self.args else ""
+
+
+class ModelWarning(UserWarning):
+    """A model description was loaded after a repair (an inertia off by round-off or a sloppy CAD
+    export, a massless link with an inertia) or holds a part that makes forward dynamics singular.
+
+    The message names the source (file), the element (URDF link, body, joint), the problem found
+    with its numbers, and what was done. ``strict=True`` (``load_urdf``, ``ModelBuilder``) turns
+    the repairs into :class:`ModelError`; filter them with ``warnings.filterwarnings("ignore",
+    category=locodyn.ModelWarning)``.
+    """
+

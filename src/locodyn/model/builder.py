@@ -2,44 +2,102 @@
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
-from locodyn.errors import ModelError
+from locodyn.errors import ModelError, ModelWarning
 from locodyn.lie import so3
 from locodyn.model.joints import BASE_TYPES, JOINT_TYPES
 from locodyn.model.model import Model
 
-#: Relative tolerance of the inertia checks (positive definiteness, triangle inequality).
+#: Round-off. Deviations of an inertia up to INERTIA_TOL times its largest principal moment (a
+#: negative moment, a triangle inequality I1 + I2 ≥ I3 missed, an asymmetry up to INERTIA_TOL times
+#: its largest entry) are float64 rounding: accepted as they are, silently, whatever ``strict``.
 INERTIA_TOL = 1e-9
+#: A hair from positive semi-definite. A negative principal moment down to −NEGATIVE_MOMENT_TOL
+#: times the largest is the rounding of printed digits (a CAD export with 3 or 4 significant
+#: digits perturbs the moments by about 1e-4 of the largest): ``strict=False`` clips it to zero,
+#: with a warning. A more negative one is a really broken tensor (a sign error, a wrong entry):
+#: ModelError whatever ``strict``.
+NEGATIVE_MOMENT_TOL = 1e-3
+def _moments(x) -> str:
+    return "[" + ", ".join(f"{float(v):.6g}" for v in x) + "]"
 
 
-def check_inertial(mass, inertia, where: str):
-    """Validate a mass (kg) and a rotational inertia (3, 3) about the CoM (kg m²).
+def repair_inertial(mass, inertia, where: str, strict: bool):
+    """Check a mass (kg) and a rotational inertia (3, 3) about the CoM (kg m²); repair what is
+    repairable. Returns (inertia (3, 3), notes): the inertia to use and one sentence per repair
+    ("problem found, with numbers; what was done"); no repair returns the input unchanged and no
+    notes.
 
-    Raises ModelError naming ``where`` when the mass is negative or not finite, or the inertia
-    is not symmetric positive semi-definite or violates the triangle inequality of its principal
-    moments (I1 + I2 ≥ I3).
+    Always a ModelError naming ``where`` (really broken): a mass negative or not finite; an
+    inertia not a finite 3×3 matrix, not symmetric (beyond INERTIA_TOL), or with a principal
+    moment below −NEGATIVE_MOMENT_TOL times the largest. ModelError only with ``strict=True``, a
+    repair with ``strict=False`` (the principal axes are kept; like MuJoCo's ``balanceinertia``,
+    which sets the three moments to their mean instead):
+
+    * a negative principal moment within NEGATIVE_MOMENT_TOL: clipped to 0;
+    * principal moments I1 ≤ I2 ≤ I3 with I1 + I2 < I3 (beyond INERTIA_TOL): the smallest is
+      raised to I3 − I2, the least change that meets the triangle inequality (a flat body);
+    * a massless body (0 kg) with a non-zero inertia: kept as a pure rotational inertia (spatial
+      inertia [[0, 0], [0, I]]), as Pinocchio and MuJoCo keep it (often a rotor's inertia, or a
+      small one that keeps a simulator's solver regular).
     """
     if not np.isfinite(mass) or mass < 0.0:
         raise ModelError(f"{where}: mass must be a finite number ≥ 0 kg, found {mass!r}")
     inertia = np.asarray(inertia, dtype=np.float64)
     if inertia.shape != (3, 3) or not np.all(np.isfinite(inertia)):
         raise ModelError(f"{where}: inertia must be a finite 3×3 matrix, found {inertia.tolist()}")
-    scale = max(1.0, float(np.abs(inertia).max()))
-    if not np.allclose(inertia, inertia.T, atol=INERTIA_TOL * scale):
+    if not np.allclose(inertia, inertia.T, rtol=0.0, atol=INERTIA_TOL * float(np.abs(inertia).max())):
         raise ModelError(f"{where}: inertia must be symmetric, found {inertia.tolist()}")
-    moments = np.linalg.eigvalsh(inertia)
+    moments, axes = np.linalg.eigh(0.5 * (inertia + inertia.T))
+    scale = float(np.abs(moments).max())
+    hint = " (strict=True; strict=False repairs it)"
+    if moments[0] < -NEGATIVE_MOMENT_TOL * scale:
+        raise ModelError(
+            f"{where}: inertia must be positive (semi-)definite, found principal moments {moments.tolist()} kg m² "
+            f"(a negative moment beyond {NEGATIVE_MOMENT_TOL:g} of the largest is no rounding to repair)")
+    notes = []
+    fixed = moments.copy()
     if moments[0] < -INERTIA_TOL * scale:
-        raise ModelError(
-            f"{where}: inertia must be positive (semi-)definite, found principal moments {moments.tolist()}"
-        )
-    if moments[0] + moments[1] < moments[2] - INERTIA_TOL * scale:
-        raise ModelError(
-            f"{where}: principal moments {moments.tolist()} violate the triangle inequality I1 + I2 ≥ I3"
-        )
-    if mass == 0.0 and np.abs(inertia).max() > 0.0:
-        raise ModelError(f"{where}: a massless body must have zero inertia, found {inertia.tolist()}")
-    return inertia
+        if strict:
+            raise ModelError(f"{where}: inertia must be positive (semi-)definite, found principal moments "
+                             f"{moments.tolist()} kg m²{hint}")
+        fixed = np.maximum(fixed, 0.0)
+        notes.append(f"principal moments {_moments(moments)} kg m² are not positive semi-definite (the smallest is "
+                     f"{-moments[0] / scale:.2g} of the largest below 0, within the repair tolerance "
+                     f"{NEGATIVE_MOMENT_TOL:g}): clipped the negative moment to 0")
+    gap = fixed[2] - fixed[0] - fixed[1]
+    if gap > INERTIA_TOL * scale:
+        if strict:
+            raise ModelError(f"{where}: principal moments {moments.tolist()} violate the triangle inequality "
+                             f"I1 + I2 ≥ I3{hint}")
+        raised = fixed[2] - fixed[1]
+        notes.append(f"principal moments {_moments(fixed)} kg m² violate the triangle inequality I1 + I2 ≥ I3 by "
+                     f"{gap:.3g} kg m² ({gap / fixed[2]:.2g} of I3): raised the smallest from {fixed[0]:.6g} to "
+                     f"{raised:.6g} kg m² (principal axes kept)")
+        fixed[0] = raised
+    if mass == 0.0 and scale > 0.0:
+        if strict:
+            raise ModelError(f"{where}: a massless body must have zero inertia, found {inertia.tolist()}{hint}")
+        notes.append(f"massless (0 kg) but with an inertia, principal moments {_moments(fixed)} kg m²: kept as a "
+                     f"pure rotational inertia (as Pinocchio and MuJoCo keep it)")
+    if np.any(fixed != moments):
+        inertia = (axes * fixed) @ axes.T
+        inertia = 0.5 * (inertia + inertia.T)
+    return inertia, notes
+
+
+def check_inertial(mass, inertia, where: str):
+    """Validate a mass (kg) and a rotational inertia (3, 3) about the CoM (kg m²), strictly.
+
+    Raises ModelError naming ``where`` when the mass is negative or not finite, or the inertia
+    is not symmetric positive semi-definite or violates the triangle inequality of its principal
+    moments (I1 + I2 ≥ I3), or a massless body has an inertia, beyond round-off (INERTIA_TOL);
+    returns the inertia. :func:`repair_inertial` is the version that repairs.
+    """
+    return repair_inertial(mass, inertia, where, strict=True)[0]
 
 
 def _vector(value, n: int, field: str, where: str) -> np.ndarray:
@@ -91,13 +149,23 @@ class ModelBuilder:
 
     Bodies must be added parents first. Lengths in m, masses in kg, inertias in kg m² about
     the body's CoM in its body frame; placements place the joint frame in the parent frame.
+
+    ``strict`` (default False, as :func:`locodyn.load_urdf`): an inertia that is off by more
+    than round-off but repairable (a negative principal moment within NEGATIVE_MOMENT_TOL, a
+    triangle inequality missed, a massless body with an inertia) is repaired by
+    :func:`repair_inertial` with one :class:`locodyn.ModelWarning` per body; ``strict=True``
+    raises ModelError instead. What is really broken (a negative or non-finite mass, a
+    non-symmetric inertia, a clearly negative moment) is a ModelError either way.
     """
 
-    def __init__(self, name: str, base: str = "free", gravity=(0.0, 0.0, -9.81)):
+    def __init__(self, name: str, base: str = "free", gravity=(0.0, 0.0, -9.81), strict: bool = False):
         if base not in BASE_TYPES:
             raise ModelError(f"model {name!r}: base must be one of {sorted(BASE_TYPES)}, found {base!r}")
         self.name = name
         self.base = base
+        self.strict = bool(strict)
+        # the URDF reader reports its links' repairs itself, naming the link (and the file)
+        self._report_repairs = True
         self.gravity = np.asarray(gravity, dtype=np.float64)
         if self.gravity.shape != (3,) or not np.all(np.isfinite(self.gravity)):
             raise ModelError(f"model {name!r}: gravity must be 3 finite numbers, found {gravity!r}")
@@ -164,7 +232,10 @@ class ModelBuilder:
             inertia = np.asarray(inertia, dtype=np.float64)
         except (TypeError, ValueError):
             raise ModelError(f"{where}: inertia must be a finite 3×3 matrix, found {inertia!r}") from None
-        inertia = check_inertial(_mass(mass, where), inertia, where)
+        inertia, notes = repair_inertial(_mass(mass, where), inertia, where, self.strict)
+        if notes and self._report_repairs:
+            # stacklevel 3: the user's add_base / add_body call
+            warnings.warn(f"model {self.name!r}: {where}: " + "; ".join(notes), ModelWarning, stacklevel=3)
         com = _vector(com, 3, "com", where)
         self._bodies.append(dict(name=name, parent=parent, jtype=jtype, joint_name=joint_name, axis=axis,
                                  R=R, p=p, mass=float(mass), com=com, inertia=inertia, limits=limits))
@@ -216,10 +287,9 @@ class ModelBuilder:
             gravity=_ro(self.gravity.copy()),
         )
 
-
 def _ro(a):
     a.setflags(write=False)
     return a
 
 
-__all__ = ["ModelBuilder", "check_inertial"]
+__all__ = ["INERTIA_TOL", "NEGATIVE_MOMENT_TOL", "ModelBuilder", "check_inertial", "repair_inertial"]

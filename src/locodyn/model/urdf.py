@@ -2,20 +2,26 @@
 
 As Pinocchio does, a URDF ``fixed`` joint does not make a body: the child link's inertia is
 merged into the moving body it hangs from, and the child link becomes a named frame of that
-body. ``continuous`` joints are revolute joints without limits. Every malformed input raises
-:class:`locodyn.ModelError` naming the file, the element and what is wrong.
+body. ``continuous`` joints are revolute joints without limits. Every malformed
+input raises :class:`locodyn.ModelError` naming the file, the element and what is wrong.
+
+Each link's own ``<inertial>`` is checked before any merging, so that a message names the URDF
+link that has the problem. Repairable inertias (:func:`locodyn.model.builder.repair_inertial`:
+round-off beyond float64 rounding, a sloppy CAD export, a massless link with an inertia) load
+with one :class:`locodyn.ModelWarning` per link unless ``strict=True``.
 """
 
 from __future__ import annotations
 
 import os
+import warnings
 import xml.etree.ElementTree as ET
 
 import numpy as np
 
-from locodyn.errors import ModelError
+from locodyn.errors import ModelError, ModelWarning
 from locodyn.lie import so3
-from locodyn.model.builder import ModelBuilder, check_inertial
+from locodyn.model.builder import ModelBuilder, repair_inertial
 from locodyn.model.joints import BASE_TYPES
 
 SUPPORTED_JOINTS = ("revolute", "continuous", "prismatic", "fixed")
@@ -56,8 +62,11 @@ class _Source:
         return so3.rpy_to_matrix(rpy[0], rpy[1], rpy[2]), xyz
 
 
-def _read_inertial(src: _Source, link) -> tuple:
-    """(mass, com (3,), inertia about the CoM (3, 3)) in the link frame; zeros if absent."""
+def _read_inertial(src: _Source, link, strict: bool, notes: list) -> tuple:
+    """(mass, com (3,), inertia about the CoM (3, 3)) in the link frame; zeros if absent.
+
+    A repairable inertia is repaired (``strict=False``) and its warning text appended to
+    ``notes``; ``strict=True`` raises ModelError instead."""
     where = f"link {link.get('name')!r} <inertial>"
     inertial = link.find("inertial")
     if inertial is None:
@@ -75,7 +84,9 @@ def _read_inertial(src: _Source, link) -> tuple:
     I = np.array([[comps["ixx"], comps["ixy"], comps["ixz"]],
                   [comps["ixy"], comps["iyy"], comps["iyz"]],
                   [comps["ixz"], comps["iyz"], comps["izz"]]])
-    check_inertial(mass, I, f"{src.path}: {where}")
+    I, repairs = repair_inertial(mass, I, f"{src.path}: {where}", strict)
+    if repairs:
+        notes.append(f"{src.path}: {where}: " + "; ".join(repairs))
     return mass, com, R @ I @ R.T
 
 
@@ -84,7 +95,8 @@ def _merge(a, b):
     (ma, ca, Ia), (mb, cb, Ib) = a, b
     m = ma + mb
     if m == 0.0:
-        return 0.0, np.zeros(3), np.zeros((3, 3))
+        # no mass: the rotational inertias (kept on massless links) add about any point
+        return 0.0, np.zeros(3), Ia + Ib
     c = (ma * ca + mb * cb) / m
 
     def shift(mass, com, I):
@@ -100,7 +112,8 @@ def _transform_inertial(inertial, R, p):
     return m, R @ c + p, R @ I @ R.T
 
 
-def load_urdf(path, base: str = "free", gravity=(0.0, 0.0, -9.81), name: str | None = None):
+def load_urdf(path, base: str = "free", gravity=(0.0, 0.0, -9.81), name: str | None = None,
+              strict: bool = False):
     """Read a URDF file into a Model.
 
     Args:
@@ -109,10 +122,17 @@ def load_urdf(path, base: str = "free", gravity=(0.0, 0.0, -9.81), name: str | N
             ``"fixed"``: how the root link is attached to the world.
         gravity: (3,) m/s² in the world frame.
         name: model name (default: the robot's name attribute).
+        strict: False (default): a link inertia off by more than round-off but repairable (a
+            principal moment a hair below zero, the triangle inequality missed, a massless link
+            with an inertia; :func:`locodyn.model.builder.repair_inertial`) is repaired, with one
+            :class:`locodyn.ModelWarning` per link naming the file, the link, the problem and the
+            repair. True: those raise ModelError.
 
     Raises:
-        ModelError: the file is missing or not XML, or an element is malformed; the message names
-            the file, the element and what was expected.
+        ModelError: the file is missing or not XML, or an element is malformed (whatever
+            ``strict``: a NaN, a negative mass, a clearly indefinite inertia, an unknown joint type,
+            a missing parent); the message names the file, the element and
+            what was expected.
     """
     path = os.fspath(path)
     src = _Source(path)
@@ -130,14 +150,14 @@ def load_urdf(path, base: str = "free", gravity=(0.0, 0.0, -9.81), name: str | N
         raise ModelError(f"{path}: cannot read the file ({err.strerror or err})") from None
     if root.tag != "robot":
         raise src.error(f"<{root.tag}>", "the root element must be <robot>")
-    links = {}
+    links, notes = {}, []
     for link in root.findall("link"):
         lname = link.get("name")
         if not lname:
             raise src.error("<link>", "missing attribute 'name'")
         if lname in links:
             raise src.error(f"link {lname!r}", "defined twice")
-        links[lname] = _read_inertial(src, link)
+        links[lname] = _read_inertial(src, link, strict, notes)
     if not links:
         raise src.error("<robot>", "no <link> element")
 
@@ -229,7 +249,10 @@ def load_urdf(path, base: str = "free", gravity=(0.0, 0.0, -9.81), name: str | N
         raise _cycle_error(src, unreached, parent_of, joints)
 
     try:
-        builder = ModelBuilder(name or root.get("name") or os.path.basename(path), base=base, gravity=gravity)
+        builder = ModelBuilder(name or root.get("name") or os.path.basename(path), base=base, gravity=gravity,
+                               strict=strict)
+        # each link's repairs are reported above, naming the link; what merging adds is round-off
+        builder._report_repairs = False
         m, c, I = inertials[roots[0]]
         builder.add_base(roots[0], mass=m, com=c, inertia=I)
         for b in builder_bodies:
@@ -239,9 +262,12 @@ def load_urdf(path, base: str = "free", gravity=(0.0, 0.0, -9.81), name: str | N
                              limits=b["limits"])
         for fname, body, R, p in frames:
             builder.add_frame(fname, body=body, rotation=R, xyz=p)
-        return builder.build()
+        model = builder.build()
     except ModelError as err:
         raise ModelError(f"{path}: {err}") from None
+    for note in notes:
+        warnings.warn(note, ModelWarning, stacklevel=2)
+    return model
 
 
 def _cycle_error(src: _Source, start: str, parent_of: dict, joints: dict) -> ModelError:
