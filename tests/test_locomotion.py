@@ -2,8 +2,10 @@
 
 Oracles: the constrained block solve of M(q) v̇ + b(q, v) = Sᵀτ + Jᵀf_ext built from CRBA and
 RNEA (the Lagrangian form of the same dynamics, computed by different recursions), Pinocchio's
-RNEA for the torques and the joint wrenches (``data.f``) once the base acceleration is known,
-and the Poincaré equations of the free base (zero base wrench).
+RNEA for the torques and the joint wrenches (``data.f``) once the base and passive
+accelerations are known — free, planar (gravity normal to, in and oblique to the plane) and
+fixed bases, imposed, partly and all passive joints — and the Poincaré equations of the free
+base (zero base wrench).
 """
 
 import numpy as np
@@ -74,26 +76,90 @@ def test_matches_block_solve(random_model, rng, base, shape, nb, seed, with_fext
             assert res.joint_acc[k] == joint_acc[k]
 
 
-@pytest.mark.parametrize("base", ["free", "planar"])
-def test_base_wrench_vanishes_and_torques_match_pinocchio(random_model, rng, base):
-    """With η̇ from the algorithm, Pinocchio's RNEA needs no base wrench (Poincaré equations of
-    the reference body) and gives the same joint torques and joint wrenches (data.f)."""
-    case = random_model(base, "branched", 12, 4)
+def _root_wrench_from_pinocchio(twin, fext):
+    """A fixed base's body-0 wrench (what the world exerts on the root link, in its frame) by the
+    root's Newton–Euler equation on Pinocchio's results: f_0 = I_0 (−g) − f_ext,0 + Σ_j ⁰X*_j f_j
+    over the joints j hung on the universe (the root does not move; Pinocchio keeps the root
+    link's inertia on the universe, model.inertias[0], and computes no data.f[0])."""
+    pm, pd = twin.pm, twin.pd
+    f0 = pm.inertias[0] * pin.Motion(-pm.gravity.vector)
+    if fext is not None:
+        f0 -= pin.Force(np.asarray(fext[0], dtype=np.float64))
+    for j in range(1, pm.njoints):
+        if pm.parents[j] == 0:
+            f0 += pd.liMi[j].act(pd.f[j])
+    return f0.vector
+
+
+def _check_against_pinocchio(case, rng, passive_every, with_fext):
+    """locomotion_dynamics with the joints ``passive_every``-th passive (0: none) and random
+    passive torques; then Pinocchio's RNEA at the computed v̇ must need no base wrench, give the
+    imposed joints' torques, give back the passive torques (so the passive accelerations are
+    right), and transmit the same joint wrenches (data.f: force from parent to child in the joint
+    frame, which is our body frame, (linear, angular) like ours)."""
     model = case.model
     twin = PinocchioTwin(case.text, model)
+    nvb, nj = model.nv_base, model.nv - model.nv_base
     q = model.random_configuration(rng)
     v = rng.normal(size=model.nv)
-    fext = rng.normal(size=(model.nbodies, 6))
-    res = ld.locomotion_dynamics(model, q, v, rng.normal(size=model.nv - model.nv_base), fext=fext)
+    fext = rng.normal(size=(model.nbodies, 6)) if with_fext else None
+    passive = list(model.joint_names[::passive_every]) if passive_every else []
+    passive_tau = rng.normal(size=nj)
+    res = ld.locomotion_dynamics(model, q, v, rng.normal(size=nj), fext=fext, passive=passive,
+                                 passive_tau=passive_tau)
     tau_pin = twin.rnea(q, v, res.acceleration, fext)
-    scale = _scale(tau_pin)
-    assert np.max(np.abs(tau_pin[: model.nv_base])) <= EXACT_TOL * scale
-    assert np.max(np.abs(tau_pin[model.nv_base:] - res.tau)) <= EXACT_TOL * scale
-    for i, jid in enumerate(twin.body_joint):
-        f_pin = twin.pd.f[int(jid)].vector
-        assert np.max(np.abs(res.wrenches[i] - f_pin)) <= EXACT_TOL * scale
-    if base == "free":
+    f_pin = np.array([twin.pd.f[int(j)].vector for j in twin.body_joint])
+    if model.base == "fixed":
+        f_pin[0] = _root_wrench_from_pinocchio(twin, fext)
+    scale = max(_scale(tau_pin), _scale(f_pin))
+    assert np.max(np.abs(tau_pin[:nvb]), initial=0.0) <= EXACT_TOL * scale, "Pinocchio needs a base wrench"
+    assert np.max(np.abs(tau_pin[nvb:] - res.tau)) <= EXACT_TOL * scale, "joint torques"
+    is_passive = np.isin(model.joint_names, passive)
+    assert np.max(np.abs(tau_pin[nvb:][is_passive] - passive_tau[is_passive]), initial=0.0) <= EXACT_TOL * scale
+    err = np.abs(res.wrenches - f_pin).max(axis=1)
+    assert err.max() <= EXACT_TOL * scale, f"joint wrenches: max error {err.max():.3e} on body {err.argmax()}"
+    if model.base == "free":
         assert np.max(np.abs(res.wrenches[0])) <= EXACT_TOL * scale
+    else:
+        assert np.abs(f_pin[0]).max() > 1.0  # the world (plane) does hold the base
+    return res, passive
+
+
+WRENCH_TREES = [("branched", 12, 4), ("chain", 8, 1), ("branched", 30, 2)]
+
+
+@pytest.mark.parametrize("passive_every", [0, 3, 1], ids=["imposed", "every3rd-passive", "all-passive"])
+@pytest.mark.parametrize("shape,nb,seed", WRENCH_TREES)
+@pytest.mark.parametrize("base", ["free", "planar", "fixed"])
+def test_torques_and_joint_wrenches_match_pinocchio(random_model, rng, base, shape, nb, seed, passive_every):
+    """With v̇ from the algorithm (imposed, partly passive or all-passive joints, external
+    wrenches), Pinocchio's RNEA needs no base wrench (Poincaré equations of the reference body)
+    and gives the same joint torques and joint wrenches (data.f); on a fixed base body 0's
+    wrench is the root's Newton–Euler balance of Pinocchio's wrenches."""
+    case = random_model(base, shape, nb, seed)
+    res, passive = _check_against_pinocchio(case, rng, passive_every, with_fext=True)
+    assert len(passive) == (0 if not passive_every else len(case.model.joint_names[::passive_every]))
+    if passive:
+        assert np.abs(res.joint_acc).max() > 0.0
+
+
+#: gravity in the plane of a planar base (and one oblique to it): the base rows of g(q) do not vanish
+PLANAR_GRAVITIES = [(0.0, -9.81, 0.0), (3.0, -9.0, 0.0), (2.0, -6.0, -7.0)]
+
+
+@pytest.mark.parametrize("passive_every", [0, 3], ids=["imposed", "every3rd-passive"])
+@pytest.mark.parametrize("gravity", PLANAR_GRAVITIES, ids=["in-plane-y", "in-plane-xy", "oblique"])
+@pytest.mark.parametrize("shape,nb,seed", WRENCH_TREES[:2])
+def test_planar_base_gravity_in_plane_matches_pinocchio(random_model, rng, shape, nb, seed, gravity, passive_every):
+    """A planar base under gravity in its plane (every other planar test has it normal to the
+    plane): torques, passive torques and joint wrenches against Pinocchio, with and without
+    external wrenches; and the base rows of Pinocchio's g(q) are far from zero."""
+    case = random_model("planar", shape, nb, seed, gravity=gravity)
+    twin = PinocchioTwin(case.text, case.model)
+    g_base = twin.generalized_gravity(case.model.random_configuration(rng))[:3]
+    assert np.abs(g_base[:2]).max() > 1.0  # gravity does push the base in its plane
+    for with_fext in (False, True):
+        _check_against_pinocchio(case, rng, passive_every, with_fext)
 
 
 def test_all_passive_equals_aba(random_model, rng):

@@ -5,7 +5,8 @@ with Pinocchio's URDF parser (tests/pinocchio_bridge.py maps the coordinates by 
 compares the two on random states: inverse and forward dynamics with and without external
 wrenches, the mass matrix, nonlinear effects, gravity, kinematics, frame Jacobians in the three
 references, centre of mass, centroidal momentum and its matrix, energies, and the configuration
-space operations integrate / difference.
+space operations integrate / difference; and the dynamics of a planar base under gravity in
+(and oblique to) its plane.
 
 Agreement: max|ours − Pinocchio| ≤ RTOL · max(1, max|Pinocchio|).
 """
@@ -117,6 +118,33 @@ def test_aba(twin, rng):
     for q, v, _, tau, fext in states(m, rng):
         assert_close(ld.aba(m, q, v, tau), twin.aba(q, v, tau), "aba")
         assert_close(ld.aba(m, q, v, tau, fext), twin.aba(q, v, tau, fext), "aba with fext")
+
+
+#: gravity in the plane of a planar base, and one oblique to it (the CASES put it normal to the
+#: plane, where the base rows of g(q) vanish)
+PLANAR_GRAVITIES = [(0.0, -9.81, 0.0), (3.0, -9.0, 0.0), (2.0, -6.0, -7.0)]
+PLANAR_TREES = [(s, n, seed) for s in SHAPES for n in (8, 30) for seed in (0,)]
+
+
+@pytest.mark.parametrize("gravity", PLANAR_GRAVITIES, ids=["in-plane-y", "in-plane-xy", "oblique"])
+@pytest.mark.parametrize("shape,nb,seed", PLANAR_TREES)
+def test_planar_base_gravity_in_plane(random_model, rng, shape, nb, seed, gravity):
+    """rnea, crba, aba (with and without external wrenches), nonlinear effects, generalized
+    gravity and potential energy of a planar base under gravity in its plane."""
+    case = random_model("planar", shape, nb, seed, gravity=gravity)
+    m = case.model
+    twin = PinocchioTwin(case.text, m)
+    for q, v, a, tau, fext in states(m, rng):
+        g = twin.generalized_gravity(q)
+        assert np.abs(g[:2]).max() > 1.0  # gravity pushes the base in its plane
+        assert_close(ld.generalized_gravity(m, q), g, "generalized_gravity")
+        assert_close(ld.nonlinear_effects(m, q, v), twin.nonlinear_effects(q, v), "nonlinear_effects")
+        assert_close(ld.rnea(m, q, v, a), twin.rnea(q, v, a), "rnea")
+        assert_close(ld.rnea(m, q, v, a, fext), twin.rnea(q, v, a, fext), "rnea with fext")
+        assert_close(ld.crba(m, q), twin.crba(q), "crba")
+        assert_close(ld.aba(m, q, v, tau), twin.aba(q, v, tau), "aba")
+        assert_close(ld.aba(m, q, v, tau, fext), twin.aba(q, v, tau, fext), "aba with fext")
+        assert_close(ld.potential_energy(m, q), twin.potential_energy(q), "potential_energy")
 
 
 # --- kinematics ----------------------------------------------------------------------
