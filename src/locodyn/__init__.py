@@ -35,7 +35,7 @@ from locodyn.algorithms import (
     potential_energy,
     rnea,
 )
-from locodyn.errors import ModelError, ModelWarning, UnknownNameError
+from locodyn.errors import ModelError, ModelWarning, SingularModelError, UnknownNameError
 from locodyn.model import Model, ModelBuilder, load_urdf
 from locodyn.model.builtin import available as available_models, load
 from locodyn.sim import Trajectory, simulate
@@ -47,6 +47,7 @@ __all__ = [
     "ModelBuilder",
     "ModelError",
     "ModelWarning",
+    "SingularModelError",
     "UnknownNameError",
     "Trajectory",
     "__version__",

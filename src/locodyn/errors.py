@@ -29,3 +29,8 @@ class ModelWarning(UserWarning):
     category=locodyn.ModelWarning)``.
     """
 
+
+class SingularModelError(ValueError):
+    """Forward dynamics (``aba``, ``locomotion_dynamics`` with passive joints, ``simulate``) is
+    singular at the state given: a joint's articulated inertia along its motion is zero (a moving
+    subtree without inertia). The message names the joint and the reason."""

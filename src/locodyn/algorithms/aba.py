@@ -21,6 +21,7 @@ from locodyn.algorithms._inputs import (
     sizes_match,
 )
 from locodyn.algorithms.articulated import articulated_into, articulated_kernel, articulated_workspace
+from locodyn.algorithms.singular import is_division_by_zero, singular_error
 
 
 @njit(cache=True)
@@ -79,22 +80,36 @@ def aba(model, q, v, tau, fext=None) -> np.ndarray:
     Returns:
         v̇ (nv,) — for a free base, η̇ in the base frame first. Batches (leading dimension on
         q, v, tau, fext) give (batch, nv).
+
+    Raises:
+        SingularModelError: M(q) is singular at the state (a joint whose articulated inertia
+            along its motion is zero: a moving subtree without inertia); the message names the
+            joint and the reason. A nearly singular state returns large values without an error.
     """
-    # fast path: one state as float64 vectors, sizes checked by the kernel
+    # fast path: one state as float64 vectors, sizes checked by the kernel (the try costs
+    # nothing when nothing is raised)
     if (fext is None and type(q) is ND and type(v) is ND and type(tau) is ND and q.dtype is F64
             and v.dtype is F64 and tau.dtype is F64 and q.ndim == 1 and v.ndim == 1 and tau.ndim == 1):
         qdd = _empty(model.nv)
         ints, reals, gravity = model.kernel_data
-        if _FAST.fn(ints, reals, gravity, q, v, tau, EMPTY_FEXT, qdd):
-            return qdd
+        try:
+            if _FAST.fn(ints, reals, gravity, q, v, tau, EMPTY_FEXT, qdd):
+                return qdd
+        except ZeroDivisionError:
+            raise singular_error(model, "aba", q) from None
     q = as_state(model, "q", q, model.nq)
     batch = batch_size(q)
     v = as_state(model, "v", v, model.nv, batch)
     tau = as_state(model, "tau", tau, model.nv, batch)
     fext = as_fext(model, fext, batch)
     qdd = np.empty(v.shape)
-    if batch is None:
-        aba_kernel(*model.kernel_data, q, v, tau, fext, qdd)
-    else:
-        aba_batch_kernel(*model.kernel_data, q, v, tau, fext, qdd, batch_chunks())
+    try:
+        if batch is None:
+            aba_kernel(*model.kernel_data, q, v, tau, fext, qdd)
+        else:
+            aba_batch_kernel(*model.kernel_data, q, v, tau, fext, qdd, batch_chunks())
+    except (ZeroDivisionError, SystemError) as err:
+        if not is_division_by_zero(err):
+            raise
+        raise singular_error(model, "aba", q) from None
     return qdd

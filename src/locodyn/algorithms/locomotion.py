@@ -28,6 +28,7 @@ from numba import njit, prange
 
 from locodyn.algorithms._inputs import as_fext, as_state, batch_size
 from locodyn.algorithms.articulated import articulated_kernel
+from locodyn.algorithms.singular import is_division_by_zero, singular_error
 
 
 @njit(cache=True)
@@ -108,6 +109,11 @@ def locomotion_dynamics(model, q, v, joint_acc, fext=None, passive=None, passive
 
     Returns:
         LocomotionResult (batched when q has a leading batch dimension).
+
+    Raises:
+        SingularModelError: the passive part is singular at the state (the base or a passive
+            joint meets no inertia along its motion: a subtree without inertia); the message
+            names the joint and the reason.
     """
     q = as_state(model, "q", q, model.nq)
     batch = batch_size(q)
@@ -126,10 +132,15 @@ def locomotion_dynamics(model, q, v, joint_acc, fext=None, passive=None, passive
     tau = np.empty(lead + (model.nv,))
     wrenches = np.empty(lead + (model.nbodies, 6))
     args = (*model.kernel_data, q, v, qdd_in, tau_in, imposed, fext, qdd, tau, wrenches)
-    if batch is None:
-        hybrid_kernel(*args)
-    else:
-        hybrid_batch_kernel(*args)
+    try:
+        if batch is None:
+            hybrid_kernel(*args)
+        else:
+            hybrid_batch_kernel(*args)
+    except (ZeroDivisionError, SystemError) as err:
+        if not is_division_by_zero(err):
+            raise
+        raise singular_error(model, "locomotion_dynamics", q, imposed) from None
     nvb = model.nv_base
     return LocomotionResult(base_acc=qdd[..., :nvb], joint_acc=qdd[..., nvb:], tau=tau[..., nvb:],
                             wrenches=wrenches, acceleration=qdd)

@@ -21,6 +21,12 @@ INERTIA_TOL = 1e-9
 #: with a warning. A more negative one is a really broken tensor (a sign error, a wrong entry):
 #: ModelError whatever ``strict``.
 NEGATIVE_MOMENT_TOL = 1e-3
+#: Singular. An inertia along a joint's motion at most SINGULAR_TOL times its scale (the whole
+#: model's inertia along that motion; for a leaf body, its own m |c|² + tr I_c) is zero: forward
+#: dynamics divides by it (locodyn.algorithms.singular).
+SINGULAR_TOL = 1e-12
+
+
 def _moments(x) -> str:
     return "[" + ", ".join(f"{float(v):.6g}" for v in x) + "]"
 
@@ -100,6 +106,38 @@ def check_inertial(mass, inertia, where: str):
     return repair_inertial(mass, inertia, where, strict=True)[0]
 
 
+def singular_subtrees(parents, joint_types, axes, masses, coms, inertias, base: str) -> list:
+    """[(body index, sentence)]: the moving joints that make forward dynamics singular at every
+    configuration — the bodies the joint moves (its child and all below) have zero mass and zero
+    inertia, or zero mass behind a prismatic joint (a translation moves mass only), or the joint
+    is revolute and moves one leaf body without inertia about the axis (a point mass on the
+    axis: aᵀ I_o a ≤ SINGULAR_TOL (m |c|² + tr I_c)); body 0 for a free or planar base when the
+    whole model is massless."""
+    nb = len(parents)
+    sub_mass = np.array(masses, dtype=np.float64)
+    sub_inertia = np.array([float(np.abs(I).max()) for I in inertias])
+    leaf = np.ones(nb, dtype=bool)
+    for i in range(nb - 1, 0, -1):
+        sub_mass[parents[i]] += sub_mass[i]
+        sub_inertia[parents[i]] += sub_inertia[i]
+        leaf[parents[i]] = False
+    found = []
+    prismatic, revolute = JOINT_TYPES["prismatic"][0], JOINT_TYPES["revolute"][0]
+    for i in range(nb):
+        if i == 0 and base == "fixed":
+            continue
+        if sub_mass[i] == 0.0 and (sub_inertia[i] == 0.0 or joint_types[i] == prismatic or i == 0):
+            what = "no mass and no inertia" if sub_inertia[i] == 0.0 else "no mass (a translation moves mass only)"
+            found.append((i, what))
+        elif i > 0 and leaf[i] and joint_types[i] == revolute:
+            a, c, m, I_c = axes[i], coms[i], masses[i], inertias[i]
+            # inertia about the axis through the body origin: aᵀ I_c a + m |a × c|²
+            about_axis = float(a @ I_c @ a) + m * float(np.sum(np.cross(a, c) ** 2))
+            if about_axis <= SINGULAR_TOL * (m * float(c @ c) + float(np.trace(I_c))):
+                found.append((i, f"no inertia about the joint axis ({about_axis:.3g} kg m²: a point mass on the axis?)"))
+    return found
+
+
 def _vector(value, n: int, field: str, where: str) -> np.ndarray:
     """``value`` as a finite float64 array of shape (n,), or a ModelError naming ``field``."""
     try:
@@ -155,7 +193,10 @@ class ModelBuilder:
     triangle inequality missed, a massless body with an inertia) is repaired by
     :func:`repair_inertial` with one :class:`locodyn.ModelWarning` per body; ``strict=True``
     raises ModelError instead. What is really broken (a negative or non-finite mass, a
-    non-symmetric inertia, a clearly negative moment) is a ModelError either way.
+    non-symmetric inertia, a clearly negative moment) is a ModelError either way. :meth:`build`
+    warns, whatever ``strict``, about a moving joint whose subtree has no inertia (forward
+    dynamics is singular there at every configuration; inverse dynamics, and locomotion with
+    that joint imposed, still work).
     """
 
     def __init__(self, name: str, base: str = "free", gravity=(0.0, 0.0, -9.81), strict: bool = False):
@@ -248,7 +289,15 @@ class ModelBuilder:
                              _vector(xyz, 3, "xyz", where)))
 
     def build(self) -> Model:
-        """The immutable Model."""
+        """The immutable Model. Warns (:class:`locodyn.ModelWarning`) about each moving joint whose
+        subtree has no inertia (:func:`singular_subtrees`)."""
+        model, notes = self._build()
+        for note in notes:
+            warnings.warn(f"model {self.name!r}: {note}", ModelWarning, stacklevel=2)
+        return model
+
+    def _build(self):
+        """(Model, the sentences of the warnings :meth:`build` gives)."""
         if not self._bodies:
             raise ModelError(f"model {self.name!r}: no body")
         bodies = self._bodies
@@ -265,7 +314,7 @@ class ModelBuilder:
         for b in bodies[1:]:
             lower.append(b["limits"][0])
             upper.append(b["limits"][1])
-        return Model(
+        model = Model(
             name=self.name,
             base=self.base,
             body_names=tuple(b["name"] for b in bodies),
@@ -286,10 +335,28 @@ class ModelBuilder:
             frame_translations=_ro(np.array([f[3] for f in frames])),
             gravity=_ro(self.gravity.copy()),
         )
+        notes = []
+        for i, what in singular_subtrees(model.parents, model.joint_types, model.axes, model.masses, model.coms,
+                                         model.inertias, self.base):
+            carried = [model.body_names[k] for k in range(i, model.nbodies) if _in_subtree(model.parents, k, i)]
+            joint = f"the {self.base} base" if i == 0 else f"joint {model.joint_names[i - 1]!r}"
+            notes.append(f"{joint} moves bodies {carried} with {what}: forward dynamics (aba, simulate, "
+                         f"locomotion_dynamics with the joint passive) is singular at every configuration; give "
+                         f"them a mass and inertia, make the joint fixed, or impose its motion")
+        return model, notes
+
 
 def _ro(a):
     a.setflags(write=False)
     return a
 
 
-__all__ = ["INERTIA_TOL", "NEGATIVE_MOMENT_TOL", "ModelBuilder", "check_inertial", "repair_inertial"]
+def _in_subtree(parents, k: int, i: int) -> bool:
+    """Body k is body i or below it."""
+    while k > i:
+        k = int(parents[k])
+    return k == i
+
+
+__all__ = ["INERTIA_TOL", "NEGATIVE_MOMENT_TOL", "SINGULAR_TOL", "ModelBuilder", "check_inertial", "repair_inertial",
+           "singular_subtrees"]

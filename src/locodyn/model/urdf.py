@@ -128,6 +128,9 @@ def load_urdf(path, base: str = "free", gravity=(0.0, 0.0, -9.81), name: str | N
             :class:`locodyn.ModelWarning` per link naming the file, the link, the problem and the
             repair. True: those raise ModelError.
 
+    Warns (ModelWarning, whatever ``strict``) about a moving joint whose subtree has no inertia:
+    forward dynamics is singular there.
+
     Raises:
         ModelError: the file is missing or not XML, or an element is malformed (whatever
             ``strict``: a NaN, a negative mass, a clearly indefinite inertia, an unknown joint type,
@@ -262,10 +265,10 @@ def load_urdf(path, base: str = "free", gravity=(0.0, 0.0, -9.81), name: str | N
                              limits=b["limits"])
         for fname, body, R, p in frames:
             builder.add_frame(fname, body=body, rotation=R, xyz=p)
-        model = builder.build()
+        model, singular = builder._build()
     except ModelError as err:
         raise ModelError(f"{path}: {err}") from None
-    for note in notes:
+    for note in notes + [f"{path}: {s}" for s in singular]:
         warnings.warn(note, ModelWarning, stacklevel=2)
     return model
 

@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 
+from locodyn.algorithms.singular import is_division_by_zero, singular_error
 from locodyn.forces.base import BoundForces, ForceModel, bind_forces
 from locodyn.gaits.program import Gait, as_gait
 from locodyn.model.model import Model
@@ -93,12 +94,22 @@ def simulate(model, q0, v0, *, duration, dt, gait=None, imposed=None, tau=None, 
     w = make_work(model.nq, model.nv, nb, 0 if gait is None else gait.n)
     h0 = times[1] - times[0]
     slow = tau_fn is not None or python_forces or (gait is not None and not gait.compiled)
-    if slow:
-        status = rollout_python(sys, tab, adaptive, rtol, atol, h0, times, q0, v0, w, out, stats, gait=gait,
-                                tau=tau_fn, forces=python_forces, compiled_forces_on=sys.force_ops[0] > 0)
-    else:
-        A, b, cc, e, order = tab
-        status = rollout_kernel(sys, A, b, cc, e, order, adaptive, rtol, atol, h0, times, q0, v0, w, *out, stats)
+    try:
+        if slow:
+            status = rollout_python(sys, tab, adaptive, rtol, atol, h0, times, q0, v0, w, out, stats, gait=gait,
+                                    tau=tau_fn, forces=python_forces, compiled_forces_on=sys.force_ops[0] > 0)
+        else:
+            A, b, cc, e, order = tab
+            status = rollout_kernel(sys, A, b, cc, e, order, adaptive, rtol, atol, h0, times, q0, v0, w, *out,
+                                    stats)
+    except (ZeroDivisionError, SystemError) as err:
+        # the articulated pass met a joint without inertia: name it (at q0; a Python callable's
+        # own error, with no singular joint at q0, goes on as it was)
+        singular = singular_error(model, "simulate", q0, np.concatenate([[False], is_imposed]), fallback=not slow,
+                                  state="q0") if is_division_by_zero(err) else None
+        if singular is None:
+            raise
+        raise singular from None
     if status != OK:
         why = "its step size fell below the floor" if status == STEP_UNDERFLOW else "it took too many steps"
         raise RuntimeError(f"simulate: the adaptive integrator failed after t = {times[stats[3]]:g} s ({why}); "
