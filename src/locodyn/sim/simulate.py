@@ -11,7 +11,7 @@ from locodyn.algorithms.singular import is_division_by_zero, singular_error
 from locodyn.forces.base import BoundForces, ForceModel, bind_forces
 from locodyn.gaits.program import Gait, as_gait
 from locodyn.model.model import Model
-from locodyn.sim.integrators import INTEGRATORS, tableau
+from locodyn.sim.integrators import INTEGRATORS, MAX_ATTEMPTS, MIN_STEP_FRACTION, tableau
 from locodyn.sim.rollout import OK, STEP_UNDERFLOW, rollout_kernel, rollout_python
 from locodyn.sim.stage import System, make_work
 from locodyn.sim.trajectory import Trajectory
@@ -111,14 +111,24 @@ def simulate(model, q0, v0, *, duration, dt, gait=None, imposed=None, tau=None, 
             raise
         raise singular from None
     if status != OK:
-        why = "its step size fell below the floor" if status == STEP_UNDERFLOW else "it took too many steps"
-        raise RuntimeError(f"simulate: the adaptive integrator failed after t = {times[stats[3]]:g} s ({why}); "
-                           f"loosen rtol/atol or check the model and inputs")
+        k = int(stats[3])
+        where = (f"simulate: integrator='adaptive' (rtol = {rtol:g}, atol = {atol:g}) failed between the outputs "
+                 f"t = {times[k]:g} s and t = {times[k + 1]:g} s: ")
+        if status == STEP_UNDERFLOW:
+            raise RuntimeError(where + f"its step size fell below the floor of {MIN_STEP_FRACTION:g} x duration = "
+                               f"{MIN_STEP_FRACTION * (times[-1] - times[0]):g} s. The dynamics is discontinuous, "
+                               f"too stiff or non-finite there (a jump in a gait, torque or force law?); smooth "
+                               f"the inputs or loosen rtol/atol")
+        raise RuntimeError(where + f"it made more than {MAX_ATTEMPTS} step attempts in that output interval. The "
+                           f"dynamics is too stiff for these tolerances (large stiffness or damping?); loosen "
+                           f"rtol/atol, or use integrator='rk4' with a small enough dt")
     Q = out[0]
     if not np.all(np.isfinite(Q)) or not np.all(np.isfinite(out[1])):
         bad = int(np.flatnonzero(~np.isfinite(Q).all(axis=1) | ~np.isfinite(out[1]).all(axis=1))[0])
-        raise RuntimeError(f"simulate: the state became non-finite at t = {times[bad]:g} s "
-                           f"(integrator {integrator!r}, dt = {dt}); try a smaller dt")
+        raise RuntimeError(f"simulate: the state (q, v) became non-finite at the output t = {times[bad]:g} s, "
+                           f"after the last finite one at t = {times[bad - 1]:g} s (integrator {integrator!r}, "
+                           f"dt = {dt:g} s): the integration diverged, its step too large for the dynamics "
+                           f"(stiff springs or dampers, large forces?); try a smaller dt or integrator='adaptive'")
     return Trajectory(times, Q, out[1], out[2], out[3], out[4], out[5], out[6], tuple(model.joint_names),
                       tuple(names), model.name, model.base, integrator,
                       {"steps": int(stats[0]), "rejected": int(stats[1]), "evaluations": int(stats[2])})
@@ -201,8 +211,10 @@ def _gait(model, gait, imposed):
     for name in imposed:
         if name not in model.joint_names:
             raise ValueError(f"imposed: model {model.name!r} has no joint {name!r}; joints: {list(model.joint_names)}")
-    if len(set(imposed)) != len(imposed):
-        raise ValueError(f"imposed: repeated joint names in {list(imposed)}")
+    repeated = sorted({name for name in imposed if imposed.count(name) > 1})
+    if repeated:
+        raise ValueError(f"imposed: joint {repeated[0]!r} is named more than once in {list(imposed)}; each gait "
+                         f"output drives its own joint, so the names must differ")
     return gait, imposed
 
 
