@@ -294,6 +294,98 @@ def test_satellite_sizes_mass_and_com():
     np.testing.assert_allclose(locodyn.crba(model, q)[:6, :6], M0[:6, :6], rtol=0, atol=EXACT_TOL * np.abs(M0).max())
 
 
+# --- geometry: the solids of the data files, placed as documented ---------------------------
+
+
+def _axis_ends(g):
+    """The two end points (2, 3) of a cylinder's axis in its body frame (sorted)."""
+    half = 0.5 * g.length * g.R_BG[:, 2]
+    return np.array(sorted([tuple(g.p_BG - half), tuple(g.p_BG + half)]))
+
+
+def _is_the_solid_of_the_inertia(model, g):
+    """The body's CoM is the cylinder's centre and its inertia that of a solid cylinder of the
+    geometry's radius and length about the geometry's axis (formula checked by quadrature above)."""
+    b = g.body
+    np.testing.assert_allclose(model.coms[b], g.p_BG, rtol=0, atol=EXACT_TOL)
+    expected = shapes.cylinder_inertia(model.masses[b], g.radius, g.length, g.R_BG[:, 2])
+    np.testing.assert_allclose(model.inertias[b], expected, rtol=0, atol=EXACT_TOL * np.abs(expected).max())
+
+
+def _check_flat_arrays(model):
+    from locodyn.model import geometry
+    for k, g in enumerate(model.geometries):
+        assert model.geom_bodies[k] == g.body and model.geom_kinds[k] == geometry.KINDS[g.kind]
+        assert model.geom_roles[k] == geometry.COLLISION and g.role == "collision"
+        np.testing.assert_array_equal(model.geom_rotations[k], g.R_BG)
+        np.testing.assert_array_equal(model.geom_translations[k], g.p_BG)
+        np.testing.assert_array_equal(model.geom_sizes[k], g.size)
+        np.testing.assert_allclose(g.R_BG.T @ g.R_BG, np.eye(3), rtol=0, atol=EXACT_TOL)
+
+
+@pytest.mark.parametrize("overrides", [{}, {"n_links": 3, "link_length": 0.25, "link_radius": 0.05}])
+def test_snake_geometry_spans_each_link(overrides):
+    model = locodyn.load("snake3d", **overrides)
+    p = _params("snake3d", **overrides)
+    L, r = p["link_length"], p["link_radius"]
+    assert [g.body for g in model.geometries] == list(range(p["n_links"]))
+    for g in model.geometries:
+        assert (g.kind, g.radius, g.length) == ("cylinder", r, L)
+        np.testing.assert_allclose(_axis_ends(g), [[-L, 0, 0], [0, 0, 0]], rtol=0, atol=EXACT_TOL)  # x ∈ [−L, 0]
+        assert model.masses[g.body] == pytest.approx(p["density"] * math.pi * r * r * L, rel=EXACT_TOL)
+        _is_the_solid_of_the_inertia(model, g)
+    _check_flat_arrays(model)
+
+
+def test_arm7_geometry_stacks_to_the_flange():
+    model = locodyn.load("arm7")
+    p = _params("arm7")
+    assert [g.body for g in model.geometries] == list(range(8))
+    for i, g in enumerate(model.geometries):
+        assert (g.kind, g.radius, g.length) == ("cylinder", p["link_radii"][i], p["segment_lengths"][i])
+        np.testing.assert_allclose(_axis_ends(g), [[0, 0, 0], [0, 0, p["segment_lengths"][i]]], rtol=0, atol=EXACT_TOL)
+        _is_the_solid_of_the_inertia(model, g)
+    # the top of the last cylinder is the flange frame 'tool'
+    top = _axis_ends(model.geometries[7])[1]
+    np.testing.assert_allclose(top, model.frame_translations[model.frame_index("tool")], rtol=0, atol=EXACT_TOL)
+    _check_flat_arrays(model)
+
+
+@pytest.mark.parametrize("dofs", [1, 2])
+def test_cat_geometry_halves(dofs):
+    model = locodyn.load("cat", waist_dofs=dofs)
+    p = _params("cat")
+    L, r = p["half_length"], p["half_radius"]
+    front, rear = model.geometries
+    assert (model.body_names[front.body], model.body_names[rear.body]) == ("front", "rear")  # the spine has none
+    for g, span in ((front, [[0, 0, 0], [L, 0, 0]]), (rear, [[-L, 0, 0], [0, 0, 0]])):
+        assert (g.kind, g.radius, g.length) == ("cylinder", r, L)
+        np.testing.assert_allclose(_axis_ends(g), span, rtol=0, atol=EXACT_TOL)
+        _is_the_solid_of_the_inertia(model, g)
+    _check_flat_arrays(model)
+
+
+@pytest.mark.parametrize("overrides", [{}, {"rotor_thickness": 0.0, "rotor_axes": [[1, 1, 0], [0, 1, 1], [1, 0, 1]]}])
+def test_satellite_geometry(overrides):
+    model = locodyn.load("satellite", **overrides)
+    p = _params("satellite", **overrides)
+    hub, *rotors = model.geometries
+    assert hub.kind == "box" and hub.body == 0
+    np.testing.assert_array_equal(hub.size, p["hub_size"])
+    np.testing.assert_array_equal(hub.p_BG, 0.0)
+    np.testing.assert_array_equal(hub.R_BG, np.eye(3))
+    for name, axis, g in zip(("rotor_x", "rotor_y", "rotor_z"), p["rotor_axes"], rotors):
+        assert model.body_names[g.body] == name and g.radius == p["rotor_radius"]
+        if p["rotor_thickness"] > 0:
+            assert g.kind == "cylinder" and g.length == p["rotor_thickness"]
+            _is_the_solid_of_the_inertia(model, g)
+        else:
+            assert g.kind == "disc"
+        np.testing.assert_allclose(g.R_BG[:, 2], np.asarray(axis) / np.linalg.norm(axis), rtol=0, atol=EXACT_TOL)
+        np.testing.assert_array_equal(g.p_BG, 0.0)  # centred on the rotor frame
+    _check_flat_arrays(model)
+
+
 # --- loading, overrides, errors, documentation --------------------------------------------
 
 

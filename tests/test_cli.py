@@ -17,14 +17,16 @@ from locodyn.cli import main
 #: Relative tolerance on quantities known in closed form (masses, condition numbers).
 EXACT_TOL = 1e-9
 
-# A free base (2 kg), a revolute link (1 kg) and a tip (0.5 kg) welded to it by a fixed joint.
+# A free base (2 kg), a revolute link (1 kg) and a tip (0.5 kg) welded to it by a fixed joint; a
+# collision box on the base, a sphere on the tip 5 cm above its origin (so 0.35 m below the arm's).
 TOY_URDF = """<robot name="toy">
  <link name="base"><inertial><mass value="2"/><inertia ixx="0.1" iyy="0.2" izz="0.25" ixy="0" ixz="0" iyz="0"/>
- </inertial></link>
+ </inertial><collision><geometry><box size="0.2 0.1 0.05"/></geometry></collision></link>
  <link name="arm"><inertial><origin xyz="0 0 -0.2"/><mass value="1"/>
   <inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
  <link name="tip"><inertial><mass value="0.5"/><inertia ixx="0.001" iyy="0.001" izz="0.001" ixy="0" ixz="0" iyz="0"/>
- </inertial></link>
+ </inertial><collision name="fingertip"><origin xyz="0 0 0.05"/><geometry><sphere radius="0.03"/></geometry>
+ </collision></link>
  <joint name="shoulder" type="revolute"><parent link="base"/><child link="arm"/><origin xyz="0 0 -0.1"/>
   <axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
  <joint name="weld" type="fixed"><parent link="arm"/><child link="tip"/><origin xyz="0 0 -0.4"/></joint>
@@ -48,6 +50,8 @@ BROKEN = [
     ("unknown_joint_type", TOY_URDF.replace('type="revolute"', 'type="spherical"'),
      ["joint 'shoulder'", "'spherical'"]),
     ("not_xml", "<robot name='toy'><link name='base'>", ["not a valid XML file"]),
+    ("negative_radius", TOY_URDF.replace('<sphere radius="0.03"/>', '<sphere radius="-0.03"/>'),
+     ["link 'tip'", "<collision name='fingertip'>", "<sphere>", "radius", "-0.03"]),
 ]
 
 SUMMARY_KEYS = {"model", "base", "total_mass_kg", "nq", "nv", "nbodies", "seed", "q",
@@ -121,7 +125,34 @@ def test_info_urdf(capsys, toy):
     # the tip is welded to the arm: the arm body carries 1 + 0.5 kg and the tip is a frame
     assert lines[7] == "  base  [base joint free]  mass 2 kg"
     assert lines[8] == "    arm  [joint 'shoulder' revolute axis (0, 1, 0)]  mass 1.5 kg"
-    assert lines[9:] == ["frames:", "  tip  on 'arm' at (0, 0, -0.4) m"]
+    assert lines[9:11] == ["frames:", "  tip  on 'arm' at (0, 0, -0.4) m"]
+    # the tip's sphere is carried to the arm: 0.4 m down, 5 cm back up
+    assert lines[11:] == [
+        "geometries:",
+        "  base_collision_0  on 'base': collision box size (0.2, 0.1, 0.05) m, at (0, 0, 0) m, rpy (0, 0, 0) rad",
+        "  fingertip  on 'arm' (from link 'tip'): collision sphere radius 0.03 m, at (0, 0, -0.35) m, "
+        "rpy (0, 0, 0) rad",
+    ]
+
+
+def test_info_lists_the_geometry(capsys, tmp_path):
+    # the snake's link cylinders as its data file documents them: r = 0.03 m, L = 0.1 m along x,
+    # centred at x = -L/2 (spanning x in [-L, 0]); rpy (0, pi/2, 0) turns the cylinder's z onto x
+    assert main(["info", "snake3d"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    shapes = lines[lines.index("geometries:") + 1:]
+    assert shapes == [f"  link_{k}_collision_0  on 'link_{k}': collision cylinder radius 0.03 m, length 0.1 m, "
+                      f"at (-0.05, 0, 0) m, rpy (0, 1.5708, 0) rad" for k in range(10)]
+    # a mesh: its reference and scale, and why its bounding box is unknown
+    path = _write(tmp_path, TOY_URDF.replace(
+        '<collision><geometry><box size="0.2 0.1 0.05"/></geometry></collision>',
+        '<visual><geometry><mesh filename="package://toy/meshes/base.dae" scale="0.001 0.001 0.001"/></geometry>'
+        '</visual>'), "mesh.urdf")
+    assert main(["info", str(path)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[lines.index("geometries:") + 1] == (
+        "  base_visual_0  on 'base': visual mesh 'package://toy/meshes/base.dae' scale (0.001, 0.001, 0.001) "
+        "(file not found), at (0, 0, 0) m, rpy (0, 0, 0) rad")
 
 
 @pytest.mark.parametrize("base, nq, nv", [("fixed", 1, 1), ("planar", 4, 4), ("free", 8, 7)])

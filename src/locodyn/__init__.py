@@ -36,13 +36,14 @@ from locodyn.algorithms import (
     rnea,
 )
 from locodyn.errors import ModelError, ModelWarning, SingularModelError, UnknownNameError
-from locodyn.model import Model, ModelBuilder, load_urdf
+from locodyn.model import Geometry, Model, ModelBuilder, load_urdf
 from locodyn.model.builtin import available as available_models, load
 from locodyn.sim import Trajectory, simulate
 from locodyn import forces, gaits  # noqa: E402  (subpackages: locodyn.gaits.sinusoid, ...)
 
 __all__ = [
     "GeometricPhase",
+    "Geometry",
     "Model",
     "ModelBuilder",
     "ModelError",

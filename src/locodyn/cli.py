@@ -73,8 +73,28 @@ def _vec(x) -> str:
     return "(" + ", ".join(f"{float(c):.6g}" for c in x) + ")"
 
 
+def _rpy(R) -> tuple:
+    """URDF roll, pitch, yaw (rad) of a rotation R = Rz(yaw) Ry(pitch) Rx(roll)."""
+    pitch = float(np.arcsin(np.clip(-R[2, 0], -1.0, 1.0)))
+    # + 0.0 prints −0 as 0
+    return float(np.arctan2(R[2, 1], R[2, 2])) + 0.0, pitch + 0.0, float(np.arctan2(R[1, 0], R[0, 0])) + 0.0
+
+
+def _shape(g) -> str:
+    """The kind and sizes of a geometry, in words."""
+    if g.kind in ("sphere", "disc"):
+        return f"{g.kind} radius {g.radius:.6g} m"
+    if g.kind in ("cylinder", "capsule"):
+        return f"{g.kind} radius {g.radius:.6g} m, length {g.length:.6g} m"
+    if g.kind == "box":
+        return f"box size {_vec(g.size)} m"
+    text = f"mesh {g.mesh!r} scale {_vec(g.mesh_scale)}"
+    return text + (f", bounding box {_vec(g.size)} m" if g.mesh_bounds is not None else f" ({g.mesh_note})")
+
+
 def describe(model) -> list[str]:
-    """The lines printed by ``locodyn info``: sizes, the tree indented by depth, named frames."""
+    """The lines printed by ``locodyn info``: sizes, the tree indented by depth, named frames,
+    the geometries (each with its body, role, shape, sizes and placement in the body frame)."""
     lines = [
         f"model: {model.name}",
         f"base: {model.base}",
@@ -107,6 +127,12 @@ def describe(model) -> list[str]:
     for f in frames:
         body = model.body_names[int(model.frame_bodies[f])]
         lines.append(f"  {model.frame_names[f]}  on {body!r} at {_vec(model.frame_translations[f])} m")
+    lines.append("geometries:" if model.geometries else "geometries: (none)")
+    for g in model.geometries:
+        body = model.body_names[g.body]
+        link = f" (from link {g.link!r})" if g.link != body else ""
+        lines.append(f"  {g.name}  on {body!r}{link}: {g.role} {_shape(g)}, at {_vec(g.p_BG)} m, "
+                     f"rpy {_vec(_rpy(g.R_BG))} rad")
     return lines
 
 

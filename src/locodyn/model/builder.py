@@ -8,6 +8,7 @@ import numpy as np
 
 from locodyn.errors import ModelError, ModelWarning
 from locodyn.lie import so3
+from locodyn.model.geometry import make_geometry
 from locodyn.model.joints import BASE_TYPES, JOINT_TYPES
 from locodyn.model.model import Model
 
@@ -207,6 +208,7 @@ class ModelBuilder:
         self.strict = bool(strict)
         # the URDF reader reports its links' repairs itself, naming the link (and the file)
         self._report_repairs = True
+        self._geometries: list = []
         self.gravity = np.asarray(gravity, dtype=np.float64)
         if self.gravity.shape != (3,) or not np.all(np.isfinite(self.gravity)):
             raise ModelError(f"model {name!r}: gravity must be 3 finite numbers, found {gravity!r}")
@@ -288,6 +290,24 @@ class ModelBuilder:
         self._frames.append((name, self._index(body, where), _rotation(rotation, rpy, where),
                              _vector(xyz, 3, "xyz", where)))
 
+    def add_geometry(self, body: str, kind: str, *, role: str = "collision", name: str | None = None,
+                     radius=None, length=None, size=None, mesh=None, mesh_scale=None,
+                     xyz=(0.0, 0.0, 0.0), rpy=(0.0, 0.0, 0.0), rotation=None) -> None:
+        """Attach a shape to ``body`` (:mod:`locodyn.model.geometry`): ``kind`` one of
+        ``"sphere"`` (radius), ``"box"`` (size: 3 edges), ``"cylinder"`` and ``"capsule"``
+        (radius, length along the shape's z axis), ``"disc"`` (radius; in the shape's x–y plane)
+        or ``"mesh"`` (mesh: file, relative to the current folder; mesh_scale: 3 non-zero
+        factors); all in m, > 0. ``xyz`` (m) and ``rpy`` (rad) or
+        ``rotation`` (3, 3) place the shape's frame G in the body frame (its centre at xyz);
+        ``role`` is ``"collision"`` or ``"visual"``. ModelError for a bad size, kind or role."""
+        where = f"geometry {name!r} on body {body!r}" if name else f"geometry of body {body!r}"
+        index = self._index(body, where)
+        count = sum(1 for g in self._geometries if g.body == index and g.role == role)
+        self._geometries.append(make_geometry(
+            kind, role, index, body, name or f"{body}_{role}_{count}", _rotation(rotation, rpy, where),
+            _vector(xyz, 3, "xyz", where), where, radius=radius, length=length, size=size, mesh=mesh,
+            mesh_scale=mesh_scale))
+
     def build(self) -> Model:
         """The immutable Model. Warns (:class:`locodyn.ModelWarning`) about each moving joint whose
         subtree has no inertia (:func:`singular_subtrees`)."""
@@ -334,6 +354,7 @@ class ModelBuilder:
             frame_rotations=_ro(np.array([f[2] for f in frames])),
             frame_translations=_ro(np.array([f[3] for f in frames])),
             gravity=_ro(self.gravity.copy()),
+            geometries=tuple(self._geometries),
         )
         notes = []
         for i, what in singular_subtrees(model.parents, model.joint_types, model.axes, model.masses, model.coms,

@@ -9,6 +9,7 @@ from numba import njit
 
 from locodyn.errors import UnknownNameError
 from locodyn.lie import se2, se3, so3
+from locodyn.model.geometry import flat_arrays
 from locodyn.model.joints import FREE, JOINT_TYPES, PLANAR, motion_subspace
 
 # Layout of the packed arrays handed to the Numba kernels (one row per body).
@@ -77,6 +78,17 @@ class Model:
         frame_names, frame_bodies, frame_rotations, frame_translations: named frames (every body
             has one of its own name, at its origin) and their placement in their body.
         gravity: (3,) m/s² in the world frame.
+        geometries: tuple of :class:`locodyn.model.geometry.Geometry` — the shapes attached to
+            the bodies (collision and visual), each placed in its body's frame (R_BG, p_BG), sizes
+            in m; a URDF link merged by a fixed joint brings its shapes to the moving body.
+        geom_bodies, geom_kinds, geom_roles, geom_rotations, geom_translations, geom_sizes: the
+            same as flat arrays for the kernels, ng = len(geometries) rows: body index (ng,)
+            int64; kind code (ng,) int64 (geometry.SPHERE 0, BOX 1, CYLINDER 2, CAPSULE 3, DISC 4,
+            MESH 5); role code (ng,) int64 (COLLISION 0, VISUAL 1); R_BG (ng, 3, 3); p_BG (ng, 3)
+            m; size (ng, 3) m — sphere (r, 0, 0), box (a, b, c) full edges along G's x, y, z,
+            cylinder and capsule (r, L, 0) along G's z (L the cylindrical part), disc (r, 0, 0)
+            in G's x–y plane; a mesh is given by its bounding box: p_BG its centre, size its
+            edges (zeros if the mesh file was not read).
         ints, reals: the packed per-body arrays read by the Numba kernels (layout at the top of
             this module); ``kernel_data`` = (ints, reals, gravity) as handed to them, and
             ``kernel_tree`` = (ints, reals) for the kernels that need no gravity, and
@@ -103,6 +115,7 @@ class Model:
     frame_rotations: np.ndarray
     frame_translations: np.ndarray
     gravity: np.ndarray
+    geometries: tuple = ()
     nq: int = field(init=False)
     nv: int = field(init=False)
     idx_q: np.ndarray = field(init=False, repr=False)
@@ -112,6 +125,12 @@ class Model:
     kernel_data: tuple = field(init=False, repr=False)
     kernel_tree: tuple = field(init=False, repr=False)
     matrix_shape: tuple = field(init=False, repr=False)
+    geom_bodies: np.ndarray = field(init=False, repr=False)
+    geom_kinds: np.ndarray = field(init=False, repr=False)
+    geom_roles: np.ndarray = field(init=False, repr=False)
+    geom_rotations: np.ndarray = field(init=False, repr=False)
+    geom_translations: np.ndarray = field(init=False, repr=False)
+    geom_sizes: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self):
         nb = len(self.body_names)
@@ -145,6 +164,9 @@ class Model:
             reals[i, R_RIGID + 1 : R_RIGID + 4] = self.masses[i] * self.coms[i]
             reals[i, R_RIGID + 4 : R_RIGID + 13] = reals[i, R_INERTIA:R_MASS].reshape(6, 6)[3:, 3:].ravel()
         set_ = object.__setattr__
+        set_(self, "geometries", tuple(self.geometries))
+        for key, value in flat_arrays(self.geometries, nb, f"model {self.name!r}").items():
+            set_(self, key, value)
         set_(self, "nq", int(nq_j.sum()))
         set_(self, "nv", int(nv_j.sum()))
         set_(self, "idx_q", _frozen(idx_q, np.int64))

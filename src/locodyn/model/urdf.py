@@ -2,7 +2,8 @@
 
 As Pinocchio does, a URDF ``fixed`` joint does not make a body: the child link's inertia is
 merged into the moving body it hangs from, and the child link becomes a named frame of that
-body. ``continuous`` joints are revolute joints without limits. Every malformed
+body; its ``<collision>`` and ``<visual>`` shapes move to that body too, with the fixed
+placements composed. ``continuous`` joints are revolute joints without limits. Every malformed
 input raises :class:`locodyn.ModelError` naming the file, the element and what is wrong.
 
 Each link's own ``<inertial>`` is checked before any merging, so that a message names the URDF
@@ -22,9 +23,13 @@ import numpy as np
 from locodyn.errors import ModelError, ModelWarning
 from locodyn.lie import so3
 from locodyn.model.builder import ModelBuilder, repair_inertial
+from locodyn.model.geometry import make_geometry, placed
 from locodyn.model.joints import BASE_TYPES
 
 SUPPORTED_JOINTS = ("revolute", "continuous", "prismatic", "fixed")
+#: URDF shape elements inside <geometry> (capsule: SDF's and Drake's extension, radius and the
+#: length of the cylindrical part)
+SUPPORTED_SHAPES = ("box", "cylinder", "sphere", "capsule", "mesh")
 
 
 def _count(n: int, adjective: str = "") -> str:
@@ -90,6 +95,47 @@ def _read_inertial(src: _Source, link, strict: bool, notes: list) -> tuple:
     return mass, com, R @ I @ R.T
 
 
+def _read_geometries(src: _Source, link) -> list:
+    """The link's <collision> and <visual> shapes as Geometry objects on body −1 (placed later),
+    in the link frame. ModelError for a missing or unknown shape element, a missing attribute, a
+    size that is not a finite number > 0."""
+    lname = link.get("name")
+    base_dir = os.path.dirname(os.path.abspath(src.path))
+    out = []
+    for role, tag in (("collision", "collision"), ("visual", "visual")):
+        for k, el in enumerate(link.findall(tag)):
+            label = f"<{tag} name={el.get('name')!r}>" if el.get("name") else f"<{tag}> #{k + 1}"
+            where = f"link {lname!r} {label}"
+            R, p = src.origin(el, where)
+            geometry = el.find("geometry")
+            if geometry is None:
+                raise src.error(where, "missing <geometry> element")
+            shapes = list(geometry)
+            if len(shapes) != 1:
+                raise src.error(f"{where} <geometry>", f"expected one shape element among {list(SUPPORTED_SHAPES)}, "
+                                                       f"found {[s.tag for s in shapes] or 'none'}")
+            shape = shapes[0]
+            at = f"{where} <{shape.tag}>"
+            if shape.tag not in SUPPORTED_SHAPES:
+                raise src.error(at, f"unknown shape element; expected one of {list(SUPPORTED_SHAPES)}")
+            size = {}
+            if shape.tag in ("cylinder", "capsule"):
+                size = dict(radius=src.floats(shape, "radius", 1, at)[0], length=src.floats(shape, "length", 1, at)[0])
+            elif shape.tag == "sphere":
+                size = dict(radius=src.floats(shape, "radius", 1, at)[0])
+            elif shape.tag == "box":
+                size = dict(size=src.floats(shape, "size", 3, at))
+            else:
+                if shape.get("filename") is None:
+                    raise src.error(at, "missing attribute 'filename'")
+                size = dict(mesh=shape.get("filename"),
+                            mesh_scale=src.floats(shape, "scale", 3, at, default=(1.0, 1.0, 1.0)))
+            name = el.get("name") or f"{lname}_{role}_{k}"
+            out.append(make_geometry(shape.tag, role, -1, lname, name, R, p, f"{src.path}: {at}",
+                                     base_dir=base_dir, **size))
+    return out
+
+
 def _merge(a, b):
     """Sum of two inertials (mass, com, I_com) expressed in the same frame (parallel axis theorem)."""
     (ma, ca, Ia), (mb, cb, Ib) = a, b
@@ -128,13 +174,18 @@ def load_urdf(path, base: str = "free", gravity=(0.0, 0.0, -9.81), name: str | N
             :class:`locodyn.ModelWarning` per link naming the file, the link, the problem and the
             repair. True: those raise ModelError.
 
+    Shapes: each link's ``<collision>`` and ``<visual>`` (box, cylinder, sphere, capsule, mesh)
+    become ``model.geometries`` on the link's body (a merged link's on the moving body it is
+    merged into). A ``<mesh>`` is kept as its file reference and scale, with the bounding box of
+    its vertices when the file is found and is an STL or OBJ file (else ``mesh_note`` says why).
+
     Warns (ModelWarning, whatever ``strict``) about a moving joint whose subtree has no inertia:
     forward dynamics is singular there.
 
     Raises:
         ModelError: the file is missing or not XML, or an element is malformed (whatever
-            ``strict``: a NaN, a negative mass, a clearly indefinite inertia, an unknown joint type,
-            a missing parent); the message names the file, the element and
+            ``strict``: a NaN, a negative mass, a clearly indefinite inertia, an unknown joint type
+            or shape, a missing parent, a size ≤ 0); the message names the file, the element and
             what was expected.
     """
     path = os.fspath(path)
@@ -153,7 +204,7 @@ def load_urdf(path, base: str = "free", gravity=(0.0, 0.0, -9.81), name: str | N
         raise ModelError(f"{path}: cannot read the file ({err.strerror or err})") from None
     if root.tag != "robot":
         raise src.error(f"<{root.tag}>", "the root element must be <robot>")
-    links, notes = {}, []
+    links, shapes, notes = {}, {}, []
     for link in root.findall("link"):
         lname = link.get("name")
         if not lname:
@@ -161,6 +212,7 @@ def load_urdf(path, base: str = "free", gravity=(0.0, 0.0, -9.81), name: str | N
         if lname in links:
             raise src.error(f"link {lname!r}", "defined twice")
         links[lname] = _read_inertial(src, link, strict, notes)
+        shapes[lname] = _read_geometries(src, link)
     if not links:
         raise src.error("<robot>", "no <link> element")
 
@@ -223,6 +275,7 @@ def load_urdf(path, base: str = "free", gravity=(0.0, 0.0, -9.81), name: str | N
     order = [roots[0]]
     stack = [(roots[0], j) for j in reversed(children[roots[0]])]
     visited = {roots[0]}
+    order_links = [roots[0]]  # every link, in traversal order (the order of their shapes)
     while stack:
         _, jname = stack.pop()
         j = joints[jname]
@@ -230,6 +283,7 @@ def load_urdf(path, base: str = "free", gravity=(0.0, 0.0, -9.81), name: str | N
         if child in visited:
             raise src.error(f"joint {jname!r}", f"link {child!r} reached twice (a cycle)")
         visited.add(child)
+        order_links.append(child)
         body, B_R_L, B_p_L = link_in_body[j["parent"]]
         # joint frame in the moving body: (B_R_L, B_p_L) · (R, p)
         R = B_R_L @ j["R"]
@@ -265,6 +319,10 @@ def load_urdf(path, base: str = "free", gravity=(0.0, 0.0, -9.81), name: str | N
                              limits=b["limits"])
         for fname, body, R, p in frames:
             builder.add_frame(fname, body=body, rotation=R, xyz=p)
+        body_index = {b: i for i, b in enumerate([roots[0]] + [b["name"] for b in builder_bodies])}
+        for lname in order_links:
+            body, B_R_L, B_p_L = link_in_body[lname]
+            builder._geometries.extend(placed(g, body_index[body], B_R_L, B_p_L) for g in shapes[lname])
         model, singular = builder._build()
     except ModelError as err:
         raise ModelError(f"{path}: {err}") from None

@@ -5,20 +5,24 @@ Each model's parameters live in one data file, ``<name>.json`` next to this modu
 constraints an override must meet ("type", "minimum", "exclusive_minimum", "maximum",
 "choices", "count", "min_count", "nonzero"). :func:`load` reads the file, applies the keyword
 overrides, validates them and builds the model with :class:`~locodyn.ModelBuilder`; inertias
-come from the shapes of :mod:`locodyn.model.builtin.shapes`. Every model carries gravity
-(0, 0, −9.81) m/s² in the world frame unless ``gravity=`` says otherwise. SI units throughout.
+come from the shapes of :mod:`locodyn.model.builtin.shapes`, and each of those solids is also
+the body's collision geometry (``model.geometries``, placed as the inertia was computed). Every
+model carries gravity (0, 0, −9.81) m/s² in the world frame unless ``gravity=`` says otherwise.
+SI units throughout.
 
 ``"snake3d"`` — free base. N identical solid cylinders (length L, radius r, density ρ) in a
     chain along x; the base is the head link ``link_0`` with its frame at the head tip, +x
     forward; link k spans x ∈ [−L, 0] of its frame. Joint k (between link k−1 and link k)
     turns about z (yaw) for odd k and y (pitch) for even k. nq = 7 + N − 1, nv = 6 + N − 1.
     Frames ``head`` (head tip) and ``tail`` (tail tip, at (−N L, 0, 0) when q = 0).
+    Geometry: a collision cylinder (r, L) along x on each link, spanning x ∈ [−L, 0].
     Parameters: n_links (10), link_length, link_radius, density, joint_axes, joint_limit.
 ``"arm7"`` — fixed base. KUKA LBR iiwa 14-like: 8 solid cylinders (link_0 welded to the
     world) stacked along z, segment lengths 0.1575 … 0.045 m (1.306 m to the flange), masses
     of Drake's iiwa14 URDF (30.6 kg), joint axes z, y, z, −y, z, y, z at q = 0, limits
     ±170°/±120°/…/±175°. nq = nv = 7. Frame ``tool`` at the flange. The CoMs lie on the chain's
-    axis (the real links' offsets of a few cm are dropped).
+    axis (the real links' offsets of a few cm are dropped). Geometry: each link's cylinder along
+    z from its joint to the next.
     Parameters: segment_lengths, link_masses, link_radii, joint_axes, joint_limits.
 ``"cat"`` — free base. Kane and Scher's (1969) two-link cat: two identical solid cylinders,
     ``front`` (the base, frame at the waist, x ∈ [0, L], +x to the head) and ``rear``
@@ -27,12 +31,14 @@ come from the shapes of :mod:`locodyn.model.builtin.shapes`. Every model carries
     two shape variables, the fewest with which a cat can reorient itself at zero angular
     momentum; waist_dofs = 1 keeps ``bend`` only (no net rotation over a cycle). The universal
     joint stands in for Kane and Scher's no-twist condition. nq = 7 + waist_dofs,
-    nv = 6 + waist_dofs. Frames ``head`` and ``tail`` at the two ends.
+    nv = 6 + waist_dofs. Frames ``head`` and ``tail`` at the two ends. Geometry: the two
+    cylinders (none on the spine).
     Parameters: half_length, half_radius, half_mass, waist_dofs (2), waist_axes, waist_limit.
 ``"satellite"`` — free base. A box ``hub`` (1 × 0.8 × 0.6 m, 100 kg, frame at its centre)
     with three disc rotors ``rotor_x``, ``rotor_y``, ``rotor_z`` (5 kg, r = 0.15 m, 3 cm thick)
     on revolute joints of the same names about the hub's x, y, z axes, mounted off the hub's
-    centre (the locked inertia is not diagonal). nq = 10, nv = 9.
+    centre (the locked inertia is not diagonal). nq = 10, nv = 9. Geometry: the hub's box, each
+    rotor's cylinder along its axis (a disc when rotor_thickness = 0).
     Parameters: hub_size, hub_mass, rotor_mass, rotor_radius, rotor_thickness,
     rotor_positions, rotor_axes.
 """

@@ -3,17 +3,22 @@ JSON data file, after overrides) into a :class:`~locodyn.model.model.Model`.
 
 The geometry of each model is described in its data file's "description" and in
 :mod:`locodyn.model.builtin`; lengths in m, masses in kg, angles in rad, inertias from
-:mod:`locodyn.model.builtin.shapes` (kg m², about each body's CoM, in its body frame).
+:mod:`locodyn.model.builtin.shapes` (kg m², about each body's CoM, in its body frame). Every
+body that has a solid gets that solid as a collision geometry (``model.geometries``): the same
+radius, length and placement the inertia was computed from.
 """
 
 from __future__ import annotations
 
 from locodyn.model.builder import ModelBuilder
 from locodyn.model.builtin import shapes
+from locodyn.model.geometry import rotation_z_to
 from locodyn.model.model import Model
 
 X_AXIS = (1.0, 0.0, 0.0)
 Z_AXIS = (0.0, 0.0, 1.0)
+#: frame of a cylinder along the body's x axis: the shape's z axis is the body's x
+ALONG_X = rotation_z_to(X_AXIS)
 
 
 def build_snake3d(p: dict) -> Model:
@@ -30,6 +35,9 @@ def build_snake3d(p: dict) -> Model:
     for k in range(1, n):
         b.add_body(f"link_{k}", parent=f"link_{k - 1}", joint_name=f"joint_{k}", axis=axes[(k - 1) % len(axes)],
                    xyz=(-L, 0.0, 0.0), mass=mass, com=com, inertia=inertia, limits=(-limit, limit))
+    for k in range(n):
+        # the link's solid cylinder, centred at x = −L/2: it spans x ∈ [−L, 0]
+        b.add_geometry(f"link_{k}", "cylinder", radius=r, length=L, xyz=com, rotation=ALONG_X)
     b.add_frame("head", body="link_0")
     b.add_frame("tail", body=f"link_{n - 1}", xyz=(-L, 0.0, 0.0))
     return b.build()
@@ -48,6 +56,9 @@ def build_arm7(p: dict) -> Model:
         b.add_body(f"link_{i}", parent=f"link_{i - 1}", joint_name=f"joint_{i}", axis=p["joint_axes"][i - 1],
                    xyz=(0.0, 0.0, lengths[i - 1]), mass=masses[i], com=com[i], inertia=inertia[i],
                    limits=(-limit, limit))
+    for i in range(8):
+        # link i's cylinder along z, from its joint (z = 0) to the next (z = lengths[i])
+        b.add_geometry(f"link_{i}", "cylinder", radius=radii[i], length=lengths[i], xyz=com[i])
     b.add_frame("tool", body="link_7", xyz=(0.0, 0.0, lengths[7]))
     return b.build()
 
@@ -68,6 +79,9 @@ def build_cat(p: dict) -> Model:
     else:
         b.add_body("rear", parent="front", joint_name="bend", axis=bend,
                    mass=m, com=(-0.5 * L, 0.0, 0.0), inertia=inertia, limits=limits)
+    # the two halves' cylinders along x: front x ∈ [0, L], rear x ∈ [−L, 0] (the spine has none)
+    b.add_geometry("front", "cylinder", radius=r, length=L, xyz=(0.5 * L, 0.0, 0.0), rotation=ALONG_X)
+    b.add_geometry("rear", "cylinder", radius=r, length=L, xyz=(-0.5 * L, 0.0, 0.0), rotation=ALONG_X)
     b.add_frame("head", body="front", xyz=(L, 0.0, 0.0))
     b.add_frame("tail", body="rear", xyz=(-L, 0.0, 0.0))
     return b.build()
@@ -77,10 +91,16 @@ def build_satellite(p: dict) -> Model:
     """A box hub (base) with three discs spinning about its axes, off its centre."""
     b = ModelBuilder("satellite", base="free", gravity=p["gravity"])
     b.add_base("hub", mass=p["hub_mass"], inertia=shapes.box_inertia(p["hub_mass"], p["hub_size"]))
+    b.add_geometry("hub", "box", size=p["hub_size"])
     m, r, h = p["rotor_mass"], p["rotor_radius"], p["rotor_thickness"]
     for name, xyz, axis in zip(("rotor_x", "rotor_y", "rotor_z"), p["rotor_positions"], p["rotor_axes"]):
         b.add_body(name, parent="hub", axis=axis, xyz=xyz, mass=m,
                    inertia=shapes.disc_inertia(m, r, h, axis))
+        # the rotor: a cylinder of thickness h along its spin axis, a flat disc when h = 0
+        if h > 0.0:
+            b.add_geometry(name, "cylinder", radius=r, length=h, rotation=rotation_z_to(axis))
+        else:
+            b.add_geometry(name, "disc", radius=r, rotation=rotation_z_to(axis))
     return b.build()
 
 
