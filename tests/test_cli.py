@@ -281,3 +281,15 @@ def test_subprocess(tmp_path, toy):
     proc = _locodyn("info", str(toy), cwd=tmp_path)
     assert proc.returncode == 0 and proc.stderr == ""
     assert proc.stdout.splitlines()[:5] == ["model: toy", "base: free", "total mass: 3.5 kg", "nq: 8", "nv: 7"]
+
+
+def test_repaired_model_prints_one_warning_line_per_repair(tmp_path, capsys):
+    # the arm's moments 0.01 + 0.01 < 0.03 break the triangle inequality: loaded, repaired, warned
+    path = tmp_path / "sloppy.urdf"
+    path.write_text(TOY_URDF.replace('ixx="0.01" iyy="0.01" izz="0.01"', 'ixx="0.01" iyy="0.01" izz="0.03"'))
+    assert main(["info", str(path)]) == 0
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 1, err
+    assert err[0].startswith("locodyn: warning: ") and "link 'arm'" in err[0] and "triangle" in err[0]
+    assert main(["info", str(tmp_path / "sloppy.urdf")]) == 0  # the filter is restored: warned again
+    assert len(capsys.readouterr().err.splitlines()) == 1

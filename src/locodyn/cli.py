@@ -7,6 +7,8 @@
 MODEL is a built-in model name (``locodyn.model.builtin``) or a path to a URDF file. Errors in
 the input (a malformed model, a missing file, an unknown name, a bad argument) print one line
 ``locodyn: error: ...`` on stderr, without a traceback, and exit with code 2; nothing is written.
+A model that loads with repairs (:class:`locodyn.ModelWarning`) prints one line
+``locodyn: warning: ...`` per repair on stderr.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ import os
 import sys
 import tempfile
 import time
+import warnings
 
 import numpy as np
 
@@ -290,7 +293,7 @@ def build_parser() -> argparse.ArgumentParser:
     model_help = "a built-in model name (snake3d, arm7, cat, satellite, ...) or a path to a .urdf file"
     base_help = "how a URDF model's root link is attached to the world (default: free)"
 
-    info = sub.add_parser("info", help="print the tree of a model: bodies, joints, masses, nq, nv, frames")
+    info = sub.add_parser("info", help="print the tree of a model: bodies, joints, masses, nq, nv, frames, geometry")
     info.add_argument("model", metavar="MODEL", help=model_help)
     info.add_argument("--base", choices=("free", "planar", "fixed"), help=base_help)
     info.set_defaults(func=_cmd_info)
@@ -312,8 +315,20 @@ def _error_text(err: BaseException) -> str:
     return " ".join(str(err).split("\n"))
 
 
+def _show_warning(message, category, filename, lineno, file=None, line=None):
+    """One line ``locodyn: warning: …`` on stderr (Python's default adds the source line)."""
+    print(f"locodyn: warning: {_error_text(message) if isinstance(message, Warning) else message}",
+          file=sys.stderr if file is None else file)
+
+
 def main(argv=None) -> int:
     """Run the ``locodyn`` command with ``argv`` (default: sys.argv[1:]); return the exit code."""
+    with warnings.catch_warnings():
+        warnings.showwarning = _show_warning
+        return _main(argv)
+
+
+def _main(argv) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
