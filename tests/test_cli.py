@@ -73,9 +73,10 @@ def _write(tmp_path, text, name="broken.urdf"):
 
 
 def _assert_input_error(rc, captured, *fragments):
+    """Exit code 2, nothing on stdout, one error line on stderr (after any warning lines)."""
     assert rc == 2
     assert captured.out == ""
-    lines = captured.err.splitlines()
+    lines = [line for line in captured.err.splitlines() if not line.startswith("locodyn: warning: ")]
     assert len(lines) == 1 and lines[0].startswith("locodyn: error: "), captured.err
     assert "Traceback" not in captured.err
     for fragment in fragments:
