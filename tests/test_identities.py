@@ -16,8 +16,9 @@ different recursions (or one algorithm and a finite difference of another):
 * frame Jacobians = derivatives of frame poses along ``model.integrate(q, δ e_i)``;
 * linear centroidal momentum = total mass × CoM velocity; momentum conserved in void;
 * ``model.integrate`` / ``model.difference`` are inverse;
-* every public function: a batch equals the loop of single calls, outputs are float64, bad
-  shapes raise ValueError naming the argument.
+* every public function: a batch equals the loop of single calls (the ABA and locomotion kernels
+  bit for bit), integer, float32 and list inputs give float64 outputs equal to the float64
+  call, bad shapes raise ValueError naming the argument.
 
 Derivatives along the configuration space use ``model.integrate(q, δ e_k)``: for a free or
 planar base, e_k moves the base along the left-invariant field of the k-th body-frame twist
@@ -45,7 +46,8 @@ MDOT_STEP = 1e-3
 MDOT_RTOL = 1e-9
 #: integrate ∘ difference round trip
 ROUND_TRIP_RTOL = 1e-12
-#: batch against the loop of single calls (same kernel, run in parallel)
+#: batch against the loop of single calls (same kernel, run in parallel); the functions of
+#: BIT_EXACT_BATCH must agree bit for bit instead
 BATCH_RTOL = 1e-14
 #: RK4 energy balance: estimated order over two step halvings, and residual at the finest step
 RK4_MIN_ORDER = 3.6
@@ -463,19 +465,48 @@ PUBLIC = {
     "potential_energy": lambda m, q, v, a, tau, f, fr: ld.potential_energy(m, q),
     "integrate": lambda m, q, v, a, tau, f, fr: m.integrate(q, v, 0.3),
     "difference": lambda m, q, v, a, tau, f, fr: m.difference(q, m.integrate(q, a, 0.5)),
+    "locomotion_dynamics": lambda m, q, v, a, tau, f, fr: _locomotion(m, q, v, a, tau, f),
 }
+#: the README's promise: the ABA kernels (and the locomotion kernel, the same articulated
+#: recursion) are compiled without FMA contraction, so that a batch equals the loop bit for bit
+BIT_EXACT_BATCH = {"aba", "aba_fext", "locomotion_dynamics"}
 BATCH = 5
 
 
+def _joints(model, x):
+    """The joint entries x[..., nv_base:] of a v-sized argument, in the type it came in (array or
+    nested list)."""
+    if isinstance(x, list):
+        return np.asarray(x)[..., model.nv_base:].tolist()
+    return x[..., model.nv_base:]
+
+
+def _locomotion(model, q, v, a, tau, f):
+    """locomotion_dynamics with every other joint passive (torques from tau), the others imposed
+    (accelerations from a), external wrenches f: [v̇, τ, the wrenches flattened] (…, nv + nj + 6 nb)."""
+    res = ld.locomotion_dynamics(model, q, v, _joints(model, a), fext=f, passive=model.joint_names[::2],
+                                 passive_tau=_joints(model, tau))
+    lead = res.acceleration.shape[:-1]
+    return np.concatenate([res.acceleration, res.tau, res.wrenches.reshape(lead + (-1,))], axis=-1)
+
+
 def _last_frame(model):
-    """A frame on the deepest body (a merged link when there is one)."""
-    return model.frame_names[-1]
+    """A frame on the deepest body (the last one of greatest depth; a merged link when it has
+    one, else its own frame): its pose and Jacobian depend on many joints, so on q (the last
+    frame name may sit on a fixed base's body 0, or on a prismatic joint hung on it)."""
+    depth = np.zeros(model.nbodies, dtype=int)
+    for i in range(1, model.nbodies):
+        depth[i] = depth[model.parents[i]] + 1
+    deepest = int(np.flatnonzero(depth == depth.max())[-1])
+    return [n for n, b in zip(model.frame_names, model.frame_bodies) if b == deepest][-1]
 
 
 @pytest.mark.parametrize("name", sorted(PUBLIC))
-@pytest.mark.parametrize("case", SMALL_CASES[::2] + CASES[1::4], ids=_ids(SMALL_CASES[::2] + CASES[1::4]))
+@pytest.mark.parametrize("case", SMALL_CASES[::2] + CASES[1::4] + CASES[3::4],
+                         ids=_ids(SMALL_CASES[::2] + CASES[1::4] + CASES[3::4]))
 def test_batch_equals_loop(case, name, random_model, rng):
-    """f(batch)[k] = f(item k), to BATCH_RTOL (the same kernel runs under prange)."""
+    """f(batch)[k] = f(item k): bit for bit for BIT_EXACT_BATCH, else to BATCH_RTOL (the same
+    kernel runs under prange)."""
     model = random_model(*case).model
     items = [state(model, rng) for _ in range(BATCH)]
     stacked = [np.stack([it[j] for it in items]) for j in range(5)]
@@ -484,25 +515,72 @@ def test_batch_equals_loop(case, name, random_model, rng):
     batch = fn(model, *stacked, fr)
     loop = np.stack([np.asarray(fn(model, *it, fr)) for it in items])
     assert batch.shape == loop.shape, f"{name}: batch shape {batch.shape}, loop {loop.shape}"
-    assert_close(batch, loop, name, BATCH_RTOL)
+    assert batch.dtype == np.float64, f"{name}: batch dtype {batch.dtype}"
+    if name in BIT_EXACT_BATCH:
+        diff = np.argwhere(batch != loop)
+        assert diff.size == 0, (f"{name}: batch differs from the loop at {len(diff)} entries, e.g. {tuple(diff[0])}, "
+                                f"by up to {np.abs(batch - loop).max():.3e}")
+    else:
+        assert_close(batch, loop, name, BATCH_RTOL)
     assert np.abs(loop - loop[0]).max() > 0.0  # the items differ
 
 
-@pytest.mark.parametrize("case", SMALL_CASES[:3:2] + SMALL_CASES[4:5], ids=_ids(SMALL_CASES[:3:2] + SMALL_CASES[4:5]))
-def test_outputs_are_float64(case, random_model, rng):
-    """float32 and integer inputs give float64 outputs, single and batched."""
+def integer_state(model, rng):
+    """(q, v, a, τ, f_ext) with integer values (int64): joints in −2 … 2 (rad or m), a free
+    base's position in −3 … 3 with a unit quaternion of integer entries (±1 on one axis), a
+    planar base's (x, y, θ) in −3 … 3; v, a, τ, f_ext in −3 … 3."""
+    q = np.zeros(model.nq, dtype=np.int64)
+    q[model.nq_base:] = rng.integers(-2, 3, size=model.nq - model.nq_base)
+    if model.base == "free":
+        q[:3] = rng.integers(-3, 4, size=3)
+        q[3 + rng.integers(0, 4)] = rng.choice([-1, 1])
+    elif model.base == "planar":
+        q[:3] = rng.integers(-3, 4, size=3)
+    return (q, *(rng.integers(-3, 4, size=n) for n in (model.nv, model.nv, model.nv)),
+            rng.integers(-3, 4, size=(model.nbodies, 6)))
+
+
+#: input kinds: (name, the state's values in float64, the conversion to the input passed)
+INPUT_KINDS = [
+    ("int64", "integer", lambda x: x),
+    ("int32", "integer", lambda x: x.astype(np.int32)),
+    ("float32", "float32", lambda x: x.astype(np.float32)),
+    ("list of int", "integer", lambda x: x.tolist()),
+    ("list of float", "float64", lambda x: x.tolist()),
+]
+
+
+def _states_of_kind(model, rng, values):
+    """Two states (q, v, a, τ, f_ext) of the given values: "integer" (int64 arrays), "float32"
+    (float32 arrays) or "float64"."""
+    if values == "integer":
+        return [integer_state(model, rng) for _ in range(2)]
+    cast = np.float32 if values == "float32" else np.float64
+    return [tuple(x.astype(cast) for x in state(model, rng)) for _ in range(2)]
+
+
+@pytest.mark.parametrize("name", sorted(PUBLIC))
+@pytest.mark.parametrize("case", SMALL_CASES, ids=_ids(SMALL_CASES))
+def test_outputs_are_float64(case, name, random_model, rng):
+    """int64, int32, float32 and list inputs (of integers and of floats), one state and a batch of
+    two: the output is float64 and equals, bit for bit, the call on float64 arrays of the same
+    values (the inputs are converted exactly, before the kernel runs)."""
     model = random_model(*case).model
-    q, v, a, tau, f = state(model, rng)
     fr = _last_frame(model)
-    for name, fn in PUBLIC.items():
-        for cast in (np.float32, np.float64):
-            out = fn(model, q.astype(cast), v.astype(cast), a.astype(cast), tau.astype(cast), f.astype(cast), fr)
-            assert np.asarray(out).dtype == np.float64, f"{name}({cast.__name__}): {np.asarray(out).dtype}"
-            qb, vb, ab, tb, fb = (np.stack([x.astype(cast)] * 2) for x in (q, v, a, tau, f))
-            out = fn(model, qb, vb, ab, tb, fb, fr)
-            assert out.dtype == np.float64, f"{name}({cast.__name__}, batch): {out.dtype}"
-    zeros_int = np.zeros(model.nv, dtype=np.int64)
-    assert ld.rnea(model, model.neutral(), zeros_int, zeros_int).dtype == np.float64
+    fn = PUBLIC[name]
+    for kind, values, convert in INPUT_KINDS:
+        items = _states_of_kind(model, rng, values)
+        for label, args in (("single", items[0]), ("batch", [np.stack(x) for x in zip(*items)])):
+            expected = np.asarray(fn(model, *(np.asarray(x, dtype=np.float64) for x in args), fr))
+            assert expected.dtype == np.float64
+            out = np.asarray(fn(model, *(convert(np.asarray(x)) for x in args), fr))
+            what = f"{name}({kind}, {label})"
+            assert out.dtype == np.float64, f"{what}: dtype {out.dtype}"
+            assert out.shape == expected.shape, f"{what}: shape {out.shape}, expected {expected.shape}"
+            assert np.array_equal(out, expected), \
+                f"{what}: differs from the float64 call by {np.abs(out - expected).max():.3e}"
+        if values == "integer":
+            assert np.abs(expected).max() > 0.0  # the integer states do move the result
 
 
 def _bad_calls(model):
