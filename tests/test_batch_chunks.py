@@ -9,6 +9,7 @@ import importlib
 import numpy as np
 import pytest
 
+import locodyn as ld
 from pinocchio_bridge import PinocchioTwin
 
 #: relative agreement with Pinocchio (float64 recursions)
@@ -53,13 +54,17 @@ def test_crba_batch_chunks_cover_the_batch(random_model, rng, chunks):
 
 #: batched kernels of a state (q, v, x) → y, named as the Pinocchio twin's method for one state
 STATE_KERNELS = {"aba": aba_module.aba_batch_kernel, "rnea": rnea_module.rnea_batch_kernel}
+#: those whose every chunk equals the single-state call bit for bit (the README's promise for the
+#: ABA, compiled without FMA contraction)
+BIT_EXACT = {"aba"}
 
 
 @pytest.mark.parametrize("with_fext", [False, True])
 @pytest.mark.parametrize("chunks", [1, 3, BATCH, 64])
 @pytest.mark.parametrize("algorithm", sorted(STATE_KERNELS))
 def test_state_batch_chunks_cover_the_batch(random_model, rng, algorithm, chunks, with_fext):
-    """aba (x = τ, y = v̇) and rnea (x = v̇, y = τ)."""
+    """aba (x = τ, y = v̇) and rnea (x = v̇, y = τ); the ABA's items also equal ld.aba of each
+    state bit for bit, whatever the chunk count."""
     case = random_model("free", "branched", 12, 5)
     model = case.model
     twin = PinocchioTwin(case.text, model)
@@ -71,3 +76,6 @@ def test_state_batch_chunks_cover_the_batch(random_model, rng, algorithm, chunks
     for k in range(BATCH):
         theirs = getattr(twin, algorithm)(Q[k], V[k], X[k], F[k] if with_fext else None)
         _agree(Y[k], theirs, f"{algorithm} item {k} of {BATCH} in {chunks} chunks (fext: {with_fext})")
+        if algorithm in BIT_EXACT:
+            one = getattr(ld, algorithm)(model, Q[k], V[k], X[k], F[k] if with_fext else None)
+            assert np.array_equal(Y[k], one), f"{algorithm} item {k} in {chunks} chunks differs from the single call"
