@@ -23,7 +23,12 @@ Mappings (ours ↔ Pinocchio):
 * **f_ext.** Ours: (nb, 6), one wrench (force, torque) per body in its body frame at its
   origin. Pinocchio's: a ``pin.StdVec_Force`` of ``njoints`` entries, each in the local joint
   frame: the same numbers, moved by joint name (a fixed base's body 0 goes to the universe,
-  whose wrench does not enter the dynamics in either library).
+  whose wrench does not enter τ in either library; it does enter our body-0 joint wrench,
+  which Pinocchio does not compute: see tests/test_locomotion.py).
+* **Joint wrenches.** Pinocchio's ``data.f[j]`` (after ``rnea``) is the wrench the parent
+  transmits to the child through joint j, in joint j's local frame, (linear, angular): our
+  ``locomotion_dynamics(...).wrenches[i]`` for body i ↔ joint ``body_joint[i]``, with no change
+  of frame or order. ``data.f[0]`` (the universe) is left at zero.
 * **Frames.** Our frame names are the link names; Pinocchio has a ``BODY`` frame of each
   link's name (merged links included). Jacobian references: ours ``"body"`` / ``"world"`` /
   ``"world_aligned"`` ↔ ``pin.LOCAL`` / ``pin.WORLD`` / ``pin.LOCAL_WORLD_ALIGNED``.
