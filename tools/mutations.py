@@ -67,8 +67,27 @@ MUTATIONS = (
              (("k2 = _group_dexp_inverse(-0.5 * h * k1) @ x1", "k2 = x1.copy()"),
               ("k3 = _group_dexp_inverse(-0.5 * h * k2) @ x1", "k3 = x1.copy()"),
               ("k4 = _group_dexp_inverse(-h * k3) @ x2", "k4 = x2.copy()")),
-             ("tests/test_connection.py", "tests/test_connection_*.py"),
+             ("tests/test_connection.py", "tests/test_connection_*.py", "tests/test_examples.py"),
              "the geometric phase integrated without the dexp⁻¹ correction"),
+    Mutation("falling-cat-phase-inverse", "src/locodyn/algorithms/connection.py",
+             (("        R, p = rkmk4(np.ascontiguousarray(xi), h)\n        return GeometricPhase(se3.to_homogeneous(R, p)",
+               "        R, p = rkmk4(np.ascontiguousarray(xi), h)\n        R, p = R.T, -R.T @ p\n"
+               "        return GeometricPhase(se3.to_homogeneous(R, p)"),),
+             ("tests/test_examples.py", "tests/test_connection_phase.py"),
+             "the SE(3) geometric phase returned as its inverse g(T)⁻¹"),
+    Mutation("crba-support-scaled", "src/locodyn/algorithms/crba.py",
+             (("""                for r in range(uint64(lo), uint64(top)):
+                    e = Sb[r, 0] * f0 + Sb[r, 1] * f1 + Sb[r, 2] * f2 + Sb[r, 3] * f3 + Sb[r, 4] * f4 + Sb[r, 5] * f5
+""", """                for r in range(uint64(lo), uint64(top)):
+                    e = 1.01 * (Sb[r, 0] * f0 + Sb[r, 1] * f1 + Sb[r, 2] * f2 + Sb[r, 3] * f3 + Sb[r, 4] * f4 + Sb[r, 5] * f5)
+"""),),
+             ("tests/test_identities.py",),
+             "the CRBA's coupling entries (the support walk) scaled by 1.01: Ṁ − 2C skew must fail"),
+    Mutation("planar-gravity-unrotated", "src/locodyn/algorithms/articulated.py",
+             (("g00 = R0[0, 0] * gravity[0] + R0[1, 0] * gravity[1] + R0[2, 0] * gravity[2]",
+               "g00 = gravity[0]"),),
+             ("tests/test_vs_pinocchio.py", "tests/test_locomotion.py"),
+             "the x component of gravity not rotated into the base frame in the articulated kernel"),
     Mutation("symbolic-no-quat-normalisation", "src/locodyn/symbolic/_spatial.py",
              (("n = ca.sqrt(quat[0] ** 2 + quat[1] ** 2 + quat[2] ** 2 + quat[3] ** 2)", "n = 1.0"),),
              ("tests/test_symbolic.py",),
