@@ -3,6 +3,8 @@ against analytic derivatives written out here; ramp continuity; linearity of sum
 interpolation, C² continuity, cubic reproduction and 4th-order convergence; the kernel called
 from another compiled function; the slow Python path; CSV errors naming row and column."""
 
+import re
+
 import numpy as np
 import pytest
 from numba import njit
@@ -429,3 +431,55 @@ def test_tabulated_array_errors_name_sample_and_column():
         gaits.tabulated([0.0, 0.2, 0.1, 0.3], np.zeros(4))
     with pytest.raises(GaitError, match="shape"):
         gaits.tabulated(t, np.zeros((4, 2)))
+
+
+# --- the period of a gait ----------------------------------------------------------------
+
+#: r(t + T) = r(t) (and ṙ, r̈) for the period a gait reports, relative to max(1, |r̈|)
+PERIOD_REPEAT_TOL = 1e-9
+#: the gait must not repeat at T/2: some sample differs by at least this much
+NOT_SHORTER = 1e-3
+PERIOD_TIMES = np.linspace(0.0, 0.9, 10)
+_T_SPLINE = np.linspace(0.5, 2.5, 9)
+_R_SPLINE = np.stack([np.sin(np.pi * (_T_SPLINE - 0.5)), np.cos(np.pi * (_T_SPLINE - 0.5)) ** 3], axis=1)
+
+PERIODIC = {
+    "1Hz+2Hz-per-joint": (lambda: gaits.sinusoid([0.3, 0.2], [1.0, 2.0]), 1.0),
+    "0.5Hz+1.5Hz-sum": (lambda: gaits.sinusoid(0.3, 0.5) + gaits.sinusoid(0.1, 1.5, phase=0.4), 2.0),
+    "serpenoid-2Hz+sinusoid-1Hz": (lambda: gaits.serpenoid([0.1, 0.2], 1.0, 2.0, 0.4)
+                                   + gaits.sinusoid([0.1, 0.0], 1.0), 1.0),
+    "periodic-spline-2s": (lambda: gaits.tabulated(_T_SPLINE, _R_SPLINE, bc="periodic"), 2.0),
+    "spline+zero-amplitude-term": (lambda: gaits.tabulated(_T_SPLINE, _R_SPLINE, bc="periodic")
+                                   + gaits.sinusoid([0.0, 0.0], 7.3), 2.0),
+}
+
+
+@pytest.mark.parametrize("case", list(PERIODIC))
+def test_period_is_the_smallest_shift_that_repeats_the_gait(case):
+    make, expected = PERIODIC[case]
+    gait = make()
+    T = gait.period()
+    assert T == pytest.approx(expected, rel=1e-15)
+    now, later, half = gait.sample(PERIOD_TIMES), gait.sample(PERIOD_TIMES + T), gait.sample(PERIOD_TIMES + T / 2)
+    for a, b in zip(now, later):
+        assert np.max(np.abs(a - b)) <= PERIOD_REPEAT_TOL * max(1.0, np.max(np.abs(now[2])))
+    assert max(np.max(np.abs(a - b)) for a, b in zip(now, half)) > NOT_SHORTER
+
+
+NOT_PERIODIC = {
+    "ramp": (lambda: gaits.ramp(gaits.sinusoid(0.3, 1.0), 1.0), "not periodic (a ramp or a clamped spline)"),
+    "clamped-spline": (lambda: gaits.tabulated(_T_SPLINE, _R_SPLINE), "not periodic (a ramp or a clamped spline)"),
+    "constant": (lambda: gaits.constant([0.1, 0.2]), "no periodic term"),
+    "zero-frequency": (lambda: gaits.sinusoid(0.3, 0.0, offset=0.1), "no periodic term"),
+    "callable": (lambda: gaits.from_callable(lambda t: (np.zeros(1), np.zeros(1), np.zeros(1)), 1),
+                 "the period of a callable gait is unknown"),
+    "incommensurate": (lambda: gaits.sinusoid([0.3, 0.2], [1.0, np.sqrt(2.0)]), "do not all divide the longest"),
+    "common-period-longer": (lambda: gaits.sinusoid([0.3, 0.2], [1.0, 1.5]), "do not all divide the longest"),
+}
+
+
+@pytest.mark.parametrize("case", list(NOT_PERIODIC))
+def test_period_refuses_what_it_cannot_infer(case):
+    make, words = NOT_PERIODIC[case]
+    with pytest.raises(GaitError, match=re.escape(words)):
+        make().period()

@@ -31,7 +31,7 @@ from numba import njit, prange
 from locodyn.algorithms._spatial import add_force_to_parent, spd_inverse
 from locodyn.algorithms.crba import composite_inertias
 from locodyn.algorithms.kinematics import local_transforms
-from locodyn.gaits import program as P
+from locodyn.gaits.program import GaitError
 from locodyn.lie import se2, se3
 from locodyn.model.model import I_IV, I_NV, I_PARENT, R_S
 
@@ -249,35 +249,12 @@ class GeometricPhase(NamedTuple):
 
 
 def _gait_period(gait) -> float:
-    """The period (s) of a compiled periodic gait: 1/f for sinusoids and serpenoids, the knot span
-    of a periodic spline; with several terms, the longest of their periods, which every other
-    period must divide (1 Hz + 2 Hz: 1 s). Terms whose common period is longer than the longest
-    (1 Hz + 1.5 Hz: 2 s) or that have none (1 Hz + √2 Hz) are refused: pass period=."""
-    if getattr(gait, "period", None) is not None:
-        return float(gait.period)
-    if gait.ops is None:
-        raise ValueError("geometric_phase: the period of a callable gait is unknown; pass period=")
-    n = gait.n
-    periods = []
-    for code, o, arg0, arg1 in P.instructions(gait.ops):
-        par = gait.params
-        if code == P.RAMP or (code == P.SPLINE and not arg1):
-            raise ValueError("geometric_phase: the gait is not periodic (a ramp or a clamped spline); pass period=")
-        if code == P.SINUSOID:
-            amp, freq = par[o:o + n], par[o + n:o + 2 * n]
-            periods += [1.0 / abs(f) for a, f in zip(amp, freq) if a != 0.0 and f != 0.0]
-        elif code == P.SERPENOID and (par[o + P.S_A0] != 0.0 or par[o + P.S_A1] != 0.0):
-            periods.append(1.0 / abs(par[o + P.S_FREQ]))
-        elif code == P.SPLINE:
-            periods.append(par[o + arg0 - 1] - par[o])
-    if not periods:
-        raise ValueError("geometric_phase: the gait has no periodic term; pass period=")
-    T = max(periods)
-    if any(abs(T / p - round(T / p)) > 1e-9 for p in periods):
-        raise ValueError(f"geometric_phase: the gait's periods {[float(p) for p in periods]} s do not all divide "
-                         f"the longest, {float(T)} s "
-                         "(they are not commensurate, or their common period is longer); pass period=")
-    return T
+    """The period (s) of a periodic gait (:meth:`locodyn.gaits.Gait.period`), or the ValueError
+    that asks for ``period=``."""
+    try:
+        return gait.period()
+    except GaitError as err:
+        raise ValueError(f"geometric_phase: {err}; pass period=") from None
 
 
 def _sample_gait(model, gait, times):

@@ -44,6 +44,8 @@ O_CODE, O_OFFSET, O_ARG0, O_ARG1 = range(4)
 S_FREQ, S_WAVELENGTH, S_PHASE, S_A0, S_A1, N_SERPENOID = 0, 1, 2, 3, 4, 5
 
 TWO_PI = 2.0 * np.pi
+#: a term's period p divides the gait's period T when T / p is an integer to this tolerance
+PERIOD_DIVIDES_TOL = 1e-9
 
 
 class GaitError(ValueError):
@@ -223,6 +225,40 @@ class Gait:
     def compiled(self) -> bool:
         """True when the gait is a program (fast path), False for a wrapped callable."""
         return self.ops is not None
+
+    def period(self) -> float:
+        """The period T (s) of a periodic gait, r(t + T) = r(t) for every t: 1/f of a sinusoid
+        or serpenoid, the knot span of a periodic spline; with several terms, the longest of
+        their periods, which every other period must divide (1 Hz + 2 Hz: 1 s).
+
+        Raises:
+            GaitError: a callable gait (its period is unknown), a ramp or a clamped spline (not
+                periodic), no term with a non-zero amplitude and frequency, or periods that do
+                not all divide the longest (1 Hz + √2 Hz has no period; 1 Hz + 1.5 Hz has 2 s,
+                longer than its terms': not inferred).
+        """
+        if self.ops is None:
+            raise GaitError("the period of a callable gait is unknown")
+        n, par = self.n, self.params
+        periods = []
+        for code, o, arg0, arg1 in instructions(self.ops):
+            if code == RAMP or (code == SPLINE and not arg1):
+                raise GaitError("the gait is not periodic (a ramp or a clamped spline)")
+            # T = 1/f for each sinusoid component and serpenoid with a non-zero amplitude
+            if code == SINUSOID:
+                amp, freq = par[o:o + n], par[o + n:o + 2 * n]
+                periods += [1.0 / abs(f) for a, f in zip(amp, freq) if a != 0.0 and f != 0.0]
+            elif code == SERPENOID and (par[o + S_A0] != 0.0 or par[o + S_A1] != 0.0):
+                periods.append(1.0 / abs(par[o + S_FREQ]))
+            elif code == SPLINE:
+                periods.append(par[o + arg0 - 1] - par[o])  # t_N − t_0
+        if not periods:
+            raise GaitError("the gait has no periodic term")
+        T = max(periods)
+        if any(abs(T / p - round(T / p)) > PERIOD_DIVIDES_TOL for p in periods):
+            raise GaitError(f"the gait's periods {[float(p) for p in periods]} s do not all divide the longest, "
+                            f"{float(T)} s (they are not commensurate, or their common period is longer)")
+        return float(T)
 
     def evaluate(self, t):
         """(r, ṙ, r̈) at time t (s): three (n,) float64 arrays (rad or m, per s, per s²)."""
