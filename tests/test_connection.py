@@ -25,6 +25,7 @@ from scipy.linalg import expm
 
 import locodyn as ld
 import locodyn.gaits as gaits
+from lie_matrices import hat
 
 #: 𝒜 against 𝕄⁻¹ m from the CRBA blocks (relative to max |𝒜|)
 CONNECTION_RTOL = 1e-10
@@ -71,18 +72,9 @@ def _joints(model, rng):
     return model.random_configuration(rng)[model.nq_base:]
 
 
-def _hat(xi):
-    """se(3) or se(2) twist → (4, 4) or (3, 3) matrix, written out here for scipy's expm."""
-    if xi.shape[0] == 6:
-        v, w = xi[:3], xi[3:]
-        return np.array([[0.0, -w[2], w[1], v[0]], [w[2], 0.0, -w[0], v[1]],
-                         [-w[1], w[0], 0.0, v[2]], [0.0, 0.0, 0.0, 0.0]])
-    return np.array([[0.0, -xi[2], xi[0]], [xi[2], 0.0, xi[1]], [0.0, 0.0, 0.0]])
-
-
 def _bracket(a, b):
     """[a, b] of two se(3) twists (linear, angular), from the matrix commutator."""
-    C = _hat(a) @ _hat(b) - _hat(b) @ _hat(a)
+    C = hat(a) @ hat(b) - hat(b) @ hat(a)
     return np.array([C[0, 3], C[1, 3], C[2, 3], C[2, 1], C[0, 2], C[1, 0]])
 
 
@@ -105,7 +97,7 @@ def integrate_void(model, gait, T, steps, record_drift=False):
     def rhs(t, G, eta):
         r, rd, rdd = gait(t)
         q, v = _state(model, r, eta, rd)
-        return G @ _hat(eta), ld.locomotion_dynamics(model, q, v, rdd).base_acc
+        return G @ hat(eta), ld.locomotion_dynamics(model, q, v, rdd).base_acc
 
     r, rd, _ = gait(0.0)
     eta = -ld.mechanical_connection(model, r) @ rd
@@ -235,7 +227,7 @@ def test_satellite_attitude_is_integral_of_connection(satellite):
     dr = np.array([2.0 * np.pi, -np.pi, 1.5 * np.pi])
     gait = gaits.ramp(gaits.constant(dr), 1.0)
     G, _ = integrate_void(satellite, gait, 1.0, 100)
-    expected = expm(_hat(-ld.mechanical_connection(satellite, np.zeros(3)) @ dr))
+    expected = expm(hat(-ld.mechanical_connection(satellite, np.zeros(3)) @ dr))
     assert np.max(np.abs(G - expected)) <= PHASE_TOL
     angle = np.arccos(np.clip((np.trace(G[:3, :3]) - 1) / 2, -1, 1))
     assert angle >= NONZERO_ANGLE
@@ -266,7 +258,7 @@ def test_satellite_rotor_cycle_reorients(satellite):
     by the dynamics and by geometric_phase."""
     delta = 4.0 * np.pi
     xi = -ld.mechanical_connection(satellite, np.zeros(3))
-    ex, ey = expm(_hat(delta * xi[:, 0])), expm(_hat(delta * xi[:, 1]))
+    ex, ey = expm(hat(delta * xi[:, 0])), expm(hat(delta * xi[:, 1]))
     expected = ex @ ey @ np.linalg.inv(ex) @ np.linalg.inv(ey)
     stroke = _four_stroke(delta)
     G, _ = integrate_void(satellite, stroke, 4.0, 400)
@@ -299,7 +291,7 @@ def test_cat_reorients_as_geometric_phase_predicts(cat):
     assert np.max(np.abs(G - phase.displacement)) <= PHASE_TOL
     assert np.linalg.norm(phase.twist[3:]) >= 10 * NONZERO_ANGLE
     # it is a net rotation, and the twist is its logarithm
-    assert np.max(np.abs(expm(_hat(phase.twist)) - phase.displacement)) <= REVERSE_TOL
+    assert np.max(np.abs(expm(hat(phase.twist)) - phase.displacement)) <= REVERSE_TOL
 
 
 def test_cat_reversed_loop_inverts_phase(cat):
@@ -366,5 +358,5 @@ def test_planar_phase_matches_dynamics(random_model, rng):
     phase = ld.geometric_phase(model, loop)
     assert phase.displacement.shape == (3, 3) and phase.twist.shape == (3,)
     assert np.max(np.abs(G - phase.displacement)) <= PHASE_TOL
-    assert np.max(np.abs(expm(_hat(phase.twist)) - phase.displacement)) <= REVERSE_TOL
+    assert np.max(np.abs(expm(hat(phase.twist)) - phase.displacement)) <= REVERSE_TOL
     assert np.max(np.abs(phase.twist)) >= NONZERO_ANGLE

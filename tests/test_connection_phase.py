@@ -26,6 +26,7 @@ from scipy.interpolate import CubicSpline
 import locodyn as ld
 import locodyn.gaits as gaits
 from locodyn.algorithms.connection import _gait_period
+from lie_matrices import hat
 
 #: the oracle's solve_ivp tolerances (rtol = atol); its error on G is then ≲ 1e-12
 ORACLE_RTOL = 1e-13
@@ -60,15 +61,6 @@ def planar(random_model):
 # --- the oracle -----------------------------------------------------------------------------
 
 
-def _hat(xi):
-    """se(3) or se(2) twist (linear, angular) → (4, 4) or (3, 3) matrix, written out here."""
-    if xi.shape[0] == 6:
-        v, w = xi[:3], xi[3:]
-        return np.array([[0.0, -w[2], w[1], v[0]], [w[2], 0.0, -w[0], v[1]],
-                         [-w[1], w[0], 0.0, v[2]], [0.0, 0.0, 0.0, 0.0]])
-    return np.array([[0.0, -xi[2], xi[0]], [xi[2], 0.0, xi[1]], [0.0, 0.0, 0.0]])
-
-
 def oracle_phase(model, law, T, breaks=()):
     """G(T) of Ġ = G ξ^, G(0) = I, ξ = −𝕄⁻¹ m ṙ with 𝕄, m the base blocks of the CRBA's M at
     q = (identity, r(t)); ``law(t) -> (r, ṙ)`` in model joint order. ``breaks``: the times in
@@ -83,7 +75,7 @@ def oracle_phase(model, law, T, breaks=()):
         q[model.nq_base:] = r
         M = ld.crba(model, q)
         xi = -np.linalg.solve(M[:nvb, :nvb], M[:nvb, nvb:] @ rd)
-        return (y.reshape(d, d) @ _hat(xi)).ravel()
+        return (y.reshape(d, d) @ hat(xi)).ravel()
 
     y = np.eye(d).ravel()
     ends = np.unique(np.concatenate([[0.0, T], [b for b in breaks if 0.0 < b < T]]))
