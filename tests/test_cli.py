@@ -73,10 +73,12 @@ def _write(tmp_path, text, name="broken.urdf"):
 
 
 def _assert_input_error(rc, captured, *fragments):
-    """Exit code 2, nothing on stdout, one error line on stderr (after any warning lines)."""
+    """Exit code 2, nothing on stdout, one error line on stderr (after any warning lines, and the
+    first-run compiling note)."""
     assert rc == 2
     assert captured.out == ""
-    lines = [line for line in captured.err.splitlines() if not line.startswith("locodyn: warning: ")]
+    lines = [line for line in captured.err.splitlines()
+             if not line.startswith("locodyn: warning: ") and line != cli.COMPILING_NOTE]
     assert len(lines) == 1 and lines[0].startswith("locodyn: error: "), captured.err
     assert "Traceback" not in captured.err
     for fragment in fragments:

@@ -14,6 +14,7 @@ A model that loads with repairs (:class:`locodyn.ModelWarning`) prints one line
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import sys
@@ -24,6 +25,7 @@ import warnings
 import numpy as np
 
 import locodyn
+from locodyn import _warmup
 from locodyn.errors import ModelError
 from locodyn.model.joints import JOINT_TYPES
 
@@ -159,6 +161,12 @@ def _time(fn, calls: int) -> dict:
     return {"first_call_s": first, "mean_call_s": (time.perf_counter() - t0) / calls, "calls": calls}
 
 
+#: the algorithms ``run`` times (crba first; on a first run the worker's kernels last)
+RUN_ALGORITHMS = ("crba", "rnea", "aba", "forward_kinematics")
+#: the note printed on stderr when kernels are missing from Numba's cache
+COMPILING_NOTE = "locodyn: compiling kernels (first run only)…"
+
+
 def summarize(model, seed: int = 0, calls: int = DEFAULT_CALLS) -> dict:
     """The ``run`` summary of ``model`` at a random state drawn with ``seed``.
 
@@ -166,22 +174,40 @@ def summarize(model, seed: int = 0, calls: int = DEFAULT_CALLS) -> dict:
     mass_matrix_condition_number (2-norm condition number of M(q)), timings
     ({rnea, crba, aba, forward_kinematics} → first_call_s, mean_call_s, calls), locodyn_version.
 
+    On a first run (kernels missing from Numba's cache) it prints :data:`COMPILING_NOTE` on
+    stderr and, with two cores or more, compiles part of the kernels in a worker process
+    (:mod:`locodyn._warmup`); a first call then includes the wait for that worker.
+
     Raises:
         ModelError: M(q) is not positive definite (a massless body on a moving joint).
     """
     rng = np.random.default_rng(seed)
     q = model.random_configuration(rng)
     v, a, tau = (rng.normal(size=model.nv) for _ in range(3))
-    timings = {"crba": _time(lambda: locodyn.crba(model, q), calls)}
-    M = locodyn.crba(model, q)
-    try:
-        np.linalg.cholesky(M)
-    except np.linalg.LinAlgError:
-        raise ModelError(f"model {model.name!r}: the mass matrix M(q) is not positive definite "
-                         f"(a massless body on a moving joint?); forward dynamics is undefined") from None
-    timings["rnea"] = _time(lambda: locodyn.rnea(model, q, v, a), calls)
-    timings["aba"] = _time(lambda: locodyn.aba(model, q, v, tau), calls)
-    timings["forward_kinematics"] = _time(lambda: locodyn.forward_kinematics(model, q), calls)
+    cold = _warmup.missing(RUN_ALGORITHMS)
+    if cold:
+        print(COMPILING_NOTE, file=sys.stderr, flush=True)
+    ours, theirs = _warmup.split(cold) if len(cold) > 1 and (os.cpu_count() or 1) > 1 else (cold, [])
+    with contextlib.ExitStack() as stack:
+        worker = stack.enter_context(_warmup.Worker(theirs)) if theirs else None
+        calls_of = {"crba": lambda: locodyn.crba(model, q), "rnea": lambda: locodyn.rnea(model, q, v, a),
+                    "aba": lambda: locodyn.aba(model, q, v, tau),
+                    "forward_kinematics": lambda: locodyn.forward_kinematics(model, q)}
+        timings = {}
+        # crba first (a singular M stops the run), then this process's kernels, then the worker's
+        order = ["crba"] + [n for n in RUN_ALGORITHMS if n != "crba" and n not in theirs] + \
+            [n for n in RUN_ALGORITHMS if n != "crba" and n in theirs]
+        for name in order:
+            if name in theirs:
+                worker.wait()  # its kernel then loads from the cache (or compiles here if it failed)
+            timings[name] = _time(calls_of[name], calls)
+            if name == "crba":
+                M = locodyn.crba(model, q)
+                try:
+                    np.linalg.cholesky(M)
+                except np.linalg.LinAlgError:
+                    raise ModelError(f"model {model.name!r}: the mass matrix M(q) is not positive definite "
+                                     f"(a massless body on a moving joint?); forward dynamics is undefined") from None
     return {
         "model": model.name,
         "base": model.base,

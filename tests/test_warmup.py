@@ -1,0 +1,106 @@
+"""First-run compilation (locodyn._warmup): the cache look-up, the split between processes, the
+worker that fills Numba's cache, and the note of ``locodyn run``.
+
+A fresh cache is a fresh NUMBA_CACHE_DIR in a subprocess (this process's kernels are already
+compiled or loaded)."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+from locodyn import _warmup, cli
+from locodyn.cli import main
+
+ALL_JOBS = list(_warmup.JOBS)
+
+
+def _python(code: str, cache_dir) -> str:
+    """stdout of ``code`` run by this interpreter with Numba's cache in ``cache_dir``."""
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(cache_dir))
+    return subprocess.run([sys.executable, "-c", code], env=env, check=True, capture_output=True, text=True,
+                          timeout=600).stdout
+
+
+def test_split_balances_the_measured_compile_times():
+    ours, theirs = _warmup.split(ALL_JOBS)
+    assert sorted(ours + theirs) == sorted(ALL_JOBS)
+    assert "aba" in theirs  # the heaviest goes to the worker
+    cost = {j: _warmup.JOBS[j][2] for j in ALL_JOBS}
+    # longest-first greedy on two bins: the larger bin is at most the smaller plus the largest job
+    t_ours, t_theirs = sum(cost[j] for j in ours), sum(cost[j] for j in theirs)
+    assert abs(t_ours - t_theirs) <= max(cost.values())
+    assert _warmup.split([]) == ([], [])
+    assert _warmup.split(["rnea"]) == ([], ["rnea"])
+
+
+def test_a_fresh_cache_misses_every_job_and_a_used_one_none(tmp_path):
+    code = "from locodyn import _warmup; print(_warmup.missing(list(_warmup.JOBS)))"
+    assert _python(code, tmp_path / "fresh").strip() == repr(ALL_JOBS)
+    # this process has called every kernel through the suite's imports or loads them on demand
+    _warmup.compile_jobs(ALL_JOBS)
+    assert _warmup.missing(ALL_JOBS) == []
+
+
+def test_worker_fills_the_cache(tmp_path):
+    cache = tmp_path / "cache"
+    code = ("from locodyn import _warmup\n"
+            "with _warmup.Worker(['forward_kinematics']) as w:\n"
+            "    print(w.wait())\n"
+            "print(_warmup.missing(list(_warmup.JOBS)))")
+    out = _python(code, cache).split("\n")
+    assert out[0] == "True"
+    assert out[1] == repr([j for j in ALL_JOBS if j != "forward_kinematics"])
+    # a new process finds the worker's machine code in the cache
+    check = "from locodyn import _warmup; print(_warmup.is_cached('forward_kinematics'))"
+    assert _python(check, cache).strip() == "True"
+
+
+def test_worker_rejects_unknown_jobs(tmp_path):
+    proc = subprocess.run([sys.executable, "-m", "locodyn._warmup", "crba", "jacobian"], capture_output=True,
+                          text=True, env=dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path)), timeout=600)
+    assert proc.returncode == 1
+    assert "unknown job(s) ['jacobian']" in proc.stderr
+
+
+class _FakeWorker:
+    """Stands for _warmup.Worker: records the jobs and the waits (nothing is compiled)."""
+
+    started: list = []
+
+    def __init__(self, jobs):
+        self.jobs = list(jobs)
+        self.waits = 0
+        _FakeWorker.started.append(self)
+
+    def wait(self):
+        self.waits += 1
+        return True
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return False
+
+
+@pytest.mark.parametrize("cold", [[], ["aba"], ALL_JOBS])
+def test_run_prints_the_note_and_hands_the_heaviest_kernels_to_a_worker(monkeypatch, capsys, tmp_path, cold):
+    monkeypatch.setattr(_warmup, "missing", lambda jobs: [j for j in jobs if j in cold])
+    monkeypatch.setattr(_warmup, "Worker", _FakeWorker)
+    monkeypatch.setattr(os, "cpu_count", lambda: 2)
+    _FakeWorker.started = []
+    assert main(["run", "arm7", "--out", str(tmp_path), "--calls", "2"]) == 0
+    err = capsys.readouterr().err
+    assert (cli.COMPILING_NOTE in err) == bool(cold)
+    if len(cold) > 1:
+        (worker,) = _FakeWorker.started
+        assert worker.jobs == _warmup.split(cold)[1] and worker.waits >= 1
+    else:
+        assert _FakeWorker.started == []  # one kernel or none: nothing to share
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert set(summary["timings"]) == set(cli.RUN_ALGORITHMS)
