@@ -57,7 +57,9 @@ def test_always_singular_joints_warn_at_load_time():
     # a massless body with an inertia behind a prismatic joint: a translation moves mass only
     b = ld.ModelBuilder("slider", base="fixed")
     b.add_base("rail", mass=1.0, inertia=np.eye(3) * 0.1)
-    b.add_body("carriage", parent="rail", joint="prismatic", axis=(1, 0, 0), mass=0.0, inertia=np.eye(3) * 1e-4)
+    with pytest.warns(ld.ModelWarning, match="body 'carriage': massless .* kept as a pure rotational inertia"):
+        b.add_body("carriage", parent="rail", joint="prismatic", axis=(1, 0, 0), mass=0.0,
+                   inertia=np.eye(3) * 1e-4)
     _, caught = _quiet_build(b)
     assert any("joint 'carriage'" in c and "no mass" in c for c in caught), caught
 
