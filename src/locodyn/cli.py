@@ -3,6 +3,9 @@
 ``locodyn info MODEL``   print the tree of a model (bodies, joints, masses, nq, nv, frames);
 ``locodyn run MODEL``    print a summary (mass, nq/nv, condition number of M(q), timings of the
                          algorithms) and write it to ``DIR/summary.json``.
+``locodyn export MODEL --format casadi|c --out DIR``
+                         write the model's equations (CasADi Functions or C code, with a
+                         README) for model-based control (:mod:`locodyn.symbolic.export`).
 
 MODEL is a built-in model name (``locodyn.model.builtin``) or a path to a URDF file. Errors in
 the input (a malformed model, a missing file, an unknown name, a bad argument) print one line
@@ -287,6 +290,24 @@ def _cmd_run(args) -> int:
     return 0
 
 
+# --- export -------------------------------------------------------------------------
+
+
+def _cmd_export(args) -> int:
+    model, _ = resolve_model(args.model, args.base)
+    from locodyn.symbolic.export import export  # imports CasADi: only for this command
+
+    try:
+        result = export(model, args.out, format=args.format, reference=args.reference)
+    except ValueError as err:
+        raise InputError(str(err)) from None
+    print(f"model: {model.name} (base {model.base}, nq {model.nq}, nv {model.nv}, bodies {model.nbodies})")
+    print(f"functions: {', '.join(result.functions)}")
+    print(f"wrote {len(result.files)} files ({args.format}) into {result.folder}")
+    print(f"export time: {result.seconds:.2f} s")
+    return 0
+
+
 # --- entry point ------------------------------------------------------------------------
 
 
@@ -332,6 +353,17 @@ def build_parser() -> argparse.ArgumentParser:
                      help=f"timed calls per algorithm (default: {DEFAULT_CALLS})")
     run.add_argument("--base", choices=("free", "planar", "fixed"), help=base_help)
     run.set_defaults(func=_cmd_run)
+
+    exp = sub.add_parser("export", help="write the model's equations (CasADi Functions or C code) into DIR")
+    exp.add_argument("model", metavar="MODEL", help=model_help)
+    exp.add_argument("--format", choices=("casadi", "c"), required=True,
+                     help="casadi: .casadi files for casadi.Function.load; c: C code with build.sh")
+    exp.add_argument("--out", metavar="DIR", required=True,
+                     help="output folder (created; an existing one must be empty or an earlier export)")
+    exp.add_argument("--reference", choices=("body", "world", "world_aligned", "all"), default="all",
+                     help="frame Jacobian reference(s) (default: all three)")
+    exp.add_argument("--base", choices=("free", "planar", "fixed"), help=base_help)
+    exp.set_defaults(func=_cmd_export)
     return parser
 
 
