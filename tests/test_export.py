@@ -20,8 +20,8 @@ from random_urdf import random_urdf
 
 import locodyn
 from locodyn.cli import main
-from locodyn.symbolic import export as export_module
-from locodyn.symbolic.export import export, library_name
+import locodyn.symbolic.exporter as export_module
+from locodyn.symbolic.exporter import export, library_name
 
 #: exported Functions (loaded back or compiled) vs the numeric core: float64 evaluations of the
 #: same equations, relative to the magnitude
@@ -309,3 +309,19 @@ def test_cli_subprocess_exit_code(tmp_path):
                            str(tmp_path / "o")], capture_output=True, text=True)
     assert proc.returncode == 2 and proc.stderr.startswith("locodyn: error: ") and "Traceback" not in proc.stderr
     assert os.listdir(tmp_path) == []
+
+
+def test_cli_param_overrides_a_builtin_parameter(tmp_path, capsys):
+    assert main(["export", "snake3d", "--param", "n_links=3", "--format", "casadi", "--out", str(tmp_path / "s"),
+                 "--reference", "body"]) == 0
+    assert "bodies 3" in capsys.readouterr().out
+    model = locodyn.load("snake3d", n_links=3)
+    q, v, _, tau = _states(model)[0]
+    assert_close(_np(_loaded(tmp_path / "s", "aba")(q, v, tau)).ravel(), locodyn.aba(model, q, v, tau), EQ_TOL,
+                 "aba n_links=3")
+    for argv, fragment in [(["--param", "n_links=x"], "n_links"), (["--param", "nlinks"], "key=value"),
+                           (["--param", "color=1"], "color")]:
+        assert main(["export", "snake3d", *argv, "--format", "casadi", "--out", str(tmp_path / "o")]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and err[0].startswith("locodyn: error: ") and fragment in err[0]
+    assert sorted(os.listdir(tmp_path)) == ["s"]

@@ -5,7 +5,7 @@
                          algorithms) and write it to ``DIR/summary.json``.
 ``locodyn export MODEL --format casadi|c --out DIR``
                          write the model's equations (CasADi Functions or C code, with a
-                         README) for model-based control (:mod:`locodyn.symbolic.export`).
+                         README) for model-based control (:mod:`locodyn.symbolic.exporter`).
 
 MODEL is a built-in model name (``locodyn.model.builtin``) or a path to a URDF file. Errors in
 the input (a malformed model, a missing file, an unknown name, a bad argument) print one line
@@ -17,6 +17,7 @@ A model that loads with repairs (:class:`locodyn.ModelWarning`) prints one line
 from __future__ import annotations
 
 import argparse
+import ast
 import contextlib
 import json
 import os
@@ -53,21 +54,36 @@ def _is_path(spec: str) -> bool:
     return os.path.exists(spec) or spec.lower().endswith((".urdf", ".xml")) or os.sep in spec
 
 
-def resolve_model(spec: str, base: str | None = None):
+def _param(text: str) -> tuple:
+    """``key=value`` → (key, value): value a Python literal (30, 0.5, (0, 0, -9.81)) or else text."""
+    key, sep, value = text.partition("=")
+    if not sep or not key.strip():
+        raise InputError(f"--param {text!r}: expected key=value")
+    try:
+        parsed = ast.literal_eval(value.strip())
+    except (ValueError, SyntaxError):
+        parsed = value.strip()
+    return key.strip(), parsed
+
+
+def resolve_model(spec: str, base: str | None = None, params=None):
     """(model, label): the built-in model called ``spec`` or the URDF file at path ``spec``.
 
     ``base`` ("free", "planar", "fixed") attaches a URDF model's root link to the world (None:
     "free"); a built-in model keeps its own base, and a different ``base`` is an error.
+    ``params`` ({name: value}) overrides a built-in model's parameters (``locodyn.load``).
     ``label`` names the output folder (the built-in name or the file's stem).
     """
     if _is_path(spec):
+        if params:
+            raise InputError(f"--param applies to built-in models, not to the URDF file {spec!r}")
         model = locodyn.load_urdf(spec, base=base or "free")
         return model, os.path.splitext(os.path.basename(spec))[0] or model.name
     names = sorted(locodyn.available_models())
     if spec not in names:
         raise InputError(f"unknown model {spec!r}: expected a path to a .urdf file or a built-in model name "
                          f"(one of {names})")
-    model = locodyn.load(spec)
+    model = locodyn.load(spec, **(params or {}))
     if base is not None and base != model.base:
         raise InputError(f"--base {base}: the built-in model {spec!r} has a {model.base} base, which it "
                          f"cannot change (--base applies to URDF files)")
@@ -294,8 +310,8 @@ def _cmd_run(args) -> int:
 
 
 def _cmd_export(args) -> int:
-    model, _ = resolve_model(args.model, args.base)
-    from locodyn.symbolic.export import export  # imports CasADi: only for this command
+    model, _ = resolve_model(args.model, args.base, dict(_param(p) for p in args.param))
+    from locodyn.symbolic.exporter import export  # imports CasADi: only for this command
 
     try:
         result = export(model, args.out, format=args.format, reference=args.reference)
@@ -363,6 +379,8 @@ def build_parser() -> argparse.ArgumentParser:
     exp.add_argument("--reference", choices=("body", "world", "world_aligned", "all"), default="all",
                      help="frame Jacobian reference(s) (default: all three)")
     exp.add_argument("--base", choices=("free", "planar", "fixed"), help=base_help)
+    exp.add_argument("--param", metavar="KEY=VALUE", action="append", default=[],
+                     help="a built-in model's parameter, e.g. --param n_links=30 (repeatable)")
     exp.set_defaults(func=_cmd_export)
     return parser
 

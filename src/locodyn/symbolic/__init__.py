@@ -7,7 +7,10 @@ inputs and outputs; nothing is cached (every call builds a fresh graph from the 
   :func:`generalized_gravity` ``q → g``;
 * :func:`crba` ``q → M``; :func:`aba` ``(q, v, tau[, fext]) → a``;
 * :func:`forward_kinematics` ``q → W_H_F`` (4, 4) of one frame; :func:`frame_jacobian`
-  ``q → J`` (6, nv) of one frame.
+  ``q → J`` (6, nv) of one frame;
+* :func:`export` writes a model's equations (M, b, g, rnea, aba, ẋ = f(x, τ) and its
+  Jacobians, frame poses and Jacobians) as ``.casadi`` files or C code, with a README
+  (:mod:`locodyn.symbolic.exporter`).
 
 The recursions are transcriptions, pass for pass, of the Numba kernels of
 :mod:`locodyn.algorithms` (Numba cannot run on SX), on the same packed model data
@@ -32,12 +35,15 @@ except ImportError as err:  # pragma: no cover - casadi is a declared dependency
 
 from locodyn.symbolic.aba import aba
 from locodyn.symbolic.crba import crba
+from locodyn.symbolic.exporter import ExportResult, export
 from locodyn.symbolic.kinematics import forward_kinematics, frame_jacobian
 from locodyn.symbolic.rnea import generalized_gravity, nonlinear_effects, rnea
 
 __all__ = [
+    "ExportResult",
     "aba",
     "crba",
+    "export",
     "forward_kinematics",
     "frame_jacobian",
     "generalized_gravity",
