@@ -141,8 +141,8 @@ def _check_values(model, fun, label):
         assert_close(_np(M(q)), locodyn.crba(model, q), EQ_TOL, f"{label} M")
         assert_close(_np(g(q)).ravel(), locodyn.generalized_gravity(model, q), EQ_TOL, f"{label} g")
         assert_close(_np(nle(q, v)).ravel(), locodyn.nonlinear_effects(model, q, v), EQ_TOL, f"{label} nle")
-        assert_close(_np(b(q, v)).ravel(), locodyn.nonlinear_effects(model, q, v) - locodyn.generalized_gravity(model, q),
-                     EQ_TOL, f"{label} b")
+        coriolis = locodyn.nonlinear_effects(model, q, v) - locodyn.generalized_gravity(model, q)
+        assert_close(_np(b(q, v)).ravel(), coriolis, EQ_TOL, f"{label} b")
         assert_close(_np(rnea(q, v, a)).ravel(), locodyn.rnea(model, q, v, a), EQ_TOL, f"{label} rnea")
         acc = locodyn.aba(model, q, v, tau)
         assert_close(_np(aba(q, v, tau)).ravel(), acc, EQ_TOL, f"{label} aba")

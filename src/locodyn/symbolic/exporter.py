@@ -27,7 +27,8 @@ import casadi as ca
 from locodyn.symbolic import _spatial as sp
 from locodyn.symbolic.aba import aba_expr
 from locodyn.symbolic.crba import crba_expr
-from locodyn.symbolic.kinematics import REFERENCES, _frame_in_world, function_name, state_symbol
+from locodyn.symbolic.kinematics import (REFERENCES, _frame, function_name, local_transforms, state_symbol,
+                                         world_poses)
 from locodyn.symbolic.rnea import rnea_expr
 
 #: the formats :func:`export` writes
@@ -83,9 +84,18 @@ def _frames(model, frames):
     return [model.frame_index(f) for f in frames]
 
 
-def _frame_jacobian_expr(model, q, f, reference):
-    """J (6, nv) of frame f, the expression of :func:`locodyn.symbolic.frame_jacobian`."""
-    bodies, W_R_F, W_p_F, body, W_R_B, W_p_B = _frame_in_world(model, q, f)
+def _frame_in_world_from(model, poses, frame):
+    """(W_R_F, W_p_F, body) of a frame from the bodies' world poses (kinematics._frame_in_world)."""
+    _, body, B_R_F, B_p_F = _frame(model, frame)
+    W_R_B, W_p_B = poses
+    return ca.mtimes(W_R_B[body], B_R_F), W_p_B[body] + ca.mtimes(W_R_B[body], B_p_F), body
+
+
+def _frame_jacobian_expr(model, bodies, poses, f, reference):
+    """(J (6, nv), W_R_F, W_p_F) of frame f, the expressions of
+    :func:`locodyn.symbolic.frame_jacobian`, on world poses computed once for all frames."""
+    W_R_F, W_p_F, body = _frame_in_world_from(model, poses, f)
+    W_R_B, W_p_B = poses
     J = ca.SX(6, model.nv)
     j = body
     while j >= 0:
@@ -120,7 +130,7 @@ def build_functions(model, reference: str = "all", frames=None) -> list[_Spec]:
     if reference not in EXPORT_REFERENCES:
         raise ValueError(f"reference: expected one of {list(EXPORT_REFERENCES)}, found {reference!r}")
     refs = list(REFERENCES) if reference == "all" else [reference]
-    nq, nv, nb = model.nq, model.nv, model.nbodies
+    nq, nv = model.nq, model.nv
     nx = nq + nv
     q, v, a, tau = (state_symbol(n, k) for n, k in (("q", nq), ("v", nv), ("a", nv), ("tau", nv)))
     x = state_symbol("x", nx)
@@ -171,21 +181,23 @@ def build_functions(model, reference: str = "all", frames=None) -> list[_Spec]:
     if len(set(names)) != len(names):  # two frame names that differ only in non-word characters
         names = [f"{n}_{f}" for n, f in zip(names, fr)]
     poses, jacs = [], {r: [] for r in refs}
+    bodies = sp.body_data(model)
+    world = world_poses(bodies, *local_transforms(bodies, q))
     for f in fr:
         for r in refs:
-            J, W_R_F, W_p_F = _frame_jacobian_expr(model, q, f, r)
+            J, W_R_F, W_p_F = _frame_jacobian_expr(model, bodies, world, f, r)
             jacs[r].append(J)
         poses.append(ca.vertcat(ca.horzcat(W_R_F, W_p_F), ca.DM([[0.0, 0.0, 0.0, 1.0]])))
     if fr:
         specs.append(_Spec(ca.Function("frame_poses", [q], poses, ["q"], [f"H_{n}" for n in names]),
                            "pose W_H_F of each frame in the world (homogeneous 4×4: rotation, position in m)",
-                           [qi], [(f"H_{n}", _shape(4, 4), f"frame {model.frame_names[f]!r}") for n, f in zip(names, fr)]))
+                           [qi], [(f"H_{n}", _shape(4, 4), f"frame {model.frame_names[f]!r}")
+                                  for n, f in zip(names, fr)]))
         for r in refs:
             specs.append(_Spec(ca.Function(f"frame_jacobians_{r}", [q], jacs[r], ["q"], [f"J_{n}" for n in names]),
                                f"frame Jacobians, reference {r!r}: the frame twist (linear m/s, angular rad/s) is J v",
                                [qi], [(f"J_{n}", _shape(6, nv), f"frame {model.frame_names[f]!r}")
                                       for n, f in zip(names, fr)]))
-    del nb
     return specs
 
 
@@ -215,7 +227,8 @@ def _conventions(model) -> list[str]:
                   f"* v ({nv}) = [base twist in the **base frame**: (Vx, Vy) m/s, Ω rad/s; joint rates].",
                   "* tau (nv): generalized forces; the first 3 a planar base wrench (Fx, Fy N, torque N m) in "
                   "the base frame, then joint torques/forces.",
-                  "* State x = (q, v), nx = nq + nv. q̇ = T(q) v: (ẋ, ẏ) = R(θ) (Vx, Vy), θ̇ = Ω, joints q̇ = v."]
+                  "* State x = (q, v), nx = nq + nv. q̇ = T(q) v: (ẋ, ẏ) = R(θ) (Vx, Vy), θ̇ = Ω, "
+                  "joints q̇ = v."]
     else:
         lines += [f"* q ({nq}): joint positions (rad or m), fixed base; v ({nv}) = q̇: joint rates; "
                   "tau (nv): joint torques/forces.",
@@ -246,7 +259,9 @@ def _readme(model, specs, fmt, lib, frames) -> str:
                   "default `cc -O2`), then", "", "```python", "import casadi",
                   f"M = casadi.external('M', './lib{lib}.so')", "```", "",
                   "or call the C API directly (see the header: `<name>(arg, res, iw, w, mem)`, with the "
-                  "`<name>_work` sizes and `<name>_sparsity_in/out`).", ""]
+                  "`<name>_work` sizes and `<name>_sparsity_in/out`). The code grows with the model "
+                  "(the Jacobians of f dominate): for a 30-body model, 14 MB of C that `CFLAGS=-O1 sh build.sh` "
+                  "compiles in minutes.", ""]
     lines += _conventions(model)
     if frames:
         lines += ["## Frames", "", "| output suffix | frame | on body | position in body (m) |", "|---|---|---|---|"]
@@ -295,12 +310,7 @@ def _write(folder, model, specs, fmt, frames) -> list[str]:
         gen = ca.CodeGenerator(lib + ".c", {"with_header": True, "with_mem": False})
         for s in specs:
             gen.add(s.function)
-        cwd = os.getcwd()
-        os.chdir(folder)  # CodeGenerator.generate writes into a prefix; keep it inside folder
-        try:
-            gen.generate()
-        finally:
-            os.chdir(cwd)
+        gen.generate(folder + os.sep)  # the prefix: <folder>/<lib>.c and .h
         path = os.path.join(folder, "build.sh")
         with open(path, "w", encoding="utf-8") as fh:
             fh.write(_BUILD_SH.format(lib=lib))
