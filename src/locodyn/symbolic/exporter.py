@@ -221,7 +221,11 @@ def _conventions(model) -> list[str]:
                   "* State x = (q, v), nx = nq + nv. q̇ = T(q) v: ṗ = R(quat) V, "
                   "quaṫ = ½ quat ⊗ (0, Ω) (quaternion kinematics, Hamilton product, with the state's own "
                   "quaternion: the norm of quat is constant along exact solutions; renormalise after each "
-                  "step of a discrete integrator), joints: q̇ = v."]
+                  "step of a discrete integrator), joints: q̇ = v.",
+                  "* `A = ∂f/∂x`: its quaternion columns are derivatives with respect to the four raw "
+                  "entries of quat at the given state (of the normalised map inside M, b, g, aba, and of "
+                  "the linear quaternion kinematics); a linearisation in the nv-dimensional tangent space "
+                  "of the base composes them with T(q)."]
     elif model.base == "planar":
         lines += [f"* q ({nq}) = [x, y (m), θ (rad): the base in the world's xy plane; joint positions].",
                   f"* v ({nv}) = [base twist in the **base frame**: (Vx, Vy) m/s, Ω rad/s; joint rates].",
