@@ -3,6 +3,9 @@
 ``locodyn info MODEL``   print the tree of a model (bodies, joints, masses, nq, nv, frames);
 ``locodyn run MODEL``    print a summary (mass, nq/nv, condition number of M(q), timings of the
                          algorithms) and write it to ``DIR/summary.json``.
+``locodyn export MODEL --format casadi|c --out DIR``
+                         write the model's equations (CasADi Functions or C code, with a
+                         README) for model-based control (:mod:`locodyn.symbolic.exporter`).
 
 MODEL is a built-in model name (``locodyn.model.builtin``) or a path to a URDF file. Errors in
 the input (a malformed model, a missing file, an unknown name, a bad argument) print one line
@@ -14,6 +17,7 @@ A model that loads with repairs (:class:`locodyn.ModelWarning`) prints one line
 from __future__ import annotations
 
 import argparse
+import ast
 import contextlib
 import json
 import os
@@ -50,21 +54,36 @@ def _is_path(spec: str) -> bool:
     return os.path.exists(spec) or spec.lower().endswith((".urdf", ".xml")) or os.sep in spec
 
 
-def resolve_model(spec: str, base: str | None = None):
+def _param(text: str) -> tuple:
+    """``key=value`` → (key, value): value a Python literal (30, 0.5, (0, 0, -9.81)) or else text."""
+    key, sep, value = text.partition("=")
+    if not sep or not key.strip():
+        raise InputError(f"--param {text!r}: expected key=value")
+    try:
+        parsed = ast.literal_eval(value.strip())
+    except (ValueError, SyntaxError):
+        parsed = value.strip()
+    return key.strip(), parsed
+
+
+def resolve_model(spec: str, base: str | None = None, params=None):
     """(model, label): the built-in model called ``spec`` or the URDF file at path ``spec``.
 
     ``base`` ("free", "planar", "fixed") attaches a URDF model's root link to the world (None:
     "free"); a built-in model keeps its own base, and a different ``base`` is an error.
+    ``params`` ({name: value}) overrides a built-in model's parameters (``locodyn.load``).
     ``label`` names the output folder (the built-in name or the file's stem).
     """
     if _is_path(spec):
+        if params:
+            raise InputError(f"--param applies to built-in models, not to the URDF file {spec!r}")
         model = locodyn.load_urdf(spec, base=base or "free")
         return model, os.path.splitext(os.path.basename(spec))[0] or model.name
     names = sorted(locodyn.available_models())
     if spec not in names:
         raise InputError(f"unknown model {spec!r}: expected a path to a .urdf file or a built-in model name "
                          f"(one of {names})")
-    model = locodyn.load(spec)
+    model = locodyn.load(spec, **(params or {}))
     if base is not None and base != model.base:
         raise InputError(f"--base {base}: the built-in model {spec!r} has a {model.base} base, which it "
                          f"cannot change (--base applies to URDF files)")
@@ -287,6 +306,24 @@ def _cmd_run(args) -> int:
     return 0
 
 
+# --- export -------------------------------------------------------------------------
+
+
+def _cmd_export(args) -> int:
+    model, _ = resolve_model(args.model, args.base, dict(_param(p) for p in args.param))
+    from locodyn.symbolic.exporter import export  # imports CasADi: only for this command
+
+    try:
+        result = export(model, args.out, format=args.format, reference=args.reference)
+    except ValueError as err:
+        raise InputError(str(err)) from None
+    print(f"model: {model.name} (base {model.base}, nq {model.nq}, nv {model.nv}, bodies {model.nbodies})")
+    print(f"functions: {', '.join(result.functions)}")
+    print(f"wrote {len(result.files)} files ({args.format}) into {result.folder}")
+    print(f"export time: {result.seconds:.2f} s")
+    return 0
+
+
 # --- entry point ------------------------------------------------------------------------
 
 
@@ -332,6 +369,19 @@ def build_parser() -> argparse.ArgumentParser:
                      help=f"timed calls per algorithm (default: {DEFAULT_CALLS})")
     run.add_argument("--base", choices=("free", "planar", "fixed"), help=base_help)
     run.set_defaults(func=_cmd_run)
+
+    exp = sub.add_parser("export", help="write the model's equations (CasADi Functions or C code) into DIR")
+    exp.add_argument("model", metavar="MODEL", help=model_help)
+    exp.add_argument("--format", choices=("casadi", "c"), required=True,
+                     help="casadi: .casadi files for casadi.Function.load; c: C code with build.sh")
+    exp.add_argument("--out", metavar="DIR", required=True,
+                     help="output folder (created; an existing one must be empty or an earlier export)")
+    exp.add_argument("--reference", choices=("body", "world", "world_aligned", "all"), default="all",
+                     help="frame Jacobian reference(s) (default: all three)")
+    exp.add_argument("--base", choices=("free", "planar", "fixed"), help=base_help)
+    exp.add_argument("--param", metavar="KEY=VALUE", action="append", default=[],
+                     help="a built-in model's parameter, e.g. --param n_links=30 (repeatable)")
+    exp.set_defaults(func=_cmd_export)
     return parser
 
 
