@@ -33,7 +33,7 @@ _TYPE_NAMES = {code: name for name, (code, _, _) in JOINT_TYPES.items()}
 
 
 def _world_quantities(model, q):
-    """Spatial inertias M_i (nb, 6, 6) at the world origin and motion subspaces S_i (6, nv_i)
+    """Spatial inertias M_i (nb, 6, 6) (rigid + added) at the world origin and motion subspaces S_i (6, nv_i)
     in the world frame, (linear, angular) order: M_W = Ad⁻ᵀ M_B Ad⁻¹, S_W = Ad S_B with
     Ad = [[R, p^ R], [0, R]] for the body pose (R, p)."""
     from locodyn.algorithms.kinematics import forward_kinematics  # (the package imports this module)
@@ -47,7 +47,8 @@ def _world_quantities(model, q):
         Ad[:3, 3:] = so3.hat(p) @ R
         Ad[3:, 3:] = R
         Ad_inv = np.linalg.inv(Ad)
-        M_B = spatial_inertia(model.masses[i], model.coms[i], model.inertias[i])
+        # I_rigid + I_added, as the kernels use
+        M_B = spatial_inertia(model.masses[i], model.coms[i], model.inertias[i]) + model.added_inertias[i]
         inertias.append(Ad_inv.T @ M_B @ Ad_inv)
         subspaces.append(Ad @ motion_subspace(int(model.joint_types[i]), model.axes[i]))
     return np.array(inertias), subspaces

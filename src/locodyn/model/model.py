@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from numba import njit
 
-from locodyn.errors import UnknownNameError
+from locodyn.errors import ModelError, UnknownNameError
 from locodyn.lie import se2, se3, so3
 from locodyn.model.geometry import flat_arrays
 from locodyn.model.joints import FREE, JOINT_TYPES, PLANAR, motion_subspace
@@ -21,12 +21,28 @@ I_PARENT, I_TYPE, I_IQ, I_IV, I_NQ, I_NV, I_FLAGS, I_RUN = range(8)
 N_INTS = 8
 #: flag bit: the joint's placement rotation is exactly the identity (the kernels skip the product)
 PLACEMENT_ROTATION_IDENTITY = 1
+#: flag bit: the body carries an added inertia (a nonzero 6×6 block in the kernels' ``added``)
+ADDED_INERTIA = 2
+#: flag bit: the body or a body below it carries an added inertia; on body 0, the root, it says
+#: whether the model has any
+ADDED_INERTIA_BELOW = 4
 # reals[i] = (placement R (9, row-major), placement p (3), axis (3), S (36, 6×6 row-major,
-#             first nv_i columns used), spatial inertia (36), mass (1), CoM (3),
+#             first nv_i columns used), rigid spatial inertia (36), mass (1), CoM (3),
 #             the rigid inertia as 13 numbers [m, h = m c (3), I_o about the body origin (9)])
 R_ROT, R_POS, R_AXIS, R_S, R_INERTIA, R_MASS, R_COM, R_RIGID = 0, 9, 12, 15, 51, 87, 88, 91
 N_RIGID = 13
 N_REALS = R_RIGID + N_RIGID
+# added[i] (the kernels' ``added`` argument, Model.kernel_added) = body i's added inertia as 36
+# numbers (6×6 row-major, symmetric positive semi-definite, body frame, (linear, angular) order;
+# zero unless the ADDED_INERTIA flag is set) — or None for a model without added inertia: the
+# kernels test ``added is None``, which Numba decides when it compiles them (dead-branch
+# pruning), so that the rigid-only specialisation holds no added-inertia code at all
+N_ADDED = 36
+
+#: symmetry of an added inertia: max |A − Aᵀ| ≤ ADDED_SYMMETRY_TOL · max |A| (then symmetrised)
+ADDED_SYMMETRY_TOL = 1e-9
+#: positive semi-definiteness of an added inertia: smallest eigenvalue ≥ −ADDED_PSD_TOL · max |eig|
+ADDED_PSD_TOL = 1e-12
 
 
 def spatial_inertia(mass, com, inertia_com):
@@ -42,6 +58,44 @@ def spatial_inertia(mass, com, inertia_com):
     M[3:, :3] = mass * C
     M[3:, 3:] = np.asarray(inertia_com) - mass * (C @ C)
     return M
+
+
+@njit(cache=True, inline="always")
+def has_added_inertia(ints):
+    """True when a body of the packed model carries an added inertia: the ADDED_INERTIA_BELOW
+    bit of body 0, the root (the kernels' rigid-only specialisations refuse such a model)."""
+    return (ints[0, I_FLAGS] & ADDED_INERTIA_BELOW) != 0
+
+
+def check_added_inertia(value, where: str) -> np.ndarray:
+    """An added inertia as a symmetric (6, 6) float64 array, checked: finite, symmetric to
+    ADDED_SYMMETRY_TOL (then symmetrised exactly), positive semi-definite to ADDED_PSD_TOL.
+
+    The block is in the body frame at the body origin, (linear, angular) order:
+    [[kg, kg m], [kg m, kg m²]]. ``where`` names it in the ModelError raised otherwise.
+    """
+    try:
+        A = np.array(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ModelError(f"{where}: expected a (6, 6) matrix of numbers, found {value!r}") from None
+    if A.shape != (6, 6):
+        raise ModelError(f"{where}: expected a (6, 6) matrix in the body frame, (linear, angular) order, "
+                         f"found shape {A.shape}")
+    if not np.all(np.isfinite(A)):
+        bad = [tuple(int(x) for x in rc) for rc in np.argwhere(~np.isfinite(A))]
+        raise ModelError(f"{where}: entries must be finite, found {A[bad[0]]} at (row, column) {bad}")
+    scale = float(np.max(np.abs(A)))
+    asym = float(np.max(np.abs(A - A.T)))
+    if asym > ADDED_SYMMETRY_TOL * scale:
+        r, c = (int(x) for x in np.unravel_index(np.argmax(np.abs(A - A.T)), A.shape))
+        raise ModelError(f"{where}: must be symmetric, found A[{r}, {c}] = {A[r, c]:.6g} but A[{c}, {r}] = "
+                         f"{A[c, r]:.6g} (max |A − Aᵀ| = {asym:.3g}, tolerance {ADDED_SYMMETRY_TOL:g} × max |A|)")
+    A = 0.5 * (A + A.T)
+    eig = np.linalg.eigvalsh(A)
+    if eig[0] < -ADDED_PSD_TOL * float(np.max(np.abs(eig))):
+        raise ModelError(f"{where}: must be positive semi-definite (a kinetic energy ½ νᵀ A ν ≥ 0), found the "
+                         f"eigenvalue {eig[0]:.6g} (eigenvalues {np.array2string(eig, precision=4)})")
+    return A
 
 
 def _frozen(a, dtype=np.float64):
@@ -78,6 +132,11 @@ class Model:
         frame_names, frame_bodies, frame_rotations, frame_translations: named frames (every body
             has one of its own name, at its origin) and their placement in their body.
         gravity: (3,) m/s² in the world frame.
+        added_inertias: (nb, 6, 6) the added (virtual) inertia of each body, zero by default —
+            a fluid's added mass, symmetric positive semi-definite, not of rigid-body form: in the
+            body frame at the body origin, (linear, angular) order, blocks [[kg, kg m], [kg m,
+            kg m²]]. Every dynamics algorithm uses I_rigid + I_added (see
+            :meth:`with_added_inertia`); set it with that method.
         geometries: tuple of :class:`locodyn.model.geometry.Geometry` — the shapes attached to
             the bodies (collision and visual), each placed in its body's frame (R_BG, p_BG), sizes
             in m; a URDF link merged by a fixed joint brings its shapes to the moving body.
@@ -91,7 +150,9 @@ class Model:
             edges (zeros if the mesh file was not read).
         ints, reals: the packed per-body arrays read by the Numba kernels (layout at the top of
             this module); ``kernel_data`` = (ints, reals, gravity) as handed to them, and
-            ``kernel_tree`` = (ints, reals) for the kernels that need no gravity, and
+            ``kernel_tree`` = (ints, reals) for the kernels that need no gravity;
+            ``kernel_added`` = the added inertias (nb, 36) (6×6 row-major) for the kernels, or
+            None when the model has none; and
             ``matrix_shape`` = (nv, nv), prebuilt for the outputs of the single-state fast paths
             (private).
     """
@@ -116,6 +177,7 @@ class Model:
     frame_translations: np.ndarray
     gravity: np.ndarray
     geometries: tuple = ()
+    added_inertias: np.ndarray | None = None
     nq: int = field(init=False)
     nv: int = field(init=False)
     idx_q: np.ndarray = field(init=False, repr=False)
@@ -124,6 +186,7 @@ class Model:
     reals: np.ndarray = field(init=False, repr=False)
     kernel_data: tuple = field(init=False, repr=False)
     kernel_tree: tuple = field(init=False, repr=False)
+    kernel_added: np.ndarray | None = field(init=False, repr=False)
     matrix_shape: tuple = field(init=False, repr=False)
     geom_bodies: np.ndarray = field(init=False, repr=False)
     geom_kinds: np.ndarray = field(init=False, repr=False)
@@ -143,8 +206,11 @@ class Model:
         idx_v = np.concatenate([[0], np.cumsum(nv_j)[:-1]]).astype(np.int64)
         ints = np.zeros((nb, N_INTS), dtype=np.int64)
         reals = np.zeros((nb, N_REALS))
+        added = self._checked_added_inertias(nb)
         for i in range(nb):
             flags = PLACEMENT_ROTATION_IDENTITY if np.array_equal(self.placement_rotations[i], np.eye(3)) else 0
+            if np.any(added[i] != 0.0):
+                flags |= ADDED_INERTIA | ADDED_INERTIA_BELOW
             par = int(self.parents[i])
             run = ints[par, I_RUN] if par >= 0 and par == i - 1 else i
             ints[i] = (par, self.joint_types[i], idx_q[i], idx_v[i], nq_j[i], nv_j[i], flags, run)
@@ -163,7 +229,12 @@ class Model:
             reals[i, R_RIGID] = self.masses[i]
             reals[i, R_RIGID + 1 : R_RIGID + 4] = self.masses[i] * self.coms[i]
             reals[i, R_RIGID + 4 : R_RIGID + 13] = reals[i, R_INERTIA:R_MASS].reshape(6, 6)[3:, 3:].ravel()
+        # the ADDED_INERTIA_BELOW bit of each body's subtree, leaves to root (parents[i] < i)
+        for i in range(nb - 1, 0, -1):
+            if ints[i, I_FLAGS] & ADDED_INERTIA_BELOW and ints[i, I_PARENT] >= 0:
+                ints[ints[i, I_PARENT], I_FLAGS] |= ADDED_INERTIA_BELOW
         set_ = object.__setattr__
+        set_(self, "added_inertias", _frozen(added))
         set_(self, "geometries", tuple(self.geometries))
         for key, value in flat_arrays(self.geometries, nb, f"model {self.name!r}").items():
             set_(self, key, value)
@@ -176,11 +247,62 @@ class Model:
         gravity = np.array(self.gravity, dtype=np.float64)
         set_(self, "kernel_data", (ints, reals, gravity))
         set_(self, "kernel_tree", (ints, reals))
+        has_added = bool(np.any(added != 0.0))
+        set_(self, "kernel_added", np.ascontiguousarray(added.reshape(nb, N_ADDED)) if has_added else None)
         set_(self, "matrix_shape", (self.nv, self.nv))
         set_(self, "ints", ints.view())
         set_(self, "reals", reals.view())
         self.ints.setflags(write=False)
         self.reals.setflags(write=False)
+
+    def _checked_added_inertias(self, nb) -> np.ndarray:
+        """The added inertias (nb, 6, 6), zeros when none were given, each checked
+        (:func:`check_added_inertia`)."""
+        if self.added_inertias is None:
+            return np.zeros((nb, 6, 6))
+        given = np.asarray(self.added_inertias, dtype=np.float64)
+        if given.shape != (nb, 6, 6):
+            raise ModelError(f"model {self.name!r}: added_inertias must have shape ({nb}, 6, 6), one per body, "
+                             f"found {given.shape}")
+        return np.array([check_added_inertia(given[i], f"model {self.name!r}: added inertia of body "
+                                             f"{self.body_names[i]!r}") for i in range(nb)]).reshape(nb, 6, 6)
+
+    def with_added_inertia(self, added: dict) -> Model:
+        """A new Model whose named bodies carry the given added (virtual) inertias.
+
+        An added inertia A (6, 6) is a symmetric positive semi-definite matrix, not of rigid-body
+        form — typically a fluid's added mass (Kirchhoff, Lamb). It is in the body frame at the
+        body origin, (linear, angular) order, with blocks [[kg, kg m], [kg m, kg m²]]: the
+        body's kinetic energy becomes ½ νᵀ (I_rigid + A) ν for its twist ν = (v, ω) in its frame.
+        Every dynamics algorithm (rnea, nonlinear_effects, crba, aba, locomotion_dynamics,
+        locked_inertia, mechanical_connection, geometric_phase, simulate, kinetic_energy and the
+        symbolic twin) then uses I = I_rigid + A in the body's Newton–Euler (Kirchhoff) equations
+
+            f = I a + ν ×* (I ν)     (the bias −ad*_ν (I ν) of the Poincaré form),
+
+        with a the body's true acceleration: the added mass has no weight (gravity acts on the
+        rigid mass only; buoyancy is a force model) and generalized_gravity is unchanged. The
+        centre of mass, the centroidal momentum and the potential energy stay those of the rigid
+        bodies (the momentum of body + added inertia is μ = 𝕄 η + m ṙ of :func:`locked_inertia`).
+
+        Args:
+            added: {body name: (6, 6) array}. The named bodies get these added inertias (replacing
+                theirs); the others keep theirs. A zero matrix removes a body's added inertia.
+
+        Raises:
+            UnknownNameError: a name that is not a body of the model.
+            ModelError: a matrix that is not (6, 6), not finite, not symmetric (to
+                ADDED_SYMMETRY_TOL) or not positive semi-definite (to ADDED_PSD_TOL); the message
+                names the body and what was found.
+        """
+        if not isinstance(added, dict):
+            raise TypeError(f"with_added_inertia: expected a dict {{body name: (6, 6) array}}, found "
+                            f"{type(added).__name__}")
+        new = np.array(self.added_inertias)
+        for name, value in added.items():
+            i = self.body_index(name)
+            new[i] = check_added_inertia(value, f"model {self.name!r}: added inertia of body {name!r}")
+        return replace(self, added_inertias=new)
 
     # --- sizes and look-ups ---------------------------------------------------------
 
