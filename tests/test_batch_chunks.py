@@ -35,7 +35,7 @@ def test_crba_kernel_writes_every_entry(random_model, rng, base, shape):
     twin = PinocchioTwin(case.text, model)
     q = model.random_configuration(rng)
     M = np.full((model.nv, model.nv), np.nan)
-    assert crba_module.crba_kernel(*model.kernel_tree, q, M)
+    assert crba_module.crba_kernel(*model.kernel_tree, q, M, model.kernel_added)
     _agree(M, twin.crba(q), f"crba {base} {shape}")
 
 
@@ -46,7 +46,7 @@ def test_crba_batch_chunks_cover_the_batch(random_model, rng, chunks):
     twin = PinocchioTwin(case.text, model)
     Q = np.stack([model.random_configuration(rng) for _ in range(BATCH)])
     M = np.full((BATCH, model.nv, model.nv), np.nan)
-    crba_module.crba_batch_kernel(*model.kernel_tree, Q, M, chunks)
+    crba_module.crba_batch_kernel(*model.kernel_tree, Q, M, model.kernel_added, chunks)
     for k in range(BATCH):
         _agree(M[k], twin.crba(Q[k]), f"crba item {k} of {BATCH} in {chunks} chunks")
 
@@ -67,7 +67,7 @@ def test_state_batch_chunks_cover_the_batch(random_model, rng, algorithm, chunks
     V, X = rng.normal(size=(2, BATCH, model.nv))
     F = rng.normal(size=(BATCH, model.nbodies, 6)) if with_fext else np.zeros((0, 0, 6))
     Y = np.full((BATCH, model.nv), np.nan)
-    STATE_KERNELS[algorithm](*model.kernel_data, Q, V, X, F, Y, chunks)
+    STATE_KERNELS[algorithm](*model.kernel_data, Q, V, X, F, Y, model.kernel_added, chunks)
     for k in range(BATCH):
         theirs = getattr(twin, algorithm)(Q[k], V[k], X[k], F[k] if with_fext else None)
         _agree(Y[k], theirs, f"{algorithm} item {k} of {BATCH} in {chunks} chunks (fext: {with_fext})")

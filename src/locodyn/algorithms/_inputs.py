@@ -82,13 +82,15 @@ def sizes_match(ints, q, v):
 # --- calling a kernel without the dispatcher --------------------------------------------------
 
 #: argument types of the single-state fast path: the model's packed arrays (C-contiguous),
-#: then state vectors of any layout, the (0, 6) "no fext" array, a fresh output
+#: then state vectors of any layout, the (0, 6) "no fext" array, a fresh output, and ``added``
+#: None: a model without added inertia, the kernels' specialisation without that code (a model
+#: with some takes the dispatcher, with its (nb, 36) ``Model.kernel_added``)
 _INTS = types.Array(types.int64, 2, "C")
 _REALS = types.Array(types.float64, 2, "C")
 _VEC = types.Array(types.float64, 1, "C")
 _ANY_VEC = types.Array(types.float64, 1, "A")
-STATE_SIGNATURE = (_INTS, _REALS, _VEC, _ANY_VEC, _ANY_VEC, _ANY_VEC, _REALS, _VEC)  # rnea, aba
-CONFIG_SIGNATURE = (_INTS, _REALS, _ANY_VEC, _REALS)  # crba
+STATE_SIGNATURE = (_INTS, _REALS, _VEC, _ANY_VEC, _ANY_VEC, _ANY_VEC, _REALS, _VEC, types.none)  # rnea, aba
+CONFIG_SIGNATURE = (_INTS, _REALS, _ANY_VEC, _REALS, types.none)  # crba
 
 
 class FastCall:

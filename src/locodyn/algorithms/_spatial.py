@@ -246,3 +246,67 @@ def set_rigid_inertia_in_parent(R_all, p_all, i, reals, col, out, k):
     out[k, 4], out[k, 5], out[k, 6] = a00, a01, a02
     out[k, 7], out[k, 8], out[k, 9] = a01, a11, a12
     out[k, 10], out[k, 11], out[k, 12] = a02, a12, a22
+
+
+# --- general (added) inertias as 36 numbers (6×6 row-major, symmetric): a fluid's added mass is
+#     not of rigid-body form, so these take the plain 6×6 products; the kernels call them only for
+#     the bodies flagged ADDED_INERTIA (model.py), and a model without added inertia compiles
+#     without them (its ``added`` is None). Plain calls, not IR-inlined: LLVM inlines them where
+#     it pays, and they are typed once, not once per caller -------------------------------------
+
+
+@njit(cache=True)
+def inertia36_times(A, k, col, x0, x1, x2, x3, x4, x5):
+    """y = A_k x (6 scalars) for the 6×6 A_k = A[k, col : col + 36] (row-major) and x = (x0, …, x5)."""
+    y0 = A[k, col] * x0 + A[k, col + 1] * x1 + A[k, col + 2] * x2 + A[k, col + 3] * x3 + A[k, col + 4] * x4 + A[k, col + 5] * x5
+    y1 = A[k, col + 6] * x0 + A[k, col + 7] * x1 + A[k, col + 8] * x2 + A[k, col + 9] * x3 + A[k, col + 10] * x4 + A[k, col + 11] * x5
+    y2 = A[k, col + 12] * x0 + A[k, col + 13] * x1 + A[k, col + 14] * x2 + A[k, col + 15] * x3 + A[k, col + 16] * x4 + A[k, col + 17] * x5
+    y3 = A[k, col + 18] * x0 + A[k, col + 19] * x1 + A[k, col + 20] * x2 + A[k, col + 21] * x3 + A[k, col + 22] * x4 + A[k, col + 23] * x5
+    y4 = A[k, col + 24] * x0 + A[k, col + 25] * x1 + A[k, col + 26] * x2 + A[k, col + 27] * x3 + A[k, col + 28] * x4 + A[k, col + 29] * x5
+    y5 = A[k, col + 30] * x0 + A[k, col + 31] * x1 + A[k, col + 32] * x2 + A[k, col + 33] * x3 + A[k, col + 34] * x4 + A[k, col + 35] * x5
+    return y0, y1, y2, y3, y4, y5
+
+
+@njit(cache=True)
+def cross_force(n0, n1, n2, n3, n4, n5, g0, g1, g2, g3, g4, g5):
+    """ν ×* g = ad*_ν g = (ω × g_lin, ω × g_ang + v × g_lin) (6 scalars) for ν = (v, ω), g a wrench."""
+    return (n4 * g2 - n5 * g1, n5 * g0 - n3 * g2, n3 * g1 - n4 * g0,
+            n4 * g5 - n5 * g4 + n1 * g2 - n2 * g1, n5 * g3 - n3 * g5 + n2 * g0 - n0 * g2,
+            n3 * g4 - n4 * g3 + n0 * g1 - n1 * g0)
+
+
+@njit(cache=True)
+def set_inertia36_in_parent(R_all, p_all, i, A, ka, ca, out, ko, T):
+    """out[ko, :36] = F A Fᵀ = Ad_{g⁻¹}ᵀ A Ad_{g⁻¹}: the general inertia A = A[ka, ca : ca + 36]
+    (6×6 row-major, symmetric) of a body whose frame is g = (R_all[i], p_all[i]) in the frame of
+    expression, in that frame. F = Ad_{g⁻¹}ᵀ = [[R, 0], [p^ R, R]] maps a wrench there
+    (:func:`add_force_to_parent`); ``T`` (≥ 6, ≥ 6) is scratch.
+
+    Two passes of F, A being symmetric: T = A Fᵀ row by row (row k of A Fᵀ is F A_k, A_k the
+    k-th row of A), then out = F T, whose column c — equal to its row c, out being symmetric — is
+    F applied to column c of T.
+    """
+    R00, R01, R02 = R_all[i, 0, 0], R_all[i, 0, 1], R_all[i, 0, 2]
+    R10, R11, R12 = R_all[i, 1, 0], R_all[i, 1, 1], R_all[i, 1, 2]
+    R20, R21, R22 = R_all[i, 2, 0], R_all[i, 2, 1], R_all[i, 2, 2]
+    p0, p1, p2 = p_all[i, 0], p_all[i, 1], p_all[i, 2]
+    for k in range(6):
+        # T_k = F A_k = (R F_k, p × R F_k + R τ_k)
+        b = ca + 6 * k
+        F0 = R00 * A[ka, b] + R01 * A[ka, b + 1] + R02 * A[ka, b + 2]
+        F1 = R10 * A[ka, b] + R11 * A[ka, b + 1] + R12 * A[ka, b + 2]
+        F2 = R20 * A[ka, b] + R21 * A[ka, b + 1] + R22 * A[ka, b + 2]
+        T[k, 0], T[k, 1], T[k, 2] = F0, F1, F2
+        T[k, 3] = p1 * F2 - p2 * F1 + R00 * A[ka, b + 3] + R01 * A[ka, b + 4] + R02 * A[ka, b + 5]
+        T[k, 4] = p2 * F0 - p0 * F2 + R10 * A[ka, b + 3] + R11 * A[ka, b + 4] + R12 * A[ka, b + 5]
+        T[k, 5] = p0 * F1 - p1 * F0 + R20 * A[ka, b + 3] + R21 * A[ka, b + 4] + R22 * A[ka, b + 5]
+    for c in range(6):
+        # out_c = F T[:, c]
+        F0 = R00 * T[0, c] + R01 * T[1, c] + R02 * T[2, c]
+        F1 = R10 * T[0, c] + R11 * T[1, c] + R12 * T[2, c]
+        F2 = R20 * T[0, c] + R21 * T[1, c] + R22 * T[2, c]
+        b = 6 * c
+        out[ko, b], out[ko, b + 1], out[ko, b + 2] = F0, F1, F2
+        out[ko, b + 3] = p1 * F2 - p2 * F1 + R00 * T[3, c] + R01 * T[4, c] + R02 * T[5, c]
+        out[ko, b + 4] = p2 * F0 - p0 * F2 + R10 * T[3, c] + R11 * T[4, c] + R12 * T[5, c]
+        out[ko, b + 5] = p0 * F1 - p1 * F0 + R20 * T[3, c] + R21 * T[4, c] + R22 * T[5, c]

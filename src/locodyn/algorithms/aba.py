@@ -22,45 +22,50 @@ from locodyn.algorithms._inputs import (
 )
 from locodyn.algorithms.articulated import articulated_into, articulated_kernel, articulated_workspace
 from locodyn.algorithms.singular import is_division_by_zero, singular_error
+from locodyn.model.model import has_added_inertia
 
 
 @njit(cache=True)
-def aba_kernel(ints, reals, gravity, q, v, tau, fext, qdd):
+def aba_kernel(ints, reals, gravity, q, v, tau, fext, qdd, added):
     """Write v̇ (nv,) for one state into ``qdd``; ``fext`` (nb, 6) body-frame wrenches or an
-    empty (0, 6) array. Returns False (computing nothing) when the sizes do not fit the model.
+    empty (0, 6) array; ``added`` the added inertias (nb, 36) or None (``Model.kernel_added``).
+    Returns False (computing nothing) when the sizes do not fit the model, or ``added`` is None
+    for a model that has some.
 
     The articulated-body kernel (:mod:`locodyn.algorithms.articulated`, in the base frame) with
     every joint passive.
     """
     if not (sizes_match(ints, q, v) and tau.shape[0] == v.shape[0] and qdd.shape[0] == v.shape[0]):
         return False
+    if added is None and has_added_inertia(ints):
+        return False
     passive = np.zeros(ints.shape[0], dtype=np.bool_)
     unused = np.empty((0, 6))
-    articulated_kernel(ints, reals, gravity, q, v, tau, tau, passive, fext, qdd, tau, unused, False)
+    articulated_kernel(ints, reals, gravity, q, v, tau, tau, passive, fext, qdd, tau, unused, False, added)
     return True
 
 
 @njit(cache=True)
-def aba_run(ints, reals, gravity, q, v, tau, fext, qdd, start, stop):
+def aba_run(ints, reals, gravity, q, v, tau, fext, qdd, added, start, stop):
     """v̇[k] for the states k, start ≤ k < stop, on one scratch; ``fext`` (batch, nb, 6) or
-    empty (0, 0, 6)."""
-    R_all, rows, IA, rigid = articulated_workspace(ints.shape[0], v.shape[1])
+    empty (0, 0, 6); ``added`` as for :func:`aba_kernel` (the caller checked it)."""
+    R_all, rows, IA, rigid = articulated_workspace(ints.shape[0], v.shape[1], added is not None)
     passive = np.zeros(ints.shape[0], dtype=np.bool_)
     empty = np.zeros((0, 6))
     for k in range(start, stop):
         fk = fext[k] if fext.shape[0] > 0 else empty
         articulated_into(ints, reals, gravity, q[k], v[k], tau[k], tau[k], passive, fk, qdd[k], tau[k],
-                         empty, False, R_all, rows, IA, rigid)
+                         empty, False, R_all, rows, IA, rigid, added)
 
 
 @njit(cache=True, parallel=True)
-def aba_batch_kernel(ints, reals, gravity, q, v, tau, fext, qdd, chunks):
+def aba_batch_kernel(ints, reals, gravity, q, v, tau, fext, qdd, added, chunks):
     """v̇ (batch, nv) for a batch of states, in parallel: ``chunks`` runs of consecutive states
     (:func:`aba_run`; the parallel body stays one call, which keeps its compilation short)."""
     batch = q.shape[0]
     chunks = min(batch, chunks)
     for c in prange(chunks):
-        aba_run(ints, reals, gravity, q, v, tau, fext, qdd, c * batch // chunks, (c + 1) * batch // chunks)
+        aba_run(ints, reals, gravity, q, v, tau, fext, qdd, added, c * batch // chunks, (c + 1) * batch // chunks)
 
 
 _empty = np.empty  # bound once: the fast path is counted in 10 ns steps
@@ -69,6 +74,10 @@ _FAST = FastCall(aba_kernel, STATE_SIGNATURE)
 
 def aba(model, q, v, tau, fext=None) -> np.ndarray:
     """Forward dynamics by the articulated body algorithm, O(n).
+
+    Each body's inertia is I_rigid + I_added (:meth:`~locodyn.Model.with_added_inertia`: a
+    symmetric 6×6 in the body frame, (linear, angular) order, kg, kg m, kg m²), in its
+    Newton–Euler (Kirchhoff) equations f = I a + ν ×* (I ν); gravity acts on the rigid mass only.
 
     Args:
         model: the Model.
@@ -93,7 +102,7 @@ def aba(model, q, v, tau, fext=None) -> np.ndarray:
         qdd = _empty(model.nv)
         ints, reals, gravity = model.kernel_data
         try:
-            if _FAST.fn(ints, reals, gravity, q, v, tau, EMPTY_FEXT, qdd):
+            if _FAST.fn(ints, reals, gravity, q, v, tau, EMPTY_FEXT, qdd, None):
                 return qdd
         except ZeroDivisionError:
             raise singular_error(model, "aba", q) from None
@@ -105,9 +114,9 @@ def aba(model, q, v, tau, fext=None) -> np.ndarray:
     qdd = np.empty(v.shape)
     try:
         if batch is None:
-            aba_kernel(*model.kernel_data, q, v, tau, fext, qdd)
+            aba_kernel(*model.kernel_data, q, v, tau, fext, qdd, model.kernel_added)
         else:
-            aba_batch_kernel(*model.kernel_data, q, v, tau, fext, qdd, batch_chunks())
+            aba_batch_kernel(*model.kernel_data, q, v, tau, fext, qdd, model.kernel_added, batch_chunks())
     except (ZeroDivisionError, SystemError) as err:
         if not is_division_by_zero(err):
             raise

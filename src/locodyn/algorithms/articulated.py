@@ -9,6 +9,13 @@ Every spatial quantity is expressed in one frame, the base frame, as Pinocchio d
 frame: the (articulated) inertias of a subtree then add up with no change of frame, the joint
 columns are S_b = Ad_{g_0,i} S_i with Ṡ_b = ν_i × S_b, and the rounding does not depend on where
 the robot is in the world (the base's own inertia and subspace stay exact).
+
+Each body's inertia is I_rigid + I_added (:meth:`locodyn.Model.with_added_inertia`, a symmetric
+6×6 in the body frame, (linear, angular) order): the body's Newton–Euler (Kirchhoff) equations
+f = I a + ν ×* (I ν) hold for any constant body-frame inertia, so the added one enters I^A and
+p^A like the rigid one, as a plain 6×6 (A_0 = Ad⁻ᵀ A Ad⁻¹ in the base frame), for the bodies
+flagged ADDED_INERTIA only. Gravity enters as the fictitious acceleration (−g_0, 0) of the root;
+the added mass has no weight, so its bias p^A gets A_0 (g_0, 0) back.
 """
 
 import numpy as np
@@ -18,25 +25,79 @@ from locodyn.algorithms._spatial import (
     add_force_to_parent,
     cholesky_into,
     cholesky_solve_in_place,
+    cross_force,
+    inertia36_times,
     motion_to_parent_in_place,
+    set_inertia36_in_parent,
     set_rigid_inertia_in_parent,
     spd_inverse_into,
 )
 from locodyn.algorithms.kinematics import compose_poses_into, local_transforms_into
 from locodyn.model.joints import FREE, REVOLUTE
-from locodyn.model.model import I_IV, I_NV, I_PARENT, I_TYPE, N_RIGID, R_AXIS, R_RIGID, R_S
+from locodyn.model.model import (
+    ADDED_INERTIA,
+    I_FLAGS,
+    I_IV,
+    I_NV,
+    I_PARENT,
+    I_TYPE,
+    N_ADDED,
+    N_RIGID,
+    R_AXIS,
+    R_RIGID,
+    R_S,
+)
 
 
 @njit(cache=True)
-def articulated_workspace(nb, nv):
+def articulated_workspace(nb, nv, added):
     """The scratch arrays of :func:`articulated_into` for nb bodies and nv dofs: rotations
     (2 nb, 3, 3), rows (6 nb + 4 nv + 27, 6), articulated inertias (nb, 6, 6), one rigid-inertia
-    row (1, 13). About 40 ns each to allocate here: a batch allocates them once per chunk."""
+    row (1, 13) — with ``added`` True (the model has added inertias), rows (6 nb + 4 nv + 33, 6)
+    and two inertia rows (2, 36): a rigid inertia (the first 13 entries of row 0) and an added
+    one in the base frame (row 1, 6×6 row-major). About 40 ns each to allocate here: a batch
+    allocates them once per chunk."""
+    if added:
+        return np.empty((2 * nb, 3, 3)), np.empty((6 * nb + 4 * nv + 33, 6)), np.empty((nb, 6, 6)), np.empty((2, N_ADDED))
     return np.empty((2 * nb, 3, 3)), np.empty((6 * nb + 4 * nv + 27, 6)), np.empty((nb, 6, 6)), np.empty((1, N_RIGID))
 
 
 @njit(cache=True)
-def articulated_kernel(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext, qdd, tau, wrenches, outputs):
+def add_added_inertias(ints, added, B0_R_B, B0_p_B, nu, g00, g01, g02, IA, pA, A0, T):
+    """I^A_i += A_0,i and p^A_i += ν_i ×* (A_0,i ν_i) + A_0,i (g_0, 0) for each body i with an
+    added inertia A_i (added[i] (36,), 6×6 row-major, body frame), A_0,i = Ad⁻ᵀ A_i Ad⁻¹ its expression in
+    the base frame B0 (the body at (B0_R_B[i], B0_p_B[i])), ν_i the body's twist in B0 and g_0 =
+    (g00, g01, g02) the gravity in B0.
+
+    Pass 1 of :func:`articulated_into` with I = I_rigid + A, by linearity in I: I^A_i = I_i and
+    p^A_i = ν_i ×* (I_i ν_i) − f_ext,i take the added inertia's part. The accelerations of the
+    kernel hold the fictitious root acceleration (−g_0, 0); the added mass has no weight, so its
+    bias gets A_0,i (g_0, 0) back. Scratch: ``A0`` (≥ 2, 36), whose row 1 receives A_0,i (6×6
+    row-major), and ``T`` (≥ 6, 6). A pass of its own, after the rigid pass 1, which it leaves as
+    it was; a rigid-only model (``added`` None) compiles without it.
+    """
+    for i in range(ints.shape[0]):
+        if not ints[i, I_FLAGS] & ADDED_INERTIA:
+            continue
+        set_inertia36_in_parent(B0_R_B, B0_p_B, i, added, i, 0, A0, 1, T)
+        for r in range(6):
+            for c in range(6):
+                IA[i, r, c] += A0[1, 6 * r + c]
+        n0, n1, n2, n3, n4, n5 = nu[i, 0], nu[i, 1], nu[i, 2], nu[i, 3], nu[i, 4], nu[i, 5]
+        # y = A_0 ν,  z = A_0 (g_0, 0),  p^A += ν ×* y + z
+        y0, y1, y2, y3, y4, y5 = inertia36_times(A0, 1, 0, n0, n1, n2, n3, n4, n5)
+        z0, z1, z2, z3, z4, z5 = inertia36_times(A0, 1, 0, g00, g01, g02, 0.0, 0.0, 0.0)
+        x0, x1, x2, x3, x4, x5 = cross_force(n0, n1, n2, n3, n4, n5, y0, y1, y2, y3, y4, y5)
+        pA[i, 0] += x0 + z0
+        pA[i, 1] += x1 + z1
+        pA[i, 2] += x2 + z2
+        pA[i, 3] += x3 + z3
+        pA[i, 4] += x4 + z4
+        pA[i, 5] += x5 + z5
+
+
+@njit(cache=True)
+def articulated_kernel(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext, qdd, tau, wrenches, outputs, added):
     """Hybrid dynamics of one state, in the base frame.
 
     Args:
@@ -46,16 +107,19 @@ def articulated_kernel(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext
         qdd: (nv,) out — v̇ (imposed entries copied).
         outputs: when True, also write τ (nv,) into ``tau`` (passive entries copied) and the joint
             wrenches (nb, 6) — what the parent exerts on body i, in body i's frame — into ``wrenches``.
+        added: the added inertias (nb, 36) (``Model.kernel_added``), or None for a model without
+            added inertia (compiled without that code); the caller passes the model's.
     """
-    R_all, rows, IA, rigid = articulated_workspace(ints.shape[0], v.shape[0])
+    R_all, rows, IA, rigid = articulated_workspace(ints.shape[0], v.shape[0], added is not None)
     articulated_into(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext, qdd, tau, wrenches, outputs,
-                     R_all, rows, IA, rigid)
+                     R_all, rows, IA, rigid, added)
 
 
 @njit(cache=True, inline="always")
 def articulated_into(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext, qdd, tau, wrenches, outputs,
-                     R_all, rows, IA, rigid):
-    """:func:`articulated_kernel` on the scratch arrays of :func:`articulated_workspace`."""
+                     R_all, rows, IA, rigid, added):
+    """:func:`articulated_kernel` on the scratch arrays of :func:`articulated_workspace`; with
+    ``added`` None, Numba compiles it without the added-inertia pass (decided at compile time)."""
     nb = ints.shape[0]
     nv = v.shape[0]
     # the scratch carved by leading-axis slices (free views that stay C-contiguous): local and
@@ -71,6 +135,7 @@ def articulated_into(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext, 
     o += 4 * nv
     D, UDinv = rows[o : o + 6], rows[o + 6 : o + 12]
     vJ, h, fb = rows[o + 12], rows[o + 13], rows[o + 14]  # rows o + 15 … o + 26: Cholesky scratch
+    # with added inertias, rows o + 27 … o + 32: the 6×6 scratch of their change of frame
     local_transforms_into(ints, reals, q, P_R_B, P_p_B)
     # poses in the base frame (the base at the identity), gravity g_0 = R_0ᵀ g in it
     R0 = P_R_B[0]
@@ -80,7 +145,8 @@ def articulated_into(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext, 
     compose_poses_into(ints, P_R_B, P_p_B, True, B0_R_B, B0_p_B)
     has_fext = fext.shape[0] > 0
     # pass 1: S_b = Ad S (revolute: (p × R a, R a)), ν_i = ν_λ + S_b q̇, c_i = ν_i × S_b q̇,
-    #         I^A_i = I_i, p^A_i = ν_i ×* I_i ν_i − f_ext,i   (Featherstone eq. 7.34–7.37)
+    #         I^A_i = I_i, p^A_i = ν_i ×* I_i ν_i − f_ext,i   (Featherstone eq. 7.34–7.37),
+    #         here with the rigid inertias; the added ones follow (:func:`add_added_inertias`)
     for i in range(nb):
         iv = ints[i, I_IV]
         nvi = ints[i, I_NV]
@@ -156,6 +222,9 @@ def articulated_into(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext, 
             add_force_to_parent(B0_R_B[i], B0_p_B[i], fext[i], fb)
             for r in range(6):
                 pA[i, r] -= fb[r]
+    # added inertias: I^A_i += A_0,i,  p^A_i += ν_i ×* (A_0,i ν_i) + A_0,i (g_0, 0)   (I = I_rigid + I_added)
+    if added is not None:
+        add_added_inertias(ints, added, B0_R_B, B0_p_B, nu, g00, g01, g02, IA, pA, rigid, rows[o + 27 :])
     # pass 2 (leaves to root), no change of frame between a body and its parent:
     #   imposed: I^A_λ += I^A,  p^A_λ += p^A + I^A (c + S_b q̈)                  (locked subtree)
     #   passive: U = I^A S_b, D = S_bᵀ U, u = τ − S_bᵀ p^A,

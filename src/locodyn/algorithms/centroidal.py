@@ -1,13 +1,20 @@
-"""Centre of mass, centroidal momentum, kinetic and potential energy."""
+"""Centre of mass, centroidal momentum, kinetic and potential energy.
+
+Added inertias (:meth:`locodyn.Model.with_added_inertia`): the kinetic energy includes them,
+T = ½ Σ ν_iᵀ (I_rigid,i + I_added,i) ν_i = ½ vᵀ M v, the energy the dynamics conserves in void.
+The centre of mass, the centroidal momentum (and its matrix) and the potential energy are those
+of the rigid bodies only: an added mass has no position and no weight. The momentum of body +
+added inertia is the base rows of M v, μ = 𝕄 η + m ṙ (:func:`locodyn.locked_inertia`).
+"""
 
 import numpy as np
 from numba import njit, prange
 
 from locodyn.algorithms._inputs import as_state, batch_size
-from locodyn.algorithms._spatial import add_force_to_parent, rigid_inertia_apply
+from locodyn.algorithms._spatial import add_force_to_parent, inertia36_times, rigid_inertia_apply
 from locodyn.algorithms.crba import composite_rigid_inertias
 from locodyn.algorithms.kinematics import body_twists, local_transforms, world_poses
-from locodyn.model.model import I_IV, I_NV, N_RIGID, R_COM, R_MASS, R_RIGID, R_S
+from locodyn.model.model import ADDED_INERTIA, I_FLAGS, I_IV, I_NV, N_RIGID, R_COM, R_MASS, R_RIGID, R_S
 
 
 @njit(cache=True)
@@ -35,7 +42,7 @@ def com_kernel(ints, reals, q):
 @njit(cache=True)
 def centroidal_kernel(ints, reals, q, v, nv):
     """(h_G (6,), A_G (6, nv)): centroidal momentum (linear, angular about the CoM, world axes)
-    and its matrix, h_G = A_G v.
+    and its matrix, h_G = A_G v, of the rigid bodies (added inertias left out).
 
     Column block of joint i: the momentum I^c_i S_i of the subtree it moves, carried to the
     world (Ad_{g_W,i}⁻ᵀ) and shifted to the CoM: σ_G = σ_O − c × p (Orin & Goswami 2008).
@@ -68,8 +75,9 @@ def centroidal_kernel(ints, reals, q, v, nv):
 
 
 @njit(cache=True)
-def kinetic_energy_kernel(ints, reals, q, v):
-    """T = ½ Σ ν_iᵀ I_i ν_i (J)."""
+def kinetic_energy_kernel(ints, reals, q, v, added):
+    """T = ½ Σ ν_iᵀ I_i ν_i (J), I_i = I_rigid + I_added in the body frame; ``added`` the added
+    inertias (nb, 36) or None for a model without (``Model.kernel_added``)."""
     P_R_B, P_p_B = local_transforms(ints, reals, q)
     nu = body_twists(ints, reals, P_R_B, P_p_B, v)
     h = np.empty(6)
@@ -78,6 +86,14 @@ def kinetic_energy_kernel(ints, reals, q, v):
         rigid_inertia_apply(reals[i, R_RIGID : R_RIGID + N_RIGID], nu[i], h)
         for r in range(6):
             T += 0.5 * nu[i, r] * h[r]
+    if added is None:
+        return T
+    for i in range(ints.shape[0]):
+        if ints[i, I_FLAGS] & ADDED_INERTIA:
+            # + ½ νᵀ A ν
+            n0, n1, n2, n3, n4, n5 = nu[i, 0], nu[i, 1], nu[i, 2], nu[i, 3], nu[i, 4], nu[i, 5]
+            a0, a1, a2, a3, a4, a5 = inertia36_times(added, i, 0, n0, n1, n2, n3, n4, n5)
+            T += 0.5 * (n0 * a0 + n1 * a1 + n2 * a2 + n3 * a3 + n4 * a4 + n5 * a5)
     return T
 
 
@@ -113,10 +129,10 @@ def _centroidal_batch(ints, reals, q, v, nv):
 
 
 @njit(cache=True, parallel=True)
-def _kinetic_batch(ints, reals, q, v):
+def _kinetic_batch(ints, reals, q, v, added):
     out = np.empty(q.shape[0])
     for k in prange(q.shape[0]):
-        out[k] = kinetic_energy_kernel(ints, reals, q[k], v[k])
+        out[k] = kinetic_energy_kernel(ints, reals, q[k], v[k], added)
     return out
 
 
@@ -129,7 +145,8 @@ def _potential_batch(ints, reals, gravity, q):
 
 
 def center_of_mass(model, q) -> np.ndarray:
-    """Position of the centre of mass (3,) in the world (m); (batch, 3) for a batch of q."""
+    """Position of the centre of mass (3,) in the world (m) of the rigid masses (an added inertia
+    has no position); (batch, 3) for a batch of q."""
     q = as_state(model, "q", q, model.nq)
     if batch_size(q) is None:
         return com_kernel(*model.kernel_data[:2], q)
@@ -138,13 +155,16 @@ def center_of_mass(model, q) -> np.ndarray:
 
 def centroidal_momentum(model, q, v) -> np.ndarray:
     """Centroidal momentum h_G (6,): linear momentum (kg m/s) and angular momentum about the
-    centre of mass (kg m²/s), in world axes; (batch, 6) for a batch."""
+    centre of mass (kg m²/s), in world axes, of the rigid bodies only (added inertias left out:
+    the momentum of body + added inertia is μ = 𝕄 η + m ṙ of :func:`locodyn.locked_inertia`,
+    the base rows of M v); (batch, 6) for a batch."""
     return centroidal_momentum_matrix(model, q, v)[0]
 
 
 def centroidal_momentum_matrix(model, q, v=None):
     """(h_G, A_G): the centroidal momentum (6,) and its matrix A_G (6, nv) with h_G = A_G v
-    (world axes, angular part about the CoM). With ``v=None``, h_G is zero. Batches: (batch, 6),
+    (world axes, angular part about the CoM), of the rigid bodies only (see
+    :func:`centroidal_momentum`). With ``v=None``, h_G is zero. Batches: (batch, 6),
     (batch, 6, nv)."""
     q = as_state(model, "q", q, model.nq)
     batch = batch_size(q)
@@ -155,18 +175,20 @@ def centroidal_momentum_matrix(model, q, v=None):
 
 
 def kinetic_energy(model, q, v):
-    """Kinetic energy T = ½ vᵀ M(q) v (J), computed body by body in O(n); (batch,) for a batch."""
+    """Kinetic energy T = ½ vᵀ M(q) v (J), computed body by body in O(n): T = ½ Σ ν_iᵀ (I_rigid,i +
+    I_added,i) ν_i, with the added inertias (body frame, (linear, angular) order, kg, kg m, kg m²;
+    :meth:`~locodyn.Model.with_added_inertia`); (batch,) for a batch."""
     q = as_state(model, "q", q, model.nq)
     batch = batch_size(q)
     v = as_state(model, "v", v, model.nv, batch)
     if batch is None:
-        return kinetic_energy_kernel(*model.kernel_data[:2], q, v)
-    return _kinetic_batch(*model.kernel_data[:2], q, v)
+        return kinetic_energy_kernel(*model.kernel_data[:2], q, v, model.kernel_added)
+    return _kinetic_batch(*model.kernel_data[:2], q, v, model.kernel_added)
 
 
 def potential_energy(model, q):
-    """Gravitational potential energy U = −Σ m_i g · c_i (J), zero at the world origin;
-    (batch,) for a batch."""
+    """Gravitational potential energy U = −Σ m_i g · c_i (J) of the rigid masses (an added
+    inertia has no weight), zero at the world origin; (batch,) for a batch."""
     q = as_state(model, "q", q, model.nq)
     if batch_size(q) is None:
         return potential_energy_kernel(*model.kernel_data, q)

@@ -16,6 +16,10 @@ invariance), so they are computed with the base at the identity. A closed loop i
 gives a net displacement on G, the *geometric phase* (Hatton & Choset 2011): zero for a one-dof
 reciprocal gait (scallop theorem), and for a small loop ≈ area × the curvature of 𝒜.
 
+Added inertias (:meth:`locodyn.Model.with_added_inertia`: symmetric 6×6 per body, body frame,
+(linear, angular) order) are part of 𝕄 and m: every body's inertia is I_rigid + I_added, so μ is
+the momentum of the bodies and of their added (fluid) inertia together, conserved in void.
+
 Frames and units: η = (V, Ω) is the base twist in the base frame (m/s, rad/s), ordered
 (linear, angular); for a planar base η = (Vx, Vy, Ω) and 𝕄, m, 𝒜 keep the base's three rows.
 𝕄 is in kg, kg m, kg m² by block, m in kg m or kg m² per joint unit, 𝒜 in m/rad, 1 (rad/rad), ….
@@ -45,15 +49,16 @@ PATH_FD_STEP = 1e-3
 
 
 @njit(cache=True)
-def locked_inertia_kernel(ints, reals, q, ML, mc):
-    """Write 𝕄 (nvb, nvb) into ``ML`` and m (nvb, nv − nvb) into ``mc`` for one configuration.
+def locked_inertia_kernel(ints, reals, q, ML, mc, added):
+    """Write 𝕄 (nvb, nvb) into ``ML`` and m (nvb, nv − nvb) into ``mc`` for one configuration;
+    ``added`` the added inertias (nb, 36) or None (``Model.kernel_added``).
 
     O(n): composite inertias I^c_i (leaf to root), base-relative poses g_0i (root to leaf), then
     each joint column F = I^c_i S_i carried to the base frame in one step; M is never formed.
     """
     nb = ints.shape[0]
     P_R_B, P_p_B = local_transforms(ints, reals, q)
-    Ic = composite_inertias(ints, reals, P_R_B, P_p_B)
+    Ic = composite_inertias(ints, reals, P_R_B, P_p_B, added)
     nvb = ints[0, I_NV]
     # g_0i = g_0λ g_λi, with g_00 = identity (the base pose never enters)
     B_R = np.empty((nb, 3, 3))
@@ -97,12 +102,12 @@ def locked_inertia_kernel(ints, reals, q, ML, mc):
 
 
 @njit(cache=True)
-def connection_kernel(ints, reals, q, A):
+def connection_kernel(ints, reals, q, A, added):
     """Write 𝒜 = 𝕄⁻¹ m (nvb, nv − nvb) into ``A`` for one configuration (𝕄 by Cholesky)."""
     nvb = ints[0, I_NV]
     ML = np.empty((6, 6))
     mc = np.empty((nvb, A.shape[1]))
-    locked_inertia_kernel(ints, reals, q, ML, mc)
+    locked_inertia_kernel(ints, reals, q, ML, mc, added)
     Minv = np.empty((6, 6))
     spd_inverse(ML, nvb, Minv)
     for a in range(nvb):
@@ -114,15 +119,15 @@ def connection_kernel(ints, reals, q, A):
 
 
 @njit(cache=True, parallel=True)
-def _locked_batch(ints, reals, q, ML, mc):
+def _locked_batch(ints, reals, q, ML, mc, added):
     for k in prange(q.shape[0]):
-        locked_inertia_kernel(ints, reals, q[k], ML[k], mc[k])
+        locked_inertia_kernel(ints, reals, q[k], ML[k], mc[k], added)
 
 
 @njit(cache=True, parallel=True)
-def _connection_batch(ints, reals, q, A):
+def _connection_batch(ints, reals, q, A, added):
     for k in prange(q.shape[0]):
-        connection_kernel(ints, reals, q[k], A[k])
+        connection_kernel(ints, reals, q[k], A[k], added)
 
 
 @njit(cache=True)
@@ -190,6 +195,8 @@ def locked_inertia(model, r):
 
     The system's momentum at the base origin, in the base frame, is μ = 𝕄 η + m ṙ (linear N s,
     angular N m s), for η the base twist in the base frame. Independent of the base pose g.
+    Each body's inertia is I_rigid + I_added (:meth:`~locodyn.Model.with_added_inertia`, body
+    frame, (linear, angular) order, kg, kg m, kg m²): μ is the momentum of body + added inertia.
 
     Args:
         model: a Model with a free or planar base.
@@ -205,9 +212,9 @@ def locked_inertia(model, r):
     ML = np.empty(q.shape[:-1] + (6, 6))
     mc = np.empty(q.shape[:-1] + (nvb, nj))
     if q.ndim == 1:
-        locked_inertia_kernel(*model.kernel_data[:2], q, ML, mc)
+        locked_inertia_kernel(*model.kernel_data[:2], q, ML, mc, model.kernel_added)
     else:
-        _locked_batch(*model.kernel_data[:2], q, ML, mc)
+        _locked_batch(*model.kernel_data[:2], q, ML, mc, model.kernel_added)
     return np.ascontiguousarray(ML[..., :nvb, :nvb]), mc
 
 
@@ -215,7 +222,8 @@ def mechanical_connection(model, r) -> np.ndarray:
     """The mechanical connection 𝒜(r) = 𝕄⁻¹(r) m(r): at zero momentum, η = −𝒜(r) ṙ.
 
     η = (V, Ω) is the base twist in the base frame (m/s, rad/s); ṙ the joint rates. Computed in
-    O(n) from the composite inertias (:func:`locked_inertia`), never forming M.
+    O(n) from the composite inertias (:func:`locked_inertia`, rigid + added inertias), never
+    forming M.
 
     Args:
         model: a Model with a free or planar base.
@@ -228,9 +236,9 @@ def mechanical_connection(model, r) -> np.ndarray:
     q = _shape_configurations(model, r)
     A = np.empty(q.shape[:-1] + (model.nv_base, model.nv - model.nv_base))
     if q.ndim == 1:
-        connection_kernel(*model.kernel_data[:2], q, A)
+        connection_kernel(*model.kernel_data[:2], q, A, model.kernel_added)
     else:
-        _connection_batch(*model.kernel_data[:2], q, A)
+        _connection_batch(*model.kernel_data[:2], q, A, model.kernel_added)
     return A
 
 
@@ -335,7 +343,8 @@ def geometric_phase(model, gait_loop, *, period=None, steps=2000) -> GeometricPh
 
     Args:
         model: a Model with a free or planar base (no gravity or external force is assumed;
-            the model's own gravity is not read).
+            the model's own gravity is not read); its added inertias are part of the
+            connection (:func:`mechanical_connection`).
         gait_loop: a :class:`locodyn.gaits.Gait` driving every joint (named joints are matched
             to the model's, unnamed ones taken in model order), integrated over t ∈ [0, T]
             with its exact ṙ; or a callable ``s -> r(s)`` (nq − nq_base,) on s ∈ [0, 1],

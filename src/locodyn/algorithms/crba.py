@@ -2,17 +2,43 @@
 
 Featherstone (2008), Table 6.2: composite inertias I^c_i accumulated leaf to root, then each
 column block F = I^c_i S_i projected on the support chain — here in world coordinates, where
-both steps are sums and dot products (see :func:`crba_kernel`).
+both steps are sums and dot products (see :func:`crba_kernel`). With added inertias
+(:meth:`locodyn.Model.with_added_inertia`), M is that of I_rigid + I_added: linear in the
+inertias, it is the rigid CRBA plus the same fill on the added inertias' composites.
 """
 
 import numpy as np
 from numba import njit, prange, uint64
 
 from locodyn.algorithms._inputs import CONFIG_SIGNATURE, F64, ND, FastCall, as_state, batch_chunks, batch_size
-from locodyn.algorithms._spatial import CONTRACT, add_rigid_inertia_to_parent, motion_to_parent_in_place, set_rigid_inertia_in_parent
+from locodyn.algorithms._spatial import (
+    CONTRACT,
+    add_rigid_inertia_to_parent,
+    inertia36_times,
+    motion_to_parent_in_place,
+    set_inertia36_in_parent,
+    set_rigid_inertia_in_parent,
+)
 from locodyn.algorithms.kinematics import compose_poses_inline, local_transforms_inline
 from locodyn.model.joints import REVOLUTE
-from locodyn.model.model import I_IQ, I_IV, I_NQ, I_NV, I_PARENT, I_RUN, I_TYPE, N_RIGID, R_AXIS, R_RIGID, R_S
+from locodyn.model.model import (
+    ADDED_INERTIA,
+    ADDED_INERTIA_BELOW,
+    I_FLAGS,
+    I_IQ,
+    I_IV,
+    I_NQ,
+    I_NV,
+    I_PARENT,
+    I_RUN,
+    I_TYPE,
+    N_ADDED,
+    N_RIGID,
+    R_AXIS,
+    R_RIGID,
+    R_S,
+    has_added_inertia,
+)
 
 
 @njit(cache=True)
@@ -36,9 +62,33 @@ def composite_rigid_inertias(ints, reals, P_R_B, P_p_B):
 
 
 @njit(cache=True)
-def composite_inertias(ints, reals, P_R_B, P_p_B):
-    """I^c (nb, 6, 6): the composite inertias of :func:`composite_rigid_inertias` as spatial
-    inertia matrices [[m 1, −h^], [h^, I_o]] ((linear, angular) ordering, body frames)."""
+def composite_added_inertias(ints, added, P_R_B, P_p_B):
+    """A^c (nb, 36): the added inertias ``added`` (nb, 36) of each subtree, in that body's frame,
+    as 6×6 row-major (zero for a body without one below it): A^c_λ += X_iᵀ A^c_i X_i
+    (Featherstone eq. 6.19 with a general symmetric inertia)."""
+    nb = ints.shape[0]
+    Ac = np.zeros((nb, N_ADDED))
+    out = np.empty((1, N_ADDED))
+    T = np.empty((6, 6))
+    for i in range(nb):
+        if ints[i, I_FLAGS] & ADDED_INERTIA:
+            for k in range(N_ADDED):
+                Ac[i, k] = added[i, k]
+    for i in range(nb - 1, 0, -1):
+        par = ints[i, I_PARENT]
+        if par >= 0 and ints[i, I_FLAGS] & ADDED_INERTIA_BELOW:
+            set_inertia36_in_parent(P_R_B, P_p_B, i, Ac, i, 0, out, 0, T)
+            for k in range(N_ADDED):
+                Ac[par, k] += out[0, k]
+    return Ac
+
+
+@njit(cache=True)
+def composite_inertias(ints, reals, P_R_B, P_p_B, added):
+    """I^c (nb, 6, 6): the composite inertias of the subtrees, rigid + added, in the body frames
+    ((linear, angular) ordering): those of :func:`composite_rigid_inertias` as spatial inertia
+    matrices [[m 1, −h^], [h^, I_o]], plus :func:`composite_added_inertias` of ``added``
+    (nb, 36), or None for a model without added inertia."""
     rows = composite_rigid_inertias(ints, reals, P_R_B, P_p_B)
     nb = ints.shape[0]
     Ic = np.zeros((nb, 6, 6))
@@ -54,33 +104,47 @@ def composite_inertias(ints, reals, P_R_B, P_p_B):
         for r in range(3):
             for c in range(3):
                 Ic[i, r, 3 + c] = Ic[i, 3 + c, r]
+    if added is not None:
+        Ac = composite_added_inertias(ints, added, P_R_B, P_p_B)
+        for i in range(nb):
+            for r in range(6):
+                for c in range(6):
+                    Ic[i, r, c] += Ac[i, 6 * r + c]
     return Ic
 
 
 @njit(cache=True)
-def crba_workspace(nb, nv):
-    """The two scratch arrays of :func:`crba_into` for nb bodies and nv dofs (about 40 ns each
-    to allocate here, so a batch allocates them once per chunk, not per configuration)."""
-    return np.empty((2 * nb, 3, 3)), np.empty((3 * nb + nv, N_RIGID))
+def crba_workspace(nb, nv, added):
+    """The two scratch arrays of :func:`crba_into` for nb bodies and nv dofs: rotations
+    (2 nb, 3, 3) and rows (3 nb + nv, 13) — with ``added`` True (the model has added inertias),
+    rows (4 nb + nv + 6, 36), room for their composites and a 6×6 scratch (about 40 ns each to
+    allocate here, so a batch allocates them once per chunk, not per configuration)."""
+    extra, width = (nb + 6, N_ADDED) if added else (0, N_RIGID)
+    return np.empty((2 * nb, 3, 3)), np.empty((3 * nb + nv + extra, width))
 
 
 @njit(cache=True, fastmath=CONTRACT)
-def crba_kernel(ints, reals, q, M):
-    """Write M (nv, nv), symmetric positive definite, for one configuration into ``M``; returns
-    False (computing nothing) when q or M do not fit the model."""
+def crba_kernel(ints, reals, q, M, added):
+    """Write M (nv, nv), symmetric positive definite, for one configuration into ``M``, with
+    ``added`` the added inertias (nb, 36) or None (``Model.kernel_added``); returns False
+    (computing nothing) when q or M do not fit the model, or ``added`` is None for a model that
+    has some."""
     last = ints.shape[0] - 1
     if not (q.shape[0] == ints[last, I_IQ] + ints[last, I_NQ]
             and M.shape[0] == ints[last, I_IV] + ints[last, I_NV] == M.shape[1]):
         return False
-    R_all, rows = crba_workspace(ints.shape[0], M.shape[0])
-    crba_into(ints, reals, q, M, R_all, rows)
+    if added is None and has_added_inertia(ints):
+        return False
+    R_all, rows = crba_workspace(ints.shape[0], M.shape[0], added is not None)
+    crba_into(ints, reals, q, M, R_all, rows, added)
     return True
 
 
 @njit(cache=True, inline="always")
-def crba_into(ints, reals, q, M, R_all, rows):
+def crba_into(ints, reals, q, M, R_all, rows, added):
     """Write M (nv, nv) for one configuration q (nq,) that fits the model, using the scratch
-    arrays of :func:`crba_workspace`.
+    arrays of :func:`crba_workspace`; with ``added`` None, Numba compiles it without the
+    added-inertia pass (the test is decided at compile time).
 
     The CRBA with every quantity in one frame, the base frame B0 (as Pinocchio does in the world
     frame): the joint columns S_b = Ad_{g_0,i} S_i and the composite inertias are expressed once
@@ -175,25 +239,90 @@ def crba_into(ints, reals, q, M, R_all, rows):
             for r in range(uint64(hi)):
                 M[r, col] = 0.0
                 M[col, r] = 0.0
+    # added inertias: M += the same fill with the composites A^c_i of the added inertias alone
+    # (M is linear in the bodies' inertias)
+    if added is not None:
+        add_added_inertia_fill(ints, added, R_all, rows, M)
+
+
+@njit(cache=True)
+def add_added_inertia_fill(ints, added, R_all, rows, M):
+    """M_ji += S_b,jᵀ A^c_i S_b,i for j on the support of i (eq. 6.20–6.21), A^c_i the composite
+    of the added inertias ``added`` (nb, 36) of body i's subtree in the base frame B0 — the CRBA
+    of the added inertias alone, M being linear in the bodies' inertias (I = I_rigid + I_added).
+
+    ``R_all`` and ``rows`` (36 wide) are the scratch of :func:`crba_into` after its fill, holding
+    the poses (R_b, p_b) and the joint columns S_b in B0; its last nb + 6 rows receive the
+    composites A^c (6×6 row-major) and a 6×6 scratch. Only the bodies flagged
+    ADDED_INERTIA_BELOW (an added inertia in their subtree) take part. A pass of its own after
+    the rigid CRBA, which it leaves as it was; a rigid-only model (``added`` None) compiles
+    without it.
+    """
+    nb = ints.shape[0]
+    nv = M.shape[0]
+    R_b, p_b, Sb = R_all[nb:], rows[2 * nb : 3 * nb], rows[3 * nb : 3 * nb + nv]
+    Ac, T = rows[3 * nb + nv : 4 * nb + nv], rows[4 * nb + nv :]
+    # A^c_i = A_i in B0: Ad⁻ᵀ A Ad⁻¹ (the root's own, g_0,0 = identity; zero for a body without one)
+    for i in range(nb):
+        flags = ints[i, I_FLAGS]
+        if not flags & ADDED_INERTIA_BELOW:
+            continue
+        if not flags & ADDED_INERTIA:
+            for k in range(N_ADDED):
+                Ac[i, k] = 0.0
+        elif ints[i, I_PARENT] < 0:
+            for k in range(N_ADDED):
+                Ac[i, k] = added[i, k]
+        else:
+            set_inertia36_in_parent(R_b, p_b, i, added, i, 0, Ac, i, T)
+    # A^c_λ += A^c_i, leaves to root (no change of frame)
+    for i in range(nb - 1, 0, -1):
+        if ints[i, I_FLAGS] & ADDED_INERTIA_BELOW:
+            par = ints[i, I_PARENT]
+            for k in range(N_ADDED):
+                Ac[par, k] += Ac[i, k]
+    # M_ji += S_b,jᵀ (A^c_i S_b,i), j = i's own dofs and up its support (one run at a time)
+    for i in range(nb):
+        if not ints[i, I_FLAGS] & ADDED_INERTIA_BELOW:
+            continue
+        iv = ints[i, I_IV]
+        for k in range(ints[i, I_NV]):
+            col = iv + k
+            f0, f1, f2, f3, f4, f5 = inertia36_times(Ac, i, 0, Sb[col, 0], Sb[col, 1], Sb[col, 2], Sb[col, 3],
+                                                     Sb[col, 4], Sb[col, 5])
+            for r in range(iv, col + 1):
+                e = Sb[r, 0] * f0 + Sb[r, 1] * f1 + Sb[r, 2] * f2 + Sb[r, 3] * f3 + Sb[r, 4] * f4 + Sb[r, 5] * f5
+                M[r, col] += e
+                if r != col:
+                    M[col, r] += e
+            j = ints[i, I_PARENT]
+            while j >= 0:
+                start = ints[j, I_RUN]
+                for r in range(ints[start, I_IV], ints[j, I_IV] + ints[j, I_NV]):
+                    e = Sb[r, 0] * f0 + Sb[r, 1] * f1 + Sb[r, 2] * f2 + Sb[r, 3] * f3 + Sb[r, 4] * f4 + Sb[r, 5] * f5
+                    M[r, col] += e
+                    M[col, r] += e
+                j = ints[start, I_PARENT]
 
 
 @njit(cache=True, fastmath=CONTRACT)
-def crba_run(ints, reals, q, M, start, stop):
-    """M[k] for the configurations q[k], start ≤ k < stop, on one scratch."""
-    R_all, rows = crba_workspace(ints.shape[0], M.shape[1])
+def crba_run(ints, reals, q, M, added, start, stop):
+    """M[k] for the configurations q[k], start ≤ k < stop, on one scratch; ``added`` as for
+    :func:`crba_kernel` (the caller checked it)."""
+    R_all, rows = crba_workspace(ints.shape[0], M.shape[1], added is not None)
     for k in range(start, stop):
-        crba_into(ints, reals, q[k], M[k], R_all, rows)
+        crba_into(ints, reals, q[k], M[k], R_all, rows, added)
 
 
 @njit(cache=True, parallel=True)
-def crba_batch_kernel(ints, reals, q, M, chunks):
+def crba_batch_kernel(ints, reals, q, M, added, chunks):
     """M (batch, nv, nv) for a batch of configurations, in parallel: ``chunks`` runs of
     consecutive configurations (:func:`crba_run`; the parallel body stays one call, which keeps
     its compilation short)."""
     batch = q.shape[0]
     chunks = min(batch, chunks)
     for c in prange(chunks):
-        crba_run(ints, reals, q, M, c * batch // chunks, (c + 1) * batch // chunks)
+        crba_run(ints, reals, q, M, added, c * batch // chunks, (c + 1) * batch // chunks)
 
 
 _empty = np.empty  # bound once: the fast path is counted in 10 ns steps
@@ -205,19 +334,21 @@ def crba(model, q) -> np.ndarray:
 
     For a free base, the top-left 6×6 block is the locked (composite) inertia of the whole
     system in the base frame (𝕄 of the reference talk). ``q`` may be a batch (batch, nq),
-    giving (batch, nv, nv).
+    giving (batch, nv, nv). Each body's inertia is I_rigid + I_added
+    (:meth:`~locodyn.Model.with_added_inertia`: a symmetric 6×6 in the body frame, (linear,
+    angular) order, kg, kg m, kg m²), so that ½ vᵀ M v is the kinetic energy of both.
     """
     # fast path: one configuration as a float64 vector, its size checked by the kernel (each
     # Python step costs here: the shape is prebuilt, the pair unpacked without a star call)
     if type(q) is ND and q.dtype is F64 and q.ndim == 1:
         M = _empty(model.matrix_shape)
         ints, reals = model.kernel_tree
-        if _FAST.fn(ints, reals, q, M):
+        if _FAST.fn(ints, reals, q, M, None):
             return M
     q = as_state(model, "q", q, model.nq)
     M = np.empty(q.shape[:-1] + (model.nv, model.nv))
     if batch_size(q) is None:
-        crba_kernel(*model.kernel_tree, q, M)
+        crba_kernel(*model.kernel_tree, q, M, model.kernel_added)
     else:
-        crba_batch_kernel(*model.kernel_tree, q, M, batch_chunks())
+        crba_batch_kernel(*model.kernel_tree, q, M, model.kernel_added, batch_chunks())
     return M

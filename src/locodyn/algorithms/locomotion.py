@@ -32,27 +32,28 @@ from locodyn.algorithms.singular import is_division_by_zero, singular_error
 
 
 @njit(cache=True)
-def hybrid_kernel(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext, qdd, tau, wrenches):
+def hybrid_kernel(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext, qdd, tau, wrenches, added):
     """Hybrid dynamics for one state.
 
     ``imposed`` (nb,) bool: body i's joint has a known acceleration qdd_in[iv:iv+nv_i]; else its
     generalized force tau_in[iv:iv+nv_i] is known (the base of a free/planar model is passive with
     τ = 0). Writes v̇ (nv,) into ``qdd`` (imposed entries copied), τ (nv,) into ``tau`` (passive
     entries copied), and the joint wrenches (nb, 6) — what the parent exerts on body i, in body i's
-    frame, (force, torque) — into ``wrenches``. The passes are those of the module docstring,
-    computed by :func:`locodyn.algorithms.articulated.articulated_kernel`.
+    frame, (force, torque) — into ``wrenches``. ``added``: the model's added inertias (nb, 36),
+    or None for a model without (``Model.kernel_added``). The passes are those of the module
+    docstring, computed by :func:`locodyn.algorithms.articulated.articulated_kernel`.
     """
-    articulated_kernel(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext, qdd, tau, wrenches, True)
+    articulated_kernel(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext, qdd, tau, wrenches, True, added)
 
 
 @njit(cache=True, parallel=True)
-def hybrid_batch_kernel(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext, qdd, tau, wrenches):
+def hybrid_batch_kernel(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext, qdd, tau, wrenches, added):
     """:func:`hybrid_kernel` over a batch (leading dimension), in parallel."""
     empty = np.zeros((0, 6))
     for k in prange(q.shape[0]):
         fk = fext[k] if fext.shape[0] > 0 else empty
         hybrid_kernel(ints, reals, gravity, q[k], v[k], qdd_in[k], tau_in[k], imposed, fk, qdd[k], tau[k],
-                      wrenches[k])
+                      wrenches[k], added)
 
 
 @dataclass(frozen=True)
@@ -97,7 +98,10 @@ def locomotion_dynamics(model, q, v, joint_acc, fext=None, passive=None, passive
     the reference body and the joint torques.
 
     Args:
-        model: the Model (free or planar base for locomotion; fixed works too).
+        model: the Model (free or planar base for locomotion; fixed works too). Each body's
+            inertia is I_rigid + I_added (:meth:`~locodyn.Model.with_added_inertia`: a symmetric
+            6×6 in the body frame, (linear, angular) order, kg, kg m, kg m²) — a body in a fluid,
+            with its added mass, which has no weight.
         q: configuration (nq,); v: velocity (nv,) (base twist in the base frame).
         joint_acc: q̈ of the joints (nv − nv_base,), in joint order; entries of passive joints
             are ignored.
@@ -131,7 +135,7 @@ def locomotion_dynamics(model, q, v, joint_acc, fext=None, passive=None, passive
     qdd = np.empty(lead + (model.nv,))
     tau = np.empty(lead + (model.nv,))
     wrenches = np.empty(lead + (model.nbodies, 6))
-    args = (*model.kernel_data, q, v, qdd_in, tau_in, imposed, fext, qdd, tau, wrenches)
+    args = (*model.kernel_data, q, v, qdd_in, tau_in, imposed, fext, qdd, tau, wrenches, model.kernel_added)
     try:
         if batch is None:
             hybrid_kernel(*args)

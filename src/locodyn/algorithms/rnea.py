@@ -1,7 +1,9 @@
 """Recursive Newton–Euler algorithm: inverse dynamics τ = M(q) v̇ + b(q, v) + g(q) − Σ Jᵀ f_ext.
 
 Featherstone (2008), Table 5.1, in body frames with (linear, angular) ordering; gravity enters
-as a fictitious upward acceleration of the world, a_0 = (−g, 0) (Featherstone §5.3).
+as a fictitious upward acceleration of the world, a_0 = (−g, 0) (Featherstone §5.3). With added
+inertias (:meth:`locodyn.Model.with_added_inertia`), each body's Newton–Euler (Kirchhoff)
+equation f = I a + ν ×* (I ν) takes I = I_rigid + I_added, the added mass without weight.
 For a free base, the first six entries of τ are the wrench (force, torque) the base would need,
 in the base frame; with the base acceleration of the locomotion problem, they vanish.
 """
@@ -21,36 +23,44 @@ from locodyn.algorithms._inputs import (
     batch_size,
     sizes_match,
 )
-from locodyn.algorithms._spatial import CONTRACT
+from locodyn.algorithms._spatial import CONTRACT, cross_force, inertia36_times
 from locodyn.algorithms.kinematics import joint_force, joint_motion, local_transforms_inline
 from locodyn.model.joints import REVOLUTE
-from locodyn.model.model import I_IV, I_PARENT, I_TYPE, R_AXIS, R_RIGID
+from locodyn.model.model import ADDED_INERTIA, I_FLAGS, I_IV, I_PARENT, I_TYPE, R_AXIS, R_RIGID, has_added_inertia
 
 
 @njit(cache=True)
-def rnea_workspace(nb):
-    """The two scratch arrays of :func:`rnea_into` for nb bodies: rotations (nb, 3, 3), rows
-    (4 nb + 2, 6). About 40 ns each to allocate here: a batch allocates them once per chunk."""
-    return np.empty((nb, 3, 3)), np.empty((4 * nb + 2, 6))
+def rnea_workspace(nb, na):
+    """The two scratch arrays of :func:`rnea_into` for nb bodies, na of them with room for added
+    inertias (nb if the model has some, else 0): rotations (nb, 3, 3), rows (4 nb + 2 + na, 6).
+    About 40 ns each to allocate here: a batch allocates them once per chunk."""
+    return np.empty((nb, 3, 3)), np.empty((4 * nb + 2 + na, 6))
 
 
 @njit(cache=True, fastmath=CONTRACT)
-def rnea_kernel(ints, reals, gravity, q, v, a, fext, tau):
+def rnea_kernel(ints, reals, gravity, q, v, a, fext, tau, added):
     """Write τ (nv,) for one state into ``tau``; ``fext`` (nb, 6) body-frame wrenches or an
-    empty (0, 6) array. Returns False (and computes nothing) when q, v, a, tau do not fit the
-    model. (Results go into caller-owned arrays: returning a new array from a kernel costs
-    about 1 µs of boxing per call.)"""
+    empty (0, 6) array; ``added`` the added inertias (nb, 36) or None (``Model.kernel_added``).
+    Returns False (and computes nothing) when q, v, a, tau do not fit the model, or ``added`` is
+    None for a model that has some. (Results go into caller-owned arrays: returning a new array
+    from a kernel costs about 1 µs of boxing per call.)"""
     if not (sizes_match(ints, q, v) and a.shape[0] == v.shape[0] and tau.shape[0] == v.shape[0]):
         return False
-    P_R_B, rows = rnea_workspace(ints.shape[0])
-    rnea_into(ints, reals, gravity, q, v, a, fext, tau, P_R_B, rows)
+    if added is None:
+        if has_added_inertia(ints):
+            return False
+        P_R_B, rows = rnea_workspace(ints.shape[0], 0)
+    else:
+        P_R_B, rows = rnea_workspace(ints.shape[0], ints.shape[0])
+    rnea_into(ints, reals, gravity, q, v, a, fext, tau, P_R_B, rows, added)
     return True
 
 
 @njit(cache=True, inline="always")
-def rnea_into(ints, reals, gravity, q, v, a, fext, tau, P_R_B, rows):
+def rnea_into(ints, reals, gravity, q, v, a, fext, tau, P_R_B, rows, added):
     """:func:`rnea_kernel` for a state that fits the model, on the scratch arrays of
-    :func:`rnea_workspace`."""
+    :func:`rnea_workspace`. With ``added`` None, Numba compiles it without the added-inertia
+    pass (the test is decided at compile time)."""
     nb = ints.shape[0]
     # the scratch rows carved by leading-axis slices (free views that stay C-contiguous;
     # positions in the first 3 entries of their rows); the passes index the arrays directly, in
@@ -130,6 +140,9 @@ def rnea_into(ints, reals, gravity, q, v, a, fext, tau, P_R_B, rows):
         if has_fext:
             for r in range(6):
                 f[i, r] -= fext[i, r]
+    # added inertias: f_i += A_i (a_i + (g_i, 0)) + ν_i ×* (A_i ν_i)   (Kirchhoff, I = I_rigid + A_i)
+    if added is not None:
+        add_added_inertia_wrenches(ints, added, gravity, P_R_B, rows)
     # backward pass: τ_i = S_iᵀ f_i,  f_λ += X_iᵀ f_i = (R F, p × R F + R τ)   (eq. 5.10–5.11)
     for i in range(nb - 1, -1, -1):
         f0, f1, f2, f3, f4, f5 = f[i, 0], f[i, 1], f[i, 2], f[i, 3], f[i, 4], f[i, 5]
@@ -155,25 +168,67 @@ def rnea_into(ints, reals, gravity, q, v, a, fext, tau, P_R_B, rows):
         f[par, 5] += p0 * F1 - p1 * F0 + R20 * f3 + R21 * f4 + R22 * f5
 
 
+@njit(cache=True)
+def add_added_inertia_wrenches(ints, added, gravity, P_R_B, rows):
+    """f_i += A_i (a_i + (g_i, 0)) + ν_i ×* (A_i ν_i) for each body i with an added inertia A_i
+    (added[i] (36,), 6×6 row-major, body frame): Kirchhoff's equations with I = I_rigid + A_i, f_i being the
+    rigid part, linear in I. a_i + (g_i, 0) is the body's true acceleration (a_i holds the
+    fictitious world acceleration a_0 = (−g, 0)): the added mass has no weight. ``P_R_B`` and
+    ``rows`` are the scratch of :func:`rnea_into` after its forward pass (twists ν, accelerations
+    a and wrenches f in its first 3 nb rows); rows 4 nb + 2 … 5 nb + 1 receive g_i = R_W,iᵀ g,
+    the gravity in each body frame (first 3 entries).
+
+    A pass of its own after the rigid forward pass of :func:`rnea_into`, which it leaves as it
+    was; a rigid-only model (``added`` None) compiles without it.
+    """
+    nb = ints.shape[0]
+    nu, acc, f, grav = rows[:nb], rows[nb : 2 * nb], rows[2 * nb : 3 * nb], rows[4 * nb + 2 :]
+    for i in range(nb):
+        # g_i = R_λ,iᵀ g_λ, from g in the world for the root
+        par = ints[i, I_PARENT]
+        if par >= 0:
+            w0, w1, w2 = grav[par, 0], grav[par, 1], grav[par, 2]
+        else:
+            w0, w1, w2 = gravity[0], gravity[1], gravity[2]
+        g0 = P_R_B[i, 0, 0] * w0 + P_R_B[i, 1, 0] * w1 + P_R_B[i, 2, 0] * w2
+        g1 = P_R_B[i, 0, 1] * w0 + P_R_B[i, 1, 1] * w1 + P_R_B[i, 2, 1] * w2
+        g2 = P_R_B[i, 0, 2] * w0 + P_R_B[i, 1, 2] * w1 + P_R_B[i, 2, 2] * w2
+        grav[i, 0], grav[i, 1], grav[i, 2] = g0, g1, g2
+        if not ints[i, I_FLAGS] & ADDED_INERTIA:
+            continue
+        n0, n1, n2, n3, n4, n5 = nu[i, 0], nu[i, 1], nu[i, 2], nu[i, 3], nu[i, 4], nu[i, 5]
+        # y = A ν,  z = A (a + (g_i, 0)),  f += z + ν ×* y
+        y0, y1, y2, y3, y4, y5 = inertia36_times(added, i, 0, n0, n1, n2, n3, n4, n5)
+        z0, z1, z2, z3, z4, z5 = inertia36_times(added, i, 0, acc[i, 0] + g0, acc[i, 1] + g1, acc[i, 2] + g2,
+                                                 acc[i, 3], acc[i, 4], acc[i, 5])
+        x0, x1, x2, x3, x4, x5 = cross_force(n0, n1, n2, n3, n4, n5, y0, y1, y2, y3, y4, y5)
+        f[i, 0] += z0 + x0
+        f[i, 1] += z1 + x1
+        f[i, 2] += z2 + x2
+        f[i, 3] += z3 + x3
+        f[i, 4] += z4 + x4
+        f[i, 5] += z5 + x5
+
+
 @njit(cache=True, fastmath=CONTRACT)
-def rnea_run(ints, reals, gravity, q, v, a, fext, tau, start, stop):
+def rnea_run(ints, reals, gravity, q, v, a, fext, tau, added, start, stop):
     """τ[k] for the states k, start ≤ k < stop, on one scratch; ``fext`` (batch, nb, 6) or
-    empty (0, 0, 6)."""
-    P_R_B, rows = rnea_workspace(ints.shape[0])
+    empty (0, 0, 6); ``added`` as for :func:`rnea_kernel` (the caller checked it)."""
+    P_R_B, rows = rnea_workspace(ints.shape[0], 0 if added is None else ints.shape[0])
     empty = np.zeros((0, 6))
     for k in range(start, stop):
         fk = fext[k] if fext.shape[0] > 0 else empty
-        rnea_into(ints, reals, gravity, q[k], v[k], a[k], fk, tau[k], P_R_B, rows)
+        rnea_into(ints, reals, gravity, q[k], v[k], a[k], fk, tau[k], P_R_B, rows, added)
 
 
 @njit(cache=True, parallel=True)
-def rnea_batch_kernel(ints, reals, gravity, q, v, a, fext, tau, chunks):
+def rnea_batch_kernel(ints, reals, gravity, q, v, a, fext, tau, added, chunks):
     """τ (batch, nv) for a batch of states, in parallel: ``chunks`` runs of consecutive states
     (:func:`rnea_run`; the parallel body stays one call, which keeps its compilation short)."""
     batch = q.shape[0]
     chunks = min(batch, chunks)
     for c in prange(chunks):
-        rnea_run(ints, reals, gravity, q, v, a, fext, tau, c * batch // chunks, (c + 1) * batch // chunks)
+        rnea_run(ints, reals, gravity, q, v, a, fext, tau, added, c * batch // chunks, (c + 1) * batch // chunks)
 
 
 _empty = np.empty  # bound once: the fast path is counted in 10 ns steps
@@ -182,6 +237,10 @@ _FAST = FastCall(rnea_kernel, STATE_SIGNATURE)
 
 def rnea(model, q, v, a, fext=None) -> np.ndarray:
     """Inverse dynamics by the recursive Newton–Euler algorithm, O(n).
+
+    Each body's inertia is I_rigid + I_added (:meth:`~locodyn.Model.with_added_inertia`: a
+    symmetric 6×6 in the body frame, (linear, angular) order, kg, kg m, kg m²), in its
+    Newton–Euler (Kirchhoff) equations f = I a + ν ×* (I ν); gravity acts on the rigid mass only.
 
     Args:
         model: the Model.
@@ -201,7 +260,7 @@ def rnea(model, q, v, a, fext=None) -> np.ndarray:
             and v.dtype is F64 and a.dtype is F64 and q.ndim == 1 and v.ndim == 1 and a.ndim == 1):
         tau = _empty(model.nv)
         ints, reals, gravity = model.kernel_data
-        if _FAST.fn(ints, reals, gravity, q, v, a, EMPTY_FEXT, tau):
+        if _FAST.fn(ints, reals, gravity, q, v, a, EMPTY_FEXT, tau, None):
             return tau
     q = as_state(model, "q", q, model.nq)
     batch = batch_size(q)
@@ -210,20 +269,23 @@ def rnea(model, q, v, a, fext=None) -> np.ndarray:
     fext = as_fext(model, fext, batch)
     tau = np.empty(v.shape)
     if batch is None:
-        rnea_kernel(*model.kernel_data, q, v, a, fext, tau)
+        rnea_kernel(*model.kernel_data, q, v, a, fext, tau, model.kernel_added)
     else:
-        rnea_batch_kernel(*model.kernel_data, q, v, a, fext, tau, batch_chunks())
+        rnea_batch_kernel(*model.kernel_data, q, v, a, fext, tau, model.kernel_added, batch_chunks())
     return tau
 
 
 def nonlinear_effects(model, q, v) -> np.ndarray:
-    """b(q, v) + g(q) (nv,) = rnea(q, v, 0): Coriolis, centrifugal and gravity terms (N, N m)."""
+    """b(q, v) + g(q) (nv,) = rnea(q, v, 0): Coriolis, centrifugal and gravity terms (N, N m), with
+    each body's inertia I_rigid + I_added (the added inertia's Kirchhoff bias ν ×* (I_added ν),
+    no weight)."""
     q = as_state(model, "q", q, model.nq)
     return rnea(model, q, v, np.zeros(np.shape(v)))
 
 
 def generalized_gravity(model, q) -> np.ndarray:
-    """g(q) (nv,) = rnea(q, 0, 0): the generalized gravity forces (N, N m)."""
+    """g(q) (nv,) = rnea(q, 0, 0): the generalized gravity forces (N, N m), of the rigid masses
+    only (an added inertia has no weight)."""
     q = as_state(model, "q", q, model.nq)
     zeros = np.zeros(q.shape[:-1] + (model.nv,))
     return rnea(model, q, zeros, zeros)

@@ -27,7 +27,9 @@ def simulate(model, q0, v0, *, duration, dt, gait=None, imposed=None, tau=None, 
     """Simulate a mobile multibody system with imposed (gait-driven) and passive joints.
 
     Args:
-        model: the Model (free, planar or fixed base).
+        model: the Model (free, planar or fixed base); each body's inertia is I_rigid + I_added
+            (:meth:`~locodyn.Model.with_added_inertia`: a symmetric 6×6 in the body frame,
+            (linear, angular) order, kg, kg m, kg m²), the added mass without weight.
         q0: (nq,) initial configuration (free base [p, quaternion (w, x, y, z), joints]).
         v0: (nv,) initial velocity (base twist η in the base frame, joint rates).
         duration: simulated time (s) > 0; dt: output spacing (s) > 0 — and the step of the
@@ -285,7 +287,8 @@ def _system(model, gait, names, is_imposed, bound, k, r0, c, tau0) -> System:
         ops, params = np.array(gait.ops, dtype=np.int64), np.array(gait.params, dtype=np.float64)
     else:
         ops, params = np.zeros(2, dtype=np.int64), np.zeros(0)
-    return System(np.array(model.ints), np.array(model.reals), np.array(model.gravity, dtype=np.float64),
+    added = None if model.kernel_added is None else np.array(model.kernel_added)
+    return System(np.array(model.ints), np.array(model.reals), np.array(model.gravity, dtype=np.float64), added,
                   int(model.joint_types[0]), nqb, nvb, nj, mask, ops, params, nqb + idx, nvb + idx,
                   np.array(bound.ops, dtype=np.int64), np.array(bound.params, dtype=np.float64),
                   np.ascontiguousarray(k), np.ascontiguousarray(r0), np.ascontiguousarray(c),

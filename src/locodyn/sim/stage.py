@@ -33,8 +33,10 @@ from locodyn.sim.integrators import base_exp, dexp_inverse_apply
 class System(NamedTuple):
     """Everything a stage reads, as flat arrays (a Numba named tuple).
 
-    ints, reals, gravity: the packed model; base_type: its base joint code; nqb, nvb, nj: sizes
-    of the base parts of q, v and the number of joints; imposed (nb,) bool per body;
+    ints, reals, gravity: the packed model; added: its added inertias (nb, 36), or None for a
+    model without (``Model.kernel_added``: the rollout then compiles without that code);
+    base_type: its base joint code; nqb, nvb, nj: sizes of the base parts of q, v and the number
+    of joints; imposed (nb,) bool per body;
     gait_ops, gait_params: the gait program ([0, 0] and () for none); gait_q, gait_v (n,): the q
     and v index of each gait output; force_ops, force_params: the force program ([0] for none);
     stiffness k, rest r₀, damping c, tau0 τ₀ (nj,) for the passive joints (zero on the imposed
@@ -44,6 +46,7 @@ class System(NamedTuple):
     ints: np.ndarray
     reals: np.ndarray
     gravity: np.ndarray
+    added: np.ndarray | None
     base_type: int
     nqb: int
     nvb: int
@@ -136,7 +139,7 @@ def dynamics(sys, Y, w, use_fext, dY):
     dY = (dexp⁻¹_{−Θ} η, ṙ, v̇). Writes w.qdd, w.tau, w.wrenches."""
     fext = w.fext if use_fext else np.zeros((0, 6))
     hybrid_kernel(sys.ints, sys.reals, sys.gravity, w.q, w.v, w.qdd_in, w.tau_in, sys.imposed, fext,
-                  w.qdd, w.tau, w.wrenches)
+                  w.qdd, w.tau, w.wrenches, sys.added)
     dexp_inverse_apply(sys.base_type, Y[: sys.nvb], w.v, dY)
     for j in range(sys.nj):
         dY[sys.nvb + j] = w.v[sys.nvb + j]
@@ -170,7 +173,7 @@ def record(sys, k, w, Q, V, BASE_ACC, TAU, WRENCHES, KE, PE):
     for j in range(sys.nj):
         TAU[k, j] = w.tau[nvb + j]
     WRENCHES[k] = w.wrenches
-    KE[k] = kinetic_energy_kernel(sys.ints, sys.reals, w.q, w.v)
+    KE[k] = kinetic_energy_kernel(sys.ints, sys.reals, w.q, w.v, sys.added)
     PE[k] = potential_energy_kernel(sys.ints, sys.reals, sys.gravity, w.q)
 
 

@@ -32,8 +32,10 @@ class Trajectory:
             (spring–damper and user torques) for the passive joints.
         wrenches: (N, nb, 6) wrench (force, torque) that each body's parent exerts on it through
             its joint, in the body frame (zero for the base of a free model: nothing holds it).
-        kinetic_energy, potential_energy: (N,) J; the potential is that of the model's own
-            gravity (external force models, e.g. :class:`~locodyn.forces.Gravity`, are not in it).
+        kinetic_energy, potential_energy: (N,) J; the kinetic energy is ½ vᵀ M v, the bodies'
+            added inertias included (:meth:`~locodyn.Model.with_added_inertia`); the potential is
+            that of the model's own gravity on the rigid masses (external force models, e.g.
+            :class:`~locodyn.forces.Gravity`, are not in it).
         joint_names: (nj,) names of the joints in q order; imposed: names of the joints the gait
             drove; model_name, base ("free", "planar", "fixed"), integrator.
         stats: {"steps", "rejected", "evaluations"}: accepted and rejected steps, stage
