@@ -10,8 +10,8 @@ columns — 3-vectors (3, 1), twists ν = (v, ω) and wrenches f = (F, τ) (6, 1
 that CasADi folds the products by structural zeros and ones away.
 
 :func:`body_data` unpacks ``model.ints`` / ``model.reals`` with the layout constants of
-:mod:`locodyn.model.model`: the symbolic algorithms read the same packed model data as the
-kernels.
+:mod:`locodyn.model.model` (and the added inertias, ``model.added_inertias``): the symbolic
+algorithms read the same packed model data as the kernels.
 """
 
 from __future__ import annotations
@@ -45,7 +45,10 @@ class Body:
     parent (−1 for the base), jtype (joint code), iq, iv, nq, nv (slices of q and v);
     R_place (3, 3) DM and p_place (3, 1) DM: the joint frame in the parent frame; axis (3,)
     ndarray: unit joint axis in the body frame; S (6, nv) DM: motion subspace in the body
-    frame; inertia (6, 6) DM: spatial inertia at the body origin (kg, kg m, kg m²).
+    frame; inertia (6, 6) DM: spatial inertia at the body origin (kg, kg m, kg m²), I_rigid +
+    I_added — the rigid body's plus its added inertia (:meth:`locodyn.Model.with_added_inertia`),
+    the sum the kernels use; added (6, 6) DM: the added inertia alone (body frame, (linear,
+    angular) order), whose mass has no weight; has_added: whether it is nonzero.
     """
 
     parent: int
@@ -59,12 +62,15 @@ class Body:
     axis: np.ndarray
     S: ca.DM
     inertia: ca.DM
+    added: ca.DM
+    has_added: bool
 
 
 def body_data(model) -> list[Body]:
-    """The bodies of ``model`` in topological order, read from ``model.ints``/``model.reals``."""
+    """The bodies of ``model`` in topological order, read from ``model.ints``/``model.reals`` and
+    ``model.added_inertias``."""
     out = []
-    for row_i, row_r in zip(model.ints, model.reals):
+    for row_i, row_r, added in zip(model.ints, model.reals, model.added_inertias):
         nvi = int(row_i[I_NV])
         out.append(Body(
             parent=int(row_i[I_PARENT]), jtype=int(row_i[I_TYPE]), iq=int(row_i[I_IQ]),
@@ -73,7 +79,9 @@ def body_data(model) -> list[Body]:
             p_place=ca.DM(row_r[R_POS:R_AXIS]),
             axis=np.array(row_r[R_AXIS:R_S]),
             S=ca.DM(row_r[R_S:R_INERTIA].reshape(6, 6)[:, :nvi]),
-            inertia=ca.DM(row_r[R_INERTIA:R_MASS].reshape(6, 6)),
+            inertia=ca.DM(row_r[R_INERTIA:R_MASS].reshape(6, 6) + added),
+            added=ca.DM(added),
+            has_added=bool(np.any(added != 0.0)),
         ))
     return out
 
@@ -178,6 +186,25 @@ def adjoint_inverse(R, p):
     Rt = R.T
     top = ca.horzcat(Rt, -ca.mtimes(Rt, hat(p)))
     return ca.vertcat(top, ca.horzcat(ca.SX(3, 3), Rt))
+
+
+def added_weight_correction(bodies, P_R_B, gravity):
+    """[(6, 1) or None]: A_i (g_i, 0) for each body with an added inertia A_i, g_i = R_W,iᵀ g the
+    gravity (m/s²) in its frame (R_W,i = R_W,λ R_λ,i from the local rotations P_R_B). The
+    recursions enter gravity as the fictitious acceleration (−g, 0) of the world; the added mass
+    has no weight, so its wrench A_i a_i takes this back. All None for a rigid-only model."""
+    if not any(b.has_added for b in bodies):
+        return [None] * len(bodies)
+    g = ca.DM(np.asarray(gravity, dtype=np.float64))
+    out, W_R_B = [], []
+    for i, b in enumerate(bodies):
+        W_R_B.append(P_R_B[i] if b.parent < 0 else ca.mtimes(W_R_B[b.parent], P_R_B[i]))
+        if not b.has_added:
+            out.append(None)
+            continue
+        g_i = ca.mtimes(W_R_B[i].T, g)
+        out.append(ca.mtimes(b.added, ca.vertcat(g_i, ca.DM.zeros(3, 1))))
+    return out
 
 
 # --- linear algebra -----------------------------------------------------------------

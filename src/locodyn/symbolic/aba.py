@@ -30,7 +30,10 @@ def aba_expr(model, q, v, tau, fext=None):
     nb = len(bodies)
     P_R_B, P_p_B = local_transforms(bodies, q)
     nu, c, IA, pA = [None] * nb, [None] * nb, [None] * nb, [None] * nb
-    # pass 1: ν_i = X_i ν_λ + S q̇,  c_i = ν_i × S q̇,  I^A_i = I_i,  p^A_i = ν_i ×* I_i ν_i − f_ext
+    # added inertias: A_i (g_i, 0), the weight their mass does not have
+    weightless = sp.added_weight_correction(bodies, P_R_B, model.gravity)
+    # pass 1: ν_i = X_i ν_λ + S q̇,  c_i = ν_i × S q̇,  I^A_i = I_i,  p^A_i = ν_i ×* I_i ν_i − f_ext,
+    #         I_i = I_rigid + I_added, p^A_i += A_i (g_i, 0) for an added inertia A_i (no weight)
     for i, b in enumerate(bodies):
         vJ = sp.joint_motion(b, v)
         if b.parent >= 0:
@@ -40,6 +43,8 @@ def aba_expr(model, q, v, tau, fext=None):
         c[i] = sp.cross_motion(nu[i], vJ)
         IA[i] = b.inertia
         pA[i] = sp.cross_force(nu[i], ca.mtimes(IA[i], nu[i]))
+        if weightless[i] is not None:
+            pA[i] = pA[i] + weightless[i]
         if fext is not None:
             pA[i] = pA[i] - fext[i, :].T
     # pass 2 (leaves to root): U = I^A S, D = Sᵀ U, u = τ − Sᵀ p^A;
@@ -83,7 +88,9 @@ def aba(model, fext: bool = False) -> ca.Function:
     ``v`` (nv) (base twist in the base frame, (linear, angular), then joint rates); ``tau`` (nv)
     generalized forces (N, N m; a free base's first 6 are a base wrench in the base frame);
     with ``fext=True`` also ``fext`` (nb, 6), row i the (force, torque) on body i in its frame.
-    Output ``a`` (nv) = v̇ (for a free base, η̇ in the base frame first).
+    Output ``a`` (nv) = v̇ (for a free base, η̇ in the base frame first). Each body's inertia
+    is I_rigid + I_added (:meth:`~locodyn.Model.with_added_inertia`: body frame, (linear, angular)
+    order, kg, kg m, kg m²); gravity acts on the rigid mass only.
     """
     q = state_symbol("q", model.nq)
     v = state_symbol("v", model.nv)

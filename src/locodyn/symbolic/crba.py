@@ -59,7 +59,9 @@ def crba(model) -> ca.Function:
 
     ``q`` (nq) follows the model's layout (free base: p, quaternion w x y z — normalised inside —
     then joints). For a free base the top-left 6×6 block is the locked inertia of the whole
-    system in the base frame.
+    system in the base frame. Each body's inertia is I_rigid + I_added
+    (:meth:`~locodyn.Model.with_added_inertia`: body frame, (linear, angular) order, kg, kg m,
+    kg m²).
     """
     q = state_symbol("q", model.nq)
     return ca.Function("crba", [q], [crba_expr(model, q)], ["q"], ["M"])

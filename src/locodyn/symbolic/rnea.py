@@ -28,8 +28,11 @@ def rnea_expr(model, q, v, a, fext=None):
     nu, acc, f = [None] * nb, [None] * nb, [None] * nb
     a_world = ca.DM([*(-model.gravity), 0.0, 0.0, 0.0])
     nu_world = ca.DM.zeros(6, 1)
+    # added inertias: A_i (g_i, 0), the weight their mass does not have
+    weightless = sp.added_weight_correction(bodies, P_R_B, model.gravity)
     # forward pass: ν_i = X_i ν_λ + S q̇,  a_i = X_i a_λ + S q̈ + ν_i × S q̇,
-    #               f_i = I_i a_i + ν_i ×* I_i ν_i − f_ext,i   (Featherstone eq. 5.7–5.9)
+    #               f_i = I_i a_i + ν_i ×* I_i ν_i − f_ext,i   (Featherstone eq. 5.7–5.9),
+    #               I_i = I_rigid + I_added, plus A_i (g_i, 0) for an added inertia A_i (no weight)
     for i, b in enumerate(bodies):
         nu_p = nu[b.parent] if b.parent >= 0 else nu_world
         a_p = acc[b.parent] if b.parent >= 0 else a_world
@@ -38,6 +41,8 @@ def rnea_expr(model, q, v, a, fext=None):
         acc[i] = (sp.motion_to_child(P_R_B[i], P_p_B[i], a_p) + sp.joint_motion(b, a)
                   + sp.cross_motion(nu[i], vJ))
         f[i] = ca.mtimes(b.inertia, acc[i]) + sp.cross_force(nu[i], ca.mtimes(b.inertia, nu[i]))
+        if weightless[i] is not None:
+            f[i] = f[i] + weightless[i]
         if fext is not None:
             f[i] = f[i] - fext[i, :].T
     # backward pass: τ_i = S_iᵀ f_i,  f_λ += X_iᵀ f_i   (Featherstone eq. 5.10–5.11)
@@ -59,7 +64,9 @@ def rnea(model, fext: bool = False) -> ca.Function:
     (linear, angular) in the base frame, joint rates; ``a`` (nv) = v̇; with ``fext=True`` also
     ``fext`` (nb, 6): one body-frame wrench (force, torque) per body, row i for body i.
     Output ``tau`` (nv): generalized forces (N, N m; for a free base the first 6 are the base
-    wrench in the base frame).
+    wrench in the base frame). Each body's inertia is I_rigid + I_added
+    (:meth:`~locodyn.Model.with_added_inertia`: body frame, (linear, angular) order, kg, kg m,
+    kg m²); gravity acts on the rigid mass only.
     """
     q = state_symbol("q", model.nq)
     v = state_symbol("v", model.nv)
