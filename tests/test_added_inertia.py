@@ -279,8 +279,9 @@ def test_rigid_form_equals_the_heavier_model(random_model, rng, base):
     assert_close(res.acceleration, ref.acceleration, "locomotion acceleration", IDENTITY_RTOL)
     assert_close(res.tau, ref.tau, "locomotion tau", IDENTITY_RTOL)
     assert_close(res.wrenches, ref.wrenches, "locomotion wrenches", IDENTITY_RTOL)
-    for fn in (ld.mechanical_connection, lambda m, r: ld.locked_inertia(m, r)[0], lambda m, r: ld.locked_inertia(m, r)[1]):
-        assert_close(fn(ours, r), fn(heavier, r), "connection", IDENTITY_RTOL)
+    assert_close(ld.mechanical_connection(ours, r), ld.mechanical_connection(heavier, r), "connection", IDENTITY_RTOL)
+    for k, what in enumerate(("locked inertia", "coupling")):
+        assert_close(ld.locked_inertia(ours, r)[k], ld.locked_inertia(heavier, r)[k], what, IDENTITY_RTOL)
     assert_close(np.array(sym.aba(ours)(q, v, a)).ravel(), ld.aba(heavier, q, v, a), "symbolic aba", SYMBOLIC_RTOL)
 
 

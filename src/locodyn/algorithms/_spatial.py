@@ -258,12 +258,18 @@ def set_rigid_inertia_in_parent(R_all, p_all, i, reals, col, out, k):
 @njit(cache=True)
 def inertia36_times(A, k, col, x0, x1, x2, x3, x4, x5):
     """y = A_k x (6 scalars) for the 6×6 A_k = A[k, col : col + 36] (row-major) and x = (x0, …, x5)."""
-    y0 = A[k, col] * x0 + A[k, col + 1] * x1 + A[k, col + 2] * x2 + A[k, col + 3] * x3 + A[k, col + 4] * x4 + A[k, col + 5] * x5
-    y1 = A[k, col + 6] * x0 + A[k, col + 7] * x1 + A[k, col + 8] * x2 + A[k, col + 9] * x3 + A[k, col + 10] * x4 + A[k, col + 11] * x5
-    y2 = A[k, col + 12] * x0 + A[k, col + 13] * x1 + A[k, col + 14] * x2 + A[k, col + 15] * x3 + A[k, col + 16] * x4 + A[k, col + 17] * x5
-    y3 = A[k, col + 18] * x0 + A[k, col + 19] * x1 + A[k, col + 20] * x2 + A[k, col + 21] * x3 + A[k, col + 22] * x4 + A[k, col + 23] * x5
-    y4 = A[k, col + 24] * x0 + A[k, col + 25] * x1 + A[k, col + 26] * x2 + A[k, col + 27] * x3 + A[k, col + 28] * x4 + A[k, col + 29] * x5
-    y5 = A[k, col + 30] * x0 + A[k, col + 31] * x1 + A[k, col + 32] * x2 + A[k, col + 33] * x3 + A[k, col + 34] * x4 + A[k, col + 35] * x5
+    y0 = (A[k, col] * x0 + A[k, col + 1] * x1 + A[k, col + 2] * x2
+          + A[k, col + 3] * x3 + A[k, col + 4] * x4 + A[k, col + 5] * x5)
+    y1 = (A[k, col + 6] * x0 + A[k, col + 7] * x1 + A[k, col + 8] * x2
+          + A[k, col + 9] * x3 + A[k, col + 10] * x4 + A[k, col + 11] * x5)
+    y2 = (A[k, col + 12] * x0 + A[k, col + 13] * x1 + A[k, col + 14] * x2
+          + A[k, col + 15] * x3 + A[k, col + 16] * x4 + A[k, col + 17] * x5)
+    y3 = (A[k, col + 18] * x0 + A[k, col + 19] * x1 + A[k, col + 20] * x2
+          + A[k, col + 21] * x3 + A[k, col + 22] * x4 + A[k, col + 23] * x5)
+    y4 = (A[k, col + 24] * x0 + A[k, col + 25] * x1 + A[k, col + 26] * x2
+          + A[k, col + 27] * x3 + A[k, col + 28] * x4 + A[k, col + 29] * x5)
+    y5 = (A[k, col + 30] * x0 + A[k, col + 31] * x1 + A[k, col + 32] * x2
+          + A[k, col + 33] * x3 + A[k, col + 34] * x4 + A[k, col + 35] * x5)
     return y0, y1, y2, y3, y4, y5
 
 

@@ -58,7 +58,8 @@ def articulated_workspace(nb, nv, added):
     one in the base frame (row 1, 6×6 row-major). About 40 ns each to allocate here: a batch
     allocates them once per chunk."""
     if added:
-        return np.empty((2 * nb, 3, 3)), np.empty((6 * nb + 4 * nv + 33, 6)), np.empty((nb, 6, 6)), np.empty((2, N_ADDED))
+        return (np.empty((2 * nb, 3, 3)), np.empty((6 * nb + 4 * nv + 33, 6)), np.empty((nb, 6, 6)),
+                np.empty((2, N_ADDED)))
     return np.empty((2 * nb, 3, 3)), np.empty((6 * nb + 4 * nv + 27, 6)), np.empty((nb, 6, 6)), np.empty((1, N_RIGID))
 
 
