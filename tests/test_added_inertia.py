@@ -417,6 +417,18 @@ def test_batches_equal_the_loop(added_model, rng):
                                        err_msg=fn.__name__)
 
 
+def test_bad_states_are_named_with_added_inertia(added_model):
+    """The fast paths of a model with added inertia refuse a wrong size like the rigid ones."""
+    model = added_model
+    q, v = model.neutral(), np.zeros(model.nv)
+    with pytest.raises(ValueError, match=r"^q: expected shape"):
+        ld.rnea(model, q[:-1], v, v)
+    with pytest.raises(ValueError, match=r"^v: expected shape"):
+        ld.aba(model, q, v[:-1], v)
+    with pytest.raises(ValueError, match=r"^q: expected shape"):
+        ld.crba(model, q[:-1])
+
+
 @pytest.mark.parametrize("base", BASES)
 def test_symbolic_twin_equals_the_kernels(random_model, rng, base):
     model = with_general_added(random_model(base, "branched", 8, 45).model, rng)

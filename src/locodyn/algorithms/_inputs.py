@@ -83,14 +83,16 @@ def sizes_match(ints, q, v):
 
 #: argument types of the single-state fast path: the model's packed arrays (C-contiguous),
 #: then state vectors of any layout, the (0, 6) "no fext" array, a fresh output, and ``added``
-#: None: a model without added inertia, the kernels' specialisation without that code (a model
-#: with some takes the dispatcher, with its (nb, 36) ``Model.kernel_added``)
+#: None: a model without added inertia, the kernels' specialisation without that code
 _INTS = types.Array(types.int64, 2, "C")
 _REALS = types.Array(types.float64, 2, "C")
 _VEC = types.Array(types.float64, 1, "C")
 _ANY_VEC = types.Array(types.float64, 1, "A")
 STATE_SIGNATURE = (_INTS, _REALS, _VEC, _ANY_VEC, _ANY_VEC, _ANY_VEC, _REALS, _VEC, types.none)  # rnea, aba
 CONFIG_SIGNATURE = (_INTS, _REALS, _ANY_VEC, _REALS, types.none)  # crba
+#: the same for a model with added inertia: ``added`` its (nb, 36) ``Model.kernel_added``
+ADDED_STATE_SIGNATURE = STATE_SIGNATURE[:-1] + (_REALS,)
+ADDED_CONFIG_SIGNATURE = CONFIG_SIGNATURE[:-1] + (_REALS,)
 
 
 class FastCall:

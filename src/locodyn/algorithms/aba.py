@@ -9,6 +9,7 @@ import numpy as np
 from numba import njit, prange
 
 from locodyn.algorithms._inputs import (
+    ADDED_STATE_SIGNATURE,
     STATE_SIGNATURE,
     EMPTY_FEXT,
     F64,
@@ -70,6 +71,7 @@ def aba_batch_kernel(ints, reals, gravity, q, v, tau, fext, qdd, added, chunks):
 
 _empty = np.empty  # bound once: the fast path is counted in 10 ns steps
 _FAST = FastCall(aba_kernel, STATE_SIGNATURE)
+_FAST_ADDED = FastCall(aba_kernel, ADDED_STATE_SIGNATURE)
 
 
 def aba(model, q, v, tau, fext=None) -> np.ndarray:
@@ -103,6 +105,10 @@ def aba(model, q, v, tau, fext=None) -> np.ndarray:
         ints, reals, gravity = model.kernel_data
         try:
             if _FAST.fn(ints, reals, gravity, q, v, tau, EMPTY_FEXT, qdd, None):
+                return qdd
+            # a model with added inertia (refused by the rigid-only specialisation above)
+            added = model.kernel_added
+            if added is not None and _FAST_ADDED.fn(ints, reals, gravity, q, v, tau, EMPTY_FEXT, qdd, added):
                 return qdd
         except ZeroDivisionError:
             raise singular_error(model, "aba", q) from None

@@ -10,7 +10,16 @@ inertias, it is the rigid CRBA plus the same fill on the added inertias' composi
 import numpy as np
 from numba import njit, prange, uint64
 
-from locodyn.algorithms._inputs import CONFIG_SIGNATURE, F64, ND, FastCall, as_state, batch_chunks, batch_size
+from locodyn.algorithms._inputs import (
+    ADDED_CONFIG_SIGNATURE,
+    CONFIG_SIGNATURE,
+    F64,
+    ND,
+    FastCall,
+    as_state,
+    batch_chunks,
+    batch_size,
+)
 from locodyn.algorithms._spatial import (
     CONTRACT,
     add_rigid_inertia_to_parent,
@@ -327,6 +336,7 @@ def crba_batch_kernel(ints, reals, q, M, added, chunks):
 
 _empty = np.empty  # bound once: the fast path is counted in 10 ns steps
 _FAST = FastCall(crba_kernel, CONFIG_SIGNATURE)
+_FAST_ADDED = FastCall(crba_kernel, ADDED_CONFIG_SIGNATURE)
 
 
 def crba(model, q) -> np.ndarray:
@@ -344,6 +354,10 @@ def crba(model, q) -> np.ndarray:
         M = _empty(model.matrix_shape)
         ints, reals = model.kernel_tree
         if _FAST.fn(ints, reals, q, M, None):
+            return M
+        # a model with added inertia (refused by the rigid-only specialisation above)
+        added = model.kernel_added
+        if added is not None and _FAST_ADDED.fn(ints, reals, q, M, added):
             return M
     q = as_state(model, "q", q, model.nq)
     M = np.empty(q.shape[:-1] + (model.nv, model.nv))

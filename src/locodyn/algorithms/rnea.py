@@ -12,6 +12,7 @@ import numpy as np
 from numba import njit, prange
 
 from locodyn.algorithms._inputs import (
+    ADDED_STATE_SIGNATURE,
     STATE_SIGNATURE,
     EMPTY_FEXT,
     F64,
@@ -233,6 +234,7 @@ def rnea_batch_kernel(ints, reals, gravity, q, v, a, fext, tau, added, chunks):
 
 _empty = np.empty  # bound once: the fast path is counted in 10 ns steps
 _FAST = FastCall(rnea_kernel, STATE_SIGNATURE)
+_FAST_ADDED = FastCall(rnea_kernel, ADDED_STATE_SIGNATURE)
 
 
 def rnea(model, q, v, a, fext=None) -> np.ndarray:
@@ -261,6 +263,10 @@ def rnea(model, q, v, a, fext=None) -> np.ndarray:
         tau = _empty(model.nv)
         ints, reals, gravity = model.kernel_data
         if _FAST.fn(ints, reals, gravity, q, v, a, EMPTY_FEXT, tau, None):
+            return tau
+        # a model with added inertia (refused by the rigid-only specialisation above)
+        added = model.kernel_added
+        if added is not None and _FAST_ADDED.fn(ints, reals, gravity, q, v, a, EMPTY_FEXT, tau, added):
             return tau
     q = as_state(model, "q", q, model.nq)
     batch = batch_size(q)
