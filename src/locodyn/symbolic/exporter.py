@@ -27,7 +27,7 @@ import casadi as ca
 from locodyn.symbolic import _spatial as sp
 from locodyn.symbolic.aba import aba_expr
 from locodyn.symbolic.crba import crba_expr
-from locodyn.symbolic.kinematics import (REFERENCES, _frame, function_name, local_transforms, state_symbol,
+from locodyn.symbolic.kinematics import (REFERENCES, function_name, jacobian_expr, local_transforms, state_symbol,
                                          world_poses)
 from locodyn.symbolic.rnea import rnea_expr
 
@@ -82,33 +82,6 @@ def _frames(model, frames):
     if frames is None:
         return list(range(len(model.frame_names)))
     return [model.frame_index(f) for f in frames]
-
-
-def _frame_in_world_from(model, poses, frame):
-    """(W_R_F, W_p_F, body) of a frame from the bodies' world poses (kinematics._frame_in_world)."""
-    _, body, B_R_F, B_p_F = _frame(model, frame)
-    W_R_B, W_p_B = poses
-    return ca.mtimes(W_R_B[body], B_R_F), W_p_B[body] + ca.mtimes(W_R_B[body], B_p_F), body
-
-
-def _frame_jacobian_expr(model, bodies, poses, f, reference):
-    """(J (6, nv), W_R_F, W_p_F) of frame f, the expressions of
-    :func:`locodyn.symbolic.frame_jacobian`, on world poses computed once for all frames."""
-    W_R_F, W_p_F, body = _frame_in_world_from(model, poses, f)
-    W_R_B, W_p_B = poses
-    J = ca.SX(6, model.nv)
-    j = body
-    while j >= 0:
-        b = bodies[j]
-        for k in range(b.nv):
-            col = sp.motion_to_parent(W_R_B[j], W_p_B[j], b.S[:, k])
-            if reference == "body":
-                col = sp.motion_to_child(W_R_F, W_p_F, col)
-            elif reference == "world_aligned":
-                col = ca.vertcat(col[0:3] + sp.cross(col[3:6], W_p_F), col[3:6])
-            J[:, b.iv + k] = col
-        j = b.parent
-    return J, W_R_F, W_p_F
 
 
 @dataclass
@@ -185,7 +158,7 @@ def build_functions(model, reference: str = "all", frames=None) -> list[_Spec]:
     world = world_poses(bodies, *local_transforms(bodies, q))
     for f in fr:
         for r in refs:
-            J, W_R_F, W_p_F = _frame_jacobian_expr(model, bodies, world, f, r)
+            J, W_R_F, W_p_F = jacobian_expr(model, bodies, world, f, r)
             jacs[r].append(J)
         poses.append(ca.vertcat(ca.horzcat(W_R_F, W_p_F), ca.DM([[0.0, 0.0, 0.0, 1.0]])))
     if fr:

@@ -61,15 +61,42 @@ def _frame(model, frame):
             ca.DM(model.frame_translations[f]))
 
 
+def frame_in_world(model, poses, frame):
+    """(W_R_F, W_p_F, body) of a frame from the bodies' world poses ``poses`` = (W_R_B, W_p_B)."""
+    _, body, B_R_F, B_p_F = _frame(model, frame)
+    W_R_B, W_p_B = poses
+    # g_W,F = g_W,B · g_B,F
+    return ca.mtimes(W_R_B[body], B_R_F), W_p_B[body] + ca.mtimes(W_R_B[body], B_p_F), body
+
+
 def _frame_in_world(model, q, frame):
     """(W_R_F, W_p_F, body, W_R_B, W_p_B) for a frame, symbolic in q."""
     bodies = sp.body_data(model)
     W_R_B, W_p_B = world_poses(bodies, *local_transforms(bodies, q))
-    _, body, B_R_F, B_p_F = _frame(model, frame)
-    # g_W,F = g_W,B · g_B,F
-    W_R_F = ca.mtimes(W_R_B[body], B_R_F)
-    W_p_F = W_p_B[body] + ca.mtimes(W_R_B[body], B_p_F)
+    W_R_F, W_p_F, body = frame_in_world(model, (W_R_B, W_p_B), frame)
     return bodies, W_R_F, W_p_F, body, W_R_B, W_p_B
+
+
+def jacobian_expr(model, bodies, poses, frame, reference):
+    """(J (6, nv), W_R_F, W_p_F): the Jacobian of a frame in ``reference`` (see
+    :func:`frame_jacobian`) as an expression of the bodies' world poses (W_R_B, W_p_B)."""
+    W_R_F, W_p_F, body = frame_in_world(model, poses, frame)
+    W_R_B, W_p_B = poses
+    J = ca.SX(6, model.nv)
+    j = body
+    while j >= 0:
+        b = bodies[j]
+        for k in range(b.nv):
+            # spatial twist of the unit joint motion: Ad_{g_W,j} S_j,k
+            col = sp.motion_to_parent(W_R_B[j], W_p_B[j], b.S[:, k])
+            if reference == "body":
+                col = sp.motion_to_child(W_R_F, W_p_F, col)
+            elif reference == "world_aligned":
+                # velocity of the frame origin: v_O + ω × p_F
+                col = ca.vertcat(col[0:3] + sp.cross(col[3:6], W_p_F), col[3:6])
+            J[:, b.iv + k] = col
+        j = b.parent
+    return J, W_R_F, W_p_F
 
 
 def forward_kinematics(model, frame) -> ca.Function:
@@ -105,20 +132,8 @@ def frame_jacobian(model, frame, reference: str = "body") -> ca.Function:
         raise ValueError(f"reference: expected one of {sorted(REFERENCES)}, found {reference!r}")
     f = model.frame_index(frame)
     q = state_symbol("q", model.nq)
-    bodies, W_R_F, W_p_F, body, W_R_B, W_p_B = _frame_in_world(model, q, f)
-    J = ca.SX(6, model.nv)
-    j = body
-    while j >= 0:
-        b = bodies[j]
-        for k in range(b.nv):
-            # spatial twist of the unit joint motion: Ad_{g_W,j} S_j,k
-            col = sp.motion_to_parent(W_R_B[j], W_p_B[j], b.S[:, k])
-            if reference == "body":
-                col = sp.motion_to_child(W_R_F, W_p_F, col)
-            elif reference == "world_aligned":
-                # velocity of the frame origin: v_O + ω × p_F
-                col = ca.vertcat(col[0:3] + sp.cross(col[3:6], W_p_F), col[3:6])
-            J[:, b.iv + k] = col
-        j = b.parent
+    bodies = sp.body_data(model)
+    poses = world_poses(bodies, *local_transforms(bodies, q))
+    J, _, _ = jacobian_expr(model, bodies, poses, f, reference)
     return ca.Function(function_name("frame_jacobian", model.frame_names[f], reference), [q], [J],
                        ["q"], ["J"])
