@@ -22,6 +22,7 @@ import locodyn
 from locodyn.cli import main
 import locodyn.symbolic.exporter as export_module
 from locodyn.symbolic.exporter import export, library_name
+from numdiff import central_difference
 
 #: exported Functions (loaded back or compiled) vs the numeric core: float64 evaluations of the
 #: same equations, relative to the magnitude
@@ -114,15 +115,6 @@ def _f(model, x, tau):
     return np.concatenate([_q_dot(model, q, v), locodyn.aba(model, q, v, tau)])
 
 
-def _central_difference(fun, x, h):
-    cols = []
-    for k in range(x.size):
-        e = np.zeros(x.size)
-        e[k] = h
-        cols.append((np.ravel(fun(x + e)) - np.ravel(fun(x - e))) / (2.0 * h))
-    return np.stack(cols, axis=1)
-
-
 def _loaded(folder, name):
     return ca.Function.load(str(folder / f"{name}.casadi"))
 
@@ -191,8 +183,8 @@ def test_dynamics_jacobians_match_finite_differences(exported):
         x = np.concatenate([q, v])
         _, A, B = (_np(m) for m in jac(x, tau))
         assert A.shape == (model.nq + model.nv,) * 2 and B.shape == (model.nq + model.nv, model.nv)
-        assert_close(A, _central_difference(lambda y: _f(model, y, tau), x, FD_STEP), FD_TOL, "∂f/∂x")
-        assert_close(B, _central_difference(lambda t: _f(model, x, t), tau, FD_STEP_TAU), FD_TOL, "∂f/∂τ")
+        assert_close(A, central_difference(lambda y: _f(model, y, tau), x, FD_STEP), FD_TOL, "∂f/∂x")
+        assert_close(B, central_difference(lambda t: _f(model, x, t), tau, FD_STEP_TAU), FD_TOL, "∂f/∂τ")
 
 
 def test_files_names_and_readme(exported):

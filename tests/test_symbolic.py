@@ -22,6 +22,7 @@ from random_urdf import random_urdf
 
 import locodyn
 import locodyn.symbolic as sym
+from numdiff import central_difference
 
 #: symbolic vs numeric values (float64 evaluations of the same equations), relative to the magnitude
 EQ_TOL = 1e-10
@@ -101,13 +102,7 @@ def _moving_frame(model):
 
 
 def _central_difference(fun, x, h=FD_STEP):
-    """(len(fun(x)), len(x)) central differences of a vector function of a vector."""
-    cols = []
-    for k in range(x.size):
-        e = np.zeros(x.size)
-        e[k] = h
-        cols.append((np.ravel(fun(x + e)) - np.ravel(fun(x - e))) / (2.0 * h))
-    return np.stack(cols, axis=1)
+    return central_difference(fun, x, h)
 
 
 def _jacobians(f, wrt):
