@@ -131,6 +131,7 @@ def _stage_dynamics(model) -> None:
     w.q[:] = model.neutral()
     w.v[:] = 0.0
     Y = np.zeros(model.nv_base + nj + model.nv + stage.NZ)
+    stage.kinematics_stage(sys, w)
     stage.dynamics(sys, Y, w, False, np.zeros_like(Y))
 
 

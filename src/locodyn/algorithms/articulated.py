@@ -119,16 +119,33 @@ def articulated_kernel(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext
 @njit(cache=True, inline="always")
 def articulated_into(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext, qdd, tau, wrenches, outputs,
                      R_all, rows, IA, rigid, added):
-    """:func:`articulated_kernel` on the scratch arrays of :func:`articulated_workspace`; with
-    ``added`` None, Numba compiles it without the added-inertia pass (decided at compile time)."""
+    """:func:`articulated_kernel` on the scratch arrays of :func:`articulated_workspace`: the
+    joints' local transforms of q into the scratch, then :func:`articulated_solve`."""
+    nb = ints.shape[0]
+    P_R_B, P_p_B = R_all[:nb], rows[4 * nb : 5 * nb]
+    local_transforms_into(ints, reals, q, P_R_B, P_p_B)
+    articulated_solve(ints, reals, gravity, P_R_B, P_p_B, v, qdd_in, tau_in, imposed, fext, qdd, tau, wrenches,
+                      outputs, R_all, rows, IA, rigid, added)
+
+
+@njit(cache=True, inline="always")
+def articulated_solve(ints, reals, gravity, P_R_B, P_p_B, v, qdd_in, tau_in, imposed, fext, qdd, tau, wrenches,
+                      outputs, R_all, rows, IA, rigid, added):
+    """The hybrid dynamics of :func:`articulated_kernel` from the joints' local transforms
+    P_R_B (nb, 3, 3), P_p_B (nb, 3) of the state (the pose of body i in its parent's frame, the
+    base's in the world: :func:`locodyn.algorithms.kinematics.local_transforms_into`), computed
+    once by the caller and shared — the simulator's stage hands it those of its Data. Scratch:
+    :func:`articulated_workspace` (its local-transform slots unused here). With ``added`` None,
+    Numba compiles it without the added-inertia pass (decided at compile time)."""
     nb = ints.shape[0]
     nv = v.shape[0]
-    # the scratch carved by leading-axis slices (free views that stay C-contiguous): local and
-    # base-frame rotations; rows of twists, bias accelerations, bias forces, accelerations,
-    # local and base-frame positions (the first 3 entries)
-    P_R_B, B0_R_B = R_all[:nb], R_all[nb:]
+    # the scratch carved by leading-axis slices (free views that stay C-contiguous): base-frame
+    # rotations; rows of twists, bias accelerations, bias forces, accelerations, base-frame
+    # positions (the first 3 entries); rows 4 nb … 5 nb hold the local positions of
+    # :func:`articulated_into`
+    B0_R_B = R_all[nb:]
     nu, c, pA, acc = rows[:nb], rows[nb : 2 * nb], rows[2 * nb : 3 * nb], rows[3 * nb : 4 * nb]
-    P_p_B, B0_p_B = rows[4 * nb : 5 * nb], rows[5 * nb : 6 * nb]
+    B0_p_B = rows[5 * nb : 6 * nb]
     o = 6 * nb
     # one row per dof: S_b, U = I^A S_b, the rows of D⁻¹; u (nv,) in the first column of the last block
     Sb, U, Dinv = rows[o : o + nv], rows[o + nv : o + 2 * nv], rows[o + 2 * nv : o + 3 * nv]
@@ -137,7 +154,6 @@ def articulated_into(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext, 
     D, UDinv = rows[o : o + 6], rows[o + 6 : o + 12]
     vJ, h, fb = rows[o + 12], rows[o + 13], rows[o + 14]  # rows o + 15 … o + 26: Cholesky scratch
     # with added inertias, rows o + 27 … o + 32: the 6×6 scratch of their change of frame
-    local_transforms_into(ints, reals, q, P_R_B, P_p_B)
     # poses in the base frame (the base at the identity), gravity g_0 = R_0ᵀ g in it
     R0 = P_R_B[0]
     g00 = R0[0, 0] * gravity[0] + R0[1, 0] * gravity[1] + R0[2, 0] * gravity[2]

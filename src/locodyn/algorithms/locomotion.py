@@ -27,7 +27,7 @@ import numpy as np
 from numba import njit, prange
 
 from locodyn.algorithms._inputs import as_fext, as_state, batch_size
-from locodyn.algorithms.articulated import articulated_into, articulated_kernel, articulated_workspace
+from locodyn.algorithms.articulated import articulated_kernel, articulated_solve, articulated_workspace
 from locodyn.algorithms.singular import is_division_by_zero, singular_error
 
 
@@ -47,12 +47,14 @@ def hybrid_kernel(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext, qdd
 
 
 @njit(cache=True)
-def hybrid_into(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext, qdd, tau, wrenches, scratch, added):
-    """:func:`hybrid_kernel` on preallocated scratch (``scratch`` = :func:`hybrid_scratch`'s
-    arrays): no allocation, for the simulator's stages."""
+def hybrid_into(ints, reals, gravity, P_R_B, P_p_B, v, qdd_in, tau_in, imposed, fext, qdd, tau, wrenches, scratch,
+                added):
+    """:func:`hybrid_kernel` from the joints' local transforms P_R_B (nb, 3, 3), P_p_B (nb, 3)
+    of the state, computed once by the caller (the stage's kinematics), on preallocated scratch
+    (``scratch`` = :func:`hybrid_scratch`'s arrays): no allocation, for the simulator's stages."""
     R_all, rows, IA, rigid = scratch
-    articulated_into(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext, qdd, tau, wrenches, True, R_all, rows,
-                     IA, rigid, added)
+    articulated_solve(ints, reals, gravity, P_R_B, P_p_B, v, qdd_in, tau_in, imposed, fext, qdd, tau, wrenches, True,
+                      R_all, rows, IA, rigid, added)
 
 
 def hybrid_scratch(nb, nv, added):

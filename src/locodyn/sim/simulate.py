@@ -29,6 +29,7 @@ from locodyn.sim.stage import (
     System,
     force_stage,
     gait_stage,
+    kinematics_stage,
     make_work,
     record,
     torque_stage,
@@ -187,6 +188,7 @@ def _first_pieces(sys, w, q0, v0, times, out):
         w.q[:], w.v[:] = q0, v0
         gait_stage(sys, times[0], w)
         torque_stage(sys, times[0], w)
+        kinematics_stage(sys, w)
 
     def forces():
         force_stage(sys, times[0], w)

@@ -7,11 +7,13 @@ external forces) (J) carried along for the energy balance:
 1. q = (g_n exp Θ, r), v = Y's velocity;
 2. the imposed joints take r, ṙ, r̈ from the gait at t (exactly);
 3. the passive joints get τ = τ₀ − k (r − r₀) − c ṙ (spring–damper plus a constant torque);
-4. forces: the body poses and twists once (into the Work), then the compiled force program's
-   wrenches, contact rows and potential energy from them;
-5. hybrid dynamics (:func:`locodyn.algorithms.locomotion.hybrid_kernel`): η̇, passive r̈,
-   imposed τ and the joint wrenches; with no gait every joint is passive and this is the ABA;
-6. dY = (dexp⁻¹_{−Θ} η, ṙ, v̇, P), with the powers P = (Σ_j τ_j ṙ_j, Σ_i f_iᵀ ν_i): the joint
+4. kinematics: the joints' local transforms, once (into the Work), read by the two stages below;
+5. forces: the body poses in the world and the body twists from them, then the compiled force
+   program's wrenches, contact rows and potential energy;
+6. hybrid dynamics (:func:`locodyn.algorithms.locomotion.hybrid_into`) from the same local
+   transforms: η̇, passive r̈, imposed τ and the joint wrenches; with no gait every joint is
+   passive and this is the ABA;
+7. dY = (dexp⁻¹_{−Θ} η, ṙ, v̇, P), with the powers P = (Σ_j τ_j ṙ_j, Σ_i f_iᵀ ν_i): the joint
    torques' (imposed and applied) and the external wrenches' on the body twists.
 
 With them, E(t) − E(0) = W_joints(t) + W_external(t) for the mechanical energy E = T + U of the
@@ -155,28 +157,37 @@ def passive_torques(sys, q, v, tau_in):
 
 
 @njit(cache=True, inline="always")
-def body_state(sys, w):
-    """w.W_R_B (nb, 3, 3), w.W_p_B (nb, 3), w.B_v_B (nb, 6) at (w.q, w.v): body poses in the
-    world, body twists in the body frames — what every force model reads, computed once."""
+def kinematics_stage(sys, w):
+    """Step 4: w.P_R_B (nb, 3, 3), w.P_p_B (nb, 3), the joints' local transforms at w.q (body i
+    in its parent's frame, the base in the world), computed once per stage and read by the force
+    models' body state and by the articulated solve."""
     local_transforms_into(sys.ints, sys.reals, w.q, w.P_R_B, w.P_p_B)
+
+
+@njit(cache=True, inline="always")
+def body_state(sys, w):
+    """w.W_R_B (nb, 3, 3), w.W_p_B (nb, 3), w.B_v_B (nb, 6) at (w.q, w.v), from the local
+    transforms of :func:`kinematics_stage`: body poses in the world, body twists in the body
+    frames — what every force model reads."""
     compose_poses_into(sys.ints, w.P_R_B, w.P_p_B, False, w.W_R_B, w.W_p_B)
     body_twists_into(sys.ints, sys.reals, w.P_R_B, w.P_p_B, w.v, w.B_v_B)
 
 
 @njit(cache=True, inline="always")
 def compiled_forces(sys, t, w):
-    """w.fext (nb, 6), w.contacts, w.energy = the compiled force program at (t, w.q, w.v)."""
+    """w.fext (nb, 6), w.contacts, w.energy = the compiled force program at (t, w.q, w.v) (the
+    local transforms of :func:`kinematics_stage` already computed)."""
     body_state(sys, w)
     evaluate_forces(sys.force_ops, sys.force_params, t, w.W_R_B, w.W_p_B, w.B_v_B, w.fext, w.contacts, w.energy)
 
 
 @njit(cache=True, inline="always")
 def dynamics(sys, Y, w, use_fext, dY):
-    """Hybrid dynamics at (w.q, w.v) with w.qdd_in, w.tau_in (and w.fext when ``use_fext``, the
-    body twists then in w.B_v_B), then dY = (dexp⁻¹_{−Θ} η, ṙ, v̇, P). Writes w.qdd, w.tau,
+    """Hybrid dynamics at (w.q, w.v) from the local transforms w.P_R_B, w.P_p_B, with w.qdd_in,
+    w.tau_in (and w.fext when ``use_fext``, the body twists then in w.B_v_B), then dY = (dexp⁻¹_{−Θ} η, ṙ, v̇, P). Writes w.qdd, w.tau,
     w.wrenches, w.power."""
     fext = w.fext if use_fext else w.no_fext
-    hybrid_into(sys.ints, sys.reals, sys.gravity, w.q, w.v, w.qdd_in, w.tau_in, sys.imposed, fext, w.qdd, w.tau,
+    hybrid_into(sys.ints, sys.reals, sys.gravity, w.P_R_B, w.P_p_B, w.v, w.qdd_in, w.tau_in, sys.imposed, fext, w.qdd, w.tau,
                 w.wrenches, w.scratch, sys.added)
     dexp_inverse_apply(sys.base_type, Y[: sys.nvb], w.v, dY)
     for j in range(sys.nj):
@@ -216,7 +227,7 @@ def torque_stage(sys, t, w):
 
 @njit(cache=True, inline="always")
 def force_stage(sys, t, w):
-    """Step 4: the compiled force program into w.fext (and its contacts, potential); returns
+    """Step 5: the compiled force program into w.fext (and its contacts, potential); returns
     whether there are external wrenches."""
     if sys.force_ops[0] > 0:
         compiled_forces(sys, t, w)
@@ -226,11 +237,12 @@ def force_stage(sys, t, w):
 
 @njit(cache=True)
 def stage(sys, t, q_n, Y, w, dY):
-    """dY at stage time t (s) and state Y relative to q_n (steps 1–6). The slow path runs this
+    """dY at stage time t (s) and state Y relative to q_n (steps 1–7). The slow path runs this
     same code with its sub-stages rebound to Python functions (:func:`rebind`)."""
     assemble(sys, q_n, Y, w.q, w.v)
     gait_stage(sys, t, w)
     torque_stage(sys, t, w)
+    kinematics_stage(sys, w)
     use_fext = force_stage(sys, t, w)
     dynamics(sys, Y, w, use_fext, dY)
 
@@ -262,8 +274,10 @@ def record(sys, k, w, Y, Q, V, BASE_ACC, TAU, WRENCHES, KE, PE, WORK, POWER, EXT
     for j in range(sys.nj):
         TAU[k, j] = w.tau[nvb + j]
     WRENCHES[k] = w.wrenches
-    # T = ½ Σ νᵀ I ν and U = −Σ m g · c from the kinematics of (w.q, w.v)
-    body_state(sys, w)
+    # T = ½ Σ νᵀ I ν and U = −Σ m g · c from the stage's kinematics of (w.q, w.v) (the world
+    # poses and twists too when no force model asked for them)
+    if sys.force_ops[0] == 0:
+        body_state(sys, w)
     KE[k] = kinetic_energy_of_twists(sys.ints, sys.reals, w.B_v_B, sys.added, w.h)
     PE[k] = potential_energy_of_poses(sys.ints, sys.reals, sys.gravity, w.W_R_B, w.W_p_B)
 
