@@ -40,7 +40,8 @@ from locodyn.errors import ModelError, ModelWarning, SingularModelError, Unknown
 from locodyn.model import Geometry, Model, ModelBuilder, load_urdf
 from locodyn.model.builtin import available as available_models, load
 from locodyn.sim import Trajectory, simulate
-from locodyn import fluid, forces, gaits  # noqa: E402  (subpackages: locodyn.gaits.sinusoid, ...)
+from locodyn.engine import Data
+from locodyn import engine, fluid, forces, gaits  # noqa: E402  (subpackages: locodyn.gaits.sinusoid, ...)
 
 
 
@@ -54,6 +55,7 @@ def __getattr__(name):
 
 
 __all__ = [
+    "Data",
     "GeometricPhase",
     "Scenario",
     "Geometry",
@@ -65,6 +67,7 @@ __all__ = [
     "UnknownNameError",
     "Trajectory",
     "__version__",
+    "engine",
     "fluid",
     "forces",
     "gaits",

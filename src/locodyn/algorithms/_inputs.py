@@ -93,6 +93,21 @@ CONFIG_SIGNATURE = (_INTS, _REALS, _ANY_VEC, _REALS, types.none)  # crba
 #: the same for a model with added inertia: ``added`` its (nb, 36) ``Model.kernel_added``
 ADDED_STATE_SIGNATURE = STATE_SIGNATURE[:-1] + (_REALS,)
 ADDED_CONFIG_SIGNATURE = CONFIG_SIGNATURE[:-1] + (_REALS,)
+#: the single-state kernels on a :class:`locodyn.Data`'s scratch (``data=``): the leading
+#: arguments of the signatures above, then the scratch — rotations (k, 3, 3), rows (k, w) — and
+#: ``added`` (None; :func:`with_added` for a model with added inertia)
+_ROTATIONS = types.Array(types.float64, 3, "C")
+_MASK = types.Array(types.boolean, 1, "C")
+RNEA_DATA_SIGNATURE = STATE_SIGNATURE[:-1] + (_ROTATIONS, _REALS, types.none)
+CRBA_DATA_SIGNATURE = CONFIG_SIGNATURE[:-1] + (_ROTATIONS, _REALS, types.none)
+#: aba: (…, qdd, the all-passive mask (nb,), rotations, rows, articulated inertias (nb, 6, 6),
+#: inertia rows, added)
+ABA_DATA_SIGNATURE = STATE_SIGNATURE[:-1] + (_MASK, _ROTATIONS, _REALS, _ROTATIONS, _REALS, types.none)
+
+
+def with_added(signature):
+    """``signature`` with its last argument, ``added``, an (nb, 36) array instead of None."""
+    return signature[:-1] + (_REALS,)
 
 
 class FastCall:

@@ -9,6 +9,7 @@ import numpy as np
 from numba import njit, prange
 
 from locodyn.algorithms._inputs import (
+    ABA_DATA_SIGNATURE,
     ADDED_STATE_SIGNATURE,
     STATE_SIGNATURE,
     EMPTY_FEXT,
@@ -20,6 +21,7 @@ from locodyn.algorithms._inputs import (
     batch_chunks,
     batch_size,
     sizes_match,
+    with_added,
 )
 from locodyn.algorithms.articulated import articulated_into, articulated_kernel, articulated_workspace
 from locodyn.algorithms.singular import is_division_by_zero, singular_error
@@ -43,6 +45,21 @@ def aba_kernel(ints, reals, gravity, q, v, tau, fext, qdd, added):
     passive = np.zeros(ints.shape[0], dtype=np.bool_)
     unused = np.empty((0, 6))
     articulated_kernel(ints, reals, gravity, q, v, tau, tau, passive, fext, qdd, tau, unused, False, added)
+    return True
+
+
+@njit(cache=True)
+def aba_data_kernel(ints, reals, gravity, q, v, tau, fext, qdd, passive, R_all, rows, IA, rigid, added):
+    """:func:`aba_kernel` on the scratch of a :class:`locodyn.Data` (``passive`` its all-False
+    (nb,) mask, then :func:`~locodyn.algorithms.articulated.articulated_workspace`'s arrays,
+    sized for ``added``): no allocation. Returns False when the sizes do not fit."""
+    if not (sizes_match(ints, q, v) and tau.shape[0] == v.shape[0] and qdd.shape[0] == v.shape[0]):
+        return False
+    if added is None and has_added_inertia(ints):
+        return False
+    # (outputs False: the wrenches argument, here fext, is not written)
+    articulated_into(ints, reals, gravity, q, v, tau, tau, passive, fext, qdd, tau, fext, False, R_all, rows, IA,
+                     rigid, added)
     return True
 
 
@@ -72,9 +89,11 @@ def aba_batch_kernel(ints, reals, gravity, q, v, tau, fext, qdd, added, chunks):
 _empty = np.empty  # bound once: the fast path is counted in 10 ns steps
 _FAST = FastCall(aba_kernel, STATE_SIGNATURE)
 _FAST_ADDED = FastCall(aba_kernel, ADDED_STATE_SIGNATURE)
+_DATA = FastCall(aba_data_kernel, ABA_DATA_SIGNATURE)
+_DATA_ADDED = FastCall(aba_data_kernel, with_added(ABA_DATA_SIGNATURE))
 
 
-def aba(model, q, v, tau, fext=None) -> np.ndarray:
+def aba(model, q, v, tau, fext=None, data=None) -> np.ndarray:
     """Forward dynamics by the articulated body algorithm, O(n).
 
     Each body's inertia is I_rigid + I_added (:meth:`~locodyn.Model.with_added_inertia`: a
@@ -87,6 +106,9 @@ def aba(model, q, v, tau, fext=None) -> np.ndarray:
         tau: generalized forces (nv,) (N, N m; a free base's first 6 entries are a wrench
             applied to the base, in the base frame).
         fext: optional external wrenches (nb, 6), (force, torque) per body in the body frame.
+        data: optional :class:`locodyn.Data` of this model: v̇ goes into ``data.qdd`` (which is
+            returned) on the Data's scratch, with no allocation for float64 inputs; a batched
+            Data takes a batch.
 
     Returns:
         v̇ (nv,) — for a free base, η̇ in the base frame first. Batches (leading dimension on
@@ -97,6 +119,8 @@ def aba(model, q, v, tau, fext=None) -> np.ndarray:
             along its motion is zero: a moving subtree without inertia); the message names the
             joint and the reason. A nearly singular state returns large values without an error.
     """
+    if data is not None:
+        return _aba_on_data(model, q, v, tau, fext, data)
     # fast path: one state as float64 vectors, sizes checked by the kernel (the try costs
     # nothing when nothing is raised)
     if (fext is None and type(q) is ND and type(v) is ND and type(tau) is ND and q.dtype is F64
@@ -128,3 +152,33 @@ def aba(model, q, v, tau, fext=None) -> np.ndarray:
             raise
         raise singular_error(model, "aba", q) from None
     return qdd
+
+
+def _aba_on_data(model, q, v, tau, fext, data):
+    """:func:`aba` into ``data.qdd`` on the Data's scratch."""
+    batch = data.check(model, "aba")
+    added = model.kernel_added
+    call = _DATA if added is None else _DATA_ADDED
+    # fast path: one state as float64 vectors, sizes checked by the kernel
+    if (batch is None and fext is None and type(q) is ND and type(v) is ND and type(tau) is ND and q.dtype is F64
+            and v.dtype is F64 and tau.dtype is F64 and q.ndim == 1 and v.ndim == 1 and tau.ndim == 1):
+        try:
+            if call.fn(*model.kernel_data, q, v, tau, EMPTY_FEXT, data.qdd, data.all_passive,
+                       *data.articulated_scratch, added):
+                return data.qdd
+        except ZeroDivisionError:
+            raise singular_error(model, "aba", q) from None
+    q = as_state(model, "q", q, model.nq, batch)
+    v = as_state(model, "v", v, model.nv, batch)
+    tau = as_state(model, "tau", tau, model.nv, batch)
+    fext = as_fext(model, fext, batch)
+    try:
+        if batch is not None:
+            aba_batch_kernel(*model.kernel_data, q, v, tau, fext, data.qdd, added, batch_chunks())
+        else:
+            call.fn(*model.kernel_data, q, v, tau, fext, data.qdd, data.all_passive, *data.articulated_scratch, added)
+    except (ZeroDivisionError, SystemError) as err:
+        if not is_division_by_zero(err):
+            raise
+        raise singular_error(model, "aba", q) from None
+    return data.qdd

@@ -13,12 +13,14 @@ from numba import njit, prange, uint64
 from locodyn.algorithms._inputs import (
     ADDED_CONFIG_SIGNATURE,
     CONFIG_SIGNATURE,
+    CRBA_DATA_SIGNATURE,
     F64,
     ND,
     FastCall,
     as_state,
     batch_chunks,
     batch_size,
+    with_added,
 )
 from locodyn.algorithms._spatial import (
     CONTRACT,
@@ -145,6 +147,20 @@ def crba_kernel(ints, reals, q, M, added):
     if added is None and has_added_inertia(ints):
         return False
     R_all, rows = crba_workspace(ints.shape[0], M.shape[0], added is not None)
+    crba_into(ints, reals, q, M, R_all, rows, added)
+    return True
+
+
+@njit(cache=True, fastmath=CONTRACT)
+def crba_data_kernel(ints, reals, q, M, R_all, rows, added):
+    """:func:`crba_kernel` on the scratch of a :class:`locodyn.Data` (:func:`crba_workspace`'s
+    arrays, sized for ``added``): no allocation. Returns False when the sizes do not fit."""
+    last = ints.shape[0] - 1
+    if not (q.shape[0] == ints[last, I_IQ] + ints[last, I_NQ]
+            and M.shape[0] == ints[last, I_IV] + ints[last, I_NV] == M.shape[1]):
+        return False
+    if added is None and has_added_inertia(ints):
+        return False
     crba_into(ints, reals, q, M, R_all, rows, added)
     return True
 
@@ -337,9 +353,11 @@ def crba_batch_kernel(ints, reals, q, M, added, chunks):
 _empty = np.empty  # bound once: the fast path is counted in 10 ns steps
 _FAST = FastCall(crba_kernel, CONFIG_SIGNATURE)
 _FAST_ADDED = FastCall(crba_kernel, ADDED_CONFIG_SIGNATURE)
+_DATA = FastCall(crba_data_kernel, CRBA_DATA_SIGNATURE)
+_DATA_ADDED = FastCall(crba_data_kernel, with_added(CRBA_DATA_SIGNATURE))
 
 
-def crba(model, q) -> np.ndarray:
+def crba(model, q, data=None) -> np.ndarray:
     """The joint-space inertia matrix M(q) (nv, nv), full and symmetric (kg, kg m, kg m²).
 
     For a free base, the top-left 6×6 block is the locked (composite) inertia of the whole
@@ -347,7 +365,12 @@ def crba(model, q) -> np.ndarray:
     giving (batch, nv, nv). Each body's inertia is I_rigid + I_added
     (:meth:`~locodyn.Model.with_added_inertia`: a symmetric 6×6 in the body frame, (linear,
     angular) order, kg, kg m, kg m²), so that ½ vᵀ M v is the kinetic energy of both.
+
+    With ``data`` (a :class:`locodyn.Data` of this model), M goes into ``data.M`` (returned),
+    on the Data's scratch: no allocation for a float64 q; a batched Data takes a batch of q.
     """
+    if data is not None:
+        return _crba_on_data(model, q, data)
     # fast path: one configuration as a float64 vector, its size checked by the kernel (each
     # Python step costs here: the shape is prebuilt, the pair unpacked without a star call)
     if type(q) is ND and q.dtype is F64 and q.ndim == 1:
@@ -366,3 +389,20 @@ def crba(model, q) -> np.ndarray:
     else:
         crba_batch_kernel(*model.kernel_tree, q, M, model.kernel_added, batch_chunks())
     return M
+
+
+def _crba_on_data(model, q, data):
+    """:func:`crba` into ``data.M`` on the Data's scratch."""
+    batch = data.check(model, "crba")
+    added = model.kernel_added
+    call = _DATA if added is None else _DATA_ADDED
+    # fast path: one float64 configuration, its size checked by the kernel
+    if batch is None and type(q) is ND and q.dtype is F64 and q.ndim == 1:
+        if call.fn(*model.kernel_tree, q, data.M, *data.crba_scratch, added):
+            return data.M
+    q = as_state(model, "q", q, model.nq, batch)
+    if batch is not None:
+        crba_batch_kernel(*model.kernel_tree, q, data.M, model.kernel_added, batch_chunks())
+        return data.M
+    call.fn(*model.kernel_tree, q, data.M, *data.crba_scratch, added)
+    return data.M

@@ -27,7 +27,12 @@ import numpy as np
 from numba import njit, prange
 
 from locodyn.algorithms._inputs import as_fext, as_state, batch_size
-from locodyn.algorithms.articulated import articulated_kernel, articulated_solve, articulated_workspace
+from locodyn.algorithms.articulated import (
+    articulated_into,
+    articulated_kernel,
+    articulated_solve,
+    articulated_workspace,
+)
 from locodyn.algorithms.singular import is_division_by_zero, singular_error
 
 
@@ -44,6 +49,15 @@ def hybrid_kernel(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext, qdd
     docstring, computed by :func:`locodyn.algorithms.articulated.articulated_kernel`.
     """
     articulated_kernel(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext, qdd, tau, wrenches, True, added)
+
+
+@njit(cache=True)
+def hybrid_data_kernel(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext, qdd, tau, wrenches, R_all, rows, IA,
+                       rigid, added):
+    """:func:`hybrid_kernel` on the scratch of a :class:`locodyn.Data`
+    (:func:`~locodyn.algorithms.articulated.articulated_workspace`'s arrays): no allocation."""
+    articulated_into(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext, qdd, tau, wrenches, True, R_all, rows,
+                     IA, rigid, added)
 
 
 @njit(cache=True)
@@ -107,7 +121,8 @@ def _imposed_mask(model, passive) -> np.ndarray:
     return mask
 
 
-def locomotion_dynamics(model, q, v, joint_acc, fext=None, passive=None, passive_tau=None) -> LocomotionResult:
+def locomotion_dynamics(model, q, v, joint_acc, fext=None, passive=None, passive_tau=None,
+                        data=None) -> LocomotionResult:
     """Forward locomotion dynamics and inverse torque dynamics, by the recursive Newton–Euler
     locomotion algorithm (Boyer & Khalil), O(n).
 
@@ -127,6 +142,10 @@ def locomotion_dynamics(model, q, v, joint_acc, fext=None, passive=None, passive
         passive_tau: torques of the joints (nv − nv_base,); only the passive joints' entries are
             read (default zero). Spring–damper and user laws are evaluated by the caller (see
             :mod:`locodyn.sim`) and passed here.
+        data: optional :class:`locodyn.Data` of this model (one state): the inputs go into
+            ``data.qdd_in``, ``data.tau_in`` and the results into ``data.qdd``, ``data.tau``,
+            ``data.wrenches``, on the Data's scratch — the result's arrays are views of them,
+            overwritten by the next call on that Data.
 
     Returns:
         LocomotionResult (batched when q has a leading batch dimension).
@@ -136,6 +155,8 @@ def locomotion_dynamics(model, q, v, joint_acc, fext=None, passive=None, passive
             joint meets no inertia along its motion: a subtree without inertia); the message
             names the joint and the reason.
     """
+    if data is not None:
+        return _locomotion_on_data(model, q, v, joint_acc, fext, passive, passive_tau, data)
     q = as_state(model, "q", q, model.nq)
     batch = batch_size(q)
     v = as_state(model, "v", v, model.nv, batch)
@@ -165,3 +186,27 @@ def locomotion_dynamics(model, q, v, joint_acc, fext=None, passive=None, passive
     nvb = model.nv_base
     return LocomotionResult(base_acc=qdd[..., :nvb], joint_acc=qdd[..., nvb:], tau=tau[..., nvb:],
                             wrenches=wrenches, acceleration=qdd)
+
+
+def _locomotion_on_data(model, q, v, joint_acc, fext, passive, passive_tau, data) -> LocomotionResult:
+    """:func:`locomotion_dynamics` for one state on a Data's arrays and scratch."""
+    if data.check(model, "locomotion_dynamics") is not None:
+        raise ValueError("locomotion_dynamics: data= takes a one-state Data (Data(model)), found a batched one")
+    q = as_state(model, "q", q, model.nq, None)
+    v = as_state(model, "v", v, model.nv, None)
+    nvb, nj = model.nv_base, model.nv - model.nv_base
+    imposed = data.imposed_mask(passive, _imposed_mask)
+    data.qdd_in[:nvb] = 0.0
+    data.qdd_in[nvb:] = as_state(model, "joint_acc", joint_acc, nj, None)
+    data.tau_in[:] = 0.0
+    if passive_tau is not None:
+        data.tau_in[nvb:] = as_state(model, "passive_tau", passive_tau, nj, None)
+    try:
+        hybrid_data_kernel(*model.kernel_data, q, v, data.qdd_in, data.tau_in, imposed, as_fext(model, fext, None),
+                           data.qdd, data.tau, data.wrenches, *data.articulated_scratch, model.kernel_added)
+    except (ZeroDivisionError, SystemError) as err:
+        if not is_division_by_zero(err):
+            raise
+        raise singular_error(model, "locomotion_dynamics", q, imposed) from None
+    return LocomotionResult(base_acc=data.qdd[:nvb], joint_acc=data.qdd[nvb:], tau=data.tau[nvb:],
+                            wrenches=data.wrenches, acceleration=data.qdd)

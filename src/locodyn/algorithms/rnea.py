@@ -13,6 +13,7 @@ from numba import njit, prange
 
 from locodyn.algorithms._inputs import (
     ADDED_STATE_SIGNATURE,
+    RNEA_DATA_SIGNATURE,
     STATE_SIGNATURE,
     EMPTY_FEXT,
     F64,
@@ -23,6 +24,7 @@ from locodyn.algorithms._inputs import (
     batch_chunks,
     batch_size,
     sizes_match,
+    with_added,
 )
 from locodyn.algorithms._spatial import CONTRACT, cross_force, inertia36_times
 from locodyn.algorithms.kinematics import joint_force, joint_motion, local_transforms_inline
@@ -53,6 +55,18 @@ def rnea_kernel(ints, reals, gravity, q, v, a, fext, tau, added):
         P_R_B, rows = rnea_workspace(ints.shape[0], 0)
     else:
         P_R_B, rows = rnea_workspace(ints.shape[0], ints.shape[0])
+    rnea_into(ints, reals, gravity, q, v, a, fext, tau, P_R_B, rows, added)
+    return True
+
+
+@njit(cache=True, fastmath=CONTRACT)
+def rnea_data_kernel(ints, reals, gravity, q, v, a, fext, tau, P_R_B, rows, added):
+    """:func:`rnea_kernel` on the scratch of a :class:`locodyn.Data` (:func:`rnea_workspace`'s
+    arrays, sized for ``added``): no allocation. Returns False when the sizes do not fit."""
+    if not (sizes_match(ints, q, v) and a.shape[0] == v.shape[0] and tau.shape[0] == v.shape[0]):
+        return False
+    if added is None and has_added_inertia(ints):
+        return False
     rnea_into(ints, reals, gravity, q, v, a, fext, tau, P_R_B, rows, added)
     return True
 
@@ -235,9 +249,11 @@ def rnea_batch_kernel(ints, reals, gravity, q, v, a, fext, tau, added, chunks):
 _empty = np.empty  # bound once: the fast path is counted in 10 ns steps
 _FAST = FastCall(rnea_kernel, STATE_SIGNATURE)
 _FAST_ADDED = FastCall(rnea_kernel, ADDED_STATE_SIGNATURE)
+_DATA = FastCall(rnea_data_kernel, RNEA_DATA_SIGNATURE)
+_DATA_ADDED = FastCall(rnea_data_kernel, with_added(RNEA_DATA_SIGNATURE))
 
 
-def rnea(model, q, v, a, fext=None) -> np.ndarray:
+def rnea(model, q, v, a, fext=None, data=None) -> np.ndarray:
     """Inverse dynamics by the recursive Newton–Euler algorithm, O(n).
 
     Each body's inertia is I_rigid + I_added (:meth:`~locodyn.Model.with_added_inertia`: a
@@ -251,11 +267,16 @@ def rnea(model, q, v, a, fext=None) -> np.ndarray:
         a: acceleration v̇ (nv,); for a free base, η̇ in the base frame.
         fext: optional external wrenches (nb, 6), one per body, (force N, torque N m) in the
             body frame, applied at the body origin.
+        data: optional :class:`locodyn.Data` of this model: τ goes into ``data.tau`` (which is
+            returned) on the Data's scratch, with no allocation for float64 inputs; a batched
+            Data (``Data(model, batch=B)``) takes a batch of B states.
 
     Returns:
         τ (nv,) generalized forces (N, N m; for a free base the first 6 are the base wrench in
         the base frame). With a leading batch dimension on q, v, a (and fext), τ is (batch, nv).
     """
+    if data is not None:
+        return _rnea_on_data(model, q, v, a, fext, data)
     # fast path: one state as float64 vectors, sizes checked by the kernel (Python costs ~0.1 µs
     # per attribute test here, so this path makes the fewest)
     if (fext is None and type(q) is ND and type(v) is ND and type(a) is ND and q.dtype is F64
@@ -279,6 +300,30 @@ def rnea(model, q, v, a, fext=None) -> np.ndarray:
     else:
         rnea_batch_kernel(*model.kernel_data, q, v, a, fext, tau, model.kernel_added, batch_chunks())
     return tau
+
+
+def _rnea_on_data(model, q, v, a, fext, data):
+    """:func:`rnea` into ``data.tau`` on the Data's scratch."""
+    batch = data.check(model, "rnea")
+    # fast path: one state as float64 vectors, sizes checked by the kernel
+    if (batch is None and fext is None and type(q) is ND and type(v) is ND and type(a) is ND and q.dtype is F64
+            and v.dtype is F64 and a.dtype is F64 and q.ndim == 1 and v.ndim == 1 and a.ndim == 1):
+        added = model.kernel_added
+        call = _DATA if added is None else _DATA_ADDED
+        if call.fn(*model.kernel_data, q, v, a, EMPTY_FEXT, data.tau, *data.rnea_scratch, added):
+            return data.tau
+    q = as_state(model, "q", q, model.nq, batch)
+    v = as_state(model, "v", v, model.nv, batch)
+    a = as_state(model, "a", a, model.nv, batch)
+    fext = as_fext(model, fext, batch)
+    if batch is not None:
+        rnea_batch_kernel(*model.kernel_data, q, v, a, fext, data.tau, model.kernel_added, batch_chunks())
+        return data.tau
+    ints, reals, gravity = model.kernel_data
+    added = model.kernel_added
+    call = _DATA if added is None else _DATA_ADDED
+    call.fn(ints, reals, gravity, q, v, a, fext, data.tau, *data.rnea_scratch, added)
+    return data.tau
 
 
 def nonlinear_effects(model, q, v) -> np.ndarray:
