@@ -13,9 +13,8 @@ from numba import njit
 pin = pytest.importorskip("pinocchio")
 
 import locodyn as ld  # noqa: E402
-from locodyn.algorithms.aba import aba_data_kernel  # noqa: E402
+from locodyn.algorithms.articulated import articulated_data_kernel  # noqa: E402
 from locodyn.algorithms.crba import crba_data_kernel  # noqa: E402
-from locodyn.algorithms.locomotion import hybrid_data_kernel  # noqa: E402
 from locodyn.algorithms.rnea import rnea_data_kernel, rnea_kernel  # noqa: E402
 from locodyn.forces import Gravity, Ground  # noqa: E402
 from pinocchio_bridge import PinocchioTwin  # noqa: E402
@@ -215,9 +214,9 @@ def _drive(n, m_ints, m_reals, gravity, q, v, a, fext, data_arrays, plain):
         else:
             rnea_data_kernel(m_ints, m_reals, gravity, q, v, a, fext, tau, R_r, rows_r, None)
             crba_data_kernel(m_ints, m_reals, q, M, R_c, rows_c, None)
-            aba_data_kernel(m_ints, m_reals, gravity, q, v, a, fext, qdd, passive, R_a, rows_a, IA, rigid, None)
-            hybrid_data_kernel(m_ints, m_reals, gravity, q, v, a, a, passive, fext, qdd, tau, fext, R_a, rows_a, IA,
-                               rigid, None)
+            for outputs in (False, True):
+                articulated_data_kernel(m_ints, m_reals, gravity, q, v, a, a, passive, fext, qdd, tau, fext, outputs,
+                                        R_a, rows_a, IA, rigid, None)
 
 
 def test_kernels_on_a_data_allocate_nothing(rng):

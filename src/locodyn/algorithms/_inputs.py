@@ -100,9 +100,11 @@ _ROTATIONS = types.Array(types.float64, 3, "C")
 _MASK = types.Array(types.boolean, 1, "C")
 RNEA_DATA_SIGNATURE = STATE_SIGNATURE[:-1] + (_ROTATIONS, _REALS, types.none)
 CRBA_DATA_SIGNATURE = CONFIG_SIGNATURE[:-1] + (_ROTATIONS, _REALS, types.none)
-#: aba: (…, qdd, the all-passive mask (nb,), rotations, rows, articulated inertias (nb, 6, 6),
-#: inertia rows, added)
-ABA_DATA_SIGNATURE = STATE_SIGNATURE[:-1] + (_MASK, _ROTATIONS, _REALS, _ROTATIONS, _REALS, types.none)
+#: the articulated kernel (aba and locomotion_dynamics): (ints, reals, gravity, q, v, qdd_in,
+#: tau_in, imposed mask (nb,), fext, qdd, tau, wrenches, outputs, rotations, rows, articulated
+#: inertias (nb, 6, 6), inertia rows, added)
+ARTICULATED_DATA_SIGNATURE = (STATE_SIGNATURE[:5] + (_ANY_VEC, _ANY_VEC, _MASK, _REALS, _VEC, _VEC, _REALS,
+                              types.boolean, _ROTATIONS, _REALS, _ROTATIONS, _REALS, types.none))
 
 
 def with_added(signature):

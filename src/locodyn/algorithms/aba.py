@@ -9,8 +9,8 @@ import numpy as np
 from numba import njit, prange
 
 from locodyn.algorithms._inputs import (
-    ABA_DATA_SIGNATURE,
     ADDED_STATE_SIGNATURE,
+    ARTICULATED_DATA_SIGNATURE,
     STATE_SIGNATURE,
     EMPTY_FEXT,
     F64,
@@ -23,7 +23,12 @@ from locodyn.algorithms._inputs import (
     sizes_match,
     with_added,
 )
-from locodyn.algorithms.articulated import articulated_into, articulated_kernel, articulated_workspace
+from locodyn.algorithms.articulated import (
+    articulated_data_kernel,
+    articulated_into,
+    articulated_kernel,
+    articulated_workspace,
+)
 from locodyn.algorithms.singular import is_division_by_zero, singular_error
 from locodyn.model.model import has_added_inertia
 
@@ -45,21 +50,6 @@ def aba_kernel(ints, reals, gravity, q, v, tau, fext, qdd, added):
     passive = np.zeros(ints.shape[0], dtype=np.bool_)
     unused = np.empty((0, 6))
     articulated_kernel(ints, reals, gravity, q, v, tau, tau, passive, fext, qdd, tau, unused, False, added)
-    return True
-
-
-@njit(cache=True)
-def aba_data_kernel(ints, reals, gravity, q, v, tau, fext, qdd, passive, R_all, rows, IA, rigid, added):
-    """:func:`aba_kernel` on the scratch of a :class:`locodyn.Data` (``passive`` its all-False
-    (nb,) mask, then :func:`~locodyn.algorithms.articulated.articulated_workspace`'s arrays,
-    sized for ``added``): no allocation. Returns False when the sizes do not fit."""
-    if not (sizes_match(ints, q, v) and tau.shape[0] == v.shape[0] and qdd.shape[0] == v.shape[0]):
-        return False
-    if added is None and has_added_inertia(ints):
-        return False
-    # (outputs False: the wrenches argument, here fext, is not written)
-    articulated_into(ints, reals, gravity, q, v, tau, tau, passive, fext, qdd, tau, fext, False, R_all, rows, IA,
-                     rigid, added)
     return True
 
 
@@ -89,8 +79,8 @@ def aba_batch_kernel(ints, reals, gravity, q, v, tau, fext, qdd, added, chunks):
 _empty = np.empty  # bound once: the fast path is counted in 10 ns steps
 _FAST = FastCall(aba_kernel, STATE_SIGNATURE)
 _FAST_ADDED = FastCall(aba_kernel, ADDED_STATE_SIGNATURE)
-_DATA = FastCall(aba_data_kernel, ABA_DATA_SIGNATURE)
-_DATA_ADDED = FastCall(aba_data_kernel, with_added(ABA_DATA_SIGNATURE))
+_DATA = FastCall(articulated_data_kernel, ARTICULATED_DATA_SIGNATURE)
+_DATA_ADDED = FastCall(articulated_data_kernel, with_added(ARTICULATED_DATA_SIGNATURE))
 
 
 def aba(model, q, v, tau, fext=None, data=None) -> np.ndarray:
@@ -163,8 +153,9 @@ def _aba_on_data(model, q, v, tau, fext, data):
     if (batch is None and fext is None and type(q) is ND and type(v) is ND and type(tau) is ND and q.dtype is F64
             and v.dtype is F64 and tau.dtype is F64 and q.ndim == 1 and v.ndim == 1 and tau.ndim == 1):
         try:
-            if call.fn(*model.kernel_data, q, v, tau, EMPTY_FEXT, data.qdd, data.all_passive,
-                       *data.articulated_scratch, added):
+            # (outputs False: the τ and wrenches arguments, here tau and EMPTY_FEXT, are not written)
+            if call.fn(*model.kernel_data, q, v, tau, tau, data.all_passive, EMPTY_FEXT, data.qdd, tau, EMPTY_FEXT,
+                       False, *data.articulated_scratch, added):
                 return data.qdd
         except ZeroDivisionError:
             raise singular_error(model, "aba", q) from None
@@ -176,7 +167,8 @@ def _aba_on_data(model, q, v, tau, fext, data):
         if batch is not None:
             aba_batch_kernel(*model.kernel_data, q, v, tau, fext, data.qdd, added, batch_chunks())
         else:
-            call.fn(*model.kernel_data, q, v, tau, fext, data.qdd, data.all_passive, *data.articulated_scratch, added)
+            call.fn(*model.kernel_data, q, v, tau, tau, data.all_passive, fext, data.qdd, tau, EMPTY_FEXT, False,
+                    *data.articulated_scratch, added)
     except (ZeroDivisionError, SystemError) as err:
         if not is_division_by_zero(err):
             raise

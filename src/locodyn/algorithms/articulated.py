@@ -32,6 +32,7 @@ from locodyn.algorithms._spatial import (
     set_rigid_inertia_in_parent,
     spd_inverse_into,
 )
+from locodyn.algorithms._inputs import sizes_match
 from locodyn.algorithms.kinematics import compose_poses_into, local_transforms_into
 from locodyn.model.joints import FREE, REVOLUTE
 from locodyn.model.model import (
@@ -46,6 +47,7 @@ from locodyn.model.model import (
     R_AXIS,
     R_RIGID,
     R_S,
+    has_added_inertia,
 )
 
 
@@ -114,6 +116,24 @@ def articulated_kernel(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext
     R_all, rows, IA, rigid = articulated_workspace(ints.shape[0], v.shape[0], added is not None)
     articulated_into(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext, qdd, tau, wrenches, outputs,
                      R_all, rows, IA, rigid, added)
+
+
+@njit(cache=True)
+def articulated_data_kernel(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext, qdd, tau, wrenches, outputs,
+                            R_all, rows, IA, rigid, added):
+    """:func:`articulated_kernel` on the scratch of a :class:`locodyn.Data`
+    (:func:`articulated_workspace`'s arrays, sized for ``added``): no allocation. One kernel for
+    aba (no joint imposed, ``outputs`` False) and locomotion_dynamics on a Data, called through
+    one signature (``_inputs.ARTICULATED_DATA_SIGNATURE``) so that it compiles once. Returns
+    False (computing nothing) when the sizes do not fit the model."""
+    if not (sizes_match(ints, q, v) and qdd_in.shape[0] == v.shape[0] and tau_in.shape[0] == v.shape[0]
+            and qdd.shape[0] == v.shape[0] and tau.shape[0] == v.shape[0]):
+        return False
+    if added is None and has_added_inertia(ints):
+        return False
+    articulated_into(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext, qdd, tau, wrenches, outputs, R_all,
+                     rows, IA, rigid, added)
+    return True
 
 
 @njit(cache=True, inline="always")

@@ -26,9 +26,9 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
-from locodyn.algorithms._inputs import as_fext, as_state, batch_size
+from locodyn.algorithms._inputs import ARTICULATED_DATA_SIGNATURE, FastCall, as_fext, as_state, batch_size, with_added
 from locodyn.algorithms.articulated import (
-    articulated_into,
+    articulated_data_kernel,
     articulated_kernel,
     articulated_solve,
     articulated_workspace,
@@ -49,15 +49,6 @@ def hybrid_kernel(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext, qdd
     docstring, computed by :func:`locodyn.algorithms.articulated.articulated_kernel`.
     """
     articulated_kernel(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext, qdd, tau, wrenches, True, added)
-
-
-@njit(cache=True)
-def hybrid_data_kernel(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext, qdd, tau, wrenches, R_all, rows, IA,
-                       rigid, added):
-    """:func:`hybrid_kernel` on the scratch of a :class:`locodyn.Data`
-    (:func:`~locodyn.algorithms.articulated.articulated_workspace`'s arrays): no allocation."""
-    articulated_into(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fext, qdd, tau, wrenches, True, R_all, rows,
-                     IA, rigid, added)
 
 
 @njit(cache=True)
@@ -85,6 +76,11 @@ def hybrid_batch_kernel(ints, reals, gravity, q, v, qdd_in, tau_in, imposed, fex
         fk = fext[k] if fext.shape[0] > 0 else empty
         hybrid_kernel(ints, reals, gravity, q[k], v[k], qdd_in[k], tau_in[k], imposed, fk, qdd[k], tau[k],
                       wrenches[k], added)
+
+
+#: the articulated kernel on a Data, through the signature aba's data= path uses (one compile)
+_DATA = FastCall(articulated_data_kernel, ARTICULATED_DATA_SIGNATURE)
+_DATA_ADDED = FastCall(articulated_data_kernel, with_added(ARTICULATED_DATA_SIGNATURE))
 
 
 @dataclass(frozen=True)
@@ -202,8 +198,10 @@ def _locomotion_on_data(model, q, v, joint_acc, fext, passive, passive_tau, data
     if passive_tau is not None:
         data.tau_in[nvb:] = as_state(model, "passive_tau", passive_tau, nj, None)
     try:
-        hybrid_data_kernel(*model.kernel_data, q, v, data.qdd_in, data.tau_in, imposed, as_fext(model, fext, None),
-                           data.qdd, data.tau, data.wrenches, *data.articulated_scratch, model.kernel_added)
+        added = model.kernel_added
+        call = _DATA if added is None else _DATA_ADDED
+        call.fn(*model.kernel_data, q, v, data.qdd_in, data.tau_in, imposed, as_fext(model, fext, None), data.qdd,
+                data.tau, data.wrenches, True, *data.articulated_scratch, added)
     except (ZeroDivisionError, SystemError) as err:
         if not is_division_by_zero(err):
             raise

@@ -182,13 +182,20 @@ def compiled_forces(sys, t, w):
 
 
 @njit(cache=True, inline="always")
-def dynamics(sys, Y, w, use_fext, dY):
-    """Hybrid dynamics at (w.q, w.v) from the local transforms w.P_R_B, w.P_p_B, with w.qdd_in,
-    w.tau_in (and w.fext when ``use_fext``, the body twists then in w.B_v_B), then dY = (dexp⁻¹_{−Θ} η, ṙ, v̇, P). Writes w.qdd, w.tau,
-    w.wrenches, w.power."""
+def articulated_stage(sys, w, use_fext):
+    """Step 6: hybrid dynamics at (w.q, w.v) from the local transforms w.P_R_B, w.P_p_B, with
+    w.qdd_in on the imposed joints (``sys.imposed``), w.tau_in on the passive ones and w.fext
+    when ``use_fext``: writes w.qdd, w.tau, w.wrenches."""
     fext = w.fext if use_fext else w.no_fext
-    hybrid_into(sys.ints, sys.reals, sys.gravity, w.P_R_B, w.P_p_B, w.v, w.qdd_in, w.tau_in, sys.imposed, fext, w.qdd, w.tau,
-                w.wrenches, w.scratch, sys.added)
+    hybrid_into(sys.ints, sys.reals, sys.gravity, w.P_R_B, w.P_p_B, w.v, w.qdd_in, w.tau_in, sys.imposed, fext, w.qdd,
+                w.tau, w.wrenches, w.scratch, sys.added)
+
+
+@njit(cache=True, inline="always")
+def dynamics(sys, Y, w, use_fext, dY):
+    """Steps 6–7: :func:`articulated_stage`, then dY = (dexp⁻¹_{−Θ} η, ṙ, v̇, P) (the body
+    twists in w.B_v_B when ``use_fext``). Writes w.qdd, w.tau, w.wrenches, w.power."""
+    articulated_stage(sys, w, use_fext)
     dexp_inverse_apply(sys.base_type, Y[: sys.nvb], w.v, dY)
     for j in range(sys.nj):
         dY[sys.nvb + j] = w.v[sys.nvb + j]
