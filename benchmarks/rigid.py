@@ -90,16 +90,22 @@ def crba_convention(pair, qp, repeat, budget_s) -> str:
 
 
 def single_calls(pair, rng, repeat, budget_s) -> dict:
-    """µs per call of rnea(q, v, a), crba(q), aba(q, v, τ) for one random state."""
+    """µs per call of rnea(q, v, a), crba(q), aba(q, v, τ) for one random state, allocating
+    their results and on a :class:`locodyn.Data` (``data=``)."""
     m, pm, pd = pair.model, pair.pm, pair.pd
     q, v, a, tau = random_inputs(m, rng)
     qp, vp, ap, tp = pair.q_to_pin(q), pair.v_to_pin(v), pair.v_to_pin(a), pair.v_to_pin(tau)
     conv = crba_convention(pair, qp, repeat, budget_s)
     crba_conv = CRBA_CONVENTIONS[conv]
+    data = ld.Data(m)
     calls = {
         "rnea": (lambda: ld.rnea(m, q, v, a), lambda: pin.rnea(pm, pd, qp, vp, ap)),
         "crba": (lambda: ld.crba(m, q), lambda: pin.crba(pm, pd, qp, crba_conv)),
         "aba": (lambda: ld.aba(m, q, v, tau), lambda: pin.aba(pm, pd, qp, vp, tp)),
+        # on a preallocated Data, as Pinocchio always is (results into data.tau, data.M, data.qdd)
+        "rnea data=": (lambda: ld.rnea(m, q, v, a, data=data), lambda: pin.rnea(pm, pd, qp, vp, ap)),
+        "crba data=": (lambda: ld.crba(m, q, data=data), lambda: pin.crba(pm, pd, qp, crba_conv)),
+        "aba data=": (lambda: ld.aba(m, q, v, tau, data=data), lambda: pin.aba(pm, pd, qp, vp, tp)),
     }
     out = {}
     for algo, (ours, peer) in calls.items():
