@@ -95,7 +95,7 @@ def test_empty_program_writes_zeros():
     out = np.full((3, 6), np.nan)
     energy = np.full(1, np.nan)
     evaluate_forces(np.zeros(1, dtype=np.int64), np.zeros(0), 0.0, np.zeros((3, 3, 3)), np.zeros((3, 3)),
-                    np.zeros((3, 6)), out, np.zeros((0, 12)), energy)
+                    np.zeros((3, 6)), out, np.zeros((0, 12)), energy, np.zeros(0), np.zeros(0))
     np.testing.assert_array_equal(out, 0.0)
     np.testing.assert_array_equal(energy, 0.0)
 

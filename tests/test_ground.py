@@ -87,7 +87,7 @@ def test_compiled_form_equals_python_form(rng, law, friction):
         ground = Ground(2e4, 50.0 if law == "linear" else 0.3, friction, height=float(np.median(heights)),
                         normal=(0.0, 0.0, 1.0), slip_velocity=0.05, law=law)
         bound = bind_forces(model, ground)
-        wrench, table, energy = bound.evaluate(0.0, H, nu)
+        wrench, table, energy, _ = bound.evaluate(0.0, H, nu)
         ref_wrench, ref_table, ref_energy = ground.contacts(model, 0.0, H, nu)
         scale = np.abs(ref_wrench).max()
         assert 0 < np.count_nonzero(ref_table[:, C_NORMAL + 2]) < len(ref_table)
@@ -231,7 +231,7 @@ def test_anisotropic_friction_law(yaw):
             u = speed * (np.cos(angle) * t_hat + np.sin(angle) * n_hat)
             nu = np.zeros((1, 6))
             nu[0, :3] = H[0, :3, :3].T @ u
-            _, table, _ = bound.evaluate(0.0, H, nu)
+            _, table, _, _ = bound.evaluate(0.0, H, nu)
             N = k * delta
             e = u / np.sqrt(u @ u + vs**2)
             mu_t = fwd if e @ t_hat > 0 else bwd
@@ -247,11 +247,11 @@ def test_no_force_off_the_ground_and_never_pulling():
     bound = bind_forces(model, Ground(1e4, 500.0, 0.5))
     H = np.eye(4)[None].copy()
     H[0, 2, 3] = 0.1005
-    wrench, table, energy = bound.evaluate(0.0, H, np.array([[1.0, 0, -2.0, 0, 3.0, 0]]))
+    wrench, table, energy, _ = bound.evaluate(0.0, H, np.array([[1.0, 0, -2.0, 0, 3.0, 0]]))
     assert not wrench.any() and not table[0, C_NORMAL:C_SLIP].any() and energy == 0.0
     # in contact but leaving fast: k δ + c δ̇ < 0 gives no pull
     H[0, 2, 3] = 0.0999
-    wrench, table, energy = bound.evaluate(0.0, H, np.array([[0.0, 0, 1.0, 0, 0, 0]]))
+    wrench, table, energy, _ = bound.evaluate(0.0, H, np.array([[0.0, 0, 1.0, 0, 0, 0]]))
     assert not wrench.any() and energy == pytest.approx(0.5 * 1e4 * 1e-4**2, rel=1e-9)
 
 

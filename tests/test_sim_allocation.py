@@ -10,7 +10,7 @@ import pytest
 from numba.core.runtime import _nrt_python, rtsys
 
 import locodyn as ld
-from locodyn.forces import Ground, ViscousDrag
+from locodyn.forces import Ground, LuGre, ViscousDrag
 from locodyn.lie import se2, se3, so3
 from locodyn.model.joints import FREE, PLANAR
 from locodyn.sim.integrators import base_exp, dexp_inverse_apply
@@ -43,6 +43,13 @@ def ground_case():
     return model, q0, dict(gait=gait, forces=[Ground(2000.0, 10.0, 0.3)])
 
 
+def lugre_case():
+    """Ground contact with LuGre friction: the bristle states ride in the integrated state."""
+    model, q0, kw = ground_case()
+    kw["forces"] = [Ground(2000.0, 10.0, LuGre(0.6, 0.4, 200.0, 2.0))]
+    return model, q0, kw
+
+
 def planar_case():
     b = ld.ModelBuilder("planar3", base="planar", gravity=(0.0, -9.81, 0.0))
     b.add_base("a", mass=1.0, com=(0.2, 0.0, 0.0), inertia=0.01 * np.eye(3))
@@ -51,7 +58,7 @@ def planar_case():
     return model, model.neutral(), dict(stiffness=1.0, damping=0.1)
 
 
-@pytest.mark.parametrize("case", [snake_case, ground_case, planar_case])
+@pytest.mark.parametrize("case", [snake_case, ground_case, lugre_case, planar_case])
 @pytest.mark.parametrize("integrator", ["rk4", "adaptive"])
 def test_rollout_steps_allocate_nothing(case, integrator):
     model, q0, kw = case()

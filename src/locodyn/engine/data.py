@@ -32,6 +32,8 @@ class Data:
     * forces (:func:`locodyn.engine.forces`): ``fext`` (nb, 6) external wrenches in the body
       frames at the body origins; ``contacts`` (n contact rows, CONTACT_WIDTH) the contact table
       of the force models (:mod:`locodyn.forces.base`); ``energy`` (1,) their potential energy (J);
+      ``force_state`` (nz,) the force models' own state (input: LuGre's bristle deflections) and
+      ``force_state_rate`` (nz,) its time derivative;
     * outputs: ``qdd`` (nv,) v̇ (aba, locomotion_dynamics, articulated); ``tau`` (nv,) τ (rnea,
       and the imposed joints' torques of locomotion_dynamics / articulated); ``wrenches`` (nb, 6)
       what each body's parent exerts on it, in its frame; ``M`` (nv, nv) the mass matrix (crba).
@@ -80,12 +82,13 @@ class Data:
         zeros = np.zeros(nj)
         self.forces = bound
         self.system = _system(model, None, (), is_imposed, bound, zeros, zeros, zeros, zeros)
-        self.work = make_work(model.nq, nv, nb, 0, bound.ncontacts, added)
+        self.work = make_work(model.nq, nv, nb, 0, bound.ncontacts, added, bound.nstate)
         w = self.work
         self.q, self.v, self.qdd_in, self.tau_in, self.qdd, self.tau = w.q, w.v, w.qdd_in, w.tau_in, w.qdd, w.tau
         self.q[:] = model.neutral()
         self.v[:] = 0.0
         self.fext, self.wrenches, self.contacts, self.energy = w.fext, w.wrenches, w.contacts, w.energy
+        self.force_state, self.force_state_rate = w.z, w.dz
         self.P_R_B, self.P_p_B, self.W_R_B, self.W_p_B, self.B_v_B = w.P_R_B, w.P_p_B, w.W_R_B, w.W_p_B, w.B_v_B
         self.M = np.zeros((nv, nv))
         # each algorithm's scratch: rnea's, crba's, the articulated solve's (the stage's own)

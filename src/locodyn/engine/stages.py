@@ -27,13 +27,13 @@ def kinematics(model, data) -> None:
 
 def forces(model, data, t: float = 0.0) -> None:
     """The force models the Data was made with, at time t (s), from the kinematics in the Data
-    (call :func:`kinematics` first): data.fext (nb, 6) the external wrenches in the body frames
-    at the body origins (N, N m), data.contacts the contact rows, data.energy (1,) their
-    potential energy (J)."""
+    (call :func:`kinematics` first) and their state data.force_state: data.fext (nb, 6) the
+    external wrenches in the body frames at the body origins (N, N m), data.contacts the contact
+    rows, data.energy (1,) their potential energy (J), data.force_state_rate its derivative."""
     _one_state(model, data, "forces")
     sys, w = data.system, data.work
     evaluate_forces(sys.force_ops, sys.force_params, float(t), w.W_R_B, w.W_p_B, w.B_v_B, w.fext, w.contacts,
-                    w.energy)
+                    w.energy, w.z, w.dz)
 
 
 def articulated(model, data, use_fext: bool = True) -> None:

@@ -4,7 +4,8 @@ per body (body frame, at the body origin, (force N, torque N m)).
 ``Gravity``, ``ViscousDrag``, ``QuadraticDrag`` (Morison drag on slender links),
 ``ResistiveForceTheory`` (slender bodies at low Reynolds number), ``LighthillTail`` (the
 reactive force of the fluid leaving a swimmer's tail, Lighthill 1971) and ``Ground`` (compliant
-contact with isotropic or anisotropic Coulomb friction) each have a compiled form (an instruction
+contact with isotropic or anisotropic Coulomb friction, or LuGre friction with a state of its
+own: stiction and the Stribeck effect) each have a compiled form (an instruction
 of a program run by :func:`evaluate_forces` inside the simulator's compiled loop) and a Python
 form. The two linear drag laws also give their damping matrices (``damping_matrices(model)``,
 f_i = −C_i ν_i), which :func:`locodyn.viscous_connection` reads. Pass them to
@@ -21,8 +22,9 @@ from locodyn.forces.evaluate import evaluate_forces
 from locodyn.forces.gravity import Gravity
 from locodyn.forces.ground import AnisotropicFriction, Ground
 from locodyn.forces.lighthill import LighthillTail
+from locodyn.forces.lugre import LuGre
 from locodyn.forces.quadratic_drag import QuadraticDrag
 from locodyn.forces.resistive import ResistiveForceTheory
 
-__all__ = ["AnisotropicFriction", "BoundForces", "ForceModel", "Gravity", "Ground", "LighthillTail", "QuadraticDrag",
-           "ResistiveForceTheory", "ViscousDrag", "bind_forces", "evaluate_forces"]
+__all__ = ["AnisotropicFriction", "BoundForces", "ForceModel", "Gravity", "Ground", "LighthillTail", "LuGre",
+           "QuadraticDrag", "ResistiveForceTheory", "ViscousDrag", "bind_forces", "evaluate_forces"]

@@ -13,17 +13,23 @@ list of force models is turned into numbers for one model by
 :func:`locodyn.forces.bind_forces` (module :mod:`locodyn.forces.bound`).
 
 Program layout (:mod:`locodyn.program_layout`): ``ops`` (int64) = ``[K, (code, offset, arg0,
-arg1) × K]``; ``params`` (float64) holds each instruction's numbers from its ``offset``.
-``arg0`` is the number of contact rows the instruction writes (0 for a model without contact
-points) and ``arg1`` its first row in the program's contact table, set by ``bind_forces``. The
-codes are listed in :mod:`locodyn.forces.evaluate`; a new model is a module of its own (code,
-kernel, class) plus one branch there.
+arg1) × K, s_0, …, s_K]``; ``params`` (float64) holds each instruction's numbers from its
+``offset``. ``arg0`` is the number of contact rows the instruction writes (0 for a model without
+contact points) and ``arg1`` its first row in the program's contact table; instruction k's own
+state (below) is entries s_k … s_{k+1} − 1 of the program's state vector, s_K their number: all
+set by ``bind_forces``. The codes are listed in :mod:`locodyn.forces.evaluate`; a new model is a
+module of its own (code, kernel, class) plus one branch there.
+
+State of its own: a model may carry state z that the integrator carries with q and v (the
+bristle deflections of a LuGre friction contact). Its kernel reads its entries of ``state`` and
+writes their time derivatives ż into the same entries of ``rate``; z starts at zero at the
+start of a simulation and is recorded (``Trajectory.force_state``).
 
 What a kernel sees (the force stage of :mod:`locodyn.sim.stage`): t; the body poses W_R_B
 (nb, 3, 3), W_p_B (nb, 3) and twists B_v_B (nb, 6), computed once per integrator stage and
-shared by every model; it *adds* its wrenches to ``out`` (nb, 6), its conservative potential
-energy (J) to ``energy[0]``, and writes its contact rows (:data:`CONTACT_WIDTH` numbers each)
-into ``contacts``. The power a model exchanges needs no code of its own: the stage computes
+shared by every model, and its state; it *adds* its wrenches to ``out`` (nb, 6), its
+conservative potential energy (J) to ``energy[0]``, writes its contact rows
+(:data:`CONTACT_WIDTH` numbers each) into ``contacts`` and its state's rate into ``rate``. The power a model exchanges needs no code of its own: the stage computes
 P = Σ_i f_iᵀ ν_i of the total external wrenches, and the integrator carries its work.
 """
 
@@ -32,7 +38,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-# ops = [K, (code, offset, arg0 = contact rows, arg1 = first contact row) × K]
+# ops = [K, (code, offset, arg0 = contact rows, arg1 = first contact row) × K, state offsets (K + 1)]
 HEADER = 1
 
 #: a contact row (world frame): point x (3, m), normal force N n (3, N), friction force (3, N),
@@ -50,7 +56,8 @@ class ForceModel:
     """
 
     def instruction(self, model) -> tuple[int, np.ndarray, int, int]:
-        """(code, params (float64), number of contact rows, 0) of this model's instruction."""
+        """(code, params (float64), number of contact rows, number of state entries) of this
+        model's instruction (0 and 0 for a model without contact points or state)."""
         raise NotImplementedError
 
     def wrenches(self, model, t, W_H_B, B_v_B) -> np.ndarray:

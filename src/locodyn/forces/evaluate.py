@@ -34,10 +34,11 @@ from locodyn.program_layout import O_ARG1, O_CODE, O_OFFSET, OP_WIDTH
 
 
 @njit(cache=True)
-def evaluate_forces(ops, params, t, W_R_B, W_p_B, B_v_B, out, contacts, energy):
+def evaluate_forces(ops, params, t, W_R_B, W_p_B, B_v_B, out, contacts, energy, state, rate):
     """Write the external wrenches (nb, 6) of the program (ops, params) into ``out``, the
-    contact rows into ``contacts`` (ncontacts, CONTACT_WIDTH) and the potential energy (J) of
-    its conservative parts into ``energy`` (1,).
+    contact rows into ``contacts`` (ncontacts, CONTACT_WIDTH), the potential energy (J) of
+    its conservative parts into ``energy`` (1,) and, for the models with state of their own
+    (entries of ``state`` (nz,)), its time derivative into ``rate`` (nz,).
 
     t (s); W_R_B (nb, 3, 3), W_p_B (nb, 3): body poses in the world (m); B_v_B (nb, 6): body
     twists (linear m/s, angular rad/s) in the body frames. Each wrench (N, N m) is in its body
@@ -58,7 +59,8 @@ def evaluate_forces(ops, params, t, W_R_B, W_p_B, B_v_B, out, contacts, energy):
         elif code == RESISTIVE_FORCE:
             rft_kernel(params, o, B_v_B, out)
         elif code == GROUND:
-            ground_kernel(params, o, ops[b + O_ARG1], W_R_B, W_p_B, B_v_B, out, contacts, energy)
+            s0 = ops[HEADER + OP_WIDTH * ops[0] + k]
+            ground_kernel(params, o, ops[b + O_ARG1], W_R_B, W_p_B, B_v_B, out, contacts, energy, state, rate, s0)
         elif code == QUADRATIC_DRAG:
             quadratic_drag_kernel(params, o, B_v_B, out)
         elif code == LIGHTHILL_TAIL:

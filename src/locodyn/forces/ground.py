@@ -29,6 +29,9 @@ body's material point there:
 * slip u = v − (n · v) n, regularised direction û = u / sqrt(|u|² + v_s²) (v_s the
   ``slip_velocity``: |û| < 1 below it, smooth at u = 0; at |u| = v_s the friction is 71 % of μN);
 * isotropic Coulomb friction, ``friction = μ``: f = −μ N û;
+* LuGre friction, ``friction = LuGre(static, kinetic, stiffness, …)`` (:mod:`locodyn.forces.lugre`):
+  a bristle deflection z per contact point, state of the contact that the integrator carries
+  (3 entries per point, world axes): static friction without creep, the Stribeck effect;
 * anisotropic Coulomb friction (Hu, Nirody, Scott & Shelley, PNAS 106:10081, 2009),
   ``friction = AnisotropicFriction(forward, backward, lateral)``: t̂ the carrying body's x axis
   projected on the ground plane, n̂ = n × t̂, and f = −N (μ_t (û · t̂) t̂ + μ_n (û · n̂) n̂) with
@@ -57,6 +60,7 @@ from locodyn.forces.base import (
     as_positive,
     as_vector3,
 )
+from locodyn.forces.lugre import LUGRE_STATE, LuGre, lugre_law
 
 #: op code of the instruction (see :mod:`locodyn.forces.evaluate`)
 GROUND = 4
@@ -66,9 +70,11 @@ LAWS = {"linear": 0, "hunt_crossley": 1}
 POINT, CIRCLE = 0, 1
 #: an axis closer than this to the plane normal (|sin| of the angle) counts as along it
 CIRCLE_FLAT_TOL = 1e-9
-# params = header (G_*), then per candidate (body, kind, centre (3), axis (3), radius)
+# params = header (G_*), then per candidate (body, kind, centre (3), axis (3), radius); G_LUGRE
+# 1 for LuGre friction, its parameters (LuGre.parameters(), 7) from G_LUGRE_P
 G_K, G_C, G_LAW, G_EXP, G_FWD, G_BWD, G_LAT, G_ANISO, G_H, G_N, G_VS, G_COUNT = 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 12, 13
-G_HEADER = 14
+G_LUGRE, G_LUGRE_P = 14, 15
+G_HEADER = 22
 CAND_WIDTH = 9
 
 
@@ -91,10 +97,16 @@ class AnisotropicFriction:
 
 
 @njit(cache=True)
-def ground_kernel(params, o, first, W_R_B, W_p_B, B_v_B, out, contacts, energy):
+def ground_kernel(params, o, first, W_R_B, W_p_B, B_v_B, out, contacts, energy, state, rate, s0):
     """out[i] += the contact wrenches on body i (body frame, at its origin); contact rows
-    first … first + count − 1 written; energy[0] += the springs' potential (module docstring)."""
+    first … first + count − 1 written; energy[0] += the springs' potential (module docstring).
+    With LuGre friction, candidate j's bristle deflection is state[s0 + 3 j : s0 + 3 j + 3]
+    and its rate goes into the same entries of ``rate``."""
     k, c, hunt, p_exp = params[o + G_K], params[o + G_C], params[o + G_LAW] != 0.0, params[o + G_EXP]
+    lugre = params[o + G_LUGRE] != 0.0
+    lp = o + G_LUGRE_P
+    mu_c, mu_s, sg0, sg1, sg2, v_st, t_rel = (params[lp], params[lp + 1], params[lp + 2], params[lp + 3],
+                                              params[lp + 4], params[lp + 5], params[lp + 6])
     mu_f, mu_b, mu_l, aniso = params[o + G_FWD], params[o + G_BWD], params[o + G_LAT], params[o + G_ANISO] != 0.0
     h, vs = params[o + G_H], params[o + G_VS]
     n0, n1, n2 = params[o + G_N], params[o + G_N + 1], params[o + G_N + 2]
@@ -135,19 +147,28 @@ def ground_kernel(params, o, first, W_R_B, W_p_B, B_v_B, out, contacts, energy):
         vn = n0 * v0 + n1 * v1 + n2 * v2
         # slip u = v − (n·v) n
         u0, u1, u2 = v0 - vn * n0, v1 - vn * n1, v2 - vn * n2
-        N = 0.0
+        N = N_el = 0.0
         if delta > 0.0:
             # N = max(0, k δ + c δ̇) or max(0, k δ^p (1 + c δ̇)), δ̇ = −n·v; U = ½ k δ² or k δ^(p+1)/(p+1)
             if hunt:
-                dp = delta ** p_exp
-                N = k * dp * (1.0 - c * vn)
-                U += k * dp * delta / (p_exp + 1.0)
+                N_el = k * delta ** p_exp
+                N = N_el * (1.0 - c * vn)
+                U += N_el * delta / (p_exp + 1.0)
             else:
-                N = k * delta - c * vn
+                N_el = k * delta
+                N = N_el - c * vn
                 U += 0.5 * k * delta * delta
             N = max(N, 0.0)
         f0 = f1 = f2 = 0.0
-        if N > 0.0:
+        if lugre:
+            # LuGre: f and ż from the bristle deflection z of this point (locodyn.forces.lugre)
+            zs = s0 + LUGRE_STATE * j
+            z0, z1, z2 = state[zs], state[zs + 1], state[zs + 2]
+            f0, f1, f2, rate[zs], rate[zs + 1], rate[zs + 2] = lugre_law(N, u0, u1, u2, z0, z1, z2, n0, n1, n2,
+                                                                         mu_c, mu_s, sg0, sg1, sg2, v_st, t_rel)
+            # the bristle spring's ½ σ0 N_el |z|², N_el the elastic part of N (a function of the pose)
+            U += 0.5 * sg0 * N_el * (z0 * z0 + z1 * z1 + z2 * z2)
+        elif N > 0.0:
             # û = u / sqrt(|u|² + v_s²)
             s = 1.0 / np.sqrt(u0 * u0 + u1 * u1 + u2 * u2 + vs * vs)
             e0, e1, e2 = u0 * s, u1 * s, u2 * s
@@ -228,10 +249,12 @@ class Ground(ForceModel):
     Args:
         stiffness: k > 0: N/m (``law="linear"``) or N/m^p (``"hunt_crossley"``).
         damping: c ≥ 0: N s/m (linear) or s/m (Hunt–Crossley).
-        friction: μ ≥ 0 (isotropic Coulomb) or an :class:`AnisotropicFriction`.
+        friction: μ ≥ 0 (isotropic Coulomb), an :class:`AnisotropicFriction` or a
+            :class:`~locodyn.forces.LuGre` (friction with state: stiction, Stribeck).
         height: h (m) of the plane along its normal.
         normal: (3,) the plane's upward normal in the world (normalised here).
-        slip_velocity: v_s > 0 (m/s), the speed below which friction is regularised.
+        slip_velocity: v_s > 0 (m/s), the speed below which Coulomb friction is regularised
+            (unused by LuGre friction, which has its own Stribeck velocity).
         law: "linear" or "hunt_crossley"; exponent: p > 0 of Hunt–Crossley (3/2: Hertz).
 
     The equations are in the module docstring. Every invalid value raises a ValueError naming
@@ -242,7 +265,7 @@ class Ground(ForceModel):
                  law="linear", exponent=1.5):
         self.stiffness = as_positive("Ground: stiffness", stiffness)
         self.damping = as_nonnegative("Ground: damping", damping)
-        if isinstance(friction, AnisotropicFriction):
+        if isinstance(friction, (AnisotropicFriction, LuGre)):
             self.friction = friction
         else:
             self.friction = as_nonnegative("Ground: friction", friction)
@@ -267,6 +290,8 @@ class Ground(ForceModel):
         f = self.friction
         if isinstance(f, AnisotropicFriction):
             return f.forward, f.backward, f.lateral, 1.0
+        if isinstance(f, LuGre):
+            return 0.0, 0.0, 0.0, 0.0
         return f, f, f, 0.0
 
     def instruction(self, model):
@@ -276,15 +301,34 @@ class Ground(ForceModel):
         head[G_FWD], head[G_BWD], head[G_LAT], head[G_ANISO] = self._coefficients()
         head[G_H], head[G_N:G_N + 3], head[G_VS], head[G_COUNT] = (self.height, self.normal, self.slip_velocity,
                                                                    table.shape[0])
-        return GROUND, np.concatenate([head, table.reshape(-1)]), table.shape[0], 0
+        nstate = 0
+        if isinstance(self.friction, LuGre):
+            head[G_LUGRE], head[G_LUGRE_P:G_HEADER] = 1.0, self.friction.parameters()
+            nstate = LUGRE_STATE * table.shape[0]
+        else:
+            head[G_LUGRE_P:G_HEADER] = 1.0  # unread; nonzero so that no division by zero could occur
+        return GROUND, np.concatenate([head, table.reshape(-1)]), table.shape[0], nstate
 
     def contact_names(self, model) -> list[str]:
         """The name of each contact row (its geometry, ``:k`` for the k-th point of a shape)."""
         return contact_candidates(model)[1]
 
-    def contacts(self, model, t, W_H_B, B_v_B) -> tuple[np.ndarray, np.ndarray, float]:
-        """Python form: (wrenches (nb, 6), contact rows (nc, CONTACT_WIDTH), potential J)."""
+    def contacts(self, model, t, W_H_B, B_v_B, state=None) -> tuple[np.ndarray, np.ndarray, float]:
+        """Python form: (wrenches (nb, 6), contact rows (nc, CONTACT_WIDTH), potential J); with
+        LuGre friction at the bristle deflections ``state`` (3 nc,) (zero if None)."""
+        return self._evaluate(model, W_H_B, B_v_B, state)[:3]
+
+    def state_rate(self, model, t, W_H_B, B_v_B, state=None) -> np.ndarray:
+        """Python form of the rate of the contact's own state (3 nc,) with LuGre friction (the
+        bristles' ż, world axes), (0,) otherwise."""
+        return self._evaluate(model, W_H_B, B_v_B, state)[3]
+
+    def _evaluate(self, model, W_H_B, B_v_B, state):
         table, _ = contact_candidates(model)
+        lugre = self.friction if isinstance(self.friction, LuGre) else None
+        nz = LUGRE_STATE * table.shape[0] if lugre else 0
+        z_all = np.zeros(nz) if state is None else np.asarray(state, dtype=np.float64).reshape(nz)
+        rate = np.zeros(nz)
         n, h, vs = self.normal, self.height, self.slip_velocity
         mu_f, mu_b, mu_l, aniso = self._coefficients()
         out = np.zeros((model.nbodies, 6))
@@ -304,17 +348,23 @@ class Ground(ForceModel):
             delta = h - n @ xW
             v = R @ (B_v_B[i, :3] + np.cross(B_v_B[i, 3:], x))
             u = v - (n @ v) * n
-            N = 0.0
+            N = N_el = 0.0
             if delta > 0.0:
                 if self.law == "hunt_crossley":
-                    N = self.stiffness * delta ** self.exponent * (1.0 - self.damping * (n @ v))
+                    N_el = self.stiffness * delta ** self.exponent
+                    N = N_el * (1.0 - self.damping * (n @ v))
                     U += self.stiffness * delta ** (self.exponent + 1.0) / (self.exponent + 1.0)
                 else:
-                    N = self.stiffness * delta - self.damping * (n @ v)
+                    N_el = self.stiffness * delta
+                    N = N_el - self.damping * (n @ v)
                     U += 0.5 * self.stiffness * delta ** 2
                 N = max(N, 0.0)
             f = np.zeros(3)
-            if N > 0.0:
+            if lugre is not None:
+                z = z_all[LUGRE_STATE * j : LUGRE_STATE * (j + 1)]
+                f, rate[LUGRE_STATE * j : LUGRE_STATE * (j + 1)] = lugre.law(N, u, z, n)
+                U += 0.5 * lugre.stiffness * N_el * (z @ z)
+            elif N > 0.0:
                 e = u / np.sqrt(u @ u + vs ** 2)
                 t_axis = R[:, 0] - (n @ R[:, 0]) * n
                 if not aniso:
@@ -330,13 +380,13 @@ class Ground(ForceModel):
             out[i, :3] += F_B
             out[i, 3:] += np.cross(x, F_B)
             rows[j] = np.concatenate([xW, N * n, f, u])
-        return out, rows, U
+        return out, rows, U, rate
 
-    def wrenches(self, model, t, W_H_B, B_v_B):
-        return self.contacts(model, t, W_H_B, B_v_B)[0]
+    def wrenches(self, model, t, W_H_B, B_v_B, state=None):
+        return self.contacts(model, t, W_H_B, B_v_B, state)[0]
 
-    def potential_energy(self, model, t, W_H_B):
-        return self.contacts(model, t, W_H_B, np.zeros((model.nbodies, 6)))[2]
+    def potential_energy(self, model, t, W_H_B, state=None):
+        return self.contacts(model, t, W_H_B, np.zeros((model.nbodies, 6)), state)[2]
 
     def __repr__(self):
         return (f"Ground(stiffness={self.stiffness}, damping={self.damping}, friction={self.friction!r}, "

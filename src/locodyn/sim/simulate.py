@@ -113,9 +113,10 @@ def simulate(model, q0, v0, *, duration, dt, gait=None, imposed=None, tau=None, 
     nc = compiled.ncontacts
     out = (np.empty((N, model.nq)), np.empty((N, model.nv)), np.empty((N, nvb)), np.empty((N, nj)),
            np.empty((N, nb, 6)), np.empty(N), np.empty(N), np.empty((N, NZ)), np.empty((N, NZ)), np.empty(N),
-           np.empty((N, nc, CONTACT_WIDTH)))
+           np.empty((N, nc, CONTACT_WIDTH)), np.empty((N, compiled.nstate)))
     stats = np.zeros(4, dtype=np.int64)
-    w = make_work(model.nq, model.nv, nb, 0 if gait is None else gait.n, nc, model.kernel_added is not None)
+    w = make_work(model.nq, model.nv, nb, 0 if gait is None else gait.n, nc, model.kernel_added is not None,
+                  compiled.nstate)
     h0 = times[1] - times[0]
     slow = tau_fn is not None or python_forces or (gait is not None and not gait.compiled)
     try:
@@ -161,7 +162,8 @@ def simulate(model, q0, v0, *, duration, dt, gait=None, imposed=None, tau=None, 
                       {"steps": int(stats[0]), "rejected": int(stats[1]), "evaluations": int(stats[2])},
                       joint_work=work[:, Z_JOINTS], external_work=work[:, Z_EXTERNAL],
                       joint_power=power[:, Z_JOINTS], external_power=power[:, Z_EXTERNAL],
-                      external_potential=out[9], contacts=contacts)
+                      external_potential=out[9], contacts=contacts,
+                      force_state=out[11] if compiled.nstate else None)
 
 
 def _contact_names(model, bound):
@@ -177,7 +179,7 @@ def _first_pieces(sys, w, q0, v0, times, out):
     """Calls that compile the rollout's pieces other than its articulated stage (the group step,
     the gait and force stages, the record), for :func:`locodyn._warmup.prepare_rollout`; each
     writes only into the Work and the first output row, which the rollout then overwrites."""
-    nY = sys.nvb + sys.nj + v0.shape[0] + NZ
+    nY = sys.nvb + sys.nj + v0.shape[0] + NZ + w.z.shape[0]
     Y, dY = np.zeros(nY), np.zeros(nY)
 
     def group_step():
@@ -337,7 +339,7 @@ def _system(model, gait, names, is_imposed, bound, k, r0, c, tau0) -> System:
     idx = np.array([model.joint_names.index(n) for n in names], dtype=np.int64)
     # error control on (Θ, r, v) of the integrated joints; not on the works (outputs, not state)
     integrated = np.concatenate([np.ones(nvb, dtype=np.bool_), ~is_imposed, np.ones(nvb, dtype=np.bool_),
-                                 ~is_imposed, np.zeros(NZ, dtype=np.bool_)])
+                                 ~is_imposed, np.zeros(NZ, dtype=np.bool_), np.ones(bound.nstate, dtype=np.bool_)])
     if gait is not None and gait.compiled:
         ops, params = np.array(gait.ops, dtype=np.int64), np.array(gait.params, dtype=np.float64)
     else:

@@ -1,19 +1,20 @@
 """One evaluation of the hybrid dynamics at an integrator stage (Numba kernels).
 
-At stage time t and flat state Y = (Θ (nv_base), r (nj), v (nv), W (2)) relative to the step's
-base pose g_n (see :mod:`locodyn.sim.integrators`), W = (work of the joint torques, work of the
-external forces) (J) carried along for the energy balance:
+At stage time t and flat state Y = (Θ (nv_base), r (nj), v (nv), W (2), z (nz)) relative to the
+step's base pose g_n (see :mod:`locodyn.sim.integrators`), W = (work of the joint torques, work
+of the external forces) (J) carried along for the energy balance, z the force models' own state
+(LuGre's bristles; :mod:`locodyn.forces.base`):
 
-1. q = (g_n exp Θ, r), v = Y's velocity;
+1. q = (g_n exp Θ, r), v and z = Y's;
 2. the imposed joints take r, ṙ, r̈ from the gait at t (exactly);
 3. the passive joints get τ = τ₀ − k (r − r₀) − c ṙ (spring–damper plus a constant torque);
 4. kinematics: the joints' local transforms, once (into the Work), read by the two stages below;
 5. forces: the body poses in the world and the body twists from them, then the compiled force
-   program's wrenches, contact rows and potential energy;
+   program's wrenches, contact rows, potential energy and its state's rate ż;
 6. hybrid dynamics (:func:`locodyn.algorithms.locomotion.hybrid_into`) from the same local
    transforms: η̇, passive r̈, imposed τ and the joint wrenches; with no gait every joint is
    passive and this is the ABA;
-7. dY = (dexp⁻¹_{−Θ} η, ṙ, v̇, P), with the powers P = (Σ_j τ_j ṙ_j, Σ_i f_iᵀ ν_i): the joint
+7. dY = (dexp⁻¹_{−Θ} η, ṙ, v̇, P, ż), with the powers P = (Σ_j τ_j ṙ_j, Σ_i f_iᵀ ν_i): the joint
    torques' (imposed and applied) and the external wrenches' on the body twists.
 
 With them, E(t) − E(0) = W_joints(t) + W_external(t) for the mechanical energy E = T + U of the
@@ -89,7 +90,8 @@ class Work(NamedTuple):
     (local and world poses, body twists); the force program's contact rows contacts
     (ncontacts, CONTACT_WIDTH) and potential energy (1,) (J); power (NZ,) (W); and scratch: the
     articulated solve's arrays (:func:`~locodyn.algorithms.locomotion.hybrid_scratch`), an empty
-    no_fext (0, 6), h (6,), q_old (nq). With them a step allocates nothing."""
+    no_fext (0, 6), h (6,), q_old (nq); the force models' state z and its rate dz (nz,). With
+    them a step allocates nothing."""
 
     q: np.ndarray
     v: np.ndarray
@@ -114,16 +116,19 @@ class Work(NamedTuple):
     no_fext: np.ndarray
     h: np.ndarray
     q_old: np.ndarray
+    z: np.ndarray
+    dz: np.ndarray
 
 
-def make_work(nq, nv, nb, n_gait, ncontacts=0, added=False) -> Work:
-    """The Work of a model with nq, nv, nb bodies, n_gait imposed joints, ncontacts contact rows;
-    ``added``: whether it has added inertias (the articulated scratch is larger)."""
+def make_work(nq, nv, nb, n_gait, ncontacts=0, added=False, nstate=0) -> Work:
+    """The Work of a model with nq, nv, nb bodies, n_gait imposed joints, ncontacts contact rows,
+    nstate entries of force-model state; ``added``: whether it has added inertias (the
+    articulated scratch is larger)."""
     return Work(np.empty(nq), np.empty(nv), np.zeros(nv), np.zeros(nv), np.empty(nv), np.empty(nv),
                 np.zeros((nb, 6)), np.zeros((nb, 6)), np.zeros(n_gait), np.zeros(n_gait), np.zeros(n_gait),
                 np.zeros((nb, 3, 3)), np.zeros((nb, 3)), np.zeros((nb, 3, 3)), np.zeros((nb, 3)), np.zeros((nb, 6)),
                 np.zeros((ncontacts, CONTACT_WIDTH)), np.zeros(1), np.zeros(NZ), hybrid_scratch(nb, nv, added),
-                np.zeros((0, 6)), np.zeros(6), np.zeros(nq))
+                np.zeros((0, 6)), np.zeros(6), np.zeros(nq), np.zeros(nstate), np.zeros(nstate))
 
 
 @njit(cache=True, inline="always")
@@ -178,7 +183,8 @@ def compiled_forces(sys, t, w):
     """w.fext (nb, 6), w.contacts, w.energy = the compiled force program at (t, w.q, w.v) (the
     local transforms of :func:`kinematics_stage` already computed)."""
     body_state(sys, w)
-    evaluate_forces(sys.force_ops, sys.force_params, t, w.W_R_B, w.W_p_B, w.B_v_B, w.fext, w.contacts, w.energy)
+    evaluate_forces(sys.force_ops, sys.force_params, t, w.W_R_B, w.W_p_B, w.B_v_B, w.fext, w.contacts, w.energy,
+                    w.z, w.dz)
 
 
 @njit(cache=True, inline="always")
@@ -193,8 +199,9 @@ def articulated_stage(sys, w, use_fext):
 
 @njit(cache=True, inline="always")
 def dynamics(sys, Y, w, use_fext, dY):
-    """Steps 6–7: :func:`articulated_stage`, then dY = (dexp⁻¹_{−Θ} η, ṙ, v̇, P) (the body
-    twists in w.B_v_B when ``use_fext``). Writes w.qdd, w.tau, w.wrenches, w.power."""
+    """Steps 6–7: :func:`articulated_stage`, then dY = (dexp⁻¹_{−Θ} η, ṙ, v̇, P, ż) (the body
+    twists in w.B_v_B and the force models' ż in w.dz when ``use_fext``). Writes w.qdd, w.tau,
+    w.wrenches, w.power."""
     articulated_stage(sys, w, use_fext)
     dexp_inverse_apply(sys.base_type, Y[: sys.nvb], w.v, dY)
     for j in range(sys.nj):
@@ -216,6 +223,9 @@ def dynamics(sys, Y, w, use_fext, dY):
     off += w.v.shape[0]
     dY[off + Z_JOINTS] = p_joints
     dY[off + Z_EXTERNAL] = p_external
+    # ż of the force models' own state
+    for k in range(w.dz.shape[0]):
+        dY[off + NZ + k] = w.dz[k]
 
 
 @njit(cache=True, inline="always")
@@ -247,6 +257,9 @@ def stage(sys, t, q_n, Y, w, dY):
     """dY at stage time t (s) and state Y relative to q_n (steps 1–7). The slow path runs this
     same code with its sub-stages rebound to Python functions (:func:`rebind`)."""
     assemble(sys, q_n, Y, w.q, w.v)
+    off = Y.shape[0] - w.z.shape[0]
+    for k in range(w.z.shape[0]):
+        w.z[k] = Y[off + k]
     gait_stage(sys, t, w)
     torque_stage(sys, t, w)
     kinematics_stage(sys, w)
@@ -265,15 +278,16 @@ def rebind(kernel, name, **functions):
 
 
 @njit(cache=True)
-def record(sys, k, w, Y, Q, V, BASE_ACC, TAU, WRENCHES, KE, PE, WORK, POWER, EXT_PE, CONTACTS):
+def record(sys, k, w, Y, Q, V, BASE_ACC, TAU, WRENCHES, KE, PE, WORK, POWER, EXT_PE, CONTACTS, FSTATE):
     """Row k of the outputs from the stage just evaluated at an output time, at the state Y."""
     nvb = sys.nvb
-    off = Y.shape[0] - NZ
+    off = nvb + sys.nj + w.v.shape[0]
     for r in range(NZ):
         WORK[k, r] = Y[off + r]
         POWER[k, r] = w.power[r]
     EXT_PE[k] = w.energy[0]
     CONTACTS[k] = w.contacts
+    FSTATE[k] = w.z
     Q[k] = w.q
     V[k] = w.v
     for r in range(nvb):

@@ -84,6 +84,8 @@ class Trajectory:
             compiled force models (Gravity, the contact springs of Ground), for the record: it is
             part of the external work, so not added again in :meth:`energy_residual`.
         contacts: a :class:`Contacts` when a contact model was simulated, else None.
+        force_state: (N, nz) the force models' own state (LuGre friction's bristle deflections,
+            3 per contact point, m, world axes, in contact-row order) when one has some, else None.
     """
 
     t: np.ndarray
@@ -106,6 +108,7 @@ class Trajectory:
     external_power: np.ndarray | None = None
     external_potential: np.ndarray | None = None
     contacts: Contacts | None = None
+    force_state: np.ndarray | None = None
 
     def __len__(self):
         return self.t.shape[0]
@@ -147,6 +150,8 @@ class Trajectory:
         if self.contacts is not None:
             data.update({f"contact_{n}": getattr(self.contacts, n) for n in _CONTACT_ARRAYS},
                         contact_names=np.array(self.contacts.names, dtype=str))
+        if self.force_state is not None:
+            data["force_state"] = self.force_state
         data.update(joint_names=np.array(self.joint_names, dtype=str), imposed=np.array(self.imposed, dtype=str),
                     model_name=np.array(self.model_name), base=np.array(self.base),
                     integrator=np.array(self.integrator),
@@ -168,6 +173,8 @@ class Trajectory:
                       stats={str(k): int(v) for k, v in zip(f["stats_keys"], f["stats_values"])})
             for name in _BALANCE:
                 kw[name] = f[name] if name in f.files else np.full(kw["t"].shape, np.nan)
+            if "force_state" in f.files:
+                kw["force_state"] = f["force_state"]
             if "contact_names" in f.files:
                 kw["contacts"] = Contacts(tuple(str(x) for x in f["contact_names"]),
                                           *(f[f"contact_{n}"] for n in _CONTACT_ARRAYS))
