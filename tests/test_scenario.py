@@ -279,7 +279,7 @@ def test_run_writes_results_and_replaces_an_earlier_run(capsys, tmp_path):
     assert "t = 1.000 / 1.000 s (100%)" in captured.err  # plain progress lines (not a terminal)
     assert sorted(os.listdir(out)) == sorted(["animation.gif", "base_attitude.png", "base_path.png", "energy.png",
                                               "joint_angles.png", "scenario.toml", "summary.json", "torques.png",
-                                              "trajectory.csv", "trajectory.npz"])
+                                              "trajectory.csv", "trajectory.npz", "viewer.html"])
     summary = json.loads((out / "summary.json").read_text())
     assert summary["rotation_angle_rad"] == pytest.approx(np.pi / 4, abs=1e-3) and summary["wall_time_s"] > 0
     tr = ld.Trajectory.load(out / "trajectory.npz")
@@ -288,7 +288,8 @@ def test_run_writes_results_and_replaces_an_earlier_run(capsys, tmp_path):
     assert (out / "animation.gif").read_bytes()[:6] == b"GIF89a"
     # again, quiet, without plots: the earlier results are replaced whole
     assert main(["run", "falling_cat", "--out", str(out), "--duration", "0.5", "--quiet",
-                 "--set", "outputs.plots=false", "--set", "outputs.animation=false"]) == 0
+                 "--set", "outputs.plots=false", "--set", "outputs.animation=false",
+                 "--set", "outputs.viewer=false"]) == 0
     captured = capsys.readouterr()
     assert captured.out == "" and captured.err == ""
     assert sorted(os.listdir(out)) == ["scenario.toml", "summary.json", "trajectory.npz"]
@@ -304,13 +305,14 @@ def test_python_api_result(tmp_path):
     gif = result.animate(tmp_path / "snake.gif", frames=4)
     assert os.path.getsize(gif) > 1000
     names = result.save(tmp_path / "saved")
-    assert names == ["scenario.toml", "summary.json", "trajectory.npz"]
+    assert names == ["scenario.toml", "summary.json", "trajectory.npz", "viewer.html"]
 
 
 def test_failed_run_exits_1_and_leaves_nothing(capsys, tmp_path, monkeypatch):
     out = tmp_path / "out"
     assert main(["run", "falling_cat", "--out", str(out), "--duration", "0.2", "--quiet",
-                 "--set", "outputs.plots=false", "--set", "outputs.animation=false"]) == 0
+                 "--set", "outputs.plots=false", "--set", "outputs.animation=false",
+                 "--set", "outputs.viewer=false"]) == 0
     before = (out / "summary.json").read_text()
     # the integration fails in the third segment: simulate's message, its times made the scenario's
     simulate, calls = ld.simulate, []

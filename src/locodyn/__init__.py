@@ -45,11 +45,15 @@ from locodyn import fluid, forces, gaits  # noqa: E402  (subpackages: locodyn.ga
 
 
 def __getattr__(name):
-    # the scenario layer imports pydantic and tomli_w: only when it is used
+    # the scenario layer imports pydantic and tomli_w, the viewer reads its page files: only when used
     if name == "Scenario":
         from locodyn.scenarios import Scenario
 
         return Scenario
+    if name == "write_viewer":
+        from locodyn.viewer import write_viewer
+
+        return write_viewer
     raise AttributeError(f"module 'locodyn' has no attribute {name!r}")
 
 
@@ -91,4 +95,5 @@ __all__ = [
     "rnea",
     "simulate",
     "viscous_connection",
+    "write_viewer",
 ]

@@ -5,7 +5,7 @@ in one TOML file — run from the command line (``locodyn run SCENARIO``) or fro
     scenario = ld.Scenario.builtin("snake_ground")            # or ld.Scenario.from_toml("my.toml")
     result = scenario.with_overrides(["duration=3"]).run(progress=True)
     result.summary["mean_speed_m_s"], result.trajectory.q
-    result.save("out/snake")                                   # trajectory.npz, summary.json, plots, GIF
+    result.save("out/snake")                                   # trajectory.npz, summary.json, plots, GIF, viewer
 
 The schema (every key, its type, range and default) is :mod:`locodyn.scenarios.schema`;
 docs/scenarios.md documents it with examples. The built-in scenarios are the ``*.toml`` files of
@@ -52,10 +52,17 @@ class Result:
         return animate(self.model, self.trajectory, path, view=view or o.view, frames=frames or o.frames,
                        fps=fps or o.fps)
 
-    def save(self, folder, csv=None, plots=None, animation=None) -> list[str]:
+    def view(self, path) -> str:
+        """Write the 3D browser viewer of the run (one self-contained HTML file,
+        :func:`locodyn.write_viewer`) to ``path``."""
+        from locodyn.viewer import write_viewer
+
+        return write_viewer(self.model, self.trajectory, path, title=self.scenario.spec.name)
+
+    def save(self, folder, csv=None, plots=None, animation=None, viewer=None) -> list[str]:
         """Write the results into ``folder``: ``trajectory.npz``, ``summary.json``, ``scenario.toml``
         (the resolved scenario), and as ``outputs`` asks (or the arguments say) ``trajectory.csv``,
-        the plots and ``animation.gif``. The folder appears complete or not at all: the files are
+        the plots, ``animation.gif`` and ``viewer.html``. The folder appears complete or not at all: the files are
         written into a temporary sibling, renamed into place at the end; an existing ``folder``
         must be empty or an earlier run's results (it is then replaced). Returns the file names."""
         from locodyn.scenarios.outputs import atomic_folder, write_json
@@ -64,6 +71,7 @@ class Result:
         csv = o.csv if csv is None else csv
         plots = o.plots if plots is None else plots
         animation = o.animation if animation is None else animation
+        viewer = o.viewer if viewer is None else viewer
         with atomic_folder(folder) as tmp:
             self.trajectory.save(os.path.join(tmp, "trajectory.npz"))
             with open(os.path.join(tmp, "scenario.toml"), "w", encoding="utf-8") as fh:
@@ -74,6 +82,8 @@ class Result:
                 self.plot(tmp)
             if animation:
                 self.animate(os.path.join(tmp, "animation.gif"))
+            if viewer:
+                self.view(os.path.join(tmp, "viewer.html"))
             write_json(os.path.join(tmp, "summary.json"), self.summary)  # last: the folder's marker
             names = sorted(os.listdir(tmp))
         self.files = [os.path.join(folder, n) for n in names]

@@ -212,6 +212,7 @@ class OutputsSpec(_Strict):
     csv: bool = Field(False, description="also write trajectory.csv. Default false")
     plots: bool = Field(True, description="write the PNG plots. Default true")
     animation: bool = Field(True, description="write animation.gif. Default true")
+    viewer: bool = Field(True, description="write viewer.html, the 3D browser viewer (docs/viewer.md). Default true")
     view: Literal["top", "side", "3d"] = Field("top", description="the animation's view: top (x–y plane), side "
                                                "(x–z plane) or 3d. Default \"top\"")
     frames: int = Field(60, ge=2, le=1000, description="number of frames of the animation (at most). Default 60")
