@@ -273,7 +273,7 @@ def _bad_cases(tmp_path):
     (tmp_path / "other" / "notes.txt").write_text("mine")
     (tmp_path / "broken.urdf").write_text("<robot name='x'><link name='a'>")
     return [
-        (["arm7", "--format", "urdf", "--out", str(tmp_path / "o")], ["--format", "urdf"]),
+        (["arm7", "--format", "sdf", "--out", str(tmp_path / "o")], ["--format", "sdf"]),
         (["arm7", "--format", "casadi", "--out", str(tmp_path / "file.txt")], ["file.txt", "file"]),
         (["arm7", "--format", "casadi", "--out", str(tmp_path / "other")], ["other", "neither empty"]),
         (["arm7", "--format", "c", "--out", "/proc/locodyn-export-test/o"], ["/proc/locodyn-export-test/o"]),
@@ -297,7 +297,7 @@ def test_cli_bad_input_exit_2_and_nothing_written(tmp_path, capsys):
 
 
 def test_cli_subprocess_exit_code(tmp_path):
-    proc = subprocess.run([sys.executable, "-m", "locodyn", "export", "arm7", "--format", "mjcf", "--out",
+    proc = subprocess.run([sys.executable, "-m", "locodyn", "export", "arm7", "--format", "sdf", "--out",
                            str(tmp_path / "o")], capture_output=True, text=True)
     assert proc.returncode == 2 and proc.stderr.startswith("locodyn: error: ") and "Traceback" not in proc.stderr
     assert os.listdir(tmp_path) == []

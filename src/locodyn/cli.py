@@ -8,9 +8,11 @@
                          with ``--timings``, a summary (mass, nq/nv, condition number of M(q),
                          per-call timings of the algorithms), also written to ``DIR/summary.json``
                          with ``--out DIR``.
-``locodyn export MODEL --format casadi|c --out DIR``
+``locodyn export MODEL --format casadi|c|urdf|mjcf --out DIR``
                          write the model's equations (CasADi Functions or C code, with a
-                         README) for model-based control (:mod:`locodyn.symbolic.exporter`).
+                         README) for model-based control (:mod:`locodyn.symbolic.exporter`),
+                         or the model with its geometry as URDF or MJCF for other tools
+                         (:mod:`locodyn.model.export_files`).
 
 MODEL is a built-in model name (``locodyn.model.builtin``) or a path to a URDF file. Errors in
 the input (a malformed model or scenario, a missing file, an unknown name, a bad argument) print
@@ -416,6 +418,8 @@ def _print_timings(summary, args) -> None:
 
 def _cmd_export(args) -> int:
     model, _ = resolve_model(args.model, args.base, dict(_param(p) for p in args.param))
+    if args.format in ("urdf", "mjcf"):
+        return _export_model(model, args)
     from locodyn.symbolic.exporter import export  # imports CasADi: only for this command
 
     try:
@@ -426,6 +430,20 @@ def _cmd_export(args) -> int:
     print(f"functions: {', '.join(result.functions)}")
     print(f"wrote {len(result.files)} files ({args.format}) into {result.folder}")
     print(f"export time: {result.seconds:.2f} s")
+    return 0
+
+
+def _export_model(model, args) -> int:
+    """``export MODEL --format urdf|mjcf``: the model with its geometry, for other tools."""
+    from locodyn.model.export_files import export_model
+
+    try:
+        result = export_model(model, args.out, args.format)
+    except ValueError as err:
+        raise InputError(str(err)) from None
+    print(f"model: {model.name} (base {model.base}, nq {model.nq}, nv {model.nv}, bodies {model.nbodies}, "
+          f"{len(model.geometries)} shapes)")
+    print(f"wrote {', '.join(os.path.basename(f) for f in result.files)} ({args.format}) into {result.folder}")
     return 0
 
 
@@ -491,10 +509,12 @@ def build_parser() -> argparse.ArgumentParser:
                       help=f"with --timings: timed calls per algorithm (default: {DEFAULT_CALLS})")
     info.set_defaults(func=_cmd_info)
 
-    exp = sub.add_parser("export", help="write the model's equations (CasADi Functions or C code) into DIR")
+    exp = sub.add_parser("export", help="write the model's equations (CasADi Functions or C code), or the model "
+                         "itself (URDF, MJCF), into DIR")
     exp.add_argument("model", metavar="MODEL", help=model_help)
-    exp.add_argument("--format", choices=("casadi", "c"), required=True,
-                     help="casadi: .casadi files for casadi.Function.load; c: C code with build.sh")
+    exp.add_argument("--format", choices=("casadi", "c", "urdf", "mjcf"), required=True,
+                     help="casadi: .casadi files for casadi.Function.load; c: C code with build.sh; "
+                          "urdf, mjcf: the model with its geometry (MuJoCo's MJCF), for other tools")
     exp.add_argument("--out", metavar="DIR", required=True,
                      help="output folder (created; an existing one must be empty or an earlier export)")
     exp.add_argument("--reference", choices=("body", "world", "world_aligned", "all"), default="all",
