@@ -13,6 +13,9 @@
                          README) for model-based control (:mod:`locodyn.symbolic.exporter`),
                          or the model with its geometry as URDF or MJCF for other tools
                          (:mod:`locodyn.model.export_files`).
+``locodyn verify MODEL`` the model's invariant checks as a table (:mod:`locodyn.verify`); exit 1
+                         if one fails.
+``locodyn bench``        run the benchmarks/ scripts of a source checkout, their tables.
 
 MODEL is a built-in model name (``locodyn.model.builtin``) or a path to a URDF file. Errors in
 the input (a malformed model or scenario, a missing file, an unknown name, a bad argument) print
@@ -447,6 +450,74 @@ def _export_model(model, args) -> int:
     return 0
 
 
+# --- verify, bench ----------------------------------------------------------------------
+
+
+def _cmd_verify(args) -> int:
+    """``verify MODEL``: the invariant checks as a table; exit 1 if one fails."""
+    model, _ = resolve_model(args.model, args.base, dict(_param(p) for p in args.param))
+    from locodyn.verify import table, verify
+
+    if not args.no_rollout and _rollout_cold():
+        print(COMPILING_ROLLOUT_NOTE, file=sys.stderr, flush=True)
+    rows = verify(model, states=args.states, seed=args.seed, rollout=not args.no_rollout)
+    print(f"model: {model.name} (base {model.base}, nq {model.nq}, nv {model.nv}, bodies {model.nbodies}); "
+          f"{args.states} random states, seed {args.seed}")
+    print("\n".join(table(rows)))
+    failed = [r.name for r in rows if not r.ok]
+    if failed:
+        print(f"locodyn: error: verify: {len(failed)} check(s) failed: {', '.join(failed)}", file=sys.stderr)
+        return EXIT_RUNTIME_ERROR
+    return 0
+
+
+#: the benchmark scripts ``locodyn bench`` runs (benchmarks/NAME.py of a source checkout), and
+#: whether each takes --quick
+BENCHMARKS = {"rigid": True, "locomotion": True, "environment": True, "hu2009": False}
+
+
+def benchmarks_folder() -> str | None:
+    """The ``benchmarks/`` folder of the source checkout this locodyn runs from, or of the current
+    folder; None when there is none (an installed package has no benchmarks)."""
+    here = os.path.dirname(os.path.abspath(__file__))
+    for folder in (os.path.join(here, "..", "..", "benchmarks"), os.path.join(os.getcwd(), "benchmarks")):
+        if os.path.isfile(os.path.join(folder, "rigid.py")):
+            return os.path.normpath(folder)
+    return None
+
+
+def _cmd_bench(args) -> int:
+    """``bench [NAME ...]``: run the benchmark scripts, their tables on stdout; their JSON results
+    go to a temporary folder unless ``--save`` (then benchmarks/results/, the committed ones)."""
+    import subprocess
+
+    folder = benchmarks_folder()
+    if folder is None:
+        raise InputError("bench: no benchmarks/ folder found (locodyn bench runs the benchmarks of a source "
+                         "checkout: run it from the repository, or from an editable install)")
+    names = args.names or list(BENCHMARKS)
+    unknown = [n for n in names if n not in BENCHMARKS]
+    if unknown:
+        raise InputError(f"bench: unknown benchmark {unknown[0]!r}; expected one of {list(BENCHMARKS)}")
+    results = None if args.save else tempfile.mkdtemp(prefix="locodyn-bench-")
+    failed = []
+    for name in names:
+        cmd = [sys.executable, os.path.join(folder, f"{name}.py")]
+        if args.quick and BENCHMARKS[name]:
+            cmd.append("--quick")
+        if results is not None:
+            cmd += ["--json", os.path.join(results, f"{name}.json")]
+        print(f"== {name}: {' '.join(os.path.basename(c) if c == cmd[1] else c for c in cmd[1:])}", flush=True)
+        if subprocess.run(cmd).returncode != 0:
+            failed.append(name)
+    if results is not None:
+        print(f"results (JSON) in {results}; --save writes them to {os.path.join(folder, 'results')}")
+    if failed:
+        print(f"locodyn: error: bench: {', '.join(failed)} failed", file=sys.stderr)
+        return EXIT_RUNTIME_ERROR
+    return 0
+
+
 # --- entry point ------------------------------------------------------------------------
 
 
@@ -523,6 +594,28 @@ def build_parser() -> argparse.ArgumentParser:
     exp.add_argument("--param", metavar="KEY=VALUE", action="append", default=[],
                      help="a built-in model's parameter, e.g. --param n_links=30 (repeatable)")
     exp.set_defaults(func=_cmd_export)
+
+    ver = sub.add_parser("verify", help="check the model's invariants (M symmetric positive definite, "
+                         "ABA∘RNEA, energy and momentum of a free rollout, Pinocchio and MuJoCo where installed); "
+                         "exit 1 if one fails")
+    ver.add_argument("model", metavar="MODEL", help=model_help)
+    ver.add_argument("--base", choices=("free", "planar", "fixed"), help=base_help)
+    ver.add_argument("--param", metavar="KEY=VALUE", action="append", default=[],
+                     help="a built-in model's parameter, e.g. --param n_links=30 (repeatable)")
+    ver.add_argument("--states", type=_positive_int, default=5, help="random states checked (default: 5)")
+    ver.add_argument("--seed", type=int, default=0, help="seed of the random states (default: 0)")
+    ver.add_argument("--no-rollout", action="store_true",
+                     help="skip the free rollout (its kernel compiles once per machine, about a minute)")
+    ver.set_defaults(func=_cmd_verify)
+
+    bench = sub.add_parser("bench", help="run the benchmarks/ tables of a source checkout (timings against "
+                           "Pinocchio and MuJoCo)")
+    bench.add_argument("names", metavar="NAME", nargs="*", help=f"benchmarks to run (default: all of "
+                       f"{', '.join(BENCHMARKS)})")
+    bench.add_argument("--quick", action="store_true", help="short smoke runs (the scripts' --quick)")
+    bench.add_argument("--save", action="store_true",
+                       help="write the results to benchmarks/results/ (default: a temporary folder)")
+    bench.set_defaults(func=_cmd_bench)
     return parser
 
 
