@@ -122,6 +122,14 @@ def test_fallback_skeleton_for_a_model_without_geometry(bare_model):
                             and np.linalg.norm(H[i, :3, 3] - H[par, :3, 3]) > 1e-9)
 
 
+def test_a_body_without_shapes_gets_a_ball():
+    cat = ld.load("cat")  # the spine: massless, no shape
+    data = scene_data(cat, _still(cat))
+    spine = cat.body_index("spine")
+    assert not data["fallback"] and len(data["shapes"]) == len(cat.geometries) + 1
+    assert [s["kind"] for s in data["shapes"] if s["body"] == spine] == ["sphere"]
+
+
 def test_write_viewer_is_one_self_contained_file(snake, tmp_path):
     path = ld.write_viewer(snake.model, snake.trajectory, tmp_path / "v.html")
     text = open(path, encoding="utf-8").read()
@@ -221,12 +229,17 @@ def test_page_loads_offline_without_errors_and_draws(open_page, snake_page, snak
 
 def test_slider_moves_the_robot(open_page, snake_page, snake):
     page = open_page(snake_page)
+    page.page.click("#play")  # it plays at load: pause
+    page.page.select_option("#speed", "0.1")  # 0.1× real time: 2 s of wall time for the 0.2 s run
     page.page.focus("#time")
-    page.page.keyboard.press("Home")  # moving the slider pauses the playback
+    page.page.keyboard.press("Home")
     assert page.js("locodynViewer.frame()") == 0 and page.js("locodynViewer.playing()") is False
     first = page.grey()
     assert np.abs(page.grey() - first).mean() == 0.0  # paused: the same picture
-    page.page.keyboard.press("End")
+    page.page.click("#play")
+    page.page.focus("#time")
+    page.page.keyboard.press("End")  # moving the slider pauses the playback
+    assert page.js("locodynViewer.playing()") is False
     assert page.js("locodynViewer.frame()") == len(snake.trajectory) - 1
     assert page.page.inner_text("#clock") == f"t = {snake.trajectory.t[-1]:.3f} s"
     changed = (np.abs(page.grey() - first) > CHANGED_LEVELS).mean()

@@ -17,8 +17,8 @@ key             shape             meaning
 
 Each shape is placed in its body frame B by (R_BG, p_BG) with the kinds and sizes of
 :mod:`locodyn.model.geometry`; a mesh is drawn as its bounding box. A body is drawn with its
-visual shapes, or its collision shapes when it has no visual one. A model with no geometry at
-all is drawn as a skeleton (``"fallback": true``): a ball at each body origin and a rod from
+visual shapes, or its collision shapes when it has no visual one, or a ball at its origin when it
+has none (in a model with shapes). A model with no geometry at all is drawn as a skeleton (``"fallback": true``): a ball at each body origin and a rod from
 each body's origin to each child's (the joint), of radius :data:`FALLBACK_RADIUS` of the model's
 size.
 """
@@ -88,16 +88,25 @@ def shapes(model) -> list[dict]:
     return [_shape(g) for g in model.geometries if (g.role == "visual") == (g.body in visual)]
 
 
+def _radius(W_H_B0) -> float:
+    """The skeleton's radius (m): FALLBACK_RADIUS of the largest distance between body origins."""
+    origins = W_H_B0[:, :3, 3]
+    extent = float(np.max(np.linalg.norm(origins[:, None] - origins[None], axis=-1))) if len(origins) > 1 else 0.0
+    return max(FALLBACK_RADIUS * extent, FALLBACK_MIN_RADIUS)
+
+
+def origin_balls(model, bodies, r) -> list[dict]:
+    """A ball of radius r (m) at the origin of each body of ``bodies``."""
+    return [{"body": int(i), "kind": "sphere", "name": f"{model.body_names[i]}_origin", "role": "fallback",
+             "mesh": None, "R": np.eye(3).ravel().tolist(), "p": [0.0, 0.0, 0.0], "size": [r, 0.0, 0.0]}
+            for i in bodies]
+
+
 def skeleton(model, W_H_B0) -> list[dict]:
     """The fallback shapes of a model without geometry, from its body poses at t = 0: a sphere at
     each body origin, a cylinder (along its z) from each body's origin to each child's origin."""
-    origins = W_H_B0[:, :3, 3]
-    extent = float(np.max(np.linalg.norm(origins[:, None] - origins[None], axis=-1))) if len(origins) > 1 else 0.0
-    r = max(FALLBACK_RADIUS * extent, FALLBACK_MIN_RADIUS)
-    out = []
-    for i in range(model.nbodies):
-        out.append({"body": i, "kind": "sphere", "name": f"{model.body_names[i]}_origin", "role": "fallback",
-                    "mesh": None, "R": np.eye(3).ravel().tolist(), "p": [0.0, 0.0, 0.0], "size": [r, 0.0, 0.0]})
+    r = _radius(W_H_B0)
+    out = origin_balls(model, range(model.nbodies), r)
     for i, parent in enumerate(model.parents):
         if parent < 0:
             continue
@@ -131,6 +140,9 @@ def scene_data(model, trajectory, max_frames: int = MAX_FRAMES, title: str | Non
     fallback = not drawn
     if fallback:
         drawn = skeleton(model, W_H[0])
+    else:  # a body without a shape of its own (a massless joint body, the cat's spine): its origin
+        bare = sorted(set(range(model.nbodies)) - {s["body"] for s in drawn})
+        drawn += origin_balls(model, bare, _radius(W_H[0]))
     data = {
         "format": FORMAT,
         "title": title or trajectory.model_name or model.name,
