@@ -3,7 +3,8 @@
 ``locodyn list``         the built-in scenarios, a line each.
 ``locodyn run SCENARIO`` simulate a scenario (a built-in name or a ``.toml`` file,
                          :mod:`locodyn.scenarios`) and write its results (trajectory, summary,
-                         plots, animation) into ``DIR`` (default ``locodyn-out/NAME``), atomically.
+                         plots, animation, viewer.html) into ``DIR`` (default ``locodyn-out/NAME``),
+                         atomically.
 ``locodyn info MODEL``   print the tree of a model (bodies, joints, masses, nq, nv, frames);
                          with ``--timings``, a summary (mass, nq/nv, condition number of M(q),
                          per-call timings of the algorithms), also written to ``DIR/summary.json``
@@ -553,7 +554,8 @@ def build_parser() -> argparse.ArgumentParser:
     lst = sub.add_parser("list", help="list the built-in scenarios, a line each")
     lst.set_defaults(func=_cmd_list)
 
-    run = sub.add_parser("run", help="simulate a scenario; write trajectory, summary, plots, animation into DIR")
+    run = sub.add_parser("run", help="simulate a scenario; write trajectory, summary, plots, animation, viewer.html "
+                         "into DIR")
     run.add_argument("scenario", metavar="SCENARIO",
                      help="a built-in scenario name (locodyn list) or a path to a .toml scenario file")
     run.add_argument("--out", metavar="DIR", help=f"output folder (default: {DEFAULT_OUT}/NAME); an existing one "
