@@ -33,8 +33,10 @@ GENERIC_SEED = 20111
 
 
 def _rank(sigma, scale=None) -> int:
+    if sigma.size == 0:
+        return 0
     top = sigma.max() if scale is None else scale
-    return int(np.sum(sigma > RANK_TOL * top)) if sigma.size and top > 0.0 else 0
+    return int(np.sum(sigma > RANK_TOL * top)) if top > 0.0 else 0
 
 
 @dataclass(frozen=True)

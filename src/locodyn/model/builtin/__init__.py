@@ -67,6 +67,20 @@ SI units throughout.
     ``ResistiveForceTheory.from_ratio(drag_ratio)``) to ``viscous_connection``,
     ``geometric_phase(drag=)`` or ``simulate(forces=)``; only ``simulate`` reads the density.
     Parameters: link_length, link_radius, density, joint_limit.
+``"chaplygin_sleigh"`` — planar base. Chaplygin's sleigh: one homogeneous box (mass m, edges
+    length × width × height) on a knife edge; the base ``sleigh`` has its frame at the blade's
+    contact point P, +x along the blade, and its CoM at (blade_offset, 0, 0). Its constraint
+    (:func:`locodyn.constraints.builtin_constraints`) is a Wheel at frame ``blade`` (P) with
+    axle y. nq = nv = 3. Geometry: the box, centred on the CoM.
+    Parameters: mass, length, width, height, blade_offset.
+``"four_bar"`` — fixed base. A planar four-bar linkage: the ground link ``ground`` (the base,
+    crank pivot at its origin, rocker pivot at (ground_length, 0, 0), frame ``ground_pivot``),
+    then the chain ``crank``, ``coupler``, ``rocker`` of solid cylinders along x on revolute z
+    joints of the same names, each joint at the previous link's end; the loop closes at the
+    rocker's tip (frame ``rocker_tip``) through the Loop of
+    :func:`locodyn.constraints.builtin_constraints`. nq = nv = 3 (one dof once closed).
+    Geometry: each link's cylinder. Parameters: crank_length, coupler_length, rocker_length,
+    ground_length, link_radius, density.
 ``"satellite"`` — free base. A box ``hub`` (1 × 0.8 × 0.6 m, 100 kg, frame at its centre)
     with three disc rotors ``rotor_x``, ``rotor_y``, ``rotor_z`` (5 kg, r = 0.15 m, 3 cm thick)
     on revolute joints of the same names about the hub's x, y, z axes, mounted off the hub's

@@ -13,6 +13,7 @@ from __future__ import annotations
 from locodyn.errors import ModelError
 from locodyn.model.builder import ModelBuilder
 from locodyn.model.builtin import shapes
+from locodyn.model.builtin.constrained import build_chaplygin_sleigh, build_four_bar
 from locodyn.model.geometry import rotation_z_to
 from locodyn.model.model import Model
 
@@ -193,7 +194,9 @@ def build_eel(p: dict) -> Model:
 BUILDERS = {
     "arm7": build_arm7,
     "cat": build_cat,
+    "chaplygin_sleigh": build_chaplygin_sleigh,
     "eel": build_eel,
+    "four_bar": build_four_bar,
     "purcell": build_purcell,
     "satellite": build_satellite,
     "snake3d": build_snake3d,

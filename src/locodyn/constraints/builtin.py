@@ -1,0 +1,47 @@
+"""The constraints of the built-in models that have some, built from their named frames.
+
+A built-in model stays a plain :class:`~locodyn.Model` (no new field): its constraints are
+derived from the model itself, so that parameter overrides (``load("four_bar",
+crank_length=0.2)``) reach them too.
+"""
+
+from __future__ import annotations
+
+from locodyn.constraints.descriptions import Loop, Wheel
+
+
+def _frame(model, name):
+    f = model.frame_index(name)
+    return model.body_names[int(model.frame_bodies[f])], model.frame_translations[f], model.frame_rotations[f]
+
+
+def _chaplygin_sleigh(model):
+    # the blade: no lateral (body y) velocity at the contact point
+    body, point, R = _frame(model, "blade")
+    return [Wheel(body, point, R[:, 1])]
+
+
+def _four_bar(model):
+    # the cut joint at D: the rocker's tip on the ground pivot
+    body_a, point_a, _ = _frame(model, "rocker_tip")
+    body_b, point_b, _ = _frame(model, "ground_pivot")
+    return [Loop(body_a, point_a, body_b, point_b)]
+
+
+BUILTIN_CONSTRAINTS = {"chaplygin_sleigh": _chaplygin_sleigh, "four_bar": _four_bar}
+
+
+def builtin_constraints(model) -> list:
+    """The constraints of a built-in model (:func:`locodyn.load`): ``chaplygin_sleigh`` — the
+    blade, a :class:`~locodyn.constraints.Wheel` at frame ``blade`` with axle its y axis;
+    ``four_bar`` — the cut joint, a :class:`~locodyn.constraints.Loop` of frame ``rocker_tip``
+    on frame ``ground_pivot``; every other built-in model: none ([]).
+
+    Args:
+        model: a Model loaded with :func:`locodyn.load` (recognised by ``model.name``).
+    """
+    make = BUILTIN_CONSTRAINTS.get(model.name)
+    return [] if make is None else make(model)
+
+
+__all__ = ["BUILTIN_CONSTRAINTS", "builtin_constraints"]
