@@ -43,9 +43,15 @@ class Kinematics(NamedTuple):
     acc: np.ndarray
 
 
+def _cross(a, b):
+    """a × b of two 3-vectors, written out: np.cross costs ~25 µs per call on 3-vectors (measured),
+    the most of a constraint_jacobian call."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
 def _cross_motion(a, b):
     """a × b for motions (linear, angular): (ω_a × v_b + v_a × ω_b, ω_a × ω_b)."""
-    return np.concatenate([np.cross(a[3:], b[:3]) + np.cross(a[:3], b[3:]), np.cross(a[3:], b[3:])])
+    return np.concatenate([_cross(a[3:], b[:3]) + _cross(a[:3], b[3:]), _cross(a[3:], b[3:])])
 
 
 def kinematics(model, q, v) -> Kinematics:
@@ -78,13 +84,13 @@ def point_jacobian(model, q, body, point) -> np.ndarray:
 def _point_bias(kin, body, s):
     """(u, a): the body-frame velocity u = v + ω × s of the point and its bias a_lin + α × s."""
     nu, acc = kin.nu[body], kin.acc[body]
-    return nu[:3] + np.cross(nu[3:], s), acc[:3] + np.cross(acc[3:], s)
+    return nu[:3] + _cross(nu[3:], s), acc[:3] + _cross(acc[3:], s)
 
 
 def _world_point_bias(kin, body, s):
     """World bias acceleration of the body point at v̇ = 0: W_R_B (ω × u + a_lin + α × s)."""
     u, a = _point_bias(kin, body, s)
-    return kin.W_R_B[body] @ (np.cross(kin.nu[body, 3:], u) + a)
+    return kin.W_R_B[body] @ (_cross(kin.nu[body, 3:], u) + a)
 
 
 def _state(model, q, v):
@@ -148,7 +154,7 @@ def constraint_jacobian(model, constraints, q, v=None):
                     wa, wb = W_R_B[ia] @ kin.nu[ia, 3:], W_R_B[ib] @ kin.nu[ib, 3:]
                     dalpha = W_R_B[ia] @ kin.acc[ia, 3:] - W_R_B[ib] @ kin.acc[ib, 3:]
                     # d/dt (e_k · Δω) = (ω_A × e_k) · Δω + e_k · Δω̇
-                    Jdv[b.start + 3:b.start + 5] = np.cross(wa, E) @ (wa - wb) + E @ dalpha
+                    Jdv[b.start + 3:b.start + 5] = np.array([_cross(wa, e) for e in E]) @ (wa - wb) + E @ dalpha
         else:
             # q̇_j − ratio q̇_m
             J[b.start, d["joint"]] = 1.0
