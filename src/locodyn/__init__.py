@@ -36,11 +36,20 @@ from locodyn.algorithms import (
     rnea,
     viscous_connection,
 )
+from locodyn.constraints import (
+    classify,
+    constrained_dynamics,
+    constraint_forces,
+    constraint_jacobian,
+    constraint_residual,
+    forward_locomotion_kinematics,
+    kinematic_connection,
+)
 from locodyn.errors import ModelError, ModelWarning, SingularModelError, UnknownNameError
 from locodyn.model import Geometry, Model, ModelBuilder, load_urdf
 from locodyn.model.builtin import available as available_models, load
 from locodyn.sim import Trajectory, simulate
-from locodyn import fluid, forces, gaits  # noqa: E402  (subpackages: locodyn.gaits.sinusoid, ...)
+from locodyn import constraints, fluid, forces, gaits  # noqa: E402  (subpackages: locodyn.gaits.sinusoid, ...)
 
 
 
@@ -65,6 +74,7 @@ __all__ = [
     "UnknownNameError",
     "Trajectory",
     "__version__",
+    "constraints",
     "fluid",
     "forces",
     "gaits",
@@ -73,12 +83,19 @@ __all__ = [
     "center_of_mass",
     "centroidal_momentum",
     "centroidal_momentum_matrix",
+    "classify",
+    "constrained_dynamics",
+    "constraint_forces",
+    "constraint_jacobian",
+    "constraint_residual",
     "crba",
     "forward_kinematics",
+    "forward_locomotion_kinematics",
     "frame_jacobian",
     "frame_pose",
     "generalized_gravity",
     "geometric_phase",
+    "kinematic_connection",
     "kinetic_energy",
     "load",
     "load_urdf",

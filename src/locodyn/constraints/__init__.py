@@ -1,6 +1,7 @@
 """Ideal kinematic constraints: wheels, rings, anchorages, loop closures, couplings; their rank
 classes, the kinematic connection, and the constrained dynamics (``docs/constraints.md``)."""
 
+from locodyn.constraints.builtin import builtin_constraints
 from locodyn.constraints.classify import Classification, classify
 from locodyn.constraints.connection import LocomotionKinematics, forward_locomotion_kinematics, kinematic_connection
 from locodyn.constraints.descriptions import Anchor, Coupling, Loop, Ring, Wheel, row_labels
@@ -8,6 +9,6 @@ from locodyn.constraints.dynamics import ConstrainedDynamics, ConstraintForces, 
 from locodyn.constraints.rows import Residual, constraint_jacobian, constraint_residual
 
 __all__ = ["Anchor", "Classification", "ConstrainedDynamics", "ConstraintForces", "Coupling",
-           "LocomotionKinematics", "Loop", "Residual", "Ring", "Wheel", "classify", "constrained_dynamics",
+           "LocomotionKinematics", "Loop", "Residual", "Ring", "Wheel", "builtin_constraints", "classify", "constrained_dynamics",
            "constraint_forces", "constraint_jacobian", "constraint_residual", "forward_locomotion_kinematics",
            "kinematic_connection", "row_labels"]
