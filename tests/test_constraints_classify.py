@@ -158,3 +158,50 @@ def test_under_and_over_constrained_classes(model, rng):
     # a duplicated wheel is a dependent row, not a condition: still fully constrained
     c = classify(model, wheels() + [wheels()[0]], q)
     assert (c.kind, c.rows, c.independent_rows) == ("fully", 4, 3)
+
+
+# --- the built-in wheeled snake -------------------------------------------------------------
+
+
+def test_builtin_wheeled_snake_classes():
+    from locodyn.constraints import builtin_constraints
+
+    three = ld.load("wheeled_snake")
+    cs = builtin_constraints(three)
+    assert len(cs) == 3 and cs[1] == Wheel("link_1", (-0.1, 0.0, 0.0), (0.0, 1.0, 0.0))
+    assert classify(three, cs, np.r_[0, 0, 0, 0.3, -0.2]).kind == "fully"
+    assert classify(three, cs, np.r_[0, 0, 0, 0.3, 0.3]).singular
+    five = ld.load("wheeled_snake", n_links=5)
+    c = classify(five, builtin_constraints(five), np.r_[0, 0, 0, 0.3, -0.2, 0.1, 0.4])
+    # five wheels, dim G = 3: two compatibility conditions on the four joint rates
+    assert (c.kind, c.rank, c.compatibility.shape) == ("over", 3, (2, 4))
+    with pytest.raises(ld.ModelError, match="wheel_position"):
+        ld.load("wheeled_snake", wheel_position=0.5)
+
+
+def test_builtin_wheeled_snake_kinematics_equals_its_constrained_dynamics():
+    # the issue's check: forward locomotion kinematics and the multiplier dynamics with the gait
+    # imposed (hybrid) give the same trajectory; the wheels' lateral slip stays zero
+    from locodyn.constraints import builtin_constraints, constrained_dynamics
+
+    model = ld.load("wheeled_snake")
+    cs = builtin_constraints(model)
+    gait = ld.gaits.sinusoid([0.25, 0.25], [0.5, 0.5], [0.0, np.pi / 2], [0.35, -0.35])
+    T = 2.0
+    kin = forward_locomotion_kinematics(model, cs, gait, T, steps=1000)
+
+    def f(t, y):
+        q, v = y[:5], y[5:]
+        r, rd, rdd = gait.evaluate(t)
+        vdot = constrained_dynamics(model, cs, q, v, imposed={"joint_1": rdd[0], "joint_2": rdd[1]}).vdot
+        c, s = np.cos(q[2]), np.sin(q[2])
+        return np.r_[c * v[0] - s * v[1], s * v[0] + c * v[1], v[2:], vdot]
+
+    r0, rd0, _ = gait.evaluate(0.0)
+    v0 = np.r_[-kinematic_connection(model, cs, r0) @ rd0, rd0]
+    sol = solve_ivp(f, (0, T), np.r_[0, 0, 0, r0, v0], method="DOP853", rtol=1e-11, atol=1e-11,
+                    t_eval=kin.times[::50])
+    err = np.max(np.abs(sol.y[:5].T - kin.q[::50]))
+    assert err < 1e-6, err
+    slip = max(np.max(np.abs(constraint_jacobian(model, cs, y[:5])[0] @ y[5:])) for y in sol.y.T)
+    assert slip < 1e-10, slip

@@ -28,14 +28,26 @@ def _four_bar(model):
     return [Loop(body_a, point_a, body_b, point_b)]
 
 
-BUILTIN_CONSTRAINTS = {"chaplygin_sleigh": _chaplygin_sleigh, "four_bar": _four_bar}
+def _wheeled_snake(model):
+    # one passive axle per link: no lateral (link y) velocity at frame wheel_k
+    out = []
+    k = 0
+    while f"wheel_{k}" in model.frame_names:
+        body, point, R = _frame(model, f"wheel_{k}")
+        out.append(Wheel(body, point, R[:, 1]))
+        k += 1
+    return out
+
+
+BUILTIN_CONSTRAINTS = {"chaplygin_sleigh": _chaplygin_sleigh, "four_bar": _four_bar, "wheeled_snake": _wheeled_snake}
 
 
 def builtin_constraints(model) -> list:
     """The constraints of a built-in model (:func:`locodyn.load`): ``chaplygin_sleigh`` — the
     blade, a :class:`~locodyn.constraints.Wheel` at frame ``blade`` with axle its y axis;
     ``four_bar`` — the cut joint, a :class:`~locodyn.constraints.Loop` of frame ``rocker_tip``
-    on frame ``ground_pivot``; every other built-in model: none ([]).
+    on frame ``ground_pivot``; ``wheeled_snake`` — a Wheel at each frame ``wheel_k`` (k = 0 … N − 1)
+    with axle its y axis; every other built-in model: none ([]).
 
     Args:
         model: a Model loaded with :func:`locodyn.load` (recognised by ``model.name``).

@@ -9,7 +9,9 @@ h = b + g − Σ J_iᵀ f_ext,i (the RNEA at v̇ = 0), γ the Baumgarte stabilis
 M = L Lᵀ and K = L⁻¹ J_cᵀ (nv, m), the operational inertia is Λ⁻¹ = J_c M⁻¹ J_cᵀ = Kᵀ K; it is
 inverted through the SVD of K, keeping the singular values above DEPENDENT_ROW_TOL σ_max: for
 dependent rows (a planar loop's out-of-plane row, a redundant wheel) λ is the minimum-norm
-multiplier and v̇ is still unique; no singular matrix is ever solved.
+multiplier and v̇ is still unique; no singular matrix is ever solved. Joints driven by a gait
+(``imposed``: q̈ known) move to the right-hand side — the hybrid dynamics of the locomotion
+algorithm — and their torques follow from their rows.
 
 Inverse (the motion known): the unactuated rows of M v̇ + h = Sᵀ τ + J_cᵀ λ give J_uᵀ λ =
 (M v̇ + h)_u, solved for the minimum-norm λ (the over-constrained case's distribution); the
@@ -39,12 +41,15 @@ class ConstrainedDynamics(NamedTuple):
     Attributes:
         vdot: (nv,) v̇ (η̇ in the base frame first).
         lam: (m,) multipliers, one per row of :func:`locodyn.constraint_jacobian` (minimum norm).
+        tau: (nv,) the generalized forces: those given, and on imposed joints the torques the
+            imposed accelerations need.
         rank: the number of independent rows used.
         residual: max |J_c v̇ + J̇_c v + γ|: zero to rounding unless the rows are inconsistent.
     """
 
     vdot: np.ndarray
     lam: np.ndarray
+    tau: np.ndarray
     rank: int
     residual: float
 
@@ -83,42 +88,80 @@ def _stabilisation(model, constraints, q, v, J, baumgarte):
     return gamma
 
 
-def constrained_dynamics(model, constraints, q, v, tau=None, fext=None, baumgarte=None) -> ConstrainedDynamics:
+def _imposed(model, imposed):
+    """(v indices (k,), accelerations (k,)) of the imposed joints {name: q̈ (rad/s², m/s²)}."""
+    if imposed is None:
+        return np.zeros(0, dtype=np.int64), np.zeros(0)
+    if not isinstance(imposed, dict):
+        raise TypeError(f"imposed: expected a dict {{joint name: acceleration}}, found {type(imposed).__name__}")
+    idx, acc = [], []
+    for name, a in imposed.items():
+        if name not in model.joint_names:
+            raise ValueError(f"imposed: {name!r} is not a joint of model {model.name!r}; joints: "
+                             f"{list(model.joint_names)}")
+        idx.append(model.joint_v_index(name))
+        acc.append(float(a))
+    return np.array(idx, dtype=np.int64), np.array(acc)
+
+
+def solve_multipliers(M, f, J, rhs):
+    """x and λ of M x = f + Jᵀλ, J x = rhs, rank-revealing: (x, λ, rank, residual).
+
+    M = L Lᵀ, K = L⁻¹ Jᵀ = W Σ Uᵀ; (J M⁻¹ Jᵀ)⁺ = U Σ⁻² Uᵀ on σ > DEPENDENT_ROW_TOL σ_max.
+    """
+    L = np.linalg.cholesky(M)
+    # x₀ = M⁻¹ f (unconstrained)
+    x0 = np.linalg.solve(L.T, np.linalg.solve(L, f))
+    if J.shape[0] == 0:
+        return x0, np.zeros(0), 0, 0.0
+    K = np.linalg.solve(L, J.T)
+    _, sigma, Ut = np.linalg.svd(K, full_matrices=False)
+    rank = int(np.sum(sigma > DEPENDENT_ROW_TOL * sigma.max())) if sigma.max() > 0 else 0
+    U = Ut[:rank].T
+    # λ = (J M⁻¹ Jᵀ)⁺ (rhs − J x₀)
+    lam = U @ ((U.T @ (rhs - J @ x0)) / sigma[:rank] ** 2)
+    # x = x₀ + M⁻¹ Jᵀ λ
+    x = x0 + np.linalg.solve(L.T, K @ lam)
+    return x, lam, rank, float(np.max(np.abs(J @ x - rhs)))
+
+
+def constrained_dynamics(model, constraints, q, v, tau=None, fext=None, baumgarte=None,
+                         imposed=None) -> ConstrainedDynamics:
     """v̇ and the multipliers λ of M v̇ + h = Sᵀτ + J_cᵀλ, J_c v̇ = −J̇_c v − γ.
 
     Args:
         model: the Model. constraints: a constraint or a sequence of them.
         q: configuration (nq,). v: velocity (nv,) (base twist in the base frame).
         tau: None, (nv − nv_base,) joint torques (base unactuated) or (nv,) generalized forces
-            (N, N m).
+            (N, N m); ignored on imposed joints.
         fext: optional external wrenches (nb, 6), body frame at the body origin (as for rnea).
         baumgarte: None (no stabilisation: J_c v̇ = −J̇_c v exactly), or (α, β) in 1/s: the
             velocity error decays with 2α, the position error of the holonomic rows with β².
+        imposed: None, or {joint name: q̈} the accelerations of joints driven by a gait (the
+            hybrid dynamics): their torques are returned in ``tau``.
 
     Returns:
-        :class:`ConstrainedDynamics` (vdot (nv,), lam (m,), rank, residual).
+        :class:`ConstrainedDynamics` (vdot (nv,), lam (m,), tau (nv,), rank, residual).
     """
     J, Jdv = constraint_jacobian(model, constraints, q, v)
     v = np.asarray(v, dtype=np.float64)
     M = crba(model, q)
+    tau = generalized_force(model, tau)
+    ii, ai = _imposed(model, imposed)
+    free = np.ones(model.nv, dtype=bool)
+    free[ii] = False
+    tau[ii] = 0.0
     # f = Sᵀτ − h,  h = rnea(q, v, 0, fext)
-    f = generalized_force(model, tau) - rnea(model, q, v, np.zeros(model.nv), fext)
-    L = np.linalg.cholesky(M)
-    # v̇₀ = M⁻¹ f (unconstrained)
-    vdot0 = np.linalg.solve(L.T, np.linalg.solve(L, f))
-    rhs = -Jdv - _stabilisation(model, constraints, q, v, J, baumgarte) - J @ vdot0
-    if J.shape[0] == 0:
-        return ConstrainedDynamics(vdot0, np.zeros(0), 0, 0.0)
-    # K = L⁻¹ J_cᵀ = W Σ Uᵀ:  (J M⁻¹ Jᵀ)⁺ = U Σ⁻² Uᵀ on σ > DEPENDENT_ROW_TOL σ_max
-    K = np.linalg.solve(L, J.T)
-    W, sigma, Ut = np.linalg.svd(K, full_matrices=False)
-    rank = int(np.sum(sigma > DEPENDENT_ROW_TOL * sigma.max())) if sigma.max() > 0 else 0
-    U = Ut[:rank].T
-    lam = U @ ((U.T @ rhs) / sigma[:rank] ** 2)
-    # v̇ = v̇₀ + M⁻¹ J_cᵀ λ
-    vdot = vdot0 + np.linalg.solve(L.T, K @ lam)
-    residual = float(np.max(np.abs(J @ vdot - (rhs + J @ vdot0))))
-    return ConstrainedDynamics(vdot, lam, rank, residual)
+    f = tau - rnea(model, q, v, np.zeros(model.nv), fext)
+    rhs = -Jdv - _stabilisation(model, constraints, q, v, J, baumgarte)
+    # the imposed accelerations move to the right: M_ff x = f_f − M_fi a_i, J_f x = rhs − J_i a_i
+    x, lam, rank, residual = solve_multipliers(M[np.ix_(free, free)], f[free] - M[np.ix_(free, ~free)] @ ai,
+                                               J[:, free], rhs - J[:, ~free] @ ai)
+    vdot = np.empty(model.nv)
+    vdot[free], vdot[ii] = x, ai
+    # τ_i = (M v̇ − f − Jᵀλ)_i on the imposed joints
+    tau[ii] = (M @ vdot - f - J.T @ lam)[ii]
+    return ConstrainedDynamics(vdot, lam, tau, rank, residual)
 
 
 class ConstraintForces(NamedTuple):
@@ -169,4 +212,4 @@ def constraint_forces(model, constraints, q, v, vdot, fext=None, actuated=None) 
 
 
 __all__ = ["ConstrainedDynamics", "ConstraintForces", "DEPENDENT_ROW_TOL", "constrained_dynamics",
-           "constraint_forces", "generalized_force"]
+           "constraint_forces", "generalized_force", "solve_multipliers"]

@@ -81,6 +81,14 @@ SI units throughout.
     :func:`locodyn.constraints.builtin_constraints`. nq = nv = 3 (one dof once closed).
     Geometry: each link's cylinder. Parameters: crank_length, coupler_length, rocker_length,
     ground_length, link_radius, density.
+``"wheeled_snake"`` — planar base. An ACM-R5-like snake: N solid cylinders (length L, radius r,
+    density ρ) along x, head first (``link_0``, frame at the head tip), yaw joints at the link
+    junctions (link k spans x ∈ [−L, 0] of its frame); a passive wheeled axle on every link at
+    frame ``wheel_k``, wheel_position behind the link's front end, axle the link's y axis
+    (:func:`locodyn.constraints.builtin_constraints`: one Wheel per link). N = 3: fully
+    constrained except where the two joint angles are equal; N > 3: over-constrained.
+    nq = nv = 3 + N − 1. Frames ``head``, ``tail``, ``wheel_k``. Geometry: the cylinders.
+    Parameters: n_links (3), link_length, link_radius, density, wheel_position, joint_limit.
 ``"satellite"`` — free base. A box ``hub`` (1 × 0.8 × 0.6 m, 100 kg, frame at its centre)
     with three disc rotors ``rotor_x``, ``rotor_y``, ``rotor_z`` (5 kg, r = 0.15 m, 3 cm thick)
     on revolute joints of the same names about the hub's x, y, z axes, mounted off the hub's

@@ -1,5 +1,6 @@
 """Builders of the built-in models that need ideal constraints to be what they are: the
-Chaplygin sleigh (a knife edge) and the four-bar linkage (a loop). Their constraints are built
+Chaplygin sleigh (a knife edge), the four-bar linkage (a loop) and the wheeled snake (a
+wheel on every link). Their constraints are built
 from their named frames by :func:`locodyn.constraints.builtin_constraints`, so that overridden
 parameters reach both the model and its constraints."""
 
@@ -52,6 +53,31 @@ def build_four_bar(p: dict) -> Model:
     return b.build()
 
 
+def build_wheeled_snake(p: dict) -> Model:
+    """N cylinders along x, head first (planar base), yaw joints; frame ``wheel_k`` on each link."""
+    n, L, r, w = p["n_links"], p["link_length"], p["link_radius"], p["wheel_position"]
+    if w > L:
+        from locodyn.errors import ModelError
+
+        raise ModelError(f"model 'wheeled_snake': wheel_position ({w} m) must lie on the link, ≤ link_length ({L} m)")
+    # m = ρ π r² L, the cylinder spanning x ∈ [−L, 0] of its link frame
+    mass = shapes.cylinder_mass(p["density"], r, L)
+    rod = dict(mass=mass, com=(-0.5 * L, 0.0, 0.0), inertia=shapes.cylinder_inertia(mass, r, L, X_AXIS))
+    limit = p["joint_limit"]
+    b = ModelBuilder("wheeled_snake", base="planar", gravity=p["gravity"])
+    b.add_base("link_0", **rod)
+    for k in range(1, n):
+        b.add_body(f"link_{k}", parent=f"link_{k - 1}", joint_name=f"joint_{k}", axis=Z_AXIS, xyz=(-L, 0.0, 0.0),
+                   limits=(-limit, limit), **rod)
+    for k in range(n):
+        b.add_geometry(f"link_{k}", "cylinder", radius=r, length=L, xyz=(-0.5 * L, 0.0, 0.0), rotation=ALONG_X)
+    b.add_frame("head", body="link_0")
+    b.add_frame("tail", body=f"link_{n - 1}", xyz=(-L, 0.0, 0.0))
+    for k in range(n):
+        b.add_frame(f"wheel_{k}", body=f"link_{k}", xyz=(-w, 0.0, 0.0))
+    return b.build()
+
+
 def four_bar_configuration(model: Model, crank_angle: float, branch: int = 1) -> np.ndarray:
     """q (3,) of the closed four-bar ``model`` at the crank angle θ (rad), from Freudenstein's
     closed form: φ = 2 atan((−Q + branch √(P² + Q² − R²)) / (R − P)) with P = K1 − cos θ,
@@ -95,4 +121,4 @@ def _lengths(model):
     return a, b, c, d
 
 
-__all__ = ["build_chaplygin_sleigh", "build_four_bar", "four_bar_configuration", "freudenstein_rocker_angle"]
+__all__ = ["build_chaplygin_sleigh", "build_four_bar", "build_wheeled_snake", "four_bar_configuration", "freudenstein_rocker_angle"]

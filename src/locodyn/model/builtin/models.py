@@ -13,7 +13,7 @@ from __future__ import annotations
 from locodyn.errors import ModelError
 from locodyn.model.builder import ModelBuilder
 from locodyn.model.builtin import shapes
-from locodyn.model.builtin.constrained import build_chaplygin_sleigh, build_four_bar
+from locodyn.model.builtin.constrained import build_chaplygin_sleigh, build_four_bar, build_wheeled_snake
 from locodyn.model.geometry import rotation_z_to
 from locodyn.model.model import Model
 
@@ -201,6 +201,7 @@ BUILDERS = {
     "satellite": build_satellite,
     "snake3d": build_snake3d,
     "snake_ground": build_snake_ground,
+    "wheeled_snake": build_wheeled_snake,
 }
 
 __all__ = ["BUILDERS", "build_arm7", "build_cat", "build_eel", "build_purcell", "build_satellite", "build_snake3d",
