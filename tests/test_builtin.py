@@ -21,7 +21,7 @@ EXACT_TOL = 1e-12
 #: agreement with Pinocchio (M(q), τ, poses), as the core's Pinocchio checks.
 PIN_TOL = 1e-9
 DATA_DIR = Path(builtin.__file__).parent
-NAMES = ["arm7", "cat", "chaplygin_sleigh", "eel", "four_bar", "purcell", "satellite", "snake3d", "snake_ground", "wheeled_snake"]
+NAMES = ["arm7", "cat", "chaplygin_sleigh", "eel", "four_bar", "purcell", "satellite", "snake3d", "snake_ground", "snakeboard", "wheeled_snake"]
 
 
 def _params(name, **overrides):

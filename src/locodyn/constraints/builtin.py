@@ -39,7 +39,17 @@ def _wheeled_snake(model):
     return out
 
 
-BUILTIN_CONSTRAINTS = {"chaplygin_sleigh": _chaplygin_sleigh, "four_bar": _four_bar, "wheeled_snake": _wheeled_snake}
+def _snakeboard(model):
+    # each truck's wheels: no lateral (truck y) velocity at its pivot
+    out = []
+    for name in ("front_wheel", "back_wheel"):
+        body, point, R = _frame(model, name)
+        out.append(Wheel(body, point, R[:, 1]))
+    return out
+
+
+BUILTIN_CONSTRAINTS = {"chaplygin_sleigh": _chaplygin_sleigh, "four_bar": _four_bar, "snakeboard": _snakeboard,
+                       "wheeled_snake": _wheeled_snake}
 
 
 def builtin_constraints(model) -> list:
@@ -47,7 +57,8 @@ def builtin_constraints(model) -> list:
     blade, a :class:`~locodyn.constraints.Wheel` at frame ``blade`` with axle its y axis;
     ``four_bar`` — the cut joint, a :class:`~locodyn.constraints.Loop` of frame ``rocker_tip``
     on frame ``ground_pivot``; ``wheeled_snake`` — a Wheel at each frame ``wheel_k`` (k = 0 … N − 1)
-    with axle its y axis; every other built-in model: none ([]).
+    with axle its y axis; ``snakeboard`` — a Wheel at frames ``front_wheel`` and ``back_wheel``
+    (each truck's pivot) with axle the truck's y axis; every other built-in model: none ([]).
 
     Args:
         model: a Model loaded with :func:`locodyn.load` (recognised by ``model.name``).

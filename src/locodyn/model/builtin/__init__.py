@@ -81,6 +81,14 @@ SI units throughout.
     :func:`locodyn.constraints.builtin_constraints`. nq = nv = 3 (one dof once closed).
     Geometry: each link's cylinder. Parameters: crank_length, coupler_length, rocker_length,
     ground_length, link_radius, density.
+``"snakeboard"`` — planar base. The snakeboard (Ostrowski 1998): a box ``board`` (board_size,
+    board_mass; frame at its centre, +x forward), two trucks ``front`` and ``back`` (solid
+    cylinders along their y axle: truck_mass, truck_radius, truck_width) turning about z on
+    joints of the same names at (±axle_distance, 0, 0), and a disc ``rotor`` (rotor_mass,
+    rotor_radius) on joint ``rotor`` about z at the centre. Constraints
+    (:func:`locodyn.constraints.builtin_constraints`): a Wheel at each truck's pivot (frames
+    ``front_wheel``, ``back_wheel``), axle the truck's y axis: rank A = 2 < 3, the mixed case.
+    nq = nv = 6. Geometry: the box, the two cylinders, the disc.
 ``"wheeled_snake"`` — planar base. An ACM-R5-like snake: N solid cylinders (length L, radius r,
     density ρ) along x, head first (``link_0``, frame at the head tip), yaw joints at the link
     junctions (link k spans x ∈ [−L, 0] of its frame); a passive wheeled axle on every link at

@@ -1,6 +1,6 @@
 """Builders of the built-in models that need ideal constraints to be what they are: the
-Chaplygin sleigh (a knife edge), the four-bar linkage (a loop) and the wheeled snake (a
-wheel on every link). Their constraints are built
+Chaplygin sleigh (a knife edge), the four-bar linkage (a loop), the wheeled snake (a
+wheel on every link) and the snakeboard (two trucks). Their constraints are built
 from their named frames by :func:`locodyn.constraints.builtin_constraints`, so that overridden
 parameters reach both the model and its constraints."""
 
@@ -78,6 +78,26 @@ def build_wheeled_snake(p: dict) -> Model:
     return b.build()
 
 
+def build_snakeboard(p: dict) -> Model:
+    """The board (planar base), two trucks turning about z at ±axle_distance, a rotor at the centre."""
+    size, ell = p["board_size"], p["axle_distance"]
+    mt, rt, wt = p["truck_mass"], p["truck_radius"], p["truck_width"]
+    mr, rr = p["rotor_mass"], p["rotor_radius"]
+    b = ModelBuilder("snakeboard", base="planar", gravity=p["gravity"])
+    # I_c = m/12 diag(b² + c², a² + c², a² + b²)
+    b.add_base("board", mass=p["board_mass"], inertia=shapes.box_inertia(p["board_mass"], size))
+    b.add_geometry("board", "box", size=size)
+    truck = shapes.cylinder_inertia(mt, rt, wt, (0.0, 1.0, 0.0))
+    for name, x in (("front", ell), ("back", -ell)):
+        b.add_body(name, parent="board", joint_name=name, axis=Z_AXIS, xyz=(x, 0.0, 0.0), mass=mt, inertia=truck)
+        b.add_geometry(name, "cylinder", radius=rt, length=wt, rotation=rotation_z_to((0.0, 1.0, 0.0)))
+        b.add_frame(f"{name}_wheel", body=name)
+    b.add_body("rotor", parent="board", joint_name="rotor", axis=Z_AXIS, mass=mr,
+               inertia=shapes.disc_inertia(mr, rr, 0.0, Z_AXIS))
+    b.add_geometry("rotor", "disc", radius=rr)
+    return b.build()
+
+
 def four_bar_configuration(model: Model, crank_angle: float, branch: int = 1) -> np.ndarray:
     """q (3,) of the closed four-bar ``model`` at the crank angle θ (rad), from Freudenstein's
     closed form: φ = 2 atan((−Q + branch √(P² + Q² − R²)) / (R − P)) with P = K1 − cos θ,
@@ -121,4 +141,4 @@ def _lengths(model):
     return a, b, c, d
 
 
-__all__ = ["build_chaplygin_sleigh", "build_four_bar", "build_wheeled_snake", "four_bar_configuration", "freudenstein_rocker_angle"]
+__all__ = ["build_chaplygin_sleigh", "build_four_bar", "build_snakeboard", "build_wheeled_snake", "four_bar_configuration", "freudenstein_rocker_angle"]

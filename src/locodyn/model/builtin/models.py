@@ -13,7 +13,7 @@ from __future__ import annotations
 from locodyn.errors import ModelError
 from locodyn.model.builder import ModelBuilder
 from locodyn.model.builtin import shapes
-from locodyn.model.builtin.constrained import build_chaplygin_sleigh, build_four_bar, build_wheeled_snake
+from locodyn.model.builtin.constrained import build_chaplygin_sleigh, build_four_bar, build_snakeboard, build_wheeled_snake
 from locodyn.model.geometry import rotation_z_to
 from locodyn.model.model import Model
 
@@ -201,6 +201,7 @@ BUILDERS = {
     "satellite": build_satellite,
     "snake3d": build_snake3d,
     "snake_ground": build_snake_ground,
+    "snakeboard": build_snakeboard,
     "wheeled_snake": build_wheeled_snake,
 }
 
