@@ -44,6 +44,7 @@ from locodyn.constraints import (
     constraint_residual,
     forward_locomotion_kinematics,
     kinematic_connection,
+    reduced_dynamics,
 )
 from locodyn.errors import ModelError, ModelWarning, SingularModelError, UnknownNameError
 from locodyn.model import Geometry, Model, ModelBuilder, load_urdf
@@ -105,6 +106,7 @@ __all__ = [
     "mechanical_connection",
     "nonlinear_effects",
     "potential_energy",
+    "reduced_dynamics",
     "rnea",
     "simulate",
     "viscous_connection",
