@@ -16,6 +16,7 @@ from locodyn import ModelError, UnknownNameError
 from locodyn.algorithms.kinematics import body_twists, local_transforms, world_poses
 from locodyn.constraints import Anchor, Coupling, Loop, Ring, Wheel, constraint_jacobian, constraint_residual
 from locodyn.constraints.descriptions import normal_basis
+from locodyn.model.joints import REVOLUTE
 
 #: J_c v against the twist recursion: float64 identities over a few products
 EXACT_TOL = 1e-12
@@ -39,6 +40,11 @@ def _random_constraints(model, rng):
           Anchor(pick(), rng.normal(size=3)),
           Anchor(pick(), rng.normal(size=3), directions=rng.normal(size=(2, 3)), world=rng.normal(size=3)),
           Loop(names[a], rng.normal(size=3), names[b], rng.normal(size=3), align=rng.normal(size=3))]
+    revolute = [i for i in range(1, model.nbodies) if model.joint_types[i] == REVOLUTE]
+    if revolute:
+        i = revolute[rng.integers(len(revolute))]
+        cs.append(Wheel(names[i], rng.normal(size=3), model.axes[i], rolling=model.joint_names[i - 1],
+                        radius=rng.uniform(0.1, 1.0), normal=rng.normal(size=3)))
     if len(model.joint_names) >= 2:
         j, k = rng.choice(len(model.joint_names), 2, replace=False)
         cs.append(Coupling(model.joint_names[j], model.joint_names[k], ratio=rng.normal(), offset=rng.normal()))
@@ -69,7 +75,17 @@ def test_rows_are_the_point_velocities_of_the_body_twists(random_model, case, rn
         R, _, nu = _point_velocities(model, q, v)
         expect = []
         for c in cs:
-            if isinstance(c, (Wheel, Ring)):
+            if isinstance(c, Wheel) and c.rolling is not None:
+                # v_C = R (v + ω × s) + ρ t × R ω, t ∝ n − (n·e) e, f ∝ e × n, ℓ = n × f (world)
+                i = model.body_index(c.body)
+                e, n = R[i] @ np.array(c.axle), np.array(c.normal)
+                t = n - (n @ e) * e
+                t /= np.linalg.norm(t)
+                f = np.cross(e, n)
+                f /= np.linalg.norm(f)
+                vC = R[i] @ (nu[i, :3] + np.cross(nu[i, 3:], c.point)) + c.radius * np.cross(t, R[i] @ nu[i, 3:])
+                expect += [np.cross(n, f) @ vC, f @ vC]
+            elif isinstance(c, (Wheel, Ring)):
                 i = model.body_index(c.body)
                 u = nu[i, :3] + np.cross(nu[i, 3:], c.point)
                 E = [c.axle] if isinstance(c, Wheel) else normal_basis(c.direction)
@@ -157,6 +173,9 @@ def test_align_residual_rates_at_alignment(rng):
     (lambda: Coupling("j", "j"), ["Coupling", "master", "another joint"]),
     (lambda: Coupling("j", "k", ratio=float("nan")), ["ratio", "finite"]),
     (lambda: Wheel(3, (0, 0, 0)), ["body", "name", "3"]),
+    (lambda: Wheel("w", rolling="spin"), ["rolling='spin'", "radius > 0", "None"]),
+    (lambda: Wheel("w", radius=0.1), ["radius", "only read with rolling"]),
+    (lambda: Wheel("w", rolling="spin", radius=0.1, normal=(0, 0, 0)), ["normal", "non-zero"]),
 ])
 def test_descriptions_name_the_bad_argument(make, words):
     with pytest.raises(ModelError) as info:
@@ -179,3 +198,43 @@ def test_unknown_names_name_the_constraint_and_the_model():
         constraint_jacobian(model, [3], q)
     with pytest.raises(ValueError, match=r"q: expected.*\(3,\)"):
         constraint_jacobian(model, [Wheel("crank")], np.zeros(4))
+
+
+def _cart(radius=0.2):
+    """A planar chassis (CoM on its x axis) with one wheel at (0, 0, ρ), spinning about the chassis y axis."""
+    b = ld.ModelBuilder("cart", base="planar", gravity=(0, 0, -9.81))
+    b.add_base("chassis", mass=3.0, com=(0.1, 0.0, 0.0), inertia=np.diag([0.02, 0.03, 0.04]))
+    b.add_body("wheel", parent="chassis", joint_name="spin", axis=(0, 1, 0), xyz=(0, 0, radius), mass=0.5,
+               inertia=np.diag([0.002, 0.004, 0.002]))
+    return b.build()
+
+
+def test_rolling_wheel_closed_form():
+    # x = ρ φ: with Ω = 0 (the traction passes through the CoM, so it stays 0) the cart is one dof, T = ½ (m ρ² + I_w) φ̇², so φ̈ = τ / (m ρ² + I_w)
+    rho, m, Iw = 0.2, 3.5, 0.004
+    model = _cart(rho)
+    c = Wheel("wheel", (0, 0, 0), (0, 1, 0), rolling="spin", radius=rho)
+    q, v = np.array([0.3, -0.2, 0.9, 0.4]), np.array([rho * 1.7, 0.0, 0.0, 1.7])
+    J, Jdv = constraint_jacobian(model, [c], q, v)
+    # lateral: Vy = 0; rolling: Vx − ρ φ̇ = 0 (body x is the rolling direction at the chassis' θ)
+    np.testing.assert_allclose(J, [[0, 1, 0, 0], [1, 0, 0, -rho]], atol=EXACT_TOL)
+    assert np.max(np.abs(Jdv)) < EXACT_TOL
+    tau = 0.7
+    out = ld.constrained_dynamics(model, [c], q, v, tau=[tau])
+    phidd = tau / (m * rho**2 + Iw)
+    np.testing.assert_allclose(out.vdot, [rho * phidd, 0.0, 0.0, phidd], rtol=0, atol=EXACT_TOL)
+    # the traction force along the rolling direction drives the whole mass: λ_f = m ẍ
+    assert abs(out.lam[1] - m * rho * phidd) < EXACT_TOL and abs(out.lam[0]) < EXACT_TOL
+
+
+def test_rolling_wheel_errors():
+    model = _cart()
+    q = model.neutral()
+    with pytest.raises(ModelError, match="rolling 'spin' must be the joint of body 'chassis'"):
+        constraint_jacobian(model, [Wheel("chassis", rolling="spin", radius=0.1)], q)
+    with pytest.raises(ModelError, match=r"axle \[0.0, 0.0, 1.0\] must be the spin joint's axis"):
+        constraint_jacobian(model, [Wheel("wheel", axle=(0, 0, 1), rolling="spin", radius=0.1)], q)
+    with pytest.raises(UnknownNameError, match="rolling 'spn'"):
+        constraint_jacobian(model, [Wheel("wheel", rolling="spn", radius=0.1)], q)
+    with pytest.raises(ModelError, match="lies flat"):
+        constraint_jacobian(model, [Wheel("wheel", rolling="spin", radius=0.1, normal=(0, 1, 0))], q)

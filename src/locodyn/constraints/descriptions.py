@@ -9,7 +9,8 @@ Frames and units: a ``point`` is in the named body's frame (m); an ``axle``, ``d
 :class:`Anchor` are world directions. Rows of each constraint (ν_B = (v, ω) the body twist in
 its own frame, u = v + ω × s the body-frame velocity of the point s, W_R_B the body rotation):
 
-* :class:`Wheel` — 1 row: e · u = 0, e the unit axle (no lateral slip of a knife edge / wheel).
+* :class:`Wheel` — 1 row: e · u = 0, e the unit axle (no lateral slip of a knife edge / wheel);
+  with ``rolling``, 2 rows: the in-plane velocity of the wheel's contact point is zero.
 * :class:`Ring` — 2 rows: e₁ · u = 0, e₂ · u = 0, (e₁, e₂) an orthonormal basis of the plane
   normal to the body direction d (the body point slides along d through a ring fixed in the world).
 * :class:`Anchor` — k rows: Dᵀ W_R_B u = 0, D (3, k) the unit world directions (identity: the point
@@ -78,21 +79,52 @@ class Wheel:
     """A knife edge or a wheel without lateral slip: the body point has no velocity along the
     unit body-frame axle, e · (v + ω × s) = 0 (1 row, body frame, m/s).
 
+    With ``rolling``, a wheel of radius ρ that rolls without slipping on the ground plane of
+    world normal n: ``body`` is then the wheel itself, spinning about ``axle`` on the joint
+    ``rolling`` (the body's own joint), and ``point`` its centre. The wheel touches the plane at
+    C = centre − ρ t, t the unit direction of n − (n · e) e in the wheel's plane (e = W_R_B axle);
+    the wheel's material point at C has no velocity in the ground plane: 2 rows, world axes, m/s,
+
+        ℓ · v_C = 0 (lateral, ℓ = n × f),   f · v_C = 0 (rolling, f = e × n / |e × n|),
+
+    v_C = v_centre + ω × (C − centre). (The normal row n · v_C = 0, the wheel's height, is not
+    included: on a planar model it holds by construction.) Refused at a configuration where the
+    axle is normal to the plane (the wheel lies flat).
+
     Args:
         body: the body's name.
         point: s (3,), the contact point (or wheel centre) in the body frame (m).
         axle: e (3,), the axle direction in the body frame (normalised here).
+        rolling: None, or the name of the wheel's spin joint (revolute, the body's own joint,
+            its axis along ``axle``).
+        radius: ρ > 0 (m), with ``rolling`` only.
+        normal: n (3,), the ground plane's world normal (normalised here), with ``rolling``.
     """
 
     body: str
     point: tuple = (0.0, 0.0, 0.0)
     axle: tuple = (0.0, 1.0, 0.0)
+    rolling: str | None = None
+    radius: float | None = None
+    normal: tuple = (0.0, 0.0, 1.0)
 
     def __post_init__(self):
         where = f"Wheel(body={self.body!r})"
         object.__setattr__(self, "body", _name(self.body, "body", where))
         object.__setattr__(self, "point", _vector(self.point, "point", where))
         object.__setattr__(self, "axle", _direction(self.axle, "axle", where))
+        object.__setattr__(self, "normal", _direction(self.normal, "normal", where))
+        if self.rolling is None:
+            if self.radius is not None:
+                raise ModelError(f"{where}: radius is only read with rolling=joint_name, found radius={self.radius!r} "
+                                 "and rolling=None")
+            return
+        object.__setattr__(self, "rolling", _name(self.rolling, "rolling", where))
+        r = self.radius
+        if isinstance(r, bool) or not isinstance(r, (int, float, np.integer, np.floating)) or not r > 0.0 \
+                or not np.isfinite(r):
+            raise ModelError(f"{where}: rolling={self.rolling!r} needs radius > 0 (m), found {r!r}")
+        object.__setattr__(self, "radius", float(r))
 
 
 @dataclass(frozen=True)
@@ -284,7 +316,18 @@ def bind(model, constraints) -> tuple:
     start = 0
     for k, c in enumerate(as_list(constraints)):
         where = f"constraints[{k}] ({type(c).__name__})"
-        if isinstance(c, Wheel):
+        if isinstance(c, Wheel) and c.rolling is not None:
+            i = _body(model, c.body, "body", where)
+            _joint(model, c.rolling, "rolling", where)
+            if i == 0 or model.joint_names[i - 1] != c.rolling:
+                raise ModelError(f"{where}: rolling {c.rolling!r} must be the joint of body {c.body!r} (the wheel "
+                                 f"spins on it), found the joint {model.joint_names[i - 1] if i else None!r}")
+            if abs(abs(float(np.dot(model.axes[i], c.axle))) - 1.0) > DIRECTION_RANK_TOL:
+                raise ModelError(f"{where}: the axle {list(c.axle)} must be the spin joint's axis "
+                                 f"{model.axes[i].tolist()} (body frame)")
+            b = Bound(c, "rolling", (i,), start, 2,
+                      dict(point=np.array(c.point), axle=np.array(c.axle), normal=np.array(c.normal), radius=c.radius))
+        elif isinstance(c, Wheel):
             b = Bound(c, "wheel", (_body(model, c.body, "body", where),), start, 1,
                       dict(point=np.array(c.point), E=np.array([c.axle])))
         elif isinstance(c, Ring):
@@ -317,6 +360,8 @@ def row_labels(model, constraints) -> list:
         c = b.constraint
         if b.kind == "wheel":
             labels.append(f"Wheel({c.body}).axle")
+        elif b.kind == "rolling":
+            labels += [f"Wheel({c.body}).lateral", f"Wheel({c.body}).rolling"]
         elif b.kind == "ring":
             labels += [f"Ring({c.body}).e1", f"Ring({c.body}).e2"]
         elif b.kind == "anchor":

@@ -9,6 +9,7 @@ Rows by kind (u = v + ω × s the body-frame velocity of the body point s, ν = 
 twist in its frame, α_lin + α × s the body-frame bias of the point, W_R_B the body rotation):
 
 * wheel / ring (body-frame directions e):  row e · u,            bias e · (a_lin + α × s);
+* rolling wheel (world ℓ, f of the axle):  row (ℓ, f) · (v_centre + ρ t × ω), bias by the product rule;
 * anchor (world directions D):             row Dᵀ W_R_B u,       bias Dᵀ W_R_B (ω × u + a_lin + α × s);
 * loop points:                             row W_R_A u_A − W_R_B u_B, bias the same difference;
 * loop align (world e_k = W_R_A e_k):      row e_k · (ω_A − ω_B)_W, bias (ω_A,W × e_k) · Δω_W + e_k · (W_R_A α_A − W_R_B α_B);
@@ -35,12 +36,13 @@ _EYE = np.eye(3)
 
 class Kinematics(NamedTuple):
     """World poses W_R_B (nb, 3, 3), W_p_B (nb, 3), body twists nu (nb, 6) and bias
-    accelerations acc (nb, 6) at v̇ = 0, all in the body frames ((linear, angular))."""
+    accelerations acc (nb, 6) at v̇ = 0, all in the body frames ((linear, angular)); v (nv,)."""
 
     W_R_B: np.ndarray
     W_p_B: np.ndarray
     nu: np.ndarray
     acc: np.ndarray
+    v: np.ndarray
 
 
 def _cross(a, b):
@@ -69,7 +71,7 @@ def kinematics(model, q, v) -> Kinematics:
         iv, nvi = ints[i, I_IV], ints[i, I_NV]
         S = reals[i, R_S:R_S + 36].reshape(6, 6)[:, :nvi]
         acc[i] = tmp + _cross_motion(nu[i], S @ v[iv:iv + nvi])
-    return Kinematics(W_R_B, W_p_B, nu, acc)
+    return Kinematics(W_R_B, W_p_B, nu, acc, v)
 
 
 def point_jacobian(model, q, body, point) -> np.ndarray:
@@ -91,6 +93,52 @@ def _world_point_bias(kin, body, s):
     """World bias acceleration of the body point at v̇ = 0: W_R_B (ω × u + a_lin + α × s)."""
     u, a = _point_bias(kin, body, s)
     return kin.W_R_B[body] @ (_cross(kin.nu[body, 3:], u) + a)
+
+
+#: a rolling wheel whose axle is within this (sin of the angle) of the ground normal lies flat
+FLAT_WHEEL_TOL = 1e-9
+
+
+def _hat(w):
+    return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
+
+
+def _rolling_rows(model, q, kin, b, R):
+    """The 2 rows (lateral ℓ, rolling f) of a rolling wheel and their bias (or None without kin).
+
+    v_C = v_centre + ρ t × ω (world): ℓ · v_C, f · v_C with t, f, ℓ functions of e = R axle.
+    """
+    d = b.data
+    i, n, rho = b.bodies[0], d["normal"], d["radius"]
+    e = R @ d["axle"]
+    # t = (n − (n·e) e)/|…| (in the wheel plane, towards n), f = e × n/|…|, ℓ = n × f
+    w_t, w_f = n - (n @ e) * e, _cross(e, n)
+    nt, nf = float(np.linalg.norm(w_t)), float(np.linalg.norm(w_f))
+    if nt < FLAT_WHEEL_TOL:
+        from locodyn.errors import ModelError
+
+        raise ModelError(f"Wheel(body={b.constraint.body!r}, rolling={b.constraint.rolling!r}): the axle is normal "
+                         "to the ground plane at this configuration (the wheel lies flat): no contact point")
+    t, f = w_t / nt, w_f / nf
+    ell = _cross(n, f)
+    Jp = point_jacobian(model, q, i, d["point"])
+    # v_C = J_centre v + ρ t^ J_ω v
+    Jc = Jp[:3] + rho * _hat(t) @ Jp[3:]
+    rows = np.array([ell @ Jc, f @ Jc])
+    if kin is None:
+        return rows, None
+    w, alpha = R @ kin.nu[i, 3:], R @ kin.acc[i, 3:]
+    vC = Jc @ kin.v
+    # ė = ω × e;  ṫ = (1 − t tᵀ) ẇ_t/|w_t|, ẇ_t = −(n·ė) e − (n·e) ė;  ḟ = (1 − f fᵀ)(ė × n)/|w_f|;  ℓ̇ = n × ḟ
+    de = _cross(w, e)
+    dw_t = -(n @ de) * e - (n @ e) * de
+    dt = (dw_t - (t @ dw_t) * t) / nt
+    dw_f = _cross(de, n)
+    df = (dw_f - (f @ dw_f) * f) / nf
+    dell = _cross(n, df)
+    # d/dt (d_k · v_C) at v̇ = 0 = ḋ_k · v_C + d_k · (a_centre + ρ ṫ × ω + ρ t × α)
+    aC = _world_point_bias(kin, i, d["point"]) + rho * (_cross(dt, w) + _cross(t, alpha))
+    return rows, np.array([dell @ vC + ell @ aC, df @ vC + f @ aC])
 
 
 def _state(model, q, v):
@@ -131,6 +179,10 @@ def constraint_jacobian(model, constraints, q, v=None):
             J[rows] = d["E"] @ W_R_B[i].T @ point_jacobian(model, q, i, d["point"])[:3]
             if kin is not None:
                 Jdv[rows] = d["E"] @ _point_bias(kin, i, d["point"])[1]
+        elif b.kind == "rolling":
+            J[rows], bias = _rolling_rows(model, q, kin, b, W_R_B[b.bodies[0]])
+            if kin is not None:
+                Jdv[rows] = bias
         elif b.kind == "anchor":
             i = b.bodies[0]
             # Dᵀ (world point velocity)
