@@ -138,6 +138,17 @@ def test_forward_locomotion_kinematics_matches_a_scipy_integration(model):
     assert np.max(np.abs(J)) < EXACT_TOL
 
 
+def test_forward_locomotion_kinematics_refuses_to_cross_the_singular_set(model):
+    # r1 = 0.3 sin, r2 = 0.3 cos: equal at t = 1/8 s, between the nodes 22/180 and 23/180 s
+    gait = ld.gaits.sinusoid([0.3, 0.3], [1.0, 1.0], [0.0, np.pi / 2])
+    with pytest.raises(SingularModelError, match=r"crosses a singular configuration.*between t = 0.122222 s.*"
+                                                 r"t = 0.127778 s"):
+        forward_locomotion_kinematics(model, wheels(), gait, 1.0, steps=90)
+    # landing on it exactly: the connection's own error
+    with pytest.raises(SingularModelError, match=r"rank A = 2 < dim G = 3"):
+        forward_locomotion_kinematics(model, wheels(), ld.gaits.constant([0.2, 0.2]), 1.0, steps=10)
+
+
 def test_under_and_over_constrained_classes(model, rng):
     q = np.r_[0, 0, 0, 0.3, -0.4]
     c = classify(model, wheels()[:2], q)

@@ -87,6 +87,30 @@ def kinematic_connection(model, constraints, r) -> np.ndarray:
     return np.stack([_connection_at(model, constraints, ri) for ri in r])
 
 
+def _refuse_crossing(model, constraints, r, times):
+    """SingularModelError when the shape path crosses the singular set between two nodes.
+
+    With as many rows as dim G (A square), det A changes sign across a rank drop; a node that
+    falls exactly on the set is caught by :func:`kinematic_connection` itself. (With more rows
+    than dim G only the nodes are checked.)
+    """
+    d = model.nv_base
+    sign = None
+    for k, rk in enumerate(r):
+        A = constraint_jacobian(model, constraints, _shape_configuration(model, rk))[0][:, :d]
+        if A.shape[0] != d:
+            return
+        s = np.sign(np.linalg.det(A))
+        if sign is not None and s != sign and s != 0.0:
+            raise SingularModelError(
+                f"forward_locomotion_kinematics: the gait crosses a singular configuration of model "
+                f"{model.name!r} (det A changes sign) between t = {times[k - 1]:.6g} s, "
+                f"r = {np.array2string(r[k - 1], precision=6)} and t = {times[k]:.6g} s, "
+                f"r = {np.array2string(rk, precision=6)}: the kinematic connection is unbounded there "
+                "(see locodyn.classify)")
+        sign = s if s != 0.0 else sign
+
+
 class LocomotionKinematics(NamedTuple):
     """The base motion a gait produces through fully constraining constraints.
 
@@ -139,7 +163,8 @@ def forward_locomotion_kinematics(model, constraints, gait, duration, steps=1000
         :class:`LocomotionKinematics` (times, q, v) at the N + 1 step ends.
 
     Raises:
-        SingularModelError: the motion reaches a configuration where rank A < dim G.
+        SingularModelError: the motion reaches a configuration where rank A < dim G, or (A
+            square) crosses one between two nodes; the message gives the times and shapes.
     """
     if model.base == "fixed":
         raise ValueError(f"forward_locomotion_kinematics: model {model.name!r} has a fixed base")
@@ -151,6 +176,7 @@ def forward_locomotion_kinematics(model, constraints, gait, duration, steps=1000
     h = T / N
     nodes = np.linspace(0.0, T, 2 * N + 1)
     r, rd = _gait_samples(model, gait, nodes)
+    _refuse_crossing(model, constraints, r, nodes)
     # ξ(t) = −𝒜(r(t)) ṙ(t) at the RKMK4 nodes t = 0, h/2, h, …
     xi = -np.einsum("kaj,kj->ka", kinematic_connection(model, constraints, r), rd)
     qb0 = model.neutral()[:model.nq_base] if base is None else np.asarray(base, dtype=np.float64)
