@@ -235,3 +235,27 @@ def test_a_free_base_with_a_wheel_keeps_its_rows(rng):
     # M v̇ + h = J_cᵀ λ
     lhs = ld.crba(model, q) @ out.vdot + ld.nonlinear_effects(model, q, v)
     assert np.max(np.abs(lhs - J.T @ out.lam)) < EXACT_TOL * 10
+
+
+def test_projection_closes_the_loop_and_removes_the_velocity_error(four_bar, rng):
+    from locodyn.constraints import project
+
+    model, cs = four_bar
+    q = four_bar_configuration(model, 0.9) + rng.normal(scale=1e-2, size=3)
+    v = rng.normal(size=3)
+    out = project(model, cs, q, v)
+    assert out.residual < 1e-13 and 0 < out.steps < 10
+    J, _ = constraint_jacobian(model, cs, out.q)
+    assert np.max(np.abs(J @ out.v)) < EXACT_TOL
+    # the closed configuration satisfies Freudenstein's equation (the crank moved a little too)
+    a, b, c, d = 0.1, 0.35, 0.3, 0.4
+    B = ld.forward_kinematics(model, out.q)[model.body_index("rocker"), :2, 3]
+    phi, theta = np.arctan2(B[1], B[0] - d), out.q[0]
+    eq = d / a * np.cos(phi) - d / c * np.cos(theta) + (a * a - b * b + c * c + d * d) / (2 * a * c) - np.cos(theta - phi)
+    assert abs(eq) < 1e-11, eq
+    # v' − v is M-orthogonal to the admissible velocities (the kinetic-energy-nearest projection)
+    n = np.linalg.svd(J)[2][-1]
+    assert abs(n @ ld.crba(model, out.q) @ (out.v - v)) < EXACT_TOL
+    # an admissible state is left alone
+    again = project(model, cs, out.q, out.v)
+    assert again.steps == 0 and np.max(np.abs(again.v - out.v)) < EXACT_TOL
