@@ -24,6 +24,9 @@ from locodyn.constraints import (Wheel, classify, constraint_jacobian, forward_l
 EXACT_TOL = 1e-12
 #: RKMK4 (2000 steps) against DOP853 at rtol = atol = 1e-12
 INTEGRATION_TOL = 1e-9
+#: Σ wheel forces against m × (second differences of the CoM, step 1e-4): truncation h² ≈ 1e-8,
+#: rounding ε |c| / h² ≈ 1e-8
+NEWTON_TOL = 1e-6
 L = 0.2
 
 
@@ -216,3 +219,39 @@ def test_builtin_wheeled_snake_kinematics_equals_its_constrained_dynamics():
     assert err < 1e-6, err
     slip = max(np.max(np.abs(constraint_jacobian(model, cs, y[:5])[0] @ y[5:])) for y in sol.y.T)
     assert slip < 1e-10, slip
+
+
+def test_wheel_forces_move_the_centre_of_mass():
+    # Newton for the whole snake in the plane (no gravity in it): Σ wheel forces = m a_com, with
+    # a_com by central differences of the centre of mass along the integrated motion
+    from locodyn.constraints import builtin_constraints, constrained_dynamics, contact_forces
+
+    model = ld.load("wheeled_snake")
+    cs = builtin_constraints(model)
+    gait = ld.gaits.sinusoid([0.25, 0.25], [0.5, 0.5], [0.0, np.pi / 2], [0.35, -0.35])
+    names = {"joint_1": 0, "joint_2": 1}
+
+    def f(t, y):
+        q, v = y[:5], y[5:]
+        rdd = gait.evaluate(t)[2]
+        vdot = constrained_dynamics(model, cs, q, v, imposed={k: rdd[i] for k, i in names.items()}).vdot
+        c, s = np.cos(q[2]), np.sin(q[2])
+        return np.r_[c * v[0] - s * v[1], s * v[0] + c * v[1], v[2:], vdot]
+
+    r0, rd0, _ = gait.evaluate(0.0)
+    v0 = np.r_[-kinematic_connection(model, cs, r0) @ rd0, rd0]
+    sol = solve_ivp(f, (0, 1.5), np.r_[0, 0, 0, r0, v0], method="DOP853", rtol=1e-12, atol=1e-12, dense_output=True)
+    h = 1e-4
+    worst = 0.0
+    for t in (0.3, 0.8, 1.2):
+        y = sol.sol(t)
+        rdd = gait.evaluate(t)[2]
+        out = constrained_dynamics(model, cs, y[:5], y[5:], imposed={k: rdd[i] for k, i in names.items()})
+        total = sum(c.world for c in contact_forces(model, cs, y[:5], out.lam))
+        com = [ld.center_of_mass(model, sol.sol(t + k * h)[:5]) for k in (-1, 0, 1)]
+        a_com = (com[0] - 2 * com[1] + com[2]) / h**2
+        worst = max(worst, np.max(np.abs(total - model.total_mass * a_com)[:2]))
+        # each wheel's force is lateral to its link (along its axle, body y)
+        for c in contact_forces(model, cs, y[:5], out.lam):
+            assert abs(c.body_frame[0]) < EXACT_TOL and abs(c.body_frame[2]) < EXACT_TOL
+    assert worst < NEWTON_TOL, worst
