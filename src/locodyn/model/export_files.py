@@ -12,21 +12,19 @@ from __future__ import annotations
 import os
 import re
 import shutil
-import tempfile
 import time
 from dataclasses import dataclass
 
 import numpy as np
 
+from locodyn.export_folder import MODEL_MARK, atomic_folder, checked_folder
 from locodyn.model.write_mjcf import base_joint_names, folded_bodies, mjcf_text
 from locodyn.model.write_urdf import urdf_text
 
 #: the formats :func:`export_model` writes, and their file extension
 FORMATS = {"urdf": ".urdf", "mjcf": ".xml"}
 #: the first line of the README (marks a folder a later export may replace)
-README_MARK = "model exported by locodyn"
-#: the first lines of the READMEs of the other exports, which this one may replace too
-REPLACEABLE_MARKS = (README_MARK, "equations exported by locodyn")
+README_MARK = MODEL_MARK
 
 
 @dataclass
@@ -99,20 +97,6 @@ def _readme(model, fmt, file, meshes, missing) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _check_replaceable(folder):
-    entries = os.listdir(folder)
-    if not entries:
-        return
-    try:
-        with open(os.path.join(folder, "README.md"), encoding="utf-8") as fh:
-            first = fh.readline()
-    except (OSError, UnicodeDecodeError):
-        first = ""
-    if not any(mark in first for mark in REPLACEABLE_MARKS):
-        raise FileExistsError(f"{folder}: the folder exists and is neither empty nor an earlier locodyn export; "
-                              f"choose another --out or remove it")
-
-
 def export_model(model, folder, format: str) -> ModelExport:
     """Write ``model`` as ``format`` (``"urdf"`` or ``"mjcf"``) into ``folder``; return what was written.
 
@@ -128,26 +112,13 @@ def export_model(model, folder, format: str) -> ModelExport:
     if np.any(np.asarray(model.added_inertias) != 0.0):
         raise ValueError(f"model {model.name!r} has added (fluid) inertias, which {format.upper()} cannot hold; "
                          f"export the rigid model")
-    folder = os.path.abspath(os.fspath(folder))
-    if os.path.exists(folder) and not os.path.isdir(folder):
-        raise NotADirectoryError(f"{folder}: expected a folder, found a file")
+    folder = checked_folder(folder)
     meshes = _meshes(model)
     mesh_files = {g: f"meshes/{name}" for g, (_, name) in meshes.items()}
     text = (urdf_text if format == "urdf" else mjcf_text)(model, mesh_files)  # refuses before writing
     file = _safe(model.name) + FORMATS[format]
     missing = sorted(g.mesh for g in model.geometries if g.kind == "mesh" and g.mesh_path is None)
-    parent = os.path.dirname(folder)
-    created, probe = [], parent
-    while not os.path.exists(probe):
-        created.append(probe)
-        probe = os.path.dirname(probe)
-    tmp = old = None
-    try:
-        os.makedirs(parent, exist_ok=True)
-        tmp = tempfile.mkdtemp(dir=parent, prefix=f".{os.path.basename(folder)}-", suffix=".tmp")
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o777 & ~umask)  # mkdtemp makes the folder private; give it the usual mode
+    with atomic_folder(folder) as tmp:
         with open(os.path.join(tmp, file), "w", encoding="utf-8") as fh:
             fh.write(text)
         if meshes:
@@ -157,29 +128,6 @@ def export_model(model, folder, format: str) -> ModelExport:
         with open(os.path.join(tmp, "README.md"), "w", encoding="utf-8") as fh:
             fh.write(_readme(model, format, file, meshes, missing))
         names = sorted(os.listdir(tmp))
-        if os.path.isdir(folder):
-            _check_replaceable(folder)
-            old = tempfile.mkdtemp(dir=parent, prefix=f".{os.path.basename(folder)}-", suffix=".old")
-            os.rmdir(old)
-            os.rename(folder, old)
-        os.rename(tmp, folder)
-        tmp = None
-        if old is not None:
-            shutil.rmtree(old, ignore_errors=True)
-            old = None
-    except BaseException as err:
-        if tmp is not None:
-            shutil.rmtree(tmp, ignore_errors=True)
-        if old is not None and not os.path.exists(folder):
-            os.rename(old, folder)  # put the previous folder back
-        for f in created:  # deepest first
-            try:
-                os.rmdir(f)
-            except OSError:
-                break
-        if isinstance(err, OSError) and not isinstance(err, FileExistsError) and err.filename != folder:
-            raise OSError(err.errno, f"cannot write the export ({err.strerror})", folder) from err
-        raise
     return ModelExport(folder, format, [os.path.join(folder, n) for n in names], time.perf_counter() - t0)
 
 

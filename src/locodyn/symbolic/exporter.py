@@ -16,14 +16,13 @@ which is renamed into place on success and removed on any error.
 from __future__ import annotations
 
 import os
-import shutil
 import stat
-import tempfile
 import time
 from dataclasses import dataclass, field
 
 import casadi as ca
 
+from locodyn.export_folder import EQUATIONS_MARK, atomic_folder, checked_folder
 from locodyn.symbolic import _spatial as sp
 from locodyn.symbolic.aba import aba_expr
 from locodyn.symbolic.crba import crba_expr
@@ -222,7 +221,7 @@ def _conventions(model) -> list[str]:
 
 
 def _readme(model, specs, fmt, lib, frames) -> str:
-    lines = [f"# {model.name}: {_README_MARK}", "",
+    lines = [f"# {model.name}: {EQUATIONS_MARK}", "",
              f"Model `{model.name}`, {model.base} base: nq = {model.nq}, nv = {model.nv}, "
              f"{model.nbodies} bodies, total mass {model.total_mass:.6g} kg.", ""]
     if fmt == "casadi":
@@ -300,25 +299,6 @@ def _write(folder, model, specs, fmt, frames) -> list[str]:
     return sorted(names)
 
 
-#: the first line of every README written by :func:`export` (marks a folder it may replace)
-_README_MARK = "equations exported by locodyn"
-
-
-def _check_replaceable(folder):
-    """Refuse to replace a folder that is neither empty nor an earlier export."""
-    entries = os.listdir(folder)
-    if not entries:
-        return
-    try:
-        with open(os.path.join(folder, "README.md"), encoding="utf-8") as fh:
-            if _README_MARK in fh.readline():
-                return
-    except (OSError, UnicodeDecodeError):
-        pass
-    raise FileExistsError(f"{folder}: the folder exists and is neither empty nor an earlier locodyn export; "
-                          f"choose another --out or remove it")
-
-
 def export(model, folder, format: str = "casadi", reference: str = "all", frames=None) -> ExportResult:
     """Write ``model``'s equations into ``folder``; return what was written.
 
@@ -346,50 +326,12 @@ def export(model, folder, format: str = "casadi", reference: str = "all", frames
     t0 = time.perf_counter()
     if format not in FORMATS:
         raise ValueError(f"format: expected one of {list(FORMATS)}, found {format!r}")
-    folder = os.path.abspath(os.fspath(folder))
-    if os.path.exists(folder) and not os.path.isdir(folder):
-        raise NotADirectoryError(f"{folder}: expected a folder, found a file")
+    folder = checked_folder(folder)
     specs = build_functions(model, reference=reference, frames=frames)
     fr = _frames(model, frames)
     frame_outputs = [(s_name[2:], f) for (s_name, _, _), f in zip(specs[-1].outputs, fr)] if fr else []
-    parent = os.path.dirname(folder)
-    created = []
-    probe = parent
-    while not os.path.exists(probe):
-        created.append(probe)
-        probe = os.path.dirname(probe)
-    tmp = old = None
-    try:
-        os.makedirs(parent, exist_ok=True)
-        tmp = tempfile.mkdtemp(dir=parent, prefix=f".{os.path.basename(folder)}-", suffix=".tmp")
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o777 & ~umask)  # mkdtemp makes the folder private; give it the usual mode
+    with atomic_folder(folder) as tmp:
         names = _write(tmp, model, specs, format, frame_outputs)
-        if os.path.isdir(folder):
-            _check_replaceable(folder)
-            old = tempfile.mkdtemp(dir=parent, prefix=f".{os.path.basename(folder)}-", suffix=".old")
-            os.rmdir(old)
-            os.rename(folder, old)
-        os.rename(tmp, folder)
-        tmp = None
-        if old is not None:
-            shutil.rmtree(old, ignore_errors=True)
-            old = None
-    except BaseException as err:
-        if tmp is not None:
-            shutil.rmtree(tmp, ignore_errors=True)
-        if old is not None and not os.path.exists(folder):
-            os.rename(old, folder)  # put the previous folder back
-        for f in created:  # deepest first
-            try:
-                os.rmdir(f)
-            except OSError:
-                break
-        if isinstance(err, OSError) and not isinstance(err, FileExistsError) and err.filename != folder:
-            # name the folder asked for, not the temporary one
-            raise OSError(err.errno, f"cannot write the export ({err.strerror})", folder) from err
-        raise
     return ExportResult(folder=folder, format=format, files=[os.path.join(folder, n) for n in names],
                         functions=[s.function.name() for s in specs], seconds=time.perf_counter() - t0)
 
