@@ -58,7 +58,17 @@ def planar_case():
     return model, model.neutral(), dict(stiffness=1.0, damping=0.1)
 
 
-@pytest.mark.parametrize("case", [snake_case, ground_case, lugre_case, planar_case])
+def loop_case():
+    """A four-bar closed by a Loop: the constraint stage's multipliers at every stage."""
+    from locodyn.constraints import builtin_constraints
+    from locodyn.model.builtin.constrained import four_bar_configuration
+
+    model = ld.load("four_bar")
+    return model, four_bar_configuration(model, 0.4), dict(constraints=builtin_constraints(model),
+                                                           tau=np.array([1.0, 0.0, 0.0]), damping=0.1)
+
+
+@pytest.mark.parametrize("case", [snake_case, ground_case, lugre_case, planar_case, loop_case])
 @pytest.mark.parametrize("integrator", ["rk4", "adaptive"])
 def test_rollout_steps_allocate_nothing(case, integrator):
     model, q0, kw = case()

@@ -57,7 +57,7 @@ def _advance(sys, w, q_n, Y1, Y0):
 
 @njit(cache=True)
 def rollout_kernel(sys, A, b, c, e, order, adaptive, rtol, atol, h0, times, q0, v0, w,
-                   Q, V, BASE_ACC, TAU, WRENCHES, KE, PE, WORK, POWER, EXT_PE, CONTACTS, FSTATE, stats):
+                   Q, V, BASE_ACC, TAU, WRENCHES, KE, PE, WORK, POWER, EXT_PE, CONTACTS, FSTATE, MULT, stats):
     """Integrate from (q0, v0) at times[0] and write every output row k at times[k].
 
     A, b, c, e, order: the tableau (:func:`locodyn.sim.integrators.tableau`); ``adaptive``: use
@@ -82,7 +82,7 @@ def rollout_kernel(sys, A, b, c, e, order, adaptive, rtol, atol, h0, times, q0, 
         # the dynamics at the output state: recorded, and the first stage of the next step
         stage(sys, t, q_n, Y0, w, K[0])
         stats[2] += 1
-        record(sys, k, w, Y0, Q, V, BASE_ACC, TAU, WRENCHES, KE, PE, WORK, POWER, EXT_PE, CONTACTS, FSTATE)
+        record(sys, k, w, Y0, Q, V, BASE_ACC, TAU, WRENCHES, KE, PE, WORK, POWER, EXT_PE, CONTACTS, FSTATE, MULT)
         restart(sys, w, Y0)
         if k == times.shape[0] - 1:
             break
@@ -135,7 +135,7 @@ def rollout_python(sys, tab, adaptive, rtol, atol, h0, times, q0, v0, w, out, st
     program, if any); ``tau``: ``tau(t, q, v) -> (nj,)`` added to the passive joints' torques,
     or None; ``forces``: callables ``f(t, W_H_B (nb, 4, 4), B_v_B (nb, 6)) -> (nb, 6)`` added to
     the compiled force program (run when ``compiled_forces_on``). ``out`` = (Q, V, BASE_ACC, TAU,
-    WRENCHES, KE, PE, WORK, POWER, EXT_PE, CONTACTS, FSTATE), the arrays
+    WRENCHES, KE, PE, WORK, POWER, EXT_PE, CONTACTS, FSTATE, MULT), the arrays
     :func:`~locodyn.sim.stage.record` fills.
     """
     nb, nvb, nj = sys.ints.shape[0], sys.nvb, sys.nj

@@ -8,7 +8,8 @@ import math
 import numpy as np
 
 from locodyn.algorithms.singular import is_division_by_zero, singular_error
-from locodyn.forces.base import CONTACT_WIDTH, ForceModel, as_positive
+from locodyn.constraints.program import N_CINTS, N_CREALS
+from locodyn.forces.base import CONTACT_WIDTH, ForceModel, as_nonnegative, as_positive
 from locodyn.forces.bound import BoundForces, bind_forces
 from locodyn.gaits.program import Gait, as_gait
 from locodyn.model.model import Model
@@ -36,6 +37,8 @@ from locodyn.sim.stage import (
 )
 from locodyn.sim.trajectory import Contacts, Trajectory
 
+#: how far the starting state may be from the constraints (J_c v in m/s or rad/s, φ(q) in m or rad)
+CONSTRAINT_START_TOL = 1e-8
 #: relative tolerance on |quaternion| = 1 in q0 (it is then normalised exactly)
 QUAT_NORM_TOL = 1e-6
 #: default tolerances of the adaptive integrator
@@ -43,7 +46,8 @@ DEFAULT_RTOL, DEFAULT_ATOL = 1e-8, 1e-10
 
 
 def simulate(model, q0, v0, *, duration, dt, gait=None, imposed=None, tau=None, stiffness=0.0, damping=0.0,
-             rest=0.0, forces=(), integrator="rk4", rtol=None, atol=None) -> Trajectory:
+             rest=0.0, forces=(), constraints=None, stabilization=0.0, integrator="rk4", rtol=None,
+             atol=None) -> Trajectory:
     """Simulate a mobile multibody system with imposed (gait-driven) and passive joints.
 
     Args:
@@ -69,6 +73,15 @@ def simulate(model, q0, v0, *, duration, dt, gait=None, imposed=None, tau=None, 
             BoundForces, or a callable ``f(t, W_H_B (nb, 4, 4), B_v_B (nb, 6)) -> (nb, 6)`` of
             body-frame wrenches at the body origins (slow path); one or a sequence. The model's
             own gravity is always applied: do not add ``Gravity`` to a model that has gravity.
+        constraints: ideal constraints (:mod:`locodyn.constraints`: ``Wheel`` without rolling,
+            ``Ring``, ``Anchor``, ``Loop``, ``Coupling``; one or a sequence) enforced by their
+            multipliers at every stage (J_c v̇ + J̇_c v = 0, :mod:`locodyn.constraints.stage`);
+            the state (q0, v0, after the gait's entries) must satisfy them to
+            CONSTRAINT_START_TOL (``locodyn.constraints.project`` makes it so). Their forces do
+            no work on the constrained motion; they are counted with the external wrenches, and
+            the multipliers are recorded (``Trajectory.multipliers``).
+        stabilization: Baumgarte's rate α ≥ 0 (1/s) pulling the drift of the holonomic rows back,
+            J_c v̇ + J̇_c v = −2α J_c v − α² φ(q); 0 (default): none, the drift is the integrator's.
         integrator: "rk4" (Runge–Kutta–Munthe-Kaas, order 4), "euler" (explicit Euler on the
             group, order 1) or "adaptive" (RKMK Dormand–Prince 5(4) with error control on the
             flat coordinates (Θ, r, v) of the integrated components, its steps clipped to land on
@@ -106,17 +119,19 @@ def simulate(model, q0, v0, *, duration, dt, gait=None, imposed=None, tau=None, 
     elif tau is not None:
         tau0 = _vector(model, "tau", tau, nj) * passive
     compiled, python_forces = _forces(model, forces)
-    sys = _system(model, gait, names, is_imposed, compiled, k, r0, c, tau0)
+    con_ints, con_reals, labels = _constraints(model, constraints, q0, v0, gait, names, times[0])
+    alpha = as_nonnegative("stabilization", stabilization)
+    sys = _system(model, gait, names, is_imposed, compiled, k, r0, c, tau0, con_ints, con_reals, alpha)
     tab = tableau(integrator)
     N = times.shape[0]
     nb, nvb = model.nbodies, model.nv_base
     nc = compiled.ncontacts
     out = (np.empty((N, model.nq)), np.empty((N, model.nv)), np.empty((N, nvb)), np.empty((N, nj)),
            np.empty((N, nb, 6)), np.empty(N), np.empty(N), np.empty((N, NZ)), np.empty((N, NZ)), np.empty(N),
-           np.empty((N, nc, CONTACT_WIDTH)), np.empty((N, compiled.nstate)))
+           np.empty((N, nc, CONTACT_WIDTH)), np.empty((N, compiled.nstate)), np.empty((N, len(labels))))
     stats = np.zeros(4, dtype=np.int64)
     w = make_work(model.nq, model.nv, nb, 0 if gait is None else gait.n, nc, model.kernel_added is not None,
-                  compiled.nstate)
+                  compiled.nstate, len(labels))
     h0 = times[1] - times[0]
     slow = tau_fn is not None or python_forces or (gait is not None and not gait.compiled)
     try:
@@ -163,7 +178,8 @@ def simulate(model, q0, v0, *, duration, dt, gait=None, imposed=None, tau=None, 
                       joint_work=work[:, Z_JOINTS], external_work=work[:, Z_EXTERNAL],
                       joint_power=power[:, Z_JOINTS], external_power=power[:, Z_EXTERNAL],
                       external_potential=out[9], contacts=contacts,
-                      force_state=out[11] if compiled.nstate else None)
+                      force_state=out[11] if compiled.nstate else None,
+                      multipliers=out[12] if labels else None, constraint_rows=tuple(labels))
 
 
 def _contact_names(model, bound):
@@ -331,7 +347,35 @@ def _forces(model, forces):
     return bind_forces(model, compiled), python
 
 
-def _system(model, gait, names, is_imposed, bound, k, r0, c, tau0) -> System:
+def _constraints(model, constraints, q0, v0, gait, names, t0):
+    """(rows' ints, reals, labels) of ``constraints`` (:mod:`locodyn.constraints.program`), after
+    checking that the starting state — q0, v0 with the gait's entries at t0 — satisfies them."""
+    from locodyn.constraints import constraint_jacobian, constraint_residual, row_labels
+    from locodyn.constraints.program import constraint_program
+
+    if constraints is None or (isinstance(constraints, (list, tuple)) and not constraints):
+        return np.zeros((0, N_CINTS), dtype=np.int64), np.zeros((0, N_CREALS)), []
+    ints, reals = constraint_program(model, constraints)
+    labels = row_labels(model, constraints)
+    q, v = q0.copy(), v0.copy()
+    if gait is not None:
+        r, rd, _ = gait.evaluate(t0)
+        for n, x, xd in zip(names, r, rd):
+            q[model.joint_q_index(n)], v[model.joint_v_index(n)] = x, xd
+    J, _ = constraint_jacobian(model, constraints, q)
+    bad = [(float(abs(x)), labels[i], "J_c v", "m/s or rad/s") for i, x in enumerate(J @ v)]
+    res = constraint_residual(model, constraints, q)
+    bad += [(float(abs(x)), labels[i], "φ(q)", "m or rad") for x, i in zip(res.phi, res.rows)]
+    worst = max(bad)
+    if worst[0] > CONSTRAINT_START_TOL:
+        raise ValueError(f"simulate: the starting state violates the constraints: row {worst[1]!r} has {worst[2]} = "
+                         f"{worst[0]:.3g} {worst[3]} (tolerance {CONSTRAINT_START_TOL:g}); start from a consistent "
+                         f"state, e.g. locodyn.constraints.project(model, constraints, q0, v0)")
+    return ints, reals, labels
+
+
+def _system(model, gait, names, is_imposed, bound, k, r0, c, tau0, con_ints=None, con_reals=None,
+            stabilization=0.0) -> System:
     nqb, nvb = model.nq_base, model.nv_base
     nj = model.nv - nvb
     mask = np.zeros(model.nbodies, dtype=np.bool_)
@@ -349,4 +393,7 @@ def _system(model, gait, names, is_imposed, bound, k, r0, c, tau0) -> System:
                   int(model.joint_types[0]), nqb, nvb, nj, mask, ops, params, nqb + idx, nvb + idx,
                   np.array(bound.ops, dtype=np.int64), np.array(bound.params, dtype=np.float64),
                   np.ascontiguousarray(k), np.ascontiguousarray(r0), np.ascontiguousarray(c),
-                  np.ascontiguousarray(tau0), integrated)
+                  np.ascontiguousarray(tau0), integrated,
+                  np.zeros((0, N_CINTS), dtype=np.int64) if con_ints is None else np.ascontiguousarray(con_ints),
+                  np.zeros((0, N_CREALS)) if con_reals is None else np.ascontiguousarray(con_reals),
+                  float(stabilization))

@@ -13,7 +13,9 @@ of the external forces) (J) carried along for the energy balance, z the force mo
    program's wrenches, contact rows, potential energy and its state's rate ż;
 6. hybrid dynamics (:func:`locodyn.algorithms.locomotion.hybrid_into`) from the same local
    transforms: η̇, passive r̈, imposed τ and the joint wrenches; with no gait every joint is
-   passive and this is the ABA;
+   passive and this is the ABA; with ideal constraints (wheels, anchors, loops, couplings), their
+   multipliers on top of it (:mod:`locodyn.constraints.stage`), the constraint forces added to
+   the external wrenches;
 7. dY = (dexp⁻¹_{−Θ} η, ṙ, v̇, P, ż), with the powers P = (Σ_j τ_j ṙ_j, Σ_i f_iᵀ ν_i): the joint
    torques' (imposed and applied) and the external wrenches' on the body twists.
 
@@ -37,6 +39,15 @@ from numba import njit
 from locodyn.algorithms.centroidal import kinetic_energy_of_twists, potential_energy_of_poses
 from locodyn.algorithms.kinematics import body_twists_into, compose_poses_into, local_transforms_into
 from locodyn.algorithms.locomotion import hybrid_into, hybrid_scratch
+from locodyn.constraints.program import C_RATIO, COUPLING, K_A, K_B, K_IVJ, K_IVM, K_KIND
+from locodyn.constraints.stage import (
+    add_row_force,
+    bias_accelerations_into,
+    residuals,
+    row_biases,
+    row_values,
+    solve_multipliers,
+)
 from locodyn.forces.base import CONTACT_WIDTH
 from locodyn.forces.evaluate import evaluate_forces
 from locodyn.gaits.program import evaluate_program
@@ -53,7 +64,9 @@ class System(NamedTuple):
     gait_ops, gait_params: the gait program ([0, 0] and () for none); gait_q, gait_v (n,): the q
     and v index of each gait output; force_ops, force_params: the force program ([0] for none);
     stiffness k, rest r₀, damping c, tau0 τ₀ (nj,) for the passive joints (zero on the imposed
-    ones); integrated (nY,) bool: the components of Y that are integrated (not imposed).
+    ones); integrated (nY,) bool: the components of Y that are integrated (not imposed);
+    con_ints, con_reals: the constraint rows (:mod:`locodyn.constraints.program`, (0, …) for
+    none); stabilization: Baumgarte's rate α (1/s) for their drift (0: none).
     """
 
     ints: np.ndarray
@@ -76,6 +89,9 @@ class System(NamedTuple):
     damping: np.ndarray
     tau0: np.ndarray
     integrated: np.ndarray
+    con_ints: np.ndarray
+    con_reals: np.ndarray
+    stabilization: float
 
 
 #: entries of Y after (Θ, r, v): the works (J) of the joint torques and of the external forces
@@ -90,8 +106,11 @@ class Work(NamedTuple):
     (local and world poses, body twists); the force program's contact rows contacts
     (ncontacts, CONTACT_WIDTH) and potential energy (1,) (J); power (NZ,) (W); and scratch: the
     articulated solve's arrays (:func:`~locodyn.algorithms.locomotion.hybrid_scratch`), an empty
-    no_fext (0, 6), h (6,), q_old (nq); the force models' state z and its rate dz (nz,). With
-    them a step allocates nothing."""
+    no_fext (0, 6), h (6,), q_old (nq); the force models' state z and its rate dz (nz,); the
+    constraint stage's scratch (m constraint rows): responses c_G (m, nv), c_A, c_L (m, m), c_rhs,
+    c_val, c_lam (the multipliers), c_phi (m,), c_order (m,) int64, twists and bias accelerations
+    c_nu, c_acc (nb, 6), a unit wrench c_fext (nb, 6), c_tau (nv), zeros c_zero_v (nv) and
+    c_zero_g (3). With them a step allocates nothing."""
 
     q: np.ndarray
     v: np.ndarray
@@ -118,17 +137,35 @@ class Work(NamedTuple):
     q_old: np.ndarray
     z: np.ndarray
     dz: np.ndarray
+    c_G: np.ndarray
+    c_A: np.ndarray
+    c_L: np.ndarray
+    c_rhs: np.ndarray
+    c_val: np.ndarray
+    c_lam: np.ndarray
+    c_phi: np.ndarray
+    c_order: np.ndarray
+    c_nu: np.ndarray
+    c_acc: np.ndarray
+    c_fext: np.ndarray
+    c_tau: np.ndarray
+    c_zero_v: np.ndarray
+    c_zero_g: np.ndarray
 
 
-def make_work(nq, nv, nb, n_gait, ncontacts=0, added=False, nstate=0) -> Work:
+def make_work(nq, nv, nb, n_gait, ncontacts=0, added=False, nstate=0, nrows=0) -> Work:
     """The Work of a model with nq, nv, nb bodies, n_gait imposed joints, ncontacts contact rows,
-    nstate entries of force-model state; ``added``: whether it has added inertias (the
-    articulated scratch is larger)."""
+    nstate entries of force-model state, nrows constraint rows; ``added``: whether it has added
+    inertias (the articulated scratch is larger)."""
+    m = nrows
     return Work(np.empty(nq), np.empty(nv), np.zeros(nv), np.zeros(nv), np.empty(nv), np.empty(nv),
                 np.zeros((nb, 6)), np.zeros((nb, 6)), np.zeros(n_gait), np.zeros(n_gait), np.zeros(n_gait),
                 np.zeros((nb, 3, 3)), np.zeros((nb, 3)), np.zeros((nb, 3, 3)), np.zeros((nb, 3)), np.zeros((nb, 6)),
                 np.zeros((ncontacts, CONTACT_WIDTH)), np.zeros(1), np.zeros(NZ), hybrid_scratch(nb, nv, added),
-                np.zeros((0, 6)), np.zeros(6), np.zeros(nq), np.zeros(nstate), np.zeros(nstate))
+                np.zeros((0, 6)), np.zeros(6), np.zeros(nq), np.zeros(nstate), np.zeros(nstate),
+                np.zeros((m, nv)), np.zeros((m, m)), np.zeros((m, m)), np.zeros(m), np.zeros(m), np.zeros(m),
+                np.zeros(m), np.zeros(m, dtype=np.int64), np.zeros((nb, 6)), np.zeros((nb, 6)), np.zeros((nb, 6)),
+                np.zeros(nv), np.zeros(nv), np.zeros(3))
 
 
 @njit(cache=True, inline="always")
@@ -198,11 +235,82 @@ def articulated_stage(sys, w, use_fext):
 
 
 @njit(cache=True, inline="always")
+def constraint_stage(sys, w, use_fext):
+    """Step 6 with m > 0 constraint rows (:mod:`locodyn.constraints.stage`, steps 1–4 there):
+    the hybrid solve with the multipliers λ (w.c_lam) of J_c v̇ + J̇_c v = −2α J_c v − α² φ; the
+    constraint forces are added to w.fext (with the force models' wrenches when ``use_fext``,
+    else alone: the world poses and twists are then computed here). Writes w.qdd, w.tau,
+    w.wrenches."""
+    ci, cr = sys.con_ints, sys.con_reals
+    m = ci.shape[0]
+    if not use_fext:
+        body_state(sys, w)
+        for i in range(w.fext.shape[0]):
+            for r in range(6):
+                w.fext[i, r] = 0.0
+    # 1. v̇₀: the hybrid solve without the constraint forces
+    hybrid_into(sys.ints, sys.reals, sys.gravity, w.P_R_B, w.P_p_B, w.v, w.qdd_in, w.tau_in, sys.imposed, w.fext,
+                w.qdd, w.tau, w.wrenches, w.scratch, sys.added)
+    # rhs = −J̇_c v − J_c v̇₀ (− 2α J_c v − α² φ)
+    bias_accelerations_into(sys.ints, sys.reals, w.P_R_B, w.P_p_B, w.B_v_B, w.v, w.c_acc)
+    row_biases(ci, cr, w.W_R_B, w.B_v_B, w.c_acc, w.c_rhs)
+    body_twists_into(sys.ints, sys.reals, w.P_R_B, w.P_p_B, w.qdd, w.c_nu)
+    row_values(ci, cr, w.W_R_B, w.c_nu, w.qdd, w.c_val)
+    for k in range(m):
+        w.c_rhs[k] = -w.c_rhs[k] - w.c_val[k]
+    alpha = sys.stabilization
+    if alpha > 0.0:
+        row_values(ci, cr, w.W_R_B, w.B_v_B, w.v, w.c_val)
+        residuals(ci, cr, w.W_R_B, w.W_p_B, w.q, w.c_phi)
+        for k in range(m):
+            w.c_rhs[k] -= 2.0 * alpha * w.c_val[k] + alpha * alpha * w.c_phi[k]
+    # 2. G_k = H J_kᵀ: the response to row k's unit dual force alone (v = 0, no gravity, q̈ = 0 on
+    #    the imposed joints), and A = J_c G (column k = J_c G_k)
+    for k in range(m):
+        for i in range(w.c_fext.shape[0]):
+            for r in range(6):
+                w.c_fext[i, r] = 0.0
+        for r in range(w.c_tau.shape[0]):
+            w.c_tau[r] = 0.0
+        add_row_force(ci, cr, k, 1.0, w.W_R_B, w.c_fext, w.c_tau)
+        hybrid_into(sys.ints, sys.reals, w.c_zero_g, w.P_R_B, w.P_p_B, w.c_zero_v, w.c_zero_v, w.c_tau, sys.imposed,
+                    w.c_fext, w.c_G[k], w.tau, w.wrenches, w.scratch, sys.added)
+        body_twists_into(sys.ints, sys.reals, w.P_R_B, w.P_p_B, w.c_G[k], w.c_nu)
+        row_values(ci, cr, w.W_R_B, w.c_nu, w.c_G[k], w.c_val)
+        for r in range(m):
+            w.c_A[r, k] = w.c_val[r]
+    # 3. (J_c H J_cᵀ) λ = rhs, symmetrised against rounding; dependent rows get λ = 0
+    for r in range(m):
+        for c in range(r):
+            a = 0.5 * (w.c_A[r, c] + w.c_A[c, r])
+            w.c_A[r, c] = a
+            w.c_A[c, r] = a
+    solve_multipliers(w.c_A, w.c_rhs, w.c_lam, w.c_L, w.c_order)
+    # 4. the final solve with the constraint forces Σ λ_k (dual force k) among the external ones
+    for k in range(m):
+        add_row_force(ci, cr, k, w.c_lam[k], w.W_R_B, w.fext, w.tau_in)
+    hybrid_into(sys.ints, sys.reals, sys.gravity, w.P_R_B, w.P_p_B, w.v, w.qdd_in, w.tau_in, sys.imposed, w.fext,
+                w.qdd, w.tau, w.wrenches, w.scratch, sys.added)
+    # an imposed joint's actuator gives its τ less the coupling's generalized force on it
+    for k in range(m):
+        if ci[k, K_KIND] == COUPLING:
+            if sys.imposed[ci[k, K_A]]:
+                w.tau[ci[k, K_IVJ]] -= w.c_lam[k]
+            if sys.imposed[ci[k, K_B]]:
+                w.tau[ci[k, K_IVM]] += w.c_lam[k] * cr[k, C_RATIO]
+
+
+@njit(cache=True, inline="always")
 def dynamics(sys, Y, w, use_fext, dY):
-    """Steps 6–7: :func:`articulated_stage`, then dY = (dexp⁻¹_{−Θ} η, ṙ, v̇, P, ż) (the body
-    twists in w.B_v_B and the force models' ż in w.dz when ``use_fext``). Writes w.qdd, w.tau,
-    w.wrenches, w.power."""
-    articulated_stage(sys, w, use_fext)
+    """Steps 6–7: :func:`articulated_stage` (:func:`constraint_stage` for a model with
+    constraints, whose forces then count as external), then dY = (dexp⁻¹_{−Θ} η, ṙ, v̇, P, ż)
+    (the body twists in w.B_v_B and the force models' ż in w.dz when ``use_fext``). Writes
+    w.qdd, w.tau, w.wrenches, w.power."""
+    if sys.con_ints.shape[0] > 0:
+        constraint_stage(sys, w, use_fext)
+        use_fext = True
+    else:
+        articulated_stage(sys, w, use_fext)
     dexp_inverse_apply(sys.base_type, Y[: sys.nvb], w.v, dY)
     for j in range(sys.nj):
         dY[sys.nvb + j] = w.v[sys.nvb + j]
@@ -278,7 +386,7 @@ def rebind(kernel, name, **functions):
 
 
 @njit(cache=True)
-def record(sys, k, w, Y, Q, V, BASE_ACC, TAU, WRENCHES, KE, PE, WORK, POWER, EXT_PE, CONTACTS, FSTATE):
+def record(sys, k, w, Y, Q, V, BASE_ACC, TAU, WRENCHES, KE, PE, WORK, POWER, EXT_PE, CONTACTS, FSTATE, MULT):
     """Row k of the outputs from the stage just evaluated at an output time, at the state Y."""
     nvb = sys.nvb
     off = nvb + sys.nj + w.v.shape[0]
@@ -288,6 +396,7 @@ def record(sys, k, w, Y, Q, V, BASE_ACC, TAU, WRENCHES, KE, PE, WORK, POWER, EXT
     EXT_PE[k] = w.energy[0]
     CONTACTS[k] = w.contacts
     FSTATE[k] = w.z
+    MULT[k] = w.c_lam
     Q[k] = w.q
     V[k] = w.v
     for r in range(nvb):

@@ -86,6 +86,10 @@ class Trajectory:
         contacts: a :class:`Contacts` when a contact model was simulated, else None.
         force_state: (N, nz) the force models' own state (LuGre friction's bristle deflections,
             3 per contact point, m, world axes, in contact-row order) when one has some, else None.
+        multipliers: (N, m) the constraints' multipliers λ when the run had constraints (else
+            None), one per row of ``constraint_rows`` (labels of
+            :func:`locodyn.constraints.row_labels`): the force (N) along a linear row's direction,
+            the torque (N m) of an angular row, the generalized force of a coupling.
     """
 
     t: np.ndarray
@@ -109,6 +113,8 @@ class Trajectory:
     external_potential: np.ndarray | None = None
     contacts: Contacts | None = None
     force_state: np.ndarray | None = None
+    multipliers: np.ndarray | None = None
+    constraint_rows: tuple = ()
 
     def __len__(self):
         return self.t.shape[0]
@@ -152,6 +158,8 @@ class Trajectory:
                         contact_names=np.array(self.contacts.names, dtype=str))
         if self.force_state is not None:
             data["force_state"] = self.force_state
+        if self.multipliers is not None:
+            data.update(multipliers=self.multipliers, constraint_rows=np.array(self.constraint_rows, dtype=str))
         data.update(joint_names=np.array(self.joint_names, dtype=str), imposed=np.array(self.imposed, dtype=str),
                     model_name=np.array(self.model_name), base=np.array(self.base),
                     integrator=np.array(self.integrator),
@@ -175,6 +183,9 @@ class Trajectory:
                 kw[name] = f[name] if name in f.files else np.full(kw["t"].shape, np.nan)
             if "force_state" in f.files:
                 kw["force_state"] = f["force_state"]
+            if "multipliers" in f.files:
+                kw["multipliers"] = f["multipliers"]
+                kw["constraint_rows"] = tuple(str(x) for x in f["constraint_rows"])
             if "contact_names" in f.files:
                 kw["contacts"] = Contacts(tuple(str(x) for x in f["contact_names"]),
                                           *(f[f"contact_{n}"] for n in _CONTACT_ARRAYS))

@@ -1,0 +1,177 @@
+"""simulate(..., constraints=...): the compiled constraint stage (locodyn.constraints.stage) against
+closed forms and an independent integration of the multiplier dynamics.
+
+Oracles: Freudenstein's position solution of the four-bar; the closed-form reduced equations of
+the Chaplygin sleigh (u̇ = a ω², ω̇ = −m a u ω / (I + m a²)); the forward locomotion kinematics
+of the 3-link wheeled snake (its kinematic connection integrated on SE(2)); SciPy's DOP853 on
+:func:`locodyn.constrained_dynamics` (the KKT system on M(q), solved by SVD: another algorithm).
+Invariants: the loop's drift, the energy balance (ideal constraints do no work), zero lateral slip.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+import locodyn as ld
+from locodyn.constraints import (
+    Loop,
+    builtin_constraints,
+    constrained_dynamics,
+    constraint_jacobian,
+    constraint_residual,
+    kinematic_connection,
+)
+from locodyn.model.builtin.constrained import four_bar_configuration, freudenstein_rocker_angle
+
+#: RK4 at dt = 1e-3 on these smooth motions, against the tight DOP853 integration
+TRAJECTORY_TOL = 1e-7
+#: loop drift and energy balance of RK4 at dt = 1e-3 over 3 s of a crank turning three times
+#: (measured 1.8e-9 m and 3.2e-10 J; the loop's work 2.9e-9 J)
+DRIFT_TOL = 5e-9
+ENERGY_TOL = 1e-8
+#: velocity-level rows (wheels) along the run: the integrator keeps J_c v = 0 to its accuracy
+SLIP_TOL = 1e-10
+#: two programs with the same constraints and different redundant rows
+SAME_TOL = 1e-12
+FOUR_BAR = dict(a=0.1, b=0.35, c=0.3, d=0.4)
+
+
+def _closed_velocity(model, cs, q, rate):
+    """v (nv,) in ker J_c(q), its first entry ``rate``."""
+    n = np.linalg.svd(constraint_jacobian(model, cs, q)[0])[2][-1]
+    return n * rate / n[0]
+
+
+@pytest.fixture(scope="module")
+def four_bar():
+    model = ld.load("four_bar", gravity=(0.0, -9.81, 0.0))
+    cs = builtin_constraints(model)
+    q0 = four_bar_configuration(model, 0.4)
+    v0 = _closed_velocity(model, cs, q0, 2.0)
+    # a constant crank torque against a crank damper: the crank turns at up to 8 rad/s
+    kw = dict(duration=3.0, dt=1e-3, tau=np.array([1.0, 0.0, 0.0]), damping={"crank": 0.15})
+    return model, cs, q0, v0, kw, ld.simulate(model, q0, v0, constraints=cs, **kw)
+
+
+def test_four_bar_rocker_follows_freudenstein(four_bar):
+    model, cs, q0, v0, kw, tr = four_bar
+    a, b, c, d = FOUR_BAR.values()
+    theta = tr.q[:, 0]
+    assert theta[-1] - theta[0] > 2 * np.pi, "the crank should turn through more than a revolution"
+    B = ld.forward_kinematics(model, tr.q)[:, model.body_index("rocker"), :2, 3]
+    phi = np.arctan2(B[:, 1], B[:, 0] - d)
+    closed = freudenstein_rocker_angle(a, b, c, d, theta, branch=1)
+    wrap = (phi - closed + np.pi) % (2 * np.pi) - np.pi
+    assert np.max(np.abs(wrap)) < 10 * DRIFT_TOL / c, np.max(np.abs(wrap))
+    drift = max(np.max(np.abs(constraint_residual(model, cs, q).phi)) for q in tr.q)
+    assert drift < DRIFT_TOL, drift
+
+
+def test_four_bar_energy_balance_and_no_constraint_work(four_bar):
+    *_, tr = four_bar
+    assert np.max(np.abs(tr.energy_residual())) < ENERGY_TOL
+    # the loop's forces (counted with the external ones) do no work on the constrained motion
+    assert np.max(np.abs(tr.external_work)) < ENERGY_TOL
+    assert np.max(np.abs(tr.joint_work)) > 0.1, "the case exchanges no energy"
+    assert tr.multipliers.shape == (len(tr), 3) and tr.constraint_rows[0] == "Loop(rocker, ground).x"
+
+
+def test_four_bar_matches_the_multiplier_dynamics(four_bar):
+    """Against SciPy's DOP853 on constrained_dynamics (KKT on M(q) by SVD) with the same torques."""
+    model, cs, q0, v0, kw, tr = four_bar
+    c = kw["damping"]["crank"]
+
+    def f(t, y):
+        q, v = y[:3], y[3:]
+        tau = np.array([1.0 - c * v[0], 0.0, 0.0])
+        return np.r_[v, constrained_dynamics(model, cs, q, v, tau).vdot]
+
+    sol = solve_ivp(f, (0.0, 1.0), np.r_[q0, v0], method="DOP853", rtol=1e-12, atol=1e-12, t_eval=tr.t[:1001])
+    assert sol.success
+    np.testing.assert_allclose(tr.q[:1001], sol.y[:3].T, rtol=0, atol=TRAJECTORY_TOL)
+    np.testing.assert_allclose(tr.v[:1001], sol.y[3:].T, rtol=0, atol=10 * TRAJECTORY_TOL)
+    # the multipliers are the loop's force: the same as the KKT solve's
+    lam = constrained_dynamics(model, cs, tr.q[500], tr.v[500], np.array([1.0 - c * tr.v[500, 0], 0, 0])).lam
+    np.testing.assert_allclose(tr.multipliers[500], lam, rtol=0, atol=1e-9 * max(1.0, np.abs(lam).max()))
+
+
+def test_dependent_rows_give_the_same_motion(four_bar):
+    """The loop given twice: its rows are dependent (and the z row of a planar loop is zero): the
+    pivoted solve gives them zero multipliers and the same motion."""
+    model, cs, q0, v0, kw, tr = four_bar
+    twice = ld.simulate(model, q0, v0, constraints=list(cs) + list(cs), **{**kw, "duration": 0.5})
+    np.testing.assert_allclose(twice.q, tr.q[:501], rtol=0, atol=SAME_TOL)
+    # the force is the same: the duplicate rows carry the other's share or nothing
+    np.testing.assert_allclose(twice.multipliers[:, :3] + twice.multipliers[:, 3:], tr.multipliers[:501],
+                               rtol=0, atol=SAME_TOL * max(1.0, np.abs(tr.multipliers).max()))
+
+
+def test_chaplygin_sleigh_matches_the_reduced_equations():
+    m, a, length, width = 2.0, 0.12, 0.5, 0.3
+    model = ld.load("chaplygin_sleigh", mass=m, length=length, width=width, blade_offset=a)
+    cs = builtin_constraints(model)
+    I = m * (length ** 2 + width ** 2) / 12.0
+    u0, w0, T = 0.3, 2.0, 3.0
+    tr = ld.simulate(model, np.array([0.1, -0.3, 0.7]), np.array([u0, 0.0, w0]), duration=T, dt=1e-3,
+                     constraints=cs)
+    ref = solve_ivp(lambda t, y: [a * y[1] ** 2, -m * a * y[0] * y[1] / (I + m * a * a)], (0, T), [u0, w0],
+                    method="DOP853", rtol=1e-12, atol=1e-12, t_eval=tr.t)
+    np.testing.assert_allclose(tr.v[:, [0, 2]], ref.y.T, rtol=0, atol=TRAJECTORY_TOL)
+    assert abs(tr.v[-1, 2]) < 0.5 * w0 and tr.v[-1, 0] > u0, "the case should turn its spin into speed"
+    assert np.max(np.abs(tr.v[:, 1])) < SLIP_TOL
+    E = tr.kinetic_energy
+    assert np.max(np.abs(E - E[0])) < ENERGY_TOL * E[0]
+    # the blade's lateral force m (a ω̇ + u ω) is the multiplier
+    wdot = -m * a * tr.v[:, 0] * tr.v[:, 2] / (I + m * a * a)
+    np.testing.assert_allclose(tr.multipliers[:, 0], m * (a * wdot + tr.v[:, 0] * tr.v[:, 2]), rtol=0,
+                               atol=1e-8)
+
+
+def test_wheeled_snake_simulated_equals_its_kinematics():
+    """The 3-link wheeled snake under a gait away from r₁ = r₂: the constrained dynamics and the
+    forward locomotion kinematics give the same base motion; no wheel slips sideways."""
+    model = ld.load("wheeled_snake")
+    cs = builtin_constraints(model)
+    gait = ld.gaits.sinusoid([0.25, 0.25], [0.5, 0.5], [0.0, np.pi / 2], [0.35, -0.35])
+    r0, rd0, _ = gait.evaluate(0.0)
+    q0, v0 = model.neutral(), np.zeros(model.nv)
+    q0[3:], v0[3:] = r0, rd0
+    v0[:3] = -kinematic_connection(model, cs, r0) @ rd0
+    T = 4.0
+    tr = ld.simulate(model, q0, v0, duration=T, dt=1e-3, gait=gait, constraints=cs)
+    kin = ld.forward_locomotion_kinematics(model, cs, gait, T, steps=4000)
+    np.testing.assert_allclose(tr.q, kin.q, rtol=0, atol=1e-6)
+    slip = max(np.max(np.abs(constraint_jacobian(model, cs, q)[0] @ v)) for q, v in zip(tr.q[::50], tr.v[::50]))
+    assert slip < SLIP_TOL, slip
+    assert np.hypot(*(tr.q[-1, :2] - tr.q[0, :2])) > 0.05, "the snake hardly moves"
+    assert np.all(np.isfinite(tr.multipliers)) and np.abs(tr.tau).max() > 0.0
+
+
+def test_stabilization_pulls_the_drift_back():
+    """A coarse step drifts off the loop; Baumgarte's term (α = 20 /s) keeps it much closer."""
+    model = ld.load("four_bar", gravity=(0.0, -9.81, 0.0))
+    cs = builtin_constraints(model)
+    q0 = four_bar_configuration(model, 0.4)
+    v0 = _closed_velocity(model, cs, q0, 2.0)
+    kw = dict(duration=3.0, dt=2e-2, tau=np.array([1.0, 0.0, 0.0]), damping={"crank": 0.15}, constraints=cs)
+    drift = [max(np.max(np.abs(constraint_residual(model, cs, q).phi))
+                 for q in ld.simulate(model, q0, v0, stabilization=alpha, **kw).q) for alpha in (0.0, 20.0)]
+    assert drift[1] < 0.1 * drift[0], drift
+
+
+def test_an_inconsistent_start_is_refused():
+    model = ld.load("four_bar")
+    cs = builtin_constraints(model)
+    q0 = four_bar_configuration(model, 0.4)
+    q0[2] += 0.01
+    with pytest.raises(ValueError, match=r"row 'Loop\(rocker, ground\)\.[xy]' has φ\(q\) = .* locodyn.constraints.project"):
+        ld.simulate(model, q0, np.zeros(3), duration=0.1, dt=0.01, constraints=cs)
+    with pytest.raises(ValueError, match="stabilization"):
+        ld.simulate(model, four_bar_configuration(model, 0.4), np.zeros(3), duration=0.1, dt=0.01, constraints=cs,
+                    stabilization=-1.0)
+    wheel = ld.constraints.Wheel("crank", (0.0, 0.0, 0.0), (0.0, 0.0, 1.0), rolling="crank", radius=0.05)
+    with pytest.raises(ValueError, match="rolling wheel is not in simulate"):
+        ld.simulate(model, four_bar_configuration(model, 0.4), np.zeros(3), duration=0.1, dt=0.01,
+                    constraints=[wheel])
