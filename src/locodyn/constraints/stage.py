@@ -10,8 +10,9 @@ With the rows of :mod:`locodyn.constraints.program`, at each integrator stage:
    1/s; α = 0: the exact index-1 form J_c v̇ + J̇_c v = 0), J_c G = J_c H J_cᵀ symmetric positive
    semi-definite, by a Cholesky factorisation with diagonal pivoting: dependent rows (a redundant
    wheel, a planar loop closed in 3D) get zero multipliers, never a singular solve;
-4. the final hybrid solve with the constraint forces Σ λ_k (dual force k) added to the external
-   wrenches and joint torques gives v̇, the imposed joints' τ and the joint wrenches.
+4. by linearity in the constraint forces, v̇ = v̇₀ + Σ λ_k G_k, and the same for the imposed
+   joints' τ and the joint wrenches (each response solve gives its own); the forces Σ λ_k (dual
+   force k) join the external wrenches.
 
 Every function reads the stage's kinematics (world poses W_R_B, W_p_B and body twists; the body
 frame's bias acceleration at v̇ = 0 for J̇_c v) and allocates nothing.

@@ -107,7 +107,8 @@ class Work(NamedTuple):
     (ncontacts, CONTACT_WIDTH) and potential energy (1,) (J); power (NZ,) (W); and scratch: the
     articulated solve's arrays (:func:`~locodyn.algorithms.locomotion.hybrid_scratch`), an empty
     no_fext (0, 6), h (6,), q_old (nq); the force models' state z and its rate dz (nz,); the
-    constraint stage's scratch (m constraint rows): responses c_G (m, nv), c_A, c_L (m, m), c_rhs,
+    constraint stage's scratch (m constraint rows): responses c_G, c_T (m, nv) (v̇ and τ),
+    c_W (m, nb, 6) (joint wrenches), c_A, c_L (m, m), c_rhs,
     c_val, c_lam (the multipliers), c_phi (m,), c_order (m,) int64, twists and bias accelerations
     c_nu, c_acc (nb, 6), a unit wrench c_fext (nb, 6), c_tau (nv), zeros c_zero_v (nv) and
     c_zero_g (3). With them a step allocates nothing."""
@@ -138,6 +139,8 @@ class Work(NamedTuple):
     z: np.ndarray
     dz: np.ndarray
     c_G: np.ndarray
+    c_T: np.ndarray
+    c_W: np.ndarray
     c_A: np.ndarray
     c_L: np.ndarray
     c_rhs: np.ndarray
@@ -163,7 +166,8 @@ def make_work(nq, nv, nb, n_gait, ncontacts=0, added=False, nstate=0, nrows=0) -
                 np.zeros((nb, 3, 3)), np.zeros((nb, 3)), np.zeros((nb, 3, 3)), np.zeros((nb, 3)), np.zeros((nb, 6)),
                 np.zeros((ncontacts, CONTACT_WIDTH)), np.zeros(1), np.zeros(NZ), hybrid_scratch(nb, nv, added),
                 np.zeros((0, 6)), np.zeros(6), np.zeros(nq), np.zeros(nstate), np.zeros(nstate),
-                np.zeros((m, nv)), np.zeros((m, m)), np.zeros((m, m)), np.zeros(m), np.zeros(m), np.zeros(m),
+                np.zeros((m, nv)), np.zeros((m, nv)), np.zeros((m, nb, 6)), np.zeros((m, m)), np.zeros((m, m)),
+                np.zeros(m), np.zeros(m), np.zeros(m),
                 np.zeros(m), np.zeros(m, dtype=np.int64), np.zeros((nb, 6)), np.zeros((nb, 6)), np.zeros((nb, 6)),
                 np.zeros(nv), np.zeros(nv), np.zeros(3))
 
@@ -265,7 +269,7 @@ def constraint_stage(sys, w, use_fext):
         for k in range(m):
             w.c_rhs[k] -= 2.0 * alpha * w.c_val[k] + alpha * alpha * w.c_phi[k]
     # 2. G_k = H J_kᵀ: the response to row k's unit dual force alone (v = 0, no gravity, q̈ = 0 on
-    #    the imposed joints), and A = J_c G (column k = J_c G_k)
+    #    the imposed joints), with its τ and joint wrenches (T_k, W_k), and A = J_c G (column k = J_c G_k)
     for k in range(m):
         for i in range(w.c_fext.shape[0]):
             for r in range(6):
@@ -274,7 +278,7 @@ def constraint_stage(sys, w, use_fext):
             w.c_tau[r] = 0.0
         add_row_force(ci, cr, k, 1.0, w.W_R_B, w.c_fext, w.c_tau)
         hybrid_into(sys.ints, sys.reals, w.c_zero_g, w.P_R_B, w.P_p_B, w.c_zero_v, w.c_zero_v, w.c_tau, sys.imposed,
-                    w.c_fext, w.c_G[k], w.tau, w.wrenches, w.scratch, sys.added)
+                    w.c_fext, w.c_G[k], w.c_T[k], w.c_W[k], w.scratch, sys.added)
         body_twists_into(sys.ints, sys.reals, w.P_R_B, w.P_p_B, w.c_G[k], w.c_nu)
         row_values(ci, cr, w.W_R_B, w.c_nu, w.c_G[k], w.c_val)
         for r in range(m):
@@ -286,11 +290,17 @@ def constraint_stage(sys, w, use_fext):
             w.c_A[r, c] = a
             w.c_A[c, r] = a
     solve_multipliers(w.c_A, w.c_rhs, w.c_lam, w.c_L, w.c_order)
-    # 4. the final solve with the constraint forces Σ λ_k (dual force k) among the external ones
+    # 4. the solution with the constraint forces, by linearity in them: v̇ = v̇₀ + Σ λ_k G_k,
+    #    τ = τ₀ + Σ λ_k T_k, wrenches W₀ + Σ λ_k W_k; the forces join the external wrenches
     for k in range(m):
-        add_row_force(ci, cr, k, w.c_lam[k], w.W_R_B, w.fext, w.tau_in)
-    hybrid_into(sys.ints, sys.reals, sys.gravity, w.P_R_B, w.P_p_B, w.v, w.qdd_in, w.tau_in, sys.imposed, w.fext,
-                w.qdd, w.tau, w.wrenches, w.scratch, sys.added)
+        lam = w.c_lam[k]
+        add_row_force(ci, cr, k, lam, w.W_R_B, w.fext, w.tau_in)
+        for r in range(w.qdd.shape[0]):
+            w.qdd[r] += lam * w.c_G[k, r]
+            w.tau[r] += lam * w.c_T[k, r]
+        for i in range(w.wrenches.shape[0]):
+            for r in range(6):
+                w.wrenches[i, r] += lam * w.c_W[k, i, r]
     # an imposed joint's actuator gives its τ less the coupling's generalized force on it
     for k in range(m):
         if ci[k, K_KIND] == COUPLING:
