@@ -206,8 +206,10 @@ class Loop:
     across that axis (2 more rows, world axes, rad/s) — a revolute cut joint.
 
     Args:
-        body_a, body_b: the two bodies' names (either may be the base).
-        point_a, point_b: the points (3,) in their bodies' frames (m).
+        body_a: the first body's name (either body may be the base).
+        point_a: the point (3,) in body_a's frame (m).
+        body_b: the second body's name.
+        point_b: the point (3,) in body_b's frame (m).
         align: None, or the axis (3,) in both body frames (normalised here).
     """
 
@@ -235,8 +237,10 @@ class Coupling:
     q̇_joint − ratio · q̇_master = 0), what a URDF ``<mimic>`` element says.
 
     Args:
-        joint, master: one-dof joint names (revolute or prismatic), different.
-        ratio: the gear ratio (1). offset: rad or m.
+        joint: the driven one-dof joint's name (revolute or prismatic).
+        master: the driving one-dof joint's name, different from ``joint``.
+        ratio: the gear ratio (1).
+        offset: rad or m.
     """
 
     joint: str

@@ -182,7 +182,12 @@ def constraint_forces(model, constraints, q, v, vdot, fext=None, actuated=None) 
     """Inverse constrained dynamics: λ and τ with M v̇ + h = Sᵀτ + J_cᵀλ for a known motion.
 
     Args:
-        model, constraints, q, v, fext: as :func:`constrained_dynamics`. vdot: (nv,) v̇.
+        model: as :func:`constrained_dynamics`.
+        constraints: as :func:`constrained_dynamics`.
+        q: as :func:`constrained_dynamics`.
+        v: as :func:`constrained_dynamics`.
+        vdot: (nv,) v̇.
+        fext: as :func:`constrained_dynamics`.
         actuated: joint names that carry a torque; None: every joint (the base never does).
 
     Returns:

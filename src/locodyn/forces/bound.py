@@ -17,7 +17,7 @@ class BoundForces:
         model: the Model; models: the tuple of ForceModel; ops (int64), params (float64);
         ncontacts: rows of the program's contact table (contact points of all its models);
         nstate: entries of the program's state vector (the models' own state, e.g. LuGre's
-        bristles), zero at the start of a simulation.
+            bristles), zero at the start of a simulation.
     """
 
     def __init__(self, model, models, ops, params, ncontacts, nstate=0):

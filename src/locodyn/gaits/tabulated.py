@@ -172,9 +172,9 @@ def from_csv(path, joint_names=None, bc="not-a-knot", degrees=False) -> Gait:
         degrees: the angles in the file are in degrees (converted to rad).
 
     Raises:
-        GaitError naming the file, the row and the column: empty file, no time column,
-        missing joint column, wrong number of cells, non-numeric cell, NaN or inf,
-        non-increasing time, fewer than 4 samples, unequal ends with bc="periodic".
+        GaitError: naming the file, the row and the column: empty file, no time column,
+            missing joint column, wrong number of cells, non-numeric cell, NaN or inf,
+            non-increasing time, fewer than 4 samples, unequal ends with bc="periodic".
     """
     path = Path(path)
     _check_bc(bc, f"{path}: ")

@@ -62,9 +62,11 @@ def simulate(model, q0, v0, *, duration, dt, gait=None, imposed=None, tau=None, 
             gait's ``joint_names``, else the first ``gait.n`` joints in model order.
         tau: torques added on the passive joints: None, an (nj,) array (constant; N m or N), or a
             callable ``tau(t, q, v) -> (nj,)`` (slow path). Entries of imposed joints are ignored.
-        stiffness, damping, rest: the spring–damper law τ = −k (r − r₀) − c ṙ of the passive
-            joints: each a scalar, an (nj,) array (joint order) or a dict {joint name: value};
-            k in N m/rad (N/m), c in N m s/rad (N s/m), r₀ in rad (m). Ignored on imposed joints.
+        stiffness: k of the spring–damper law τ = −k (r − r₀) − c ṙ of the passive joints, in
+            N m/rad (N/m). Each of stiffness, damping and rest is a scalar, an (nj,) array (joint
+            order) or a dict {joint name: value}, ignored on imposed joints.
+        damping: c of that law, in N m s/rad (N s/m).
+        rest: r₀ of that law, in rad (m).
         forces: external wrench models — a :class:`~locodyn.forces.ForceModel` (compiled), a
             BoundForces, or a callable ``f(t, W_H_B (nb, 4, 4), B_v_B (nb, 6)) -> (nb, 6)`` of
             body-frame wrenches at the body origins (slow path); one or a sequence. The model's
@@ -73,7 +75,8 @@ def simulate(model, q0, v0, *, duration, dt, gait=None, imposed=None, tau=None, 
             group, order 1) or "adaptive" (RKMK Dormand–Prince 5(4) with error control on the
             flat coordinates (Θ, r, v) of the integrated components, its steps clipped to land on
             every output time).
-        rtol, atol: tolerances of "adaptive" (defaults 1e-8, 1e-10); not for the others.
+        rtol: relative tolerance of "adaptive" (default 1e-8); not for the others.
+        atol: absolute tolerance of "adaptive" (default 1e-10); not for the others.
 
     Returns:
         a :class:`Trajectory`. With only compiled parts (program gait, ForceModels, constant τ)
