@@ -117,7 +117,9 @@ class Model:
     * ``base="planar"``: q = [x, y (m), θ (rad), joints], v = [Vx, Vy, Ω (body frame), rates];
     * ``base="fixed"``: q = joints, v = joint rates.
 
-    Attributes (arrays are read-only):
+    The arrays below are read-only.
+
+    Attributes:
         name: model name.
         base: ``"free"``, ``"planar"`` or ``"fixed"``.
         body_names: (nb,) names; ``joint_names``: (nb − 1,) names of the joints of bodies 1…nb−1.
@@ -126,7 +128,8 @@ class Model:
         axes: (nb, 3) unit joint axes in the body frame (zero for the base).
         placement_rotations, placement_translations: (nb, 3, 3), (nb, 3): joint frame in the
             parent body frame at q = 0.
-        masses (nb,) kg, coms (nb, 3) m in the body frame, inertias (nb, 3, 3) kg m² about the CoM.
+        masses, coms, inertias: (nb,) kg; (nb, 3) m in the body frame; (nb, 3, 3) kg m² about
+            the CoM.
         q_lower, q_upper: (nq − nq_base,) joint position limits (rad or m), used by
             :meth:`random_configuration`.
         frame_names, frame_bodies, frame_rotations, frame_translations: named frames (every body
