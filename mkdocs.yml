@@ -15,6 +15,8 @@ nav:
   - Getting started: index.md
   - Conventions: conventions.md
   - Capabilities:
+      - Locomotion dynamics: locomotion.md
+      - "Rigid-body dynamics and export": dynamics.md
       - Architecture: architecture.md
       - Ground contact: ground.md
       - "Swimming: added mass and drag": fluid.md
