@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -24,6 +25,8 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 CHUNK_TOL = 1e-12
 #: energy-balance residual relative to the work done, rk4 at the scenarios' steps
 ENERGY_TOL = 1e-6
+#: the MP4's duration (s) against frames / fps: the container's rounding, well under one frame
+MP4_DURATION_TOL = 0.02
 
 MINIMAL = """
 duration = 0.2
@@ -277,9 +280,10 @@ def test_run_writes_results_and_replaces_an_earlier_run(capsys, tmp_path):
     captured = capsys.readouterr()
     assert "rotation" in captured.out and f"into {out}" in captured.out
     assert "t = 1.000 / 1.000 s (100%)" in captured.err  # plain progress lines (not a terminal)
+    mp4 = ["animation.mp4"] if shutil.which("ffmpeg") else []
     assert sorted(os.listdir(out)) == sorted(["animation.gif", "base_attitude.png", "base_path.png", "energy.png",
                                               "joint_angles.png", "scenario.toml", "summary.json", "torques.png",
-                                              "trajectory.csv", "trajectory.npz", "viewer.html"])
+                                              "trajectory.csv", "trajectory.npz", "viewer.html"] + mp4)
     summary = json.loads((out / "summary.json").read_text())
     assert summary["rotation_angle_rad"] == pytest.approx(np.pi / 4, abs=1e-3) and summary["wall_time_s"] > 0
     tr = ld.Trajectory.load(out / "trajectory.npz")
@@ -294,6 +298,45 @@ def test_run_writes_results_and_replaces_an_earlier_run(capsys, tmp_path):
     assert captured.out == "" and captured.err == ""
     assert sorted(os.listdir(out)) == ["scenario.toml", "summary.json", "trajectory.npz"]
     assert sorted(os.listdir(tmp_path / "deep")) == ["cat"]  # no temporary folder left
+
+
+def _ffprobe(path) -> dict:
+    out = subprocess.run(["ffprobe", "-v", "error", "-count_frames", "-show_entries",
+                          "format=format_name,duration:stream=codec_type,nb_read_frames,width,height",
+                          "-of", "json", str(path)], capture_output=True, text=True, check=True).stdout
+    info = json.loads(out)
+    return {**info["format"], **info["streams"][0]}
+
+
+def test_mp4_where_ffmpeg_is_present_and_a_note_where_not(capsys, tmp_path, monkeypatch):
+    if shutil.which("ffmpeg") is None or shutil.which("ffprobe") is None:
+        if os.environ.get("CI"):
+            pytest.fail("ffmpeg/ffprobe missing in CI: .ci/run installs Debian's ffmpeg package")
+        pytest.skip("ffmpeg/ffprobe not on PATH (outside CI)")
+    from PIL import Image
+
+    frames, fps = 8, 10
+    argv = ["run", "falling_cat", "--duration", "1", "--set", "outputs.plots=false", "--set", "outputs.viewer=false",
+            "--set", f"outputs.frames={frames}", "--set", f"outputs.fps={fps}"]
+    assert main(argv + ["--out", str(tmp_path / "with")]) == 0
+    assert "ffmpeg" not in capsys.readouterr().err
+    gif = Image.open(tmp_path / "with" / "animation.gif")
+    assert gif.n_frames == frames
+    info = _ffprobe(tmp_path / "with" / "animation.mp4")
+    assert "mp4" in info["format_name"].split(",") and info["codec_type"] == "video"
+    assert int(info["nb_read_frames"]) == frames
+    assert float(info["duration"]) == pytest.approx(frames / fps, abs=MP4_DURATION_TOL)
+    assert (int(info["width"]), int(info["height"])) == gif.size  # 360 x 288: even, no padding
+    assert "notes" not in json.loads((tmp_path / "with" / "summary.json").read_text())
+    # ffmpeg hidden from PATH: no MP4, one note on stderr and in summary.json, exit 0
+    monkeypatch.setenv("PATH", str(tmp_path / "empty"))
+    assert main(argv + ["--out", str(tmp_path / "without")]) == 0
+    err = capsys.readouterr().err
+    assert err.count("ffmpeg is not on PATH") == 1
+    names = os.listdir(tmp_path / "without")
+    assert "animation.gif" in names and "animation.mp4" not in names
+    assert json.loads((tmp_path / "without" / "summary.json").read_text())["notes"] == [
+        "ffmpeg is not on PATH: animation.mp4 not written (the GIF is)"]
 
 
 def test_python_api_result(tmp_path):

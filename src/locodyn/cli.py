@@ -343,6 +343,8 @@ def _cmd_run(args) -> int:
     names = result.save(out)
     s = result.summary
     if not args.quiet:
+        for note in result.notes:
+            print(f"locodyn: note: {note}", file=sys.stderr)
         d = s["net_displacement_m"]
         print(f"scenario: {s['scenario']} (model {s['model']}, {s['duration_s']:g} s, {s['integrator']} "
               f"dt {s['dt_s']:g} s, {s['steps']} steps in {s['wall_time_s']:.2f} s)")

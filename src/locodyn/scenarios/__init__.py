@@ -34,6 +34,8 @@ class Result:
     trajectory: object
     summary: dict
     files: list = field(default_factory=list)
+    #: what :meth:`save` could not write and why (e.g. no ffmpeg: no MP4), one line each
+    notes: list = field(default_factory=list)
 
     def plot(self, folder) -> list[str]:
         """Write the PNG plots (base path from above, base attitude, joint angles, torques, energy
@@ -43,14 +45,15 @@ class Result:
         os.makedirs(folder, exist_ok=True)
         return plot(self.model, self.trajectory, folder)
 
-    def animate(self, path, view=None, frames=None, fps=None) -> str:
+    def animate(self, path, view=None, frames=None, fps=None, mp4=None) -> str:
         """Write an animated GIF of the bodies' collision geometry to ``path`` (defaults from the
-        scenario's ``outputs``)."""
+        scenario's ``outputs``); with ``mp4`` (a path) also an MP4 of the same frames (needs
+        ffmpeg on PATH: FileNotFoundError otherwise)."""
         from locodyn.scenarios.outputs import animate
 
         o = self.scenario.spec.outputs
         return animate(self.model, self.trajectory, path, view=view or o.view, frames=frames or o.frames,
-                       fps=fps or o.fps)
+                       fps=fps or o.fps, mp4=mp4)
 
     def view(self, path) -> str:
         """Write the 3D browser viewer of the run (one self-contained HTML file,
@@ -62,7 +65,8 @@ class Result:
     def save(self, folder, csv=None, plots=None, animation=None, viewer=None) -> list[str]:
         """Write the results into ``folder``: ``trajectory.npz``, ``summary.json``, ``scenario.toml``
         (the resolved scenario), and as ``outputs`` asks (or the arguments say) ``trajectory.csv``,
-        the plots, ``animation.gif`` and ``viewer.html``. The folder appears complete or not at all: the files are
+        the plots, ``animation.gif`` (and ``animation.mp4`` where ffmpeg is on PATH; else a note in
+        :attr:`notes` and in summary.json's ``notes``) and ``viewer.html``. The folder appears complete or not at all: the files are
         written into a temporary sibling, renamed into place at the end; an existing ``folder``
         must be empty or an earlier run's results (it is then replaced). Returns the file names."""
         from locodyn.scenarios.outputs import atomic_folder, write_json
@@ -72,6 +76,7 @@ class Result:
         plots = o.plots if plots is None else plots
         animation = o.animation if animation is None else animation
         viewer = o.viewer if viewer is None else viewer
+        self.notes = []
         with atomic_folder(folder) as tmp:
             self.trajectory.save(os.path.join(tmp, "trajectory.npz"))
             with open(os.path.join(tmp, "scenario.toml"), "w", encoding="utf-8") as fh:
@@ -81,9 +86,16 @@ class Result:
             if plots:
                 self.plot(tmp)
             if animation:
-                self.animate(os.path.join(tmp, "animation.gif"))
+                from locodyn.scenarios.video import NO_FFMPEG_NOTE, ffmpeg_path
+
+                mp4 = os.path.join(tmp, "animation.mp4") if ffmpeg_path() else None
+                if mp4 is None:
+                    self.notes.append(NO_FFMPEG_NOTE)
+                self.animate(os.path.join(tmp, "animation.gif"), mp4=mp4)
             if viewer:
                 self.view(os.path.join(tmp, "viewer.html"))
+            if self.notes:
+                self.summary["notes"] = list(self.notes)
             write_json(os.path.join(tmp, "summary.json"), self.summary)  # last: the folder's marker
             names = sorted(os.listdir(tmp))
         self.files = [os.path.join(folder, n) for n in names]

@@ -1,5 +1,5 @@
-"""The files of a run: plots (matplotlib, Agg), the animation (GIF, PillowWriter) and the atomic
-results folder (written to a temporary sibling, renamed into place only when complete)."""
+"""The files of a run: plots (matplotlib, Agg), the animation (GIF by Pillow; MP4 of the same
+frames by ffmpeg where it is on PATH, :mod:`locodyn.scenarios.video`) and the atomic results folder (written to a temporary sibling, renamed into place only when complete)."""
 
 from __future__ import annotations
 
@@ -103,9 +103,11 @@ def _segments(model, W_H):
     return out
 
 
-def animate(model, tr, path, view="top", frames=60, fps=15) -> str:
+def animate(model, tr, path, view="top", frames=60, fps=15, mp4=None) -> str:
     """An animated GIF of the bodies' collision geometry (segments and circles) along ``tr``,
-    seen from above (x–y), the side (x–z) or in 3D; ``frames`` frames at most."""
+    seen from above (x–y), the side (x–z) or in 3D; ``frames`` frames at most, ``fps`` frames
+    per second. With ``mp4`` (a path) the same frames also go to an MP4 through ffmpeg
+    (:func:`locodyn.scenarios.video.write_mp4`; FileNotFoundError without ffmpeg)."""
     plt = _pyplot()
     from PIL import Image
 
@@ -159,7 +161,7 @@ def animate(model, tr, path, view="top", frames=60, fps=15) -> str:
         title.set_text("")
     fig.canvas.draw()
     background = fig.canvas.copy_from_bbox(fig.bbox)
-    images = []
+    images, rgb = [], []
     for f, s in enumerate(shapes):
         move(trail, [path_xyz[:idx[f] + 1, d] for d in dims])
         for line, (a, b, _) in zip(bodies, s):
@@ -169,10 +171,14 @@ def animate(model, tr, path, view="top", frames=60, fps=15) -> str:
         for artist in (trail, *bodies):
             ax.draw_artist(artist)
         fig.draw_artist(title)
-        rgba = np.asarray(fig.canvas.buffer_rgba())
-        images.append(Image.fromarray(rgba[:, :, :3].copy()).quantize(colors=64, method=Image.Quantize.MEDIANCUT))
-    images[0].save(path, format="GIF", save_all=True, append_images=images[1:], duration=round(1000 / fps), loop=0)
+        rgb.append(np.asarray(fig.canvas.buffer_rgba())[:, :, :3].copy())
+        images.append(Image.fromarray(rgb[-1]).quantize(colors=64, method=Image.Quantize.MEDIANCUT))
     plt.close(fig)
+    images[0].save(path, format="GIF", save_all=True, append_images=images[1:], duration=round(1000 / fps), loop=0)
+    if mp4 is not None:
+        from locodyn.scenarios.video import write_mp4
+
+        write_mp4(rgb, mp4, fps)
     return path
 
 

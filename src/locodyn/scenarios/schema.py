@@ -211,7 +211,8 @@ class OutputsSpec(_Strict):
                             "step. Default 0.01")
     csv: bool = Field(False, description="also write trajectory.csv. Default false")
     plots: bool = Field(True, description="write the PNG plots. Default true")
-    animation: bool = Field(True, description="write animation.gif. Default true")
+    animation: bool = Field(True, description="write animation.gif, and animation.mp4 where ffmpeg is on PATH. "
+                           "Default true")
     viewer: bool = Field(True, description="write viewer.html, the 3D browser viewer (docs/viewer.md). Default true")
     view: Literal["top", "side", "3d"] = Field("top", description="the animation's view: top (x–y plane), side "
                                                "(x–z plane) or 3d. Default \"top\"")
