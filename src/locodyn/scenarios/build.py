@@ -20,11 +20,38 @@ from locodyn.scenarios.schema import ScenarioSpec
 NQ_BASE = {"free": 7, "planar": 3, "fixed": 0}
 
 
+def _builtin_parameters(name) -> dict:
+    """The parameter names → defaults of a built-in model ({} for an unknown name)."""
+    from locodyn.model import builtin
+
+    try:
+        return builtin.parameters(name)
+    except ModelError:
+        return {}
+
+
+def _sections_in_model(spec: ScenarioSpec) -> bool:
+    """True when the fluid's added mass is built into the built-in model itself (its
+    ``fluid_density`` parameter: the eel's elliptic sections)."""
+    fluid, m = spec.environment.fluid, spec.model
+    return (fluid is not None and fluid.added_mass and m.name is not None
+            and "fluid_density" in _builtin_parameters(m.name))
+
+
 def build_model(spec: ScenarioSpec):
     """The model of ``spec.model`` under ``environment.gravity``, immersed when
-    ``environment.fluid_density`` > 0."""
+    ``environment.fluid_density`` > 0 or ``environment.fluid.added_mass`` (a built-in model with a
+    ``fluid_density`` parameter built with ``environment.fluid.density``; any other through
+    ``ld.fluid.immerse``)."""
     m, env = spec.model, spec.environment
     gravity = tuple(env.gravity)
+    params = dict(m.parameters)
+    if _sections_in_model(spec):
+        if "fluid_density" in params:
+            raise ScenarioError(f"model.parameters.fluid_density: the fluid is environment.fluid (density "
+                                f"{env.fluid.density} kg/m³); found fluid_density = {params['fluid_density']} "
+                                f"here too: give it once")
+        params["fluid_density"] = env.fluid.density
     try:
         if m.urdf is not None:
             model = ld.load_urdf(m.urdf, base=m.base or "free", gravity=gravity)
@@ -33,7 +60,7 @@ def build_model(spec: ScenarioSpec):
             if m.name not in names:
                 raise ScenarioError(f"model.name: unknown built-in model {m.name!r} (one of {names}; or give "
                                     f"model.urdf)")
-            model = ld.load(m.name, gravity=gravity, **m.parameters)
+            model = ld.load(m.name, gravity=gravity, **params)
             if m.base is not None and m.base != model.base:
                 raise ScenarioError(f"model.base: the built-in model {m.name!r} has a {model.base} base, which "
                                     f"it cannot change (model.base applies to URDF files)")
@@ -44,11 +71,14 @@ def build_model(spec: ScenarioSpec):
         raise ScenarioError(f"{key}: {err}") from None
     except OSError as err:
         raise ScenarioError(f"model.urdf: cannot read {m.urdf}: {err.strerror or err}") from None
-    if env.fluid_density > 0.0:
+    density, key = env.fluid_density, "environment.fluid_density"
+    if env.fluid is not None and env.fluid.added_mass and not _sections_in_model(spec):
+        density, key = env.fluid.density, "environment.fluid.added_mass"
+    if density > 0.0:
         try:
-            model = ld.fluid.immerse(model, env.fluid_density)
+            model = ld.fluid.immerse(model, density)
         except ValueError as err:
-            raise ScenarioError(f"environment.fluid_density: {err}") from None
+            raise ScenarioError(f"{key}: {err}") from None
     return model
 
 
@@ -146,7 +176,8 @@ def shift(gait, t0: float):
 
 
 def build_forces(spec: ScenarioSpec, model) -> list:
-    """The force models of ``spec.environment``: Ground, then the drag model."""
+    """The force models of ``spec.environment``: Ground, then the drag model, then the fluid's
+    (:func:`build_fluid_forces`)."""
     env, forces = spec.environment, []
     if env.ground is not None:
         g = env.ground
@@ -176,7 +207,56 @@ def build_forces(spec: ScenarioSpec, model) -> list:
             forces[-1].instruction(model)  # no slender geometry: say so now
         except ValueError as err:
             raise ScenarioError(f"environment.drag: {err}") from None
+    return forces + build_fluid_forces(spec, model)
+
+
+def build_fluid_forces(spec: ScenarioSpec, model) -> list:
+    """The force models of ``environment.fluid``: Lighthill's tail force, then the Morison drag."""
+    fluid, forces = spec.environment.fluid, []
+    if fluid is None:
+        return forces
+    if fluid.lighthill:
+        axes = fluid.tail_semi_axes
+        if axes is None and spec.model.name is not None:
+            p = _builtin_parameters(spec.model.name)
+            if "half_width" in p and "half_height" in p:
+                p = {**p, **spec.model.parameters}
+                axes = (float(p["half_width"]), float(p["half_height"]))
+        if fluid.tail_frame not in model.frame_names:
+            raise ScenarioError(f"environment.fluid.tail_frame: model {model.name!r} has no frame "
+                                f"{fluid.tail_frame!r} (its frames: {list(model.frame_names)}); name its tail tip "
+                                f"or set environment.fluid.lighthill = false")
+        try:
+            forces.append(ld.forces.LighthillTail(fluid.density, semi_axes=axes, frame=fluid.tail_frame))
+            forces[-1].instruction(model)
+        except ValueError as err:
+            raise ScenarioError(f"environment.fluid.lighthill: {err}") from None
+    if fluid.drag_normal > 0.0 or fluid.drag_tangential > 0.0:
+        forces.append(ld.forces.QuadraticDrag(fluid.density, fluid.drag_normal, fluid.drag_tangential,
+                                              fluid.drag_order))
+        try:
+            forces[-1].instruction(model)
+        except ValueError as err:
+            raise ScenarioError(f"environment.fluid.drag_normal: {err}") from None
     return forces
+
+
+def build_springs(spec: ScenarioSpec, model, names) -> dict:
+    """simulate's ``stiffness``, ``damping``, ``rest`` of ``spec.joints`` (scalars or {joint: value});
+    a table naming an unknown or a gait-driven joint is an error."""
+    out = {}
+    for key in ("stiffness", "damping", "rest"):
+        value = getattr(spec.joints, key)
+        if isinstance(value, dict):
+            _unknown_joints(model, list(value), f"joints.{key}")
+            driven = [n for n in value if n in names]
+            if driven:
+                raise ScenarioError(f"joints.{key}.{driven[0]}: the gait drives this joint; springs and dampers "
+                                    f"act on the passive joints only (passive: "
+                                    f"{[n for n in model.joint_names if n not in names]})")
+            value = dict(value)
+        out[key] = value
+    return out
 
 
 def quaternion_rpy(roll, pitch, yaw) -> np.ndarray:

@@ -23,7 +23,7 @@ import numpy as np
 
 import locodyn as ld
 from locodyn.algorithms.kinematics import forward_kinematics
-from locodyn.scenarios.build import build_forces, build_gait, build_model, initial_state
+from locodyn.scenarios.build import build_forces, build_gait, build_model, build_springs, initial_state
 from locodyn.scenarios.schema import ScenarioSpec
 from locodyn.sim.trajectory import Contacts, Trajectory
 
@@ -128,7 +128,7 @@ def simulate_scenario(spec: ScenarioSpec, model=None, progress=None, segment_ste
     integ = spec.integrator
     plan = Plan.of(spec, segment_steps)
     kw = dict(dt=plan.dt, forces=forces, integrator=integ.method, rtol=integ.rtol, atol=integ.atol,
-              imposed=names or None)
+              imposed=names or None, **build_springs(spec, model, names))
     parts, work_j, work_e, stats, steps = [], 0.0, 0.0, {}, 0
     k0, size = 0, plan.segment
     while k0 < plan.steps:

@@ -160,6 +160,35 @@ Drag = Annotated[Union[ViscousDragSpec, QuadraticDragSpec, RftSpec], Field(discr
 DRAG_KINDS = {"viscous": ViscousDragSpec, "quadratic": QuadraticDragSpec, "rft": RftSpec}
 
 
+class FluidSpec(_Strict):
+    density: float = Field(1000.0, gt=0.0, description="ρ (kg/m³) of the fluid at rest around the robot (1000: "
+                           "fresh water). Default 1000")
+    added_mass: bool = Field(True, description="every body carries the fluid's added mass: a built-in model with "
+                             "a `fluid_density` parameter (the eel) is built with it, its own strip-theory sections "
+                             "(`ld.fluid.immerse_sections`); any other model gets the added mass of its collision "
+                             "geometry (`ld.fluid.immerse`). Default true")
+    drag_normal: float = Field(1.0, ge=0.0, description="C_n, the cross-flow coefficient of the Morison drag on the "
+                               "collision cylinders and capsules (`ld.forces.QuadraticDrag`); with drag_tangential "
+                               "= 0 too, no drag. Default 1.0")
+    drag_tangential: float = Field(0.01, ge=0.0, description="C_t, the skin-friction coefficient of that drag. "
+                                   "Default 0.01")
+    drag_order: int = Field(4, ge=1, le=16, description="Gauss–Legendre nodes per segment of that drag. Default 4")
+    lighthill: bool = Field(True, description="Lighthill's reactive force of the fluid slice leaving the tail "
+                            "(`ld.forces.LighthillTail`, docs/lighthill.md), at the frame `tail_frame`. Default true")
+    tail_frame: str = Field("tail", min_length=1, description="the model's frame at the tail tip, x forward "
+                            "(towards the head), y and z the section's axes. Default \"tail\"")
+    tail_semi_axes: list[float] | None = Field(
+        None, min_length=2, max_length=2, description="(a1, a2) (m), the caudal section's semi-axes along the tail "
+        "frame's y and z; default: a built-in model's (half_width, half_height) parameters where it has them "
+        "(the eel), else a circle of the tail body's collision cylinder radius")
+
+    @model_validator(mode="after")
+    def _axes(self):
+        if self.tail_semi_axes is not None and min(self.tail_semi_axes) <= 0.0:
+            raise ValueError(f"tail_semi_axes: expected 2 lengths > 0 (m), found {self.tail_semi_axes}")
+        return self
+
+
 class EnvironmentSpec(_Strict):
     gravity: Vector3 = Field([0.0, 0.0, -9.81], description="gravity (m/s²) in the world frame. "
                              "Default [0, 0, -9.81]")
@@ -169,6 +198,18 @@ class EnvironmentSpec(_Strict):
     fluid_density: float = Field(0.0, ge=0.0, description="ρ (kg/m³) of an ideal fluid at rest around the "
                                  "bodies: > 0 gives every body the added mass of its collision geometry "
                                  "(`ld.fluid.immerse`). Default 0 (void or air: no added mass)")
+    fluid: FluidSpec | None = Field(None, description="a swimmer's fluid: added mass, Morison drag and Lighthill's "
+                                    "tail force in one table; default: none")
+
+    @model_validator(mode="after")
+    def _one_fluid(self):
+        if self.fluid is not None and self.fluid_density > 0.0:
+            raise ValueError(f"give the fluid once: environment.fluid.density = {self.fluid.density} or "
+                             f"environment.fluid_density = {self.fluid_density}, not both")
+        if self.fluid is not None and self.drag is not None and self.drag.kind == "quadratic":
+            raise ValueError("environment.drag: the quadratic drag of the fluid is environment.fluid's "
+                             "drag_normal and drag_tangential; found a second one in environment.drag")
+        return self
 
 
 # --- state, integration, outputs ----------------------------------------------------------------
@@ -187,6 +228,29 @@ class InitialSpec(_Strict):
         "zero_momentum", description="base twist η in the base frame ([V, Ω], 6 numbers for a free base, 3 for "
         "a planar one), or \"zero_momentum\": η = −𝒜(r) ṙ, the body at rest as a whole (zero linear and angular "
         "momentum; zero twist for a fixed base or a model without joints). Default \"zero_momentum\"")
+
+
+#: a scalar for every passive joint, or a table {joint name: value}
+PerJointName = Union[float, dict[str, float]]
+
+
+class JointsSpec(_Strict):
+    stiffness: PerJointName = Field(0.0, description="k ≥ 0 of the passive joints' springs τ = −k (r − r₀) − c ṙ: "
+                                    "N m/rad (N/m), one for all or a table {joint = k}. Default 0")
+    damping: PerJointName = Field(0.0, description="c ≥ 0 of their dampers: N m s/rad (N s/m), one for all or a "
+                                  "table {joint = c}. Default 0")
+    rest: PerJointName = Field(0.0, description="r₀ (rad or m), the springs' rest positions, one for all or a table "
+                               "{joint = r₀}. Default 0")
+
+    @model_validator(mode="after")
+    def _nonnegative(self):
+        for key in ("stiffness", "damping"):
+            value = getattr(self, key)
+            for name, x in (value.items() if isinstance(value, dict) else [(None, value)]):
+                if x < 0.0:
+                    where = key if name is None else f"{key}.{name}"
+                    raise ValueError(f"{where}: expected a number >= 0, found {x}")
+        return self
 
 
 class IntegratorSpec(_Strict):
@@ -229,6 +293,8 @@ class ScenarioSpec(_Strict):
     gait: Gait | None = Field(None, description="the imposed shape motion, by `kind`; default none (every joint "
                               "passive)")
     environment: EnvironmentSpec = Field(default_factory=EnvironmentSpec, description="gravity, ground, drag, fluid")
+    joints: JointsSpec = Field(default_factory=JointsSpec, description="springs and dampers on the passive joints "
+                               "(those the gait does not drive)")
     initial: InitialSpec = Field(default_factory=InitialSpec, description="the initial state")
     integrator: IntegratorSpec = Field(default_factory=IntegratorSpec, description="the integrator")
     outputs: OutputsSpec = Field(default_factory=OutputsSpec, description="what is written")
