@@ -18,6 +18,7 @@ import pytest
 import locodyn as ld
 from locodyn.cli import main
 from locodyn.scenarios import Scenario, ScenarioError, builtin_names
+from locodyn.scenarios.build import build_forces, build_gait
 from locodyn.scenarios.runner import simulate_scenario
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -25,6 +26,14 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 CHUNK_TOL = 1e-12
 #: energy-balance residual relative to the work done, rk4 at the scenarios' steps
 ENERGY_TOL = 1e-6
+#: |h_G| (N s, N m s) of the free-floating satellite, which starts at zero momentum (rotor momentum ~5 N m s)
+MOMENTUM_TOL = 1e-9
+#: the simulated hub pose after each rotor cycle against the geometric phase (rk4 at dt = 5 ms)
+PHASE_TOL = 1e-8
+#: the eel scenario against examples/eel_swimming.py, one simulate call there, segments here
+EXAMPLE_TOL = 1e-9
+#: the damped torsional oscillator of a spring-loaded rotor against its closed form (rk4 at 2 ms)
+SPRING_TOL = 1e-8
 #: the MP4's duration (s) against frames / fps: the container's rounding, well under one frame
 MP4_DURATION_TOL = 0.02
 
@@ -66,7 +75,8 @@ def _error(capsys, argv, *fragments, code=2):
 
 
 def test_list_prints_a_line_per_builtin(capsys):
-    assert {"snake_ground", "falling_cat", "snake3d", "snake_rolling"} <= set(builtin_names())
+    assert {"snake_ground", "falling_cat", "snake3d", "snake_rolling", "eel_swimming", "satellite"} <= \
+        set(builtin_names())
     assert main(["list"]) == 0
     lines = capsys.readouterr().out.splitlines()
     assert [line.split()[0] for line in lines] == builtin_names()
@@ -139,6 +149,109 @@ def test_snake3d_in_void_keeps_its_centre_of_mass():
     assert s["energy_residual_relative"] < ENERGY_TOL and s["cost_of_transport"] is None
 
 
+def _example(name):
+    sys.path.insert(0, os.path.join(HERE, "..", "examples"))
+    try:
+        return __import__(name)
+    finally:
+        sys.path.pop(0)
+
+
+def test_eel_swims_head_first_as_the_example_does():
+    cycles = 3  # the 1 s ramp, then 2 cycles
+    expected = _example("eel_swimming").main(cycles=cycles, verbose=False)
+    result = Scenario.builtin("eel_swimming", [f"duration={float(cycles)}"]).run()
+    s, tr = result.summary, result.trajectory
+    # the head's (base origin's) speed over each cycle, as the example measures it
+    starts = tr.q[[int(np.argmin(np.abs(tr.t - k))) for k in range(cycles + 1)], :2]
+    speeds = np.linalg.norm(np.diff(starts, axis=0), axis=1)
+    np.testing.assert_allclose(speeds, expected["speeds"], rtol=EXAMPLE_TOL, atol=0)
+    # forward, head first: the head (+x of the base at t = 0) leads, the heading barely turns
+    d = np.asarray(s["net_displacement_m"])
+    assert d[0] > 0.3 and abs(d[1]) < 0.1 * d[0] and abs(s["heading_change_rad"]) < 0.1
+    assert speeds[-1] > speeds[0] > 0  # speeding up after the ramp
+    # the fluid's three parts are there: added mass (the model's sections), drag and the tail force
+    assert [type(f).__name__ for f in build_forces(result.scenario.spec, result.model)] == \
+        ["LighthillTail", "QuadraticDrag"]
+    assert result.model.total_mass > 0 and np.any(result.model.added_inertias)
+    # the energy balance closes; the water took energy (drag, the wake)
+    assert s["energy_residual_relative"] < ENERGY_TOL and s["dissipated_energy_J"] > 0
+    assert expected["energy_residual"] < ENERGY_TOL * expected["external_work"] + 1e-12
+
+
+def test_eel_without_lighthill_or_drag_swims_otherwise():
+    base = ["duration=2.0", "outputs.interval=0.1"]
+    full = Scenario.builtin("eel_swimming", base).run().summary["net_displacement_m"][0]
+    no_tail = Scenario.builtin("eel_swimming", base + ["environment.fluid.lighthill=false"]).run().summary
+    assert no_tail["net_displacement_m"][0] != pytest.approx(full, rel=1e-3)
+    assert no_tail["energy_residual_relative"] < ENERGY_TOL
+
+
+def test_satellite_reorients_at_zero_momentum():
+    scenario = Scenario.builtin("satellite")
+    result = scenario.run()
+    s, tr, sat = result.summary, result.trajectory, result.model
+    h = ld.centroidal_momentum(sat, tr.q, tr.v)
+    assert np.abs(h).max() < MOMENTUM_TOL
+    # while its attitude changes: after each cycle of the rotor loop, the geometric phase's pose
+    gait, _, period = build_gait(scenario.spec, sat)
+    phase = ld.geometric_phase(sat, gait, period=period)
+    cycles = int(round(s["duration_s"] / period))
+    assert cycles == 4
+    for k in range(1, cycles + 1):
+        i = int(np.argmin(np.abs(tr.t - k * period)))
+        H = ld.frame_pose(sat, tr.q[i], "hub")
+        np.testing.assert_allclose(H, np.linalg.matrix_power(phase.displacement, k), rtol=0, atol=PHASE_TOL)
+    assert s["rotation_angle_rad"] > 0.3  # about 20 degrees
+    assert np.linalg.norm(s["net_displacement_m"]) < 1e-9 and s["energy_residual_relative"] < ENERGY_TOL
+
+
+SPRING = """
+duration = 1.0
+[model]
+name = "satellite"
+[gait]
+kind = "constant"                    # rotor_x, rotor_y held at 0: rotor_z the one passive joint
+joints = ["rotor_x", "rotor_y"]
+[environment]
+gravity = [0.0, 0.0, 0.0]
+[joints]
+stiffness = { rotor_z = 2.0 }
+damping = { rotor_z = 0.05 }
+rest = 0.1
+[initial]
+joints = { rotor_z = 0.6 }
+[integrator]
+dt = 0.002
+[outputs]
+interval = 0.01
+plots = false
+animation = false
+viewer = false
+"""
+
+
+def test_joint_spring_and_damper_ring_as_a_damped_oscillator(tmp_path):
+    # axisymmetric rotors: a constant connection, so rotor_z is an exact linear oscillator
+    # I r'' = -k (r - r0) - c r' with I = w^T M w, w the zero-momentum velocity per unit r'
+    result = Scenario.from_toml(_write(tmp_path, SPRING)).run()
+    sat, tr = result.model, result.trajectory
+    j = 6 + list(sat.joint_names).index("rotor_z")
+    w = np.zeros(sat.nv)
+    w[j] = 1.0
+    w[:6] = -ld.mechanical_connection(sat, np.zeros(3))[:, 2]
+    inertia = float(w @ ld.crba(sat, sat.neutral()) @ w)
+    k, c, rest, r0 = 2.0, 0.05, 0.1, 0.6
+    omega, zeta = np.sqrt(k / inertia), c / (2.0 * np.sqrt(k * inertia))
+    wd = omega * np.sqrt(1.0 - zeta ** 2)
+    t = tr.t
+    expected = rest + (r0 - rest) * np.exp(-zeta * omega * t) * (np.cos(wd * t) + zeta / np.sqrt(1 - zeta ** 2) *
+                                                                  np.sin(wd * t))
+    np.testing.assert_allclose(tr.q[:, 7 + j - 6], expected, rtol=0, atol=SPRING_TOL)
+    assert np.abs(ld.centroidal_momentum(sat, tr.q, tr.v)).max() < MOMENTUM_TOL
+    assert result.summary["dissipated_energy_J"] >= 0.0
+
+
 # --- segments -------------------------------------------------------------------------------
 
 
@@ -172,7 +285,8 @@ def test_adaptive_segments_agree_to_the_tolerance():
 # --- round trip ------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("name", ["snake_ground", "falling_cat", "snake3d", "snake_rolling"])
+@pytest.mark.parametrize("name", ["snake_ground", "falling_cat", "snake3d", "snake_rolling", "eel_swimming",
+                                  "satellite"])
 def test_print_config_round_trip(capsys, tmp_path, name):
     assert main(["run", name, "--print-config", "--set", "gait.amplitude=0.5", "--duration", "1.5"]) == 0
     text = capsys.readouterr().out
@@ -237,6 +351,22 @@ ERRORS = [
                                     'kind = "csv"\nfile = "none.csv"'), ["gait.file", "none.csv"]),
     ("toml_syntax", MINIMAL.replace("frequency = 1.0", "frequency = = 1.0"), ["line 9", "invalid TOML"]),
     ("rtol_for_rk4", MINIMAL + "[integrator]\nrtol = 1e-6\n", ["integrator", "adaptive"]),
+    ("unknown_fluid_key", MINIMAL + "[environment.fluid]\ndensty = 1.0\n",
+     ["environment.fluid: unknown key 'densty'", "density", "lighthill"]),
+    ("fluid_density", MINIMAL + "[environment.fluid]\ndensity = -1.0\n",
+     ["environment.fluid.density", "greater than 0", "-1.0"]),
+    ("fluid_twice", MINIMAL.replace("gravity = [0.0, 0.0, 0.0]", "gravity = [0.0, 0.0, 0.0]\nfluid_density = 1000.0")
+     + "[environment.fluid]\n", ["environment:", "give the fluid once", "fluid.density = 1000.0"]),
+    ("fluid_tail_frame", MINIMAL + "[environment.fluid]\ntail_frame = \"fin\"\n",
+     ["environment.fluid.tail_frame", "no frame 'fin'", "lighthill = false"]),
+    ("fluid_semi_axes", MINIMAL + "[environment.fluid]\ntail_semi_axes = [0.01, 0.0]\n",
+     ["environment.fluid", "tail_semi_axes", "> 0", "[0.01, 0.0]"]),
+    ("joint_damping", MINIMAL + "[joints]\ndamping = -0.1\n", ["joints", "damping", ">= 0", "-0.1"]),
+    ("joint_spring_unknown", MINIMAL + "[joints]\nstiffness = { knee = 1.0 }\n",
+     ["joints.stiffness", "unknown joint 'knee'"]),
+    ("joint_spring_driven", MINIMAL + "[joints]\nstiffness = { joint_1 = 1.0 }\n",
+     ["joints.stiffness.joint_1", "the gait drives"]),
+    ("joint_spring_type", MINIMAL + "[joints]\nrest = \"up\"\n", ["joints.rest", "'up'"]),
 ]
 
 
@@ -410,6 +540,7 @@ def _schema_keys():
 
     tables = [(S.ScenarioSpec, ""), (S.ModelSpec, "model."), (S.EnvironmentSpec, "environment."),
               (S.GroundSpec, "environment.ground."), (S.Friction, "environment.ground.friction."),
+              (S.FluidSpec, "environment.fluid."), (S.JointsSpec, "joints."),
               (S.InitialSpec, "initial."), (S.IntegratorSpec, "integrator."), (S.OutputsSpec, "outputs.")]
     tables += [(cls, "gait.") for cls in S.GAIT_KINDS.values()]
     tables += [(cls, "environment.drag.") for cls in S.DRAG_KINDS.values()]
