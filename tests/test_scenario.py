@@ -34,6 +34,8 @@ PHASE_TOL = 1e-8
 EXAMPLE_TOL = 1e-9
 #: the damped torsional oscillator of a spring-loaded rotor against its closed form (rk4 at 2 ms)
 SPRING_TOL = 1e-8
+#: ∫ c ṙ² dt by the trapezoid rule on the 10 ms samples against the energy the damper took
+TRAPEZOID_RTOL = 1e-3
 #: the MP4's duration (s) against frames / fps: the container's rounding, well under one frame
 MP4_DURATION_TOL = 0.02
 
@@ -249,7 +251,13 @@ def test_joint_spring_and_damper_ring_as_a_damped_oscillator(tmp_path):
                                                                   np.sin(wd * t))
     np.testing.assert_allclose(tr.q[:, 7 + j - 6], expected, rtol=0, atol=SPRING_TOL)
     assert np.abs(ld.centroidal_momentum(sat, tr.q, tr.v)).max() < MOMENTUM_TOL
-    assert result.summary["dissipated_energy_J"] >= 0.0
+    # the spring-damper torque is joint work: kinetic + spring energy falls by the damper's ∫ c ṙ² dt
+    r, rdot = tr.q[:, 7 + j - 6], tr.v[:, j]
+    mechanical = tr.kinetic_energy + 0.5 * k * (r - rest) ** 2
+    assert np.all(np.diff(mechanical) <= 1e-12)
+    damper = np.trapezoid(c * rdot ** 2, tr.t)
+    assert mechanical[0] - mechanical[-1] == pytest.approx(damper, rel=TRAPEZOID_RTOL)
+    np.testing.assert_allclose(tr.joint_work, tr.kinetic_energy - tr.kinetic_energy[0], rtol=0, atol=1e-9)
 
 
 # --- segments -------------------------------------------------------------------------------
