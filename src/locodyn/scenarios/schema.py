@@ -2,9 +2,11 @@
 
 A scenario is a TOML file read by :func:`locodyn.scenarios.load_toml`; its tables map one to one
 onto the classes below (``[model]`` → :class:`ModelSpec`, ``[gait]`` → one of the gait classes
-chosen by its ``kind``, ``[environment]``, ``[initial]``, ``[integrator]``, ``[outputs]``). Every
-class forbids unknown keys. The field descriptions are the reference documentation of each key
-(docs/scenarios.md repeats them with examples). SI units throughout.
+chosen by its ``kind``, ``[environment]`` with ``[environment.ground]``, ``[environment.drag]``
+and ``[environment.fluid]``, ``[joints]`` (passive springs and dampers), ``[initial]``,
+``[integrator]``, ``[outputs]``). Every class forbids unknown keys. The field descriptions are
+the reference documentation of each key (docs/scenarios.md repeats them with examples). SI units
+throughout.
 """
 
 from __future__ import annotations
