@@ -175,3 +175,19 @@ def test_an_inconsistent_start_is_refused():
     with pytest.raises(ValueError, match="rolling wheel is not in simulate"):
         ld.simulate(model, four_bar_configuration(model, 0.4), np.zeros(3), duration=0.1, dt=0.01,
                     constraints=[wheel])
+
+
+def test_pivoted_multiplier_solve_against_numpy(rng):
+    """solve_multipliers on J Jᵀ with dependent rows: A λ = rhs holds and the force Jᵀ λ equals
+    that of NumPy's minimum-norm solution (the pseudo-inverse), although λ itself differs."""
+    from locodyn.constraints.stage import solve_multipliers
+
+    for m, rank in ((1, 1), (4, 4), (6, 3), (9, 5)):
+        J = rng.normal(size=(rank, 7))
+        J = np.vstack([J, rng.normal(size=(m - rank, rank)) @ J])[rng.permutation(m)]
+        A, rhs = J @ J.T, J @ rng.normal(size=7)
+        lam, L, order = np.zeros(m), np.zeros((m, m)), np.zeros(m, dtype=np.int64)
+        assert solve_multipliers(A, rhs, lam, L, order) == rank
+        scale = np.abs(rhs).max()
+        np.testing.assert_allclose(A @ lam, rhs, rtol=0, atol=1e-10 * scale)
+        np.testing.assert_allclose(J.T @ lam, J.T @ (np.linalg.pinv(A) @ rhs), rtol=0, atol=1e-10 * scale)

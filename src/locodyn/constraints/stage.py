@@ -23,6 +23,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from locodyn.algorithms._spatial import cholesky_solve_in_place
 from locodyn.constraints.program import (
     ANGULAR,
     C_D,
@@ -287,18 +288,11 @@ def solve_multipliers(A, rhs, lam, L, order):
                 L[r, c] -= L[r, j] * L[c, j]
                 L[c, r] = L[r, c]
         rank += 1
-    # forward then backward substitution on the rank × rank leading block: L Lᵀ y = P rhs
+    # L Lᵀ y = (P rhs)[:rank] on the rank × rank leading block, then λ[order[j]] = y_j (0 beyond the
+    # rank), staged on L's diagonal (no longer needed)
     for j in range(rank):
-        s = rhs[order[j]]
-        for c in range(j):
-            s -= L[j, c] * lam[c]
-        lam[j] = s / L[j, j]
-    for j in range(rank - 1, -1, -1):
-        s = lam[j]
-        for r in range(j + 1, rank):
-            s -= L[r, j] * lam[r]
-        lam[j] = s / L[j, j]
-    # back to the rows' order, λ[order[j]] = y_j, staged on L's diagonal (no longer needed)
+        lam[j] = rhs[order[j]]
+    cholesky_solve_in_place(L, rank, lam)
     for j in range(m):
         L[j, j] = lam[j] if j < rank else 0.0
     for j in range(m):
