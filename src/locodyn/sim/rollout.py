@@ -57,12 +57,14 @@ def _advance(sys, w, q_n, Y1, Y0):
 
 @njit(cache=True)
 def rollout_kernel(sys, A, b, c, e, order, adaptive, rtol, atol, h0, times, q0, v0, w,
-                   Q, V, BASE_ACC, TAU, WRENCHES, KE, PE, WORK, POWER, EXT_PE, CONTACTS, FSTATE, MULT, stats):
+                   Q, V, BASE_ACC, TAU, WRENCHES, KE, PE, WORK, POWER, EXT_PE, CONTACTS, FSTATE, MULT, stats,
+                   constraints):
     """Integrate from (q0, v0) at times[0] and write every output row k at times[k].
 
     A, b, c, e, order: the tableau (:func:`locodyn.sim.integrators.tableau`); ``adaptive``: use
     e for error control with rtol, atol, first trial step h0 (s). ``stats`` (4,) int64 receives
-    (accepted steps, rejected steps, stage evaluations, time index of a failure). Returns a status.
+    (accepted steps, rejected steps, stage evaluations, time index of a failure); ``constraints``
+    None, or the constraint rows (:func:`locodyn.sim.stage.stage`). Returns a status.
     """
     s = b.shape[0]
     nY = sys.nvb + sys.nj + v0.shape[0] + NZ + w.z.shape[0]
@@ -80,7 +82,7 @@ def rollout_kernel(sys, A, b, c, e, order, adaptive, rtol, atol, h0, times, q0, 
     for k in range(times.shape[0]):
         t = times[k]
         # the dynamics at the output state: recorded, and the first stage of the next step
-        stage(sys, t, q_n, Y0, w, K[0])
+        stage(sys, t, q_n, Y0, w, K[0], constraints)
         stats[2] += 1
         record(sys, k, w, Y0, Q, V, BASE_ACC, TAU, WRENCHES, KE, PE, WORK, POWER, EXT_PE, CONTACTS, FSTATE, MULT)
         restart(sys, w, Y0)
@@ -95,14 +97,14 @@ def rollout_kernel(sys, A, b, c, e, order, adaptive, rtol, atol, h0, times, q0, 
             clipped = (not adaptive) or h >= rem
             hh = rem if clipped else h
             if not fresh:
-                stage(sys, tc, q_n, Y0, w, K[0])
+                stage(sys, tc, q_n, Y0, w, K[0], constraints)
                 stats[2] += 1
                 restart(sys, w, Y0)
                 fresh = True
             # stages i = 1 … s−1 at t + c_i h, Y0 + h Σ_j a_ij K_j
             for i in range(1, s):
                 stage_point(Y0, K, A, i, hh, Ys)
-                stage(sys, tc + c[i] * hh, q_n, Ys, w, K[i])
+                stage(sys, tc + c[i] * hh, q_n, Ys, w, K[i], constraints)
             stats[2] += s - 1
             err = combine(Y0, K, b, e, hh, sys.integrated, rtol, atol, Y1)
             attempts += 1
@@ -127,7 +129,7 @@ def rollout_kernel(sys, A, b, c, e, order, adaptive, rtol, atol, h0, times, q0, 
 
 
 def rollout_python(sys, tab, adaptive, rtol, atol, h0, times, q0, v0, w, out, stats,
-                   gait=None, tau=None, forces=(), compiled_forces_on=False):
+                   gait=None, tau=None, forces=(), compiled_forces_on=False, constraints=None):
     """The slow path: :func:`rollout_kernel`'s own code run by Python, its stages calling the
     user's callables (:func:`locodyn.sim.stage.rebind`).
 
@@ -170,7 +172,7 @@ def rollout_python(sys, tab, adaptive, rtol, atol, h0, times, q0, v0, w, out, st
         parts["torque_stage"] = torque_py
     loop = rebind(rollout_kernel, "rollout_python_loop", stage=rebind(stage, "stage_python", **parts))
     A, b, c, e, order = tab
-    return loop(sys, A, b, c, e, order, adaptive, rtol, atol, h0, times, q0, v0, w, *out, stats)
+    return loop(sys, A, b, c, e, order, adaptive, rtol, atol, h0, times, q0, v0, w, *out, stats, constraints)
 
 
 def _checked(value, shape, label, t):

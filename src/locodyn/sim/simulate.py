@@ -137,15 +137,18 @@ def simulate(model, q0, v0, *, duration, dt, gait=None, imposed=None, tau=None, 
                   compiled.nstate, len(labels))
     h0 = times[1] - times[0]
     slow = tau_fn is not None or python_forces or (gait is not None and not gait.compiled)
+    # None: the rollout compiles without the constraint stage
+    rows = sys.con_ints if labels else None
     try:
         if slow:
             status = rollout_python(sys, tab, adaptive, rtol, atol, h0, times, q0, v0, w, out, stats, gait=gait,
-                                    tau=tau_fn, forces=python_forces, compiled_forces_on=sys.force_ops[0] > 0)
+                                    tau=tau_fn, forces=python_forces, compiled_forces_on=sys.force_ops[0] > 0,
+                                    constraints=rows)
         else:
             A, b, cc, e, order = tab
             _warmup.prepare_rollout(sys, w, model.kernel_added is not None, _first_pieces(sys, w, q0, v0, times, out))
             status = rollout_kernel(sys, A, b, cc, e, order, adaptive, rtol, atol, h0, times, q0, v0, w, *out,
-                                    stats)
+                                    stats, rows)
     except (ZeroDivisionError, SystemError) as err:
         # the articulated pass met a joint without inertia: name it (at q0; a Python callable's
         # own error, with no singular joint at q0, goes on as it was)

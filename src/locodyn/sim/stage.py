@@ -312,15 +312,15 @@ def constraint_stage(sys, w, use_fext):
 
 @njit(cache=True, inline="always")
 def dynamics(sys, Y, w, use_fext, dY):
-    """Steps 6–7: :func:`articulated_stage` (:func:`constraint_stage` for a model with
-    constraints, whose forces then count as external), then dY = (dexp⁻¹_{−Θ} η, ṙ, v̇, P, ż)
-    (the body twists in w.B_v_B and the force models' ż in w.dz when ``use_fext``). Writes
-    w.qdd, w.tau, w.wrenches, w.power."""
-    if sys.con_ints.shape[0] > 0:
-        constraint_stage(sys, w, use_fext)
-        use_fext = True
-    else:
-        articulated_stage(sys, w, use_fext)
+    """Steps 6–7 without constraints: :func:`articulated_stage`, then :func:`derivatives`."""
+    articulated_stage(sys, w, use_fext)
+    derivatives(sys, Y, w, use_fext, dY)
+
+
+@njit(cache=True, inline="always")
+def derivatives(sys, Y, w, use_fext, dY):
+    """Step 7: dY = (dexp⁻¹_{−Θ} η, ṙ, v̇, P, ż) from the solve's w.qdd, w.tau (the body twists
+    in w.B_v_B and the force models' ż in w.dz when ``use_fext``). Writes w.power."""
     dexp_inverse_apply(sys.base_type, Y[: sys.nvb], w.v, dY)
     for j in range(sys.nj):
         dY[sys.nvb + j] = w.v[sys.nvb + j]
@@ -371,8 +371,10 @@ def force_stage(sys, t, w):
 
 
 @njit(cache=True)
-def stage(sys, t, q_n, Y, w, dY):
-    """dY at stage time t (s) and state Y relative to q_n (steps 1–7). The slow path runs this
+def stage(sys, t, q_n, Y, w, dY, constraints):
+    """dY at stage time t (s) and state Y relative to q_n (steps 1–7). ``constraints``: None for
+    a system without constraints — Numba then compiles the stage without the constraint code (the
+    test is decided at compile time) — else its rows (``sys.con_ints``). The slow path runs this
     same code with its sub-stages rebound to Python functions (:func:`rebind`)."""
     assemble(sys, q_n, Y, w.q, w.v)
     off = Y.shape[0] - w.z.shape[0]
@@ -382,7 +384,12 @@ def stage(sys, t, q_n, Y, w, dY):
     torque_stage(sys, t, w)
     kinematics_stage(sys, w)
     use_fext = force_stage(sys, t, w)
-    dynamics(sys, Y, w, use_fext, dY)
+    if constraints is None:
+        dynamics(sys, Y, w, use_fext, dY)
+    else:
+        # the constraint forces count as external wrenches
+        constraint_stage(sys, w, use_fext)
+        derivatives(sys, Y, w, True, dY)
 
 
 def rebind(kernel, name, **functions):
