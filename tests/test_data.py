@@ -113,6 +113,7 @@ def test_locomotion_dynamics_on_data_satisfies_pinocchio_rnea(moving_twin, rng):
         q, v, a, fext = state(m, rng)
         res = ld.locomotion_dynamics(m, q, v, a[nvb:], fext, data=data)
         assert res.acceleration is data.qdd and res.wrenches is data.wrenches
+        np.testing.assert_array_equal(res.joint_acc, a[nvb:])  # the imposed joints keep their q̈
         tau_pin = twin.rnea(q, v, data.qdd, fext)
         close(tau_pin[:nvb], np.zeros(nvb), "base wrench of the locomotion solution", rtol=RTOL * max(1.0, np.abs(tau_pin).max()))
         close(res.tau, tau_pin[nvb:], "imposed joint torques")
