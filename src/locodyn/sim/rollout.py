@@ -58,13 +58,14 @@ def _advance(sys, w, q_n, Y1, Y0):
 @njit(cache=True)
 def rollout_kernel(sys, A, b, c, e, order, adaptive, rtol, atol, h0, times, q0, v0, w,
                    Q, V, BASE_ACC, TAU, WRENCHES, KE, PE, WORK, POWER, EXT_PE, CONTACTS, FSTATE, MULT, stats,
-                   constraints):
+                   forces, constraints):
     """Integrate from (q0, v0) at times[0] and write every output row k at times[k].
 
     A, b, c, e, order: the tableau (:func:`locodyn.sim.integrators.tableau`); ``adaptive``: use
     e for error control with rtol, atol, first trial step h0 (s). ``stats`` (4,) int64 receives
-    (accepted steps, rejected steps, stage evaluations, time index of a failure); ``constraints``
-    None, or the constraint rows (:func:`locodyn.sim.stage.stage`). Returns a status.
+    (accepted steps, rejected steps, stage evaluations, time index of a failure); ``forces`` and
+    ``constraints`` None (compiled without that code), or ``sys.force_ops`` and the constraint
+    rows (:func:`locodyn.sim.stage.stage`). Returns a status.
     """
     s = b.shape[0]
     nY = sys.nvb + sys.nj + v0.shape[0] + NZ + w.z.shape[0]
@@ -82,7 +83,7 @@ def rollout_kernel(sys, A, b, c, e, order, adaptive, rtol, atol, h0, times, q0, 
     for k in range(times.shape[0]):
         t = times[k]
         # the dynamics at the output state: recorded, and the first stage of the next step
-        stage(sys, t, q_n, Y0, w, K[0], constraints)
+        stage(sys, t, q_n, Y0, w, K[0], forces, constraints)
         stats[2] += 1
         record(sys, k, w, Y0, Q, V, BASE_ACC, TAU, WRENCHES, KE, PE, WORK, POWER, EXT_PE, CONTACTS, FSTATE, MULT)
         restart(sys, w, Y0)
@@ -97,14 +98,14 @@ def rollout_kernel(sys, A, b, c, e, order, adaptive, rtol, atol, h0, times, q0, 
             clipped = (not adaptive) or h >= rem
             hh = rem if clipped else h
             if not fresh:
-                stage(sys, tc, q_n, Y0, w, K[0], constraints)
+                stage(sys, tc, q_n, Y0, w, K[0], forces, constraints)
                 stats[2] += 1
                 restart(sys, w, Y0)
                 fresh = True
             # stages i = 1 … s−1 at t + c_i h, Y0 + h Σ_j a_ij K_j
             for i in range(1, s):
                 stage_point(Y0, K, A, i, hh, Ys)
-                stage(sys, tc + c[i] * hh, q_n, Ys, w, K[i], constraints)
+                stage(sys, tc + c[i] * hh, q_n, Ys, w, K[i], forces, constraints)
             stats[2] += s - 1
             err = combine(Y0, K, b, e, hh, sys.integrated, rtol, atol, Y1)
             attempts += 1
@@ -172,7 +173,9 @@ def rollout_python(sys, tab, adaptive, rtol, atol, h0, times, q0, v0, w, out, st
         parts["torque_stage"] = torque_py
     loop = rebind(rollout_kernel, "rollout_python_loop", stage=rebind(stage, "stage_python", **parts))
     A, b, c, e, order = tab
-    return loop(sys, A, b, c, e, order, adaptive, rtol, atol, h0, times, q0, v0, w, *out, stats, constraints)
+    # the force sub-stage runs on this path (it calls the Python force callables)
+    return loop(sys, A, b, c, e, order, adaptive, rtol, atol, h0, times, q0, v0, w, *out, stats, sys.force_ops,
+                constraints)
 
 
 def _checked(value, shape, label, t):

@@ -146,9 +146,11 @@ def simulate(model, q0, v0, *, duration, dt, gait=None, imposed=None, tau=None, 
                                     constraints=rows)
         else:
             A, b, cc, e, order = tab
-            _warmup.prepare_rollout(sys, w, model.kernel_added is not None, _first_pieces(sys, w, q0, v0, times, out))
+            program = sys.force_ops if compiled.models else None
+            _warmup.prepare_rollout(sys, w, model.kernel_added is not None,
+                                    _first_pieces(sys, w, q0, v0, times, out, program is not None))
             status = rollout_kernel(sys, A, b, cc, e, order, adaptive, rtol, atol, h0, times, q0, v0, w, *out,
-                                    stats, rows)
+                                    stats, program, rows)
     except (ZeroDivisionError, SystemError) as err:
         # the articulated pass met a joint without inertia: name it (at q0; a Python callable's
         # own error, with no singular joint at q0, goes on as it was)
@@ -197,10 +199,11 @@ def _contact_names(model, bound):
     return tuple(names)
 
 
-def _first_pieces(sys, w, q0, v0, times, out):
+def _first_pieces(sys, w, q0, v0, times, out, with_forces):
     """Calls that compile the rollout's pieces other than its articulated stage (the group step,
-    the gait and force stages, the record), for :func:`locodyn._warmup.prepare_rollout`; each
-    writes only into the Work and the first output row, which the rollout then overwrites."""
+    the gait stage, the force stage ``with_forces``, the record), for
+    :func:`locodyn._warmup.prepare_rollout`; each writes only into the Work and the first output
+    row, which the rollout then overwrites."""
     nY = sys.nvb + sys.nj + v0.shape[0] + NZ + w.z.shape[0]
     Y, dY = np.zeros(nY), np.zeros(nY)
 
@@ -220,7 +223,8 @@ def _first_pieces(sys, w, q0, v0, times, out):
     def first_record():
         record(sys, 0, w, Y, *out)
 
-    return group_step, gait_and_torques, forces, first_record
+    return (group_step, gait_and_torques, forces, first_record) if with_forces else (group_step, gait_and_torques,
+                                                                                      first_record)
 
 
 # --- argument checks ---------------------------------------------------------------------

@@ -371,11 +371,12 @@ def force_stage(sys, t, w):
 
 
 @njit(cache=True)
-def stage(sys, t, q_n, Y, w, dY, constraints):
-    """dY at stage time t (s) and state Y relative to q_n (steps 1–7). ``constraints``: None for
-    a system without constraints — Numba then compiles the stage without the constraint code (the
-    test is decided at compile time) — else its rows (``sys.con_ints``). The slow path runs this
-    same code with its sub-stages rebound to Python functions (:func:`rebind`)."""
+def stage(sys, t, q_n, Y, w, dY, forces, constraints):
+    """dY at stage time t (s) and state Y relative to q_n (steps 1–7). ``forces``: None for a
+    system without force models, ``constraints`` None for one without constraints — Numba then
+    compiles the stage without the force program's or the constraints' code (the tests are
+    decided at compile time) — else ``sys.force_ops`` and ``sys.con_ints``. The slow path runs
+    this same code with its sub-stages rebound to Python functions (:func:`rebind`)."""
     assemble(sys, q_n, Y, w.q, w.v)
     off = Y.shape[0] - w.z.shape[0]
     for k in range(w.z.shape[0]):
@@ -383,7 +384,7 @@ def stage(sys, t, q_n, Y, w, dY, constraints):
     gait_stage(sys, t, w)
     torque_stage(sys, t, w)
     kinematics_stage(sys, w)
-    use_fext = force_stage(sys, t, w)
+    use_fext = False if forces is None else force_stage(sys, t, w)
     if constraints is None:
         dynamics(sys, Y, w, use_fext, dY)
     else:
