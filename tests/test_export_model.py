@@ -98,46 +98,9 @@ def test_urdf_of_a_free_base_says_how_to_load_it(tmp_path):
 # --- MJCF: MuJoCo as the oracle -----------------------------------------------------------------
 
 
-def mujoco_state(model, mm, q, v):
-    """(qpos, qvel, perm, T, Ṫ v) of locodyn's (q, v) in MuJoCo's coordinates, the dofs found by
-    joint name: v_mj[perm] = T v. Free base: MuJoCo's linear velocity is the base origin's in the
-    world, R V (T = diag(R, I, I), Ṫ v = (R (Ω × V), 0)); planar: (ẋ, ẏ) = R(θ) (Vx, Vy)."""
-    qpos, qvel = np.zeros(mm.nq), np.zeros(mm.nv)
-    perm = np.zeros(model.nv, dtype=int)
-    T, Tdv = np.eye(model.nv), np.zeros(model.nv)
-    names = base_joint_names(model)
-    if model.base == "free":
-        j = mm.joint(names[0])
-        qpos[j.qposadr[0]:j.qposadr[0] + 7] = q[:7]
-        perm[:6] = j.dofadr[0] + np.arange(6)
-        R = so3.quat_to_matrix(np.ascontiguousarray(q[3:7]))
-        T[:3, :3], Tdv[:3] = R, R @ np.cross(v[3:6], v[:3])
-    elif model.base == "planar":
-        for k, n in enumerate(names):
-            j = mm.joint(n)
-            qpos[j.qposadr[0]], perm[k] = q[k], j.dofadr[0]
-        c, s = np.cos(q[2]), np.sin(q[2])
-        R = np.array([[c, -s], [s, c]])
-        T[:2, :2], Tdv[:2] = R, R @ np.array([-v[2] * v[1], v[2] * v[0]])
-    for k, n in enumerate(model.joint_names):
-        j = mm.joint(n)
-        qpos[j.qposadr[0]], perm[model.nv_base + k] = q[model.nq_base + k], j.dofadr[0]
-    qvel[perm] = T @ v
-    return qpos, qvel, perm, T, Tdv
-
-
-def mujoco_dynamics(model, mm, q, v):
-    """(M, bias) of MuJoCo in locodyn's coordinates: M = Tᵀ M_mj T, b = Tᵀ (b_mj + M_mj Ṫ v)."""
-    import mujoco
-
-    qpos, qvel, perm, T, Tdv = mujoco_state(model, mm, q, v)
-    d = mujoco.MjData(mm)
-    d.qpos[:], d.qvel[:] = qpos, qvel
-    mujoco.mj_forward(mm, d)
-    M = np.zeros((mm.nv, mm.nv))
-    mujoco.mj_fullM(mm, d, M)
-    M = M[np.ix_(perm, perm)]
-    return T.T @ M @ T, T.T @ (d.qfrc_bias[perm] + M @ Tdv)
+# the coordinate map (free base: MuJoCo's world-frame linear velocity R V; planar: R(θ) (Vx, Vy))
+# is locodyn.verify.mujoco_dynamics's, which `locodyn verify` prints: one copy of it
+from locodyn.verify import mujoco_dynamics  # noqa: E402
 
 
 def test_mjcf_in_mujoco_has_locodyns_mass_matrix_and_bias(random_trees, rng):
