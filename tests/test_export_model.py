@@ -13,7 +13,7 @@ import locodyn as ld
 from locodyn.cli import main
 from locodyn.lie import so3
 from locodyn.model.export_files import export_model
-from locodyn.model.write_mjcf import base_joint_names, mjcf_text
+from locodyn.model.write_mjcf import mjcf_text
 from locodyn.model.write_urdf import urdf_text
 from random_urdf import random_urdf
 from test_urdf_geometry import write_binary_stl
