@@ -77,12 +77,30 @@ def _error(capsys, argv, *fragments, code=2):
 
 
 def test_list_prints_a_line_per_builtin(capsys):
-    assert {"snake_ground", "falling_cat", "snake3d", "snake_rolling", "eel_swimming", "satellite"} <= \
-        set(builtin_names())
+    assert {"snake_ground", "falling_cat", "snake3d", "snake_rolling", "eel_swimming", "satellite",
+            "wheeled_snake"} <= set(builtin_names())
     assert main(["list"]) == 0
     lines = capsys.readouterr().out.splitlines()
     assert [line.split()[0] for line in lines] == builtin_names()
     assert all(len(line.split(None, 1)[1]) > 10 for line in lines)  # each with its description
+
+
+def test_wheeled_snake_follows_its_kinematic_connection():
+    """The wheeled_snake scenario (constraints from the model): its head moves as the forward
+    locomotion kinematics of its wheels says (to 1e-6), no wheel slips sideways (1e-10)."""
+    from locodyn.constraints import builtin_constraints, constraint_jacobian
+
+    result = Scenario.builtin("wheeled_snake", ["duration=2.0"]).run()
+    tr = result.trajectory
+    model = ld.load("wheeled_snake")
+    cs = builtin_constraints(model)
+    gait = ld.gaits.sinusoid([0.25, 0.25], [0.5, 0.5], [0.0, np.pi / 2], [0.35, -0.35])
+    kin = ld.forward_locomotion_kinematics(model, cs, gait, 2.0, steps=2000)
+    np.testing.assert_allclose(tr.q, kin.q[::10], rtol=0, atol=1e-6)
+    slip = max(np.max(np.abs(constraint_jacobian(model, cs, q)[0] @ v)) for q, v in zip(tr.q[::20], tr.v[::20]))
+    assert slip < 1e-10, slip
+    assert tr.multipliers.shape == (len(tr), 3)
+    assert result.summary["net_displacement_m"][0] > 0.05
 
 
 def test_snake_ground_crawls_forward():
@@ -294,7 +312,7 @@ def test_adaptive_segments_agree_to_the_tolerance():
 
 
 @pytest.mark.parametrize("name", ["snake_ground", "falling_cat", "snake3d", "snake_rolling", "eel_swimming",
-                                  "satellite"])
+                                  "satellite", "wheeled_snake"])
 def test_print_config_round_trip(capsys, tmp_path, name):
     assert main(["run", name, "--print-config", "--set", "gait.amplitude=0.5", "--duration", "1.5"]) == 0
     text = capsys.readouterr().out
@@ -375,6 +393,9 @@ ERRORS = [
     ("joint_spring_driven", MINIMAL + "[joints]\nstiffness = { joint_1 = 1.0 }\n",
      ["joints.stiffness.joint_1", "the gait drives"]),
     ("joint_spring_type", MINIMAL + "[joints]\nrest = \"up\"\n", ["joints.rest", "'up'"]),
+    ("constraints_none", MINIMAL + "[constraints]\n", ["constraints.model", "no built-in constraints", "wheeled_snake"]),
+    ("constraints_alpha", MINIMAL + "[constraints]\nstabilization = -1.0\n",
+     ["constraints.stabilization", "greater than or equal to 0"]),
 ]
 
 
@@ -548,7 +569,7 @@ def _schema_keys():
 
     tables = [(S.ScenarioSpec, ""), (S.ModelSpec, "model."), (S.EnvironmentSpec, "environment."),
               (S.GroundSpec, "environment.ground."), (S.Friction, "environment.ground.friction."),
-              (S.FluidSpec, "environment.fluid."), (S.JointsSpec, "joints."),
+              (S.FluidSpec, "environment.fluid."), (S.JointsSpec, "joints."), (S.ConstraintsSpec, "constraints."),
               (S.InitialSpec, "initial."), (S.IntegratorSpec, "integrator."), (S.OutputsSpec, "outputs.")]
     tables += [(cls, "gait.") for cls in S.GAIT_KINDS.values()]
     tables += [(cls, "environment.drag.") for cls in S.DRAG_KINDS.values()]

@@ -268,6 +268,18 @@ def quaternion_rpy(roll, pitch, yaw) -> np.ndarray:
                      cr * sp * cy + sr * cp * sy, cr * cp * sy - sr * sp * cy])
 
 
+def build_constraints(spec: ScenarioSpec, model) -> list | None:
+    """The ideal constraints of ``spec.constraints`` (the built-in model's), or None."""
+    c = spec.constraints
+    if c is None or not c.model:
+        return None
+    constraints = ld.constraints.builtin_constraints(model)
+    if not constraints:
+        raise ScenarioError(f"constraints.model: model {model.name!r} has no built-in constraints (those with some: "
+                            f"wheeled_snake, snakeboard, chaplygin_sleigh, four_bar); remove [constraints]")
+    return constraints
+
+
 def initial_state(spec: ScenarioSpec, model, gait, names):
     """(q0, v0) of ``spec.initial``, the driven joints at the gait's r(0), ṙ(0)."""
     ini, base = spec.initial, model.base
@@ -304,7 +316,12 @@ def initial_state(spec: ScenarioSpec, model, gait, names):
             j = list(model.joint_names).index(name)
             q0[nqb + j], v0[nvb + j] = r[k], rd[k]
     bv = ini.base_velocity
-    if bv == "zero_momentum":
+    constraints = build_constraints(spec, model)
+    if bv == "zero_momentum" and constraints is not None and base != "fixed":
+        # the base twist the constraints allow: A η = −B ṙ in the least-squares sense
+        J, _ = ld.constraint_jacobian(model, constraints, q0)
+        v0[:nvb] = -np.linalg.lstsq(J[:, :nvb], J[:, nvb:] @ v0[nvb:], rcond=None)[0]
+    elif bv == "zero_momentum":
         # (at rest, e.g. a ramped gait: η = 0 without the connection's kernels to compile)
         if base != "fixed" and model.nv > nvb and np.any(v0[nvb:] != 0.0):
             v0[:nvb] = -ld.mechanical_connection(model, q0[nqb:]) @ v0[nvb:]

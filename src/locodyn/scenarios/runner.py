@@ -23,7 +23,14 @@ import numpy as np
 
 import locodyn as ld
 from locodyn.algorithms.kinematics import forward_kinematics
-from locodyn.scenarios.build import build_forces, build_gait, build_model, build_springs, initial_state
+from locodyn.scenarios.build import (
+    build_constraints,
+    build_forces,
+    build_gait,
+    build_model,
+    build_springs,
+    initial_state,
+)
 from locodyn.scenarios.schema import ScenarioSpec
 from locodyn.sim.trajectory import Contacts, Trajectory
 
@@ -129,6 +136,9 @@ def simulate_scenario(spec: ScenarioSpec, model=None, progress=None, segment_ste
     plan = Plan.of(spec, segment_steps)
     kw = dict(dt=plan.dt, forces=forces, integrator=integ.method, rtol=integ.rtol, atol=integ.atol,
               imposed=names or None, **build_springs(spec, model, names))
+    constraints = build_constraints(spec, model)
+    if constraints is not None:
+        kw.update(constraints=constraints, stabilization=spec.constraints.stabilization)
     parts, work_j, work_e, stats, steps = [], 0.0, 0.0, {}, 0
     k0, size = 0, plan.segment
     while k0 < plan.steps:
@@ -182,7 +192,10 @@ def stitch(parts, stats) -> Trajectory:
         joint_work=np.concatenate([wj + tr.joint_work[keep] for _, tr, keep, wj, _ in parts]),
         external_work=np.concatenate([we + tr.external_work[keep] for _, tr, keep, _, we in parts]),
         joint_power=cat(lambda tr: tr.joint_power), external_power=cat(lambda tr: tr.external_power),
-        external_potential=cat(lambda tr: tr.external_potential), contacts=contacts)
+        external_potential=cat(lambda tr: tr.external_potential), contacts=contacts,
+        multipliers=None if first.multipliers is None else cat(lambda tr: tr.multipliers),
+        constraint_rows=first.constraint_rows,
+        force_state=None if first.force_state is None else cat(lambda tr: tr.force_state))
 
 
 # --- summary --------------------------------------------------------------------------------

@@ -229,7 +229,8 @@ class InitialSpec(_Strict):
     base_velocity: Union[list[float], Literal["zero_momentum"]] = Field(
         "zero_momentum", description="base twist η in the base frame ([V, Ω], 6 numbers for a free base, 3 for "
         "a planar one), or \"zero_momentum\": η = −𝒜(r) ṙ, the body at rest as a whole (zero linear and angular "
-        "momentum; zero twist for a fixed base or a model without joints). Default \"zero_momentum\"")
+        "momentum; zero twist for a fixed base or a model without joints) — with [constraints], the base twist they "
+        "allow instead, the least-squares solution of A η = −B ṙ. Default \"zero_momentum\"")
 
 
 #: a scalar for every passive joint, or a table {joint name: value}
@@ -253,6 +254,14 @@ class JointsSpec(_Strict):
                     where = key if name is None else f"{key}.{name}"
                     raise ValueError(f"{where}: expected a number >= 0, found {x}")
         return self
+
+
+class ConstraintsSpec(_Strict):
+    model: bool = Field(True, description="enforce the built-in model's ideal constraints "
+                        "(`locodyn.constraints.builtin_constraints`: the wheels of `wheeled_snake` and "
+                        "`snakeboard`, the blade of `chaplygin_sleigh`, the loop of `four_bar`). Default true")
+    stabilization: float = Field(0.0, ge=0.0, description="Baumgarte's rate α (1/s) for the drift of the holonomic "
+                                 "rows (simulate's `stabilization`). Default 0: none")
 
 
 class IntegratorSpec(_Strict):
@@ -297,6 +306,8 @@ class ScenarioSpec(_Strict):
     environment: EnvironmentSpec = Field(default_factory=EnvironmentSpec, description="gravity, ground, drag, fluid")
     joints: JointsSpec = Field(default_factory=JointsSpec, description="springs and dampers on the passive joints "
                                "(those the gait does not drive)")
+    constraints: ConstraintsSpec | None = Field(None, description="ideal kinematic constraints (wheels, blades, "
+                                                "loops) by their multipliers; default none")
     initial: InitialSpec = Field(default_factory=InitialSpec, description="the initial state")
     integrator: IntegratorSpec = Field(default_factory=IntegratorSpec, description="the integrator")
     outputs: OutputsSpec = Field(default_factory=OutputsSpec, description="what is written")
