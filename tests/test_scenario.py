@@ -78,7 +78,7 @@ def _error(capsys, argv, *fragments, code=2):
 
 def test_list_prints_a_line_per_builtin(capsys):
     assert {"snake_ground", "falling_cat", "snake3d", "snake_rolling", "eel_swimming", "satellite",
-            "wheeled_snake"} <= set(builtin_names())
+            "wheeled_snake", "snakeboard", "four_bar", "chaplygin_sleigh"} <= set(builtin_names())
     assert main(["list"]) == 0
     lines = capsys.readouterr().out.splitlines()
     assert [line.split()[0] for line in lines] == builtin_names()
@@ -101,6 +101,56 @@ def test_wheeled_snake_follows_its_kinematic_connection():
     assert slip < 1e-10, slip
     assert tr.multipliers.shape == (len(tr), 3)
     assert result.summary["net_displacement_m"][0] > 0.05
+
+
+def test_four_bar_scenario_keeps_its_loop():
+    """The four_bar scenario: the crank turns about three times under its torque, the loop stays
+    closed (drift below 1e-8 m; measured 5.2e-9 over 3 s at dt = 1e-3), the energy balance closes."""
+    from locodyn.constraints import builtin_constraints, constraint_residual
+
+    tr = Scenario.builtin("four_bar").run().trajectory
+    model = ld.load("four_bar")
+    cs = builtin_constraints(model)
+    assert tr.q[-1, 0] - tr.q[0, 0] > 2 * np.pi
+    drift = max(np.max(np.abs(constraint_residual(model, cs, q).phi)) for q in tr.q)
+    assert drift < 1e-8, drift
+    assert np.max(np.abs(tr.energy_residual())) < 1e-8
+
+
+def test_chaplygin_sleigh_scenario_trades_spin_for_speed():
+    """Energy conserved (1e-8 relative), no lateral velocity at the blade (1e-10), the spin
+    decays while the forward speed grows (the sleigh's closed-form behaviour)."""
+    tr = Scenario.builtin("chaplygin_sleigh").run().trajectory
+    E = tr.kinetic_energy
+    assert np.max(np.abs(E - E[0])) < 1e-8 * E[0]
+    assert np.max(np.abs(tr.v[:, 1])) < 1e-10
+    assert tr.v[-1, 2] < 0.5 * tr.v[0, 2] and tr.v[-1, 0] > tr.v[0, 0]
+
+
+def test_snakeboard_scenario_rolls_without_lateral_slip():
+    from locodyn.constraints import builtin_constraints, constraint_jacobian
+
+    result = Scenario.builtin("snakeboard", ["duration=2.0"]).run()
+    tr = result.trajectory
+    model = ld.load("snakeboard")
+    cs = builtin_constraints(model)
+    slip = max(np.max(np.abs(constraint_jacobian(model, cs, q)[0] @ v)) for q, v in zip(tr.q[::20], tr.v[::20]))
+    assert slip < 1e-10, slip
+    assert result.summary["net_displacement_m"][0] > 0.02
+
+
+def test_lugre_ground_scenario(tmp_path):
+    """LuGre friction from a scenario file: one segment (its bristle state carried through the
+    whole run), the bristles recorded, the energy balance closed."""
+    text = MINIMAL.replace('name = "snake3d"', 'name = "snake_ground"').replace("n_links = 3", "n_links = 4") \
+        .replace("gravity = [0.0, 0.0, 0.0]", "gravity = [0.0, 0.0, -9.81]") + \
+        "[environment.ground]\nfriction = { static = 0.6, kinetic = 0.4, stiffness = 200.0, damping = 2.0 }\n" \
+        "[integrator]\nmethod = \"adaptive\"\ndt = 0.01\n"
+    result = Scenario.from_toml(_write(tmp_path, text)).run()
+    tr = result.trajectory
+    assert tr.force_state is not None and tr.force_state.shape == (len(tr), 3 * tr.contacts.point.shape[1])
+    assert np.abs(tr.force_state).max() > 0.0
+    assert np.max(np.abs(tr.energy_residual())) < 1e-6
 
 
 def test_snake_ground_crawls_forward():
@@ -312,7 +362,7 @@ def test_adaptive_segments_agree_to_the_tolerance():
 
 
 @pytest.mark.parametrize("name", ["snake_ground", "falling_cat", "snake3d", "snake_rolling", "eel_swimming",
-                                  "satellite", "wheeled_snake"])
+                                  "satellite", "wheeled_snake", "snakeboard"])
 def test_print_config_round_trip(capsys, tmp_path, name):
     assert main(["run", name, "--print-config", "--set", "gait.amplitude=0.5", "--duration", "1.5"]) == 0
     text = capsys.readouterr().out
@@ -394,6 +444,12 @@ ERRORS = [
      ["joints.stiffness.joint_1", "the gait drives"]),
     ("joint_spring_type", MINIMAL + "[joints]\nrest = \"up\"\n", ["joints.rest", "'up'"]),
     ("constraints_none", MINIMAL + "[constraints]\n", ["constraints.model", "no built-in constraints", "wheeled_snake"]),
+    ("lugre_order", MINIMAL + "[environment.ground]\nfriction = { static = 0.3, kinetic = 0.5, stiffness = 1.0 }\n",
+     ["environment.ground.friction", "must not exceed static"]),
+    ("lugre_key", MINIMAL + "[environment.ground]\nfriction = { static = 0.6, kinetic = 0.5, stifness = 1.0 }\n",
+     ["environment.ground.friction.stiffness: missing", "unknown key 'stifness'", "stribeck_velocity"]),
+    ("torque_driven", MINIMAL + "[joints]\ntorque = { joint_1 = 1.0 }\n", ["joints.torque.joint_1", "the gait drives"]),
+    ("torque_unknown", MINIMAL + "[joints]\ntorque = { knee = 1.0 }\n", ["joints.torque", "unknown joint 'knee'"]),
     ("constraints_alpha", MINIMAL + "[constraints]\nstabilization = -1.0\n",
      ["constraints.stabilization", "greater than or equal to 0"]),
 ]
@@ -569,6 +625,7 @@ def _schema_keys():
 
     tables = [(S.ScenarioSpec, ""), (S.ModelSpec, "model."), (S.EnvironmentSpec, "environment."),
               (S.GroundSpec, "environment.ground."), (S.Friction, "environment.ground.friction."),
+              (S.LuGreFriction, "environment.ground.friction."),
               (S.FluidSpec, "environment.fluid."), (S.JointsSpec, "joints."), (S.ConstraintsSpec, "constraints."),
               (S.InitialSpec, "initial."), (S.IntegratorSpec, "integrator."), (S.OutputsSpec, "outputs.")]
     tables += [(cls, "gait.") for cls in S.GAIT_KINDS.values()]

@@ -181,8 +181,17 @@ def build_forces(spec: ScenarioSpec, model) -> list:
     env, forces = spec.environment, []
     if env.ground is not None:
         g = env.ground
-        friction = g.friction if isinstance(g.friction, float) else \
-            ld.forces.AnisotropicFriction(g.friction.forward, g.friction.backward, g.friction.lateral)
+        f = g.friction
+        if isinstance(f, float):
+            friction = f
+        elif hasattr(f, "forward"):
+            friction = ld.forces.AnisotropicFriction(f.forward, f.backward, f.lateral)
+        else:
+            try:
+                friction = ld.forces.LuGre(f.static, f.kinetic, f.stiffness, f.damping, f.viscous, f.stribeck_velocity,
+                                           f.release_time)
+            except ValueError as err:
+                raise ScenarioError(f"environment.ground.friction: {err}") from None
         damping = g.damping
         if damping == "critical":
             ncontacts = len(contact_candidates(model)[1])
@@ -242,10 +251,11 @@ def build_fluid_forces(spec: ScenarioSpec, model) -> list:
 
 
 def build_springs(spec: ScenarioSpec, model, names) -> dict:
-    """simulate's ``stiffness``, ``damping``, ``rest`` of ``spec.joints`` (scalars or {joint: value});
-    a table naming an unknown or a gait-driven joint is an error."""
+    """simulate's ``stiffness``, ``damping``, ``rest`` and ``tau`` of ``spec.joints`` (scalars or
+    {joint: value}; ``torque`` as the (nj,) ``tau``); a table naming an unknown or a gait-driven
+    joint is an error."""
     out = {}
-    for key in ("stiffness", "damping", "rest"):
+    for key in ("stiffness", "damping", "rest", "torque"):
         value = getattr(spec.joints, key)
         if isinstance(value, dict):
             _unknown_joints(model, list(value), f"joints.{key}")
@@ -256,6 +266,15 @@ def build_springs(spec: ScenarioSpec, model, names) -> dict:
                                     f"{[n for n in model.joint_names if n not in names]})")
             value = dict(value)
         out[key] = value
+    # τ₀ on the passive joints: simulate's constant ``tau`` (nj,)
+    torque = out.pop("torque")
+    if isinstance(torque, dict):
+        tau = np.zeros(len(model.joint_names))
+        for name, x in torque.items():
+            tau[list(model.joint_names).index(name)] = x
+        torque = tau
+    if np.any(np.asarray(torque) != 0.0):
+        out["tau"] = np.broadcast_to(np.asarray(torque, dtype=np.float64), (len(model.joint_names),)).copy()
     return out
 
 

@@ -134,6 +134,10 @@ def simulate_scenario(spec: ScenarioSpec, model=None, progress=None, segment_ste
     q, v = initial_state(spec, model, gait, names)
     integ = spec.integrator
     plan = Plan.of(spec, segment_steps)
+    if forces and ld.forces.bind_forces(model, forces).nstate:
+        # a force model with state of its own (LuGre's bristles) runs in one segment: simulate
+        # starts that state at zero
+        plan = Plan.of(spec, plan.steps)
     kw = dict(dt=plan.dt, forces=forces, integrator=integ.method, rtol=integ.rtol, atol=integ.atol,
               imposed=names or None, **build_springs(spec, model, names))
     constraints = build_constraints(spec, model)

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from typing import Annotated, Literal, Union
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, model_validator
 
 Vector3 = Annotated[list[float], Field(min_length=3, max_length=3)]
 #: a scalar for every driven joint, or one value per driven joint
@@ -113,15 +113,38 @@ class Friction(_Strict):
     lateral: float = Field(ge=0.0, description="μ for slip across the body in the ground plane (required)")
 
 
+class LuGreFriction(_Strict):
+    static: float = Field(gt=0.0, description="μ_s, the coefficient at rest (breakaway) (required)")
+    kinetic: float = Field(gt=0.0, description="μ_c ≤ μ_s, the Coulomb coefficient when sliding fast (required)")
+    stiffness: float = Field(gt=0.0, description="σ0 (1/m), the bristles' stiffness per unit normal load (required)")
+    damping: float = Field(0.0, ge=0.0, description="σ1 (s/m), the bristles' damping per unit normal load. Default 0")
+    viscous: float = Field(0.0, ge=0.0, description="σ2 (N s/m), viscous friction per contact point. Default 0")
+    stribeck_velocity: float = Field(1e-2, gt=0.0, description="v_s (m/s) of the Stribeck curve. Default 0.01")
+    release_time: float = Field(1e-2, gt=0.0, description="T (s), the bristles' relaxation out of contact. "
+                                "Default 0.01")
+
+
+def _friction_kind(value) -> str:
+    """The friction law a ``friction`` value gives: a number (Coulomb), a table with ``static`` or
+    ``kinetic`` (LuGre), another table (anisotropic Coulomb)."""
+    if isinstance(value, dict):
+        return "lugre" if ("static" in value or "kinetic" in value) else "anisotropic"
+    if isinstance(value, LuGreFriction):
+        return "lugre"
+    return "anisotropic" if isinstance(value, Friction) else "coulomb"
+
+
 class GroundSpec(_Strict):
     stiffness: float = Field(2000.0, gt=0.0, description="k per contact point: N/m (linear law) or N/m^p "
                              "(hunt_crossley). Default 2000")
     damping: Union[float, Literal["critical"]] = Field(
         "critical", description="c per contact point ≥ 0: N s/m (linear) or s/m (hunt_crossley); \"critical\": "
         "2 sqrt(k m_c), m_c = total mass / number of contact points. Default \"critical\"")
-    friction: Union[float, Friction] = Field(
-        0.5, description="isotropic Coulomb μ ≥ 0, or a table {forward, backward, lateral} of anisotropic "
-        "coefficients (Hu et al. 2009). Default 0.5")
+    friction: Annotated[Union[Annotated[float, Tag("coulomb")], Annotated[Friction, Tag("anisotropic")],
+                              Annotated[LuGreFriction, Tag("lugre")]], Discriminator(_friction_kind)] = Field(
+        0.5, description="isotropic Coulomb μ ≥ 0, a table {forward, backward, lateral} of anisotropic "
+        "coefficients (Hu et al. 2009), or a table {static, kinetic, stiffness, …} of LuGre friction (a state per "
+        "contact point: stiction, Stribeck; `ld.forces.LuGre`). Default 0.5")
     height: float = Field(0.0, description="height (m) of the plane along its normal. Default 0")
     normal: Vector3 = Field([0.0, 0.0, 1.0], description="the plane's upward normal in the world. Default [0, 0, 1]")
     slip_velocity: float = Field(1e-3, gt=0.0, description="v_s (m/s), below which friction is regularised "
@@ -244,6 +267,8 @@ class JointsSpec(_Strict):
                                   "table {joint = c}. Default 0")
     rest: PerJointName = Field(0.0, description="r₀ (rad or m), the springs' rest positions, one for all or a table "
                                "{joint = r₀}. Default 0")
+    torque: PerJointName = Field(0.0, description="τ₀, a constant torque (N m) or force (N) on the passive joints "
+                                 "(simulate's `tau`), one for all or a table {joint = τ₀}. Default 0")
 
     @model_validator(mode="after")
     def _nonnegative(self):
@@ -320,4 +345,5 @@ class ScenarioSpec(_Strict):
 
 
 #: union fields: (class, field) → {tag: class}, for naming the allowed keys of a tagged table
-TAGGED = {(ScenarioSpec, "gait"): GAIT_KINDS, (EnvironmentSpec, "drag"): DRAG_KINDS}
+TAGGED = {(ScenarioSpec, "gait"): GAIT_KINDS, (EnvironmentSpec, "drag"): DRAG_KINDS,
+          (GroundSpec, "friction"): {"anisotropic": Friction, "lugre": LuGreFriction}}
