@@ -78,7 +78,7 @@ def _error(capsys, argv, *fragments, code=2):
 
 def test_list_prints_a_line_per_builtin(capsys):
     assert {"snake_ground", "falling_cat", "snake3d", "snake_rolling", "eel_swimming", "satellite",
-            "wheeled_snake", "snakeboard", "four_bar", "chaplygin_sleigh"} <= set(builtin_names())
+            "wheeled_snake", "snakeboard", "four_bar", "chaplygin_sleigh", "purcell"} <= set(builtin_names())
     assert main(["list"]) == 0
     lines = capsys.readouterr().out.splitlines()
     assert [line.split()[0] for line in lines] == builtin_names()
@@ -101,6 +101,21 @@ def test_wheeled_snake_follows_its_kinematic_connection():
     assert slip < 1e-10, slip
     assert tr.multipliers.shape == (len(tr), 3)
     assert result.summary["net_displacement_m"][0] > 0.05
+
+
+def test_purcell_scenario_swims_its_geometric_phase():
+    """One stroke of the purcell scenario (links of 10 kg/m³ in RFT) ends where the zero-Reynolds
+    motion does, the geometric phase of the viscous connection, to 1e-3 of the phase (measured
+    3.6e-4: the O(ρ) inertial correction and the start from the mechanical connection)."""
+    from locodyn.forces import ResistiveForceTheory
+
+    tr = Scenario.builtin("purcell", ["duration=1.0"]).run().trajectory
+    loop = ld.gaits.sinusoid([0.7, 0.4], 1.0, [0.0, 1.2], offset=[0.2, -0.1])
+    phase = ld.geometric_phase(ld.load("purcell"), loop, drag=ResistiveForceTheory(1.3, 2.6))
+    x, y, th = tr.q[-1, :3]
+    G = np.array([[np.cos(th), -np.sin(th), x], [np.sin(th), np.cos(th), y], [0.0, 0.0, 1.0]])
+    assert np.abs(G - phase.displacement).max() < 1e-3 * np.abs(phase.twist).max()
+    assert np.abs(phase.twist).max() > 1e-3, "the stroke should move the swimmer"
 
 
 def test_four_bar_scenario_keeps_its_loop():
@@ -362,7 +377,7 @@ def test_adaptive_segments_agree_to_the_tolerance():
 
 
 @pytest.mark.parametrize("name", ["snake_ground", "falling_cat", "snake3d", "snake_rolling", "eel_swimming",
-                                  "satellite", "wheeled_snake", "snakeboard"])
+                                  "satellite", "wheeled_snake", "snakeboard", "purcell"])
 def test_print_config_round_trip(capsys, tmp_path, name):
     assert main(["run", name, "--print-config", "--set", "gait.amplitude=0.5", "--duration", "1.5"]) == 0
     text = capsys.readouterr().out
