@@ -45,6 +45,7 @@ from locodyn.constraints.program import (
     K_KIND,
     LINEAR,
 )
+from locodyn.forces.base import add_point_force
 from locodyn.model.model import I_IV, I_NV, I_PARENT, R_S
 
 #: a pivot of J_c H J_cᵀ below this fraction of its largest diagonal marks a dependent row
@@ -238,13 +239,7 @@ def add_row_force(ci, cr, k, lam, W_R_B, fext, tau):
             fext[i, 4] += f1
             fext[i, 5] += f2
         else:
-            s0, s1, s2 = cr[k, c], cr[k, c + 1], cr[k, c + 2]
-            fext[i, 0] += f0
-            fext[i, 1] += f1
-            fext[i, 2] += f2
-            fext[i, 3] += s1 * f2 - s2 * f1
-            fext[i, 4] += s2 * f0 - s0 * f2
-            fext[i, 5] += s0 * f1 - s1 * f0
+            add_point_force(fext, i, cr[k, c], cr[k, c + 1], cr[k, c + 2], f0, f1, f2)
 
 
 @njit(cache=True)
