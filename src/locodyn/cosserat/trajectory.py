@@ -1,0 +1,80 @@
+"""RodTrajectory: a simulated rod, its sections' poses, strains and stresses along X and t."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+
+import numpy as np
+
+
+@dataclass
+class RodTrajectory:
+    """A rod's motion sampled at N output times and k sections X. SI units.
+
+    Attributes:
+        t: (N,) times (s).
+        X: (k,) reference arc lengths of the recorded sections (m), 0 = base/head, L = tip.
+        R: (N, k, 3, 3) orientation of each section frame in the world (x = tangent).
+        p: (N, k, 3) position of each section's centre in the world (m).
+        strain: (N, k, 6) ξ(X, t) = (Γ, K) in the section frame (—, rad/m).
+        stress: (N, k, 6) Λ(X, t) = (N, C): the wrench (N, N m) the part beyond X exerts on the
+            part before it, section frame — for an imposed strain, what the muscles must produce.
+        q, qdot: (N, n) GVS strain coordinates and their rates (soft rods), else None.
+        head_R, head_p: (N, 3, 3), (N, 3) the head / base frame in the world (the X = 0 section).
+        head_twist: (N, 6) the head's twist η₀ = (V, Ω) in the head frame (m/s, rad/s).
+        head_acceleration: (N, 6) η̇₀ in the head frame (m/s², rad/s²), or None.
+        energy: {name: (N,)} kinetic, elastic, gravity, … (J) where the model computes them.
+        momentum: (N, 6) the total momentum (P, H) in the world frame about its origin
+            (kg m/s, kg m²/s), or None.
+        stats: {name: int} steps, iterations, evaluations.
+        method: a short description of the model and the integrator.
+    """
+
+    t: np.ndarray
+    X: np.ndarray
+    R: np.ndarray
+    p: np.ndarray
+    strain: np.ndarray | None = None
+    stress: np.ndarray | None = None
+    q: np.ndarray | None = None
+    qdot: np.ndarray | None = None
+    head_R: np.ndarray | None = None
+    head_p: np.ndarray | None = None
+    head_twist: np.ndarray | None = None
+    head_acceleration: np.ndarray | None = None
+    energy: dict = field(default_factory=dict)
+    momentum: np.ndarray | None = None
+    stats: dict = field(default_factory=dict)
+    method: str = ""
+
+    @property
+    def tip_position(self):
+        """(N, 3) position of the X = L section (m)."""
+        return self.p[:, -1]
+
+    def save(self, path):
+        """Write the trajectory to ``path`` (.npz): arrays, energies (``energy_<name>``), stats."""
+        path = Path(path)
+        arrays = {}
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, np.ndarray):
+                arrays[f.name] = value
+        for name, value in self.energy.items():
+            arrays[f"energy_{name}"] = np.asarray(value)
+        for name, value in self.stats.items():
+            arrays[f"stats_{name}"] = np.asarray(value)
+        arrays["method"] = np.asarray(self.method)
+        np.savez(path, **arrays)
+
+    @classmethod
+    def load(cls, path):
+        """Read a trajectory written by :meth:`save`."""
+        with np.load(Path(path)) as data:
+            names = {f.name for f in fields(cls)}
+            kwargs = {k: data[k] for k in data.files if k in names and k != "method"}
+            kwargs["energy"] = {k[7:]: data[k] for k in data.files if k.startswith("energy_")}
+            kwargs["stats"] = {k[6:]: int(data[k]) for k in data.files if k.startswith("stats_")}
+            kwargs["method"] = str(data["method"]) if "method" in data.files else ""
+        return cls(**kwargs)
