@@ -51,7 +51,7 @@ from locodyn.model import Geometry, Model, ModelBuilder, load_urdf
 from locodyn.model.builtin import available as available_models, load
 from locodyn.sim import Trajectory, simulate
 from locodyn.engine import Data
-from locodyn import constraints, engine, fluid, forces, gaits  # noqa: E402  (subpackages: locodyn.gaits.sinusoid, ...)
+from locodyn import constraints, cosserat, engine, fluid, forces, gaits  # noqa: E402  (subpackages: locodyn.gaits.sinusoid, ...)
 
 
 
@@ -82,6 +82,7 @@ __all__ = [
     "Trajectory",
     "__version__",
     "constraints",
+    "cosserat",
     "engine",
     "fluid",
     "forces",
