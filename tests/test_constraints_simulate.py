@@ -31,6 +31,9 @@ TRAJECTORY_TOL = 1e-7
 #: (measured 1.8e-9 m and 3.2e-10 J; the loop's work 2.9e-9 J)
 DRIFT_TOL = 5e-9
 ENERGY_TOL = 1e-8
+#: with the projection after every step: the loop residual and J_c v over a 10 s run (the
+#: projection's own tolerance is 1e-13; one step's drift after it is RK4's, ~1e-13 here)
+PROJECTED_DRIFT_TOL = 1e-11
 #: velocity-level rows (wheels) along the run: the integrator keeps J_c v = 0 to its accuracy
 SLIP_TOL = 1e-10
 #: two programs with the same constraints and different redundant rows
@@ -155,10 +158,34 @@ def test_stabilization_pulls_the_drift_back():
     cs = builtin_constraints(model)
     q0 = four_bar_configuration(model, 0.4)
     v0 = _closed_velocity(model, cs, q0, 2.0)
-    kw = dict(duration=3.0, dt=2e-2, tau=np.array([1.0, 0.0, 0.0]), damping={"crank": 0.15}, constraints=cs)
+    kw = dict(duration=3.0, dt=2e-2, tau=np.array([1.0, 0.0, 0.0]), damping={"crank": 0.15}, constraints=cs,
+              projection=False)
     drift = [max(np.max(np.abs(constraint_residual(model, cs, q).phi))
                  for q in ld.simulate(model, q0, v0, stabilization=alpha, **kw).q) for alpha in (0.0, 20.0)]
     assert drift[1] < 0.1 * drift[0], drift
+
+
+def test_projection_keeps_the_loop_closed_over_ten_seconds():
+    """The issue's bound: a 10 s four-bar run at dt = 1 ms stays on its loop to 1e-8 m. The case
+    of benchmarks/constraints.py (3 N m against 0.5 N m s: ~6 rad/s): without the projection the
+    index-1 form drifts past that bound; with it the loop stays closed to round-off."""
+    model = ld.load("four_bar", gravity=(0.0, -9.81, 0.0))
+    cs = builtin_constraints(model)
+    q0 = four_bar_configuration(model, 0.4)
+    v0 = _closed_velocity(model, cs, q0, 2.0)
+    kw = dict(duration=10.0, dt=1e-3, tau=np.array([3.0, 0.0, 0.0]), damping={"crank": 0.5}, constraints=cs)
+    runs = {flag: ld.simulate(model, q0, v0, projection=flag, **kw) for flag in (False, True)}
+    drift = {flag: max(np.max(np.abs(constraint_residual(model, cs, q).phi)) for q in tr.q[::10])
+             for flag, tr in runs.items()}
+    slip = max(np.max(np.abs(constraint_jacobian(model, cs, q)[0] @ v))
+               for q, v in zip(runs[True].q[::10], runs[True].v[::10]))
+    assert drift[True] < PROJECTED_DRIFT_TOL and slip < PROJECTED_DRIFT_TOL, (drift, slip)
+    assert drift[False] > 1e-8, drift  # non-vacuity: the run without projection does drift
+    # the projection moves the state by the one-step drift only: the motions agree to RK4's accuracy
+    np.testing.assert_allclose(runs[True].q, runs[False].q, rtol=0, atol=10 * drift[False])
+    # nor the energy balance (RK4's own residual at this speed: 7e-8 J of 0.33 J of joint work)
+    residual = {flag: np.max(np.abs(tr.energy_residual())) for flag, tr in runs.items()}
+    assert residual[True] < 1.1 * residual[False] + ENERGY_TOL, residual
 
 
 def test_an_inconsistent_start_is_refused():
@@ -171,6 +198,9 @@ def test_an_inconsistent_start_is_refused():
     with pytest.raises(ValueError, match="stabilization"):
         ld.simulate(model, four_bar_configuration(model, 0.4), np.zeros(3), duration=0.1, dt=0.01, constraints=cs,
                     stabilization=-1.0)
+    with pytest.raises(ValueError, match="projection must be True or False"):
+        ld.simulate(model, four_bar_configuration(model, 0.4), np.zeros(3), duration=0.1, dt=0.01, constraints=cs,
+                    projection="yes")
     wheel = ld.constraints.Wheel("crank", (0.0, 0.0, 0.0), (0.0, 0.0, 1.0), rolling="crank", radius=0.05)
     with pytest.raises(ValueError, match="rolling wheel is not in simulate"):
         ld.simulate(model, four_bar_configuration(model, 0.4), np.zeros(3), duration=0.1, dt=0.01,

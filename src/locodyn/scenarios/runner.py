@@ -142,7 +142,8 @@ def simulate_scenario(spec: ScenarioSpec, model=None, progress=None, segment_ste
               imposed=names or None, **build_springs(spec, model, names))
     constraints = build_constraints(spec, model)
     if constraints is not None:
-        kw.update(constraints=constraints, stabilization=spec.constraints.stabilization)
+        kw.update(constraints=constraints, stabilization=spec.constraints.stabilization,
+                  projection=spec.constraints.projection)
     parts, work_j, work_e, stats, steps = [], 0.0, 0.0, {}, 0
     k0, size = 0, plan.segment
     while k0 < plan.steps:

@@ -287,6 +287,8 @@ class ConstraintsSpec(_Strict):
                         "`snakeboard`, the blade of `chaplygin_sleigh`, the loop of `four_bar`). Default true")
     stabilization: float = Field(0.0, ge=0.0, description="Baumgarte's rate α (1/s) for the drift of the holonomic "
                                  "rows (simulate's `stabilization`). Default 0: none")
+    projection: bool = Field(True, description="project the state back onto the constraints after every step "
+                             "(simulate's `projection`). Default true")
 
 
 class IntegratorSpec(_Strict):

@@ -26,6 +26,7 @@ from locodyn.sim.integrators import (
     next_step,
     stage_point,
 )
+from locodyn.sim.projection import project_step
 from locodyn.sim.stage import (
     NZ,
     body_state,
@@ -112,6 +113,10 @@ def rollout_kernel(sys, A, b, c, e, order, adaptive, rtol, atol, h0, times, q0, 
             if not adaptive or err <= 1.0:
                 tc = t_next if clipped else tc + hh
                 _advance(sys, w, q_n, Y1, Y0)
+                if constraints is not None:
+                    # back onto φ(q) = 0, J_c v = 0 (compiled only for runs with constraints)
+                    if sys.projection:
+                        project_step(sys, w, q_n, Y0)
                 fresh = False
                 stats[0] += 1
                 if adaptive:

@@ -46,8 +46,8 @@ DEFAULT_RTOL, DEFAULT_ATOL = 1e-8, 1e-10
 
 
 def simulate(model, q0, v0, *, duration, dt, gait=None, imposed=None, tau=None, stiffness=0.0, damping=0.0,
-             rest=0.0, forces=(), constraints=None, stabilization=0.0, integrator="rk4", rtol=None,
-             atol=None) -> Trajectory:
+             rest=0.0, forces=(), constraints=None, stabilization=0.0, projection=True, integrator="rk4",
+             rtol=None, atol=None) -> Trajectory:
     """Simulate a mobile multibody system with imposed (gait-driven) and passive joints.
 
     Args:
@@ -83,7 +83,11 @@ def simulate(model, q0, v0, *, duration, dt, gait=None, imposed=None, tau=None, 
             no work on the constrained motion; they are counted with the external wrenches, and
             the multipliers are recorded (``Trajectory.multipliers``).
         stabilization: Baumgarte's rate α ≥ 0 (1/s) pulling the drift of the holonomic rows back,
-            J_c v̇ + J̇_c v = −2α J_c v − α² φ(q); 0 (default): none, the drift is the integrator's.
+            J_c v̇ + J̇_c v = −2α J_c v − α² φ(q); 0 (default): none.
+        projection: with constraints, move the state back onto them after every step (default
+            True; :mod:`locodyn.sim.projection`: φ(q) to 1e-13 on the holonomic rows by
+            Gauss–Newton, then J_c v = 0, moving only the base and the passive joints); False
+            leaves the drift to the integrator (and to ``stabilization``).
         integrator: "rk4" (Runge–Kutta–Munthe-Kaas, order 4), "euler" (explicit Euler on the
             group, order 1) or "adaptive" (RKMK Dormand–Prince 5(4) with error control on the
             flat coordinates (Θ, r, v) of the integrated components, its steps clipped to land on
@@ -124,7 +128,9 @@ def simulate(model, q0, v0, *, duration, dt, gait=None, imposed=None, tau=None, 
     compiled, python_forces = _forces(model, forces)
     con_ints, con_reals, labels = _constraints(model, constraints, q0, v0, gait, names, times[0])
     alpha = as_nonnegative("stabilization", stabilization)
-    sys = _system(model, gait, names, is_imposed, compiled, k, r0, c, tau0, con_ints, con_reals, alpha)
+    if not isinstance(projection, (bool, np.bool_)):
+        raise ValueError(f"projection must be True or False, found {projection!r}")
+    sys = _system(model, gait, names, is_imposed, compiled, k, r0, c, tau0, con_ints, con_reals, alpha, projection)
     tab = tableau(integrator)
     N = times.shape[0]
     nb, nvb = model.nbodies, model.nv_base
@@ -385,7 +391,7 @@ def _constraints(model, constraints, q0, v0, gait, names, t0):
 
 
 def _system(model, gait, names, is_imposed, bound, k, r0, c, tau0, con_ints=None, con_reals=None,
-            stabilization=0.0) -> System:
+            stabilization=0.0, projection=False) -> System:
     nqb, nvb = model.nq_base, model.nv_base
     nj = model.nv - nvb
     mask = np.zeros(model.nbodies, dtype=np.bool_)
@@ -406,4 +412,4 @@ def _system(model, gait, names, is_imposed, bound, k, r0, c, tau0, con_ints=None
                   np.ascontiguousarray(tau0), integrated,
                   np.zeros((0, N_CINTS), dtype=np.int64) if con_ints is None else np.ascontiguousarray(con_ints),
                   np.zeros((0, N_CREALS)) if con_reals is None else np.ascontiguousarray(con_reals),
-                  float(stabilization))
+                  float(stabilization), bool(projection))

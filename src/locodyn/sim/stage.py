@@ -66,7 +66,9 @@ class System(NamedTuple):
     stiffness k, rest r₀, damping c, tau0 τ₀ (nj,) for the passive joints (zero on the imposed
     ones); integrated (nY,) bool: the components of Y that are integrated (not imposed);
     con_ints, con_reals: the constraint rows (:mod:`locodyn.constraints.program`, (0, …) for
-    none); stabilization: Baumgarte's rate α (1/s) for their drift (0: none).
+    none); stabilization: Baumgarte's rate α (1/s) for their drift (0: none); projection:
+    whether the rollout projects each step's end onto the constraints
+    (:mod:`locodyn.sim.projection`).
     """
 
     ints: np.ndarray
@@ -92,6 +94,7 @@ class System(NamedTuple):
     con_ints: np.ndarray
     con_reals: np.ndarray
     stabilization: float
+    projection: bool
 
 
 #: entries of Y after (Θ, r, v): the works (J) of the joint torques and of the external forces
