@@ -221,3 +221,33 @@ def test_pivoted_multiplier_solve_against_numpy(rng):
         scale = np.abs(rhs).max()
         np.testing.assert_allclose(A @ lam, rhs, rtol=0, atol=1e-10 * scale)
         np.testing.assert_allclose(J.T @ lam, J.T @ (np.linalg.pinv(A) @ rhs), rtol=0, atol=1e-10 * scale)
+
+
+def test_each_wheel_force_is_recorded(tmp_path):
+    """Trajectory.constraint_forces: each wheel's lateral force, from the multipliers, against the
+    multipliers themselves (a wheel's single row: its force is λ along the axle, R e) and against
+    contact_forces at one state; saved and loaded with the trajectory."""
+    model = ld.load("wheeled_snake")
+    cs = builtin_constraints(model)
+    gait = ld.gaits.sinusoid([0.25, 0.25], [0.5, 0.5], [0.0, np.pi / 2], [0.35, -0.35])
+    r0, rd0, _ = gait.evaluate(0.0)
+    q0, v0 = np.zeros(model.nq), np.zeros(model.nv)
+    q0[3:], v0[3:] = r0, rd0
+    v0[:3] = -kinematic_connection(model, cs, r0) @ rd0
+    tr = ld.simulate(model, q0, v0, duration=0.5, dt=1e-2, gait=gait, constraints=cs)
+    assert [c.constraint for c in tr.constraint_forces] == [label.rsplit(".", 1)[0] for label in tr.constraint_rows]
+    W_H_B = ld.forward_kinematics(model, tr.q)
+    for k, force in enumerate(tr.constraint_forces):
+        axle = cs[k].axle / np.linalg.norm(cs[k].axle)
+        R = W_H_B[:, model.body_index(force.body), :3, :3]
+        np.testing.assert_allclose(force.world, tr.multipliers[:, k:k + 1] * (R @ axle), rtol=0, atol=1e-12)
+        np.testing.assert_allclose(np.einsum("nji,nj->ni", R, force.world), force.body_frame, rtol=0, atol=1e-12)
+    one = ld.constraints.contact_forces(model, cs, tr.q[20], tr.multipliers[20])
+    for single, history in zip(one, tr.constraint_forces):
+        np.testing.assert_allclose(history.world[20], single.world, rtol=0, atol=1e-14)
+        np.testing.assert_allclose(history.point[20], single.point, rtol=0, atol=1e-14)
+    assert np.abs(tr.multipliers).max() > 0.0
+    tr.save(tmp_path / "run.npz")
+    back = ld.Trajectory.load(tmp_path / "run.npz")
+    assert [c.constraint for c in back.constraint_forces] == [c.constraint for c in tr.constraint_forces]
+    np.testing.assert_array_equal(back.constraint_forces[1].point, tr.constraint_forces[1].point)

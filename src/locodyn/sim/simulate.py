@@ -8,6 +8,7 @@ import math
 import numpy as np
 
 from locodyn.algorithms.singular import is_division_by_zero, singular_error
+from locodyn.constraints.forces import contact_force_history
 from locodyn.constraints.program import N_CINTS, N_CREALS
 from locodyn.forces.base import CONTACT_WIDTH, ForceModel, as_nonnegative, as_positive
 from locodyn.forces.bound import BoundForces, bind_forces
@@ -81,7 +82,8 @@ def simulate(model, q0, v0, *, duration, dt, gait=None, imposed=None, tau=None, 
             the state (q0, v0, after the gait's entries) must satisfy them to
             CONSTRAINT_START_TOL (``locodyn.constraints.project`` makes it so). Their forces do
             no work on the constrained motion; they are counted with the external wrenches, and
-            the multipliers are recorded (``Trajectory.multipliers``).
+            the multipliers are recorded (``Trajectory.multipliers``), and each constraint's force
+            from them (``Trajectory.constraint_forces``: per wheel, ring, anchor and loop).
         stabilization: Baumgarte's rate α ≥ 0 (1/s) pulling the drift of the holonomic rows back,
             J_c v̇ + J̇_c v = −2α J_c v − α² φ(q); 0 (default): none.
         projection: with constraints, move the state back onto them after every step (default
@@ -193,7 +195,8 @@ def simulate(model, q0, v0, *, duration, dt, gait=None, imposed=None, tau=None, 
                       joint_power=power[:, Z_JOINTS], external_power=power[:, Z_EXTERNAL],
                       external_potential=out[9], contacts=contacts,
                       force_state=out[11] if compiled.nstate else None,
-                      multipliers=out[12] if labels else None, constraint_rows=tuple(labels))
+                      multipliers=out[12] if labels else None, constraint_rows=tuple(labels),
+                      constraint_forces=contact_force_history(model, constraints, Q, out[12]) if labels else ())
 
 
 def _contact_names(model, bound):

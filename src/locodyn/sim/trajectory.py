@@ -18,6 +18,8 @@ _ARRAYS = ("t", "q", "v", "base_acc", "tau", "wrenches", "kinetic_energy", "pote
 #: the energy-balance arrays (absent from files saved before they existed: loaded as NaN)
 _BALANCE = ("joint_work", "external_work", "joint_power", "external_power", "external_potential")
 _CONTACT_ARRAYS = ("point", "normal_force", "friction_force", "slip_velocity")
+# the (N, 3) arrays of a constraint force (locodyn.constraints.ContactForce)
+_FORCE_PARTS = ("world", "body_frame", "point")
 
 
 @dataclass(frozen=True, eq=False)
@@ -90,6 +92,10 @@ class Trajectory:
             None), one per row of ``constraint_rows`` (labels of
             :func:`locodyn.constraints.row_labels`): the force (N) along a linear row's direction,
             the torque (N m) of an angular row, the generalized force of a coupling.
+        constraint_forces: one :class:`locodyn.constraints.ContactForce` per wheel, ring, anchor
+            and loop of the run (couplings carry no force), from the multipliers: its
+            ``constraint`` label (``"Wheel(link_1)"``), the body, and (N, 3) arrays ``world``,
+            ``body_frame`` (N) and ``point`` (world, m) — e.g. each wheel's lateral force.
     """
 
     t: np.ndarray
@@ -115,6 +121,7 @@ class Trajectory:
     force_state: np.ndarray | None = None
     multipliers: np.ndarray | None = None
     constraint_rows: tuple = ()
+    constraint_forces: tuple = ()
 
     def __len__(self):
         return self.t.shape[0]
@@ -160,6 +167,11 @@ class Trajectory:
             data["force_state"] = self.force_state
         if self.multipliers is not None:
             data.update(multipliers=self.multipliers, constraint_rows=np.array(self.constraint_rows, dtype=str))
+        if self.constraint_forces:
+            data.update(constraint_force_labels=np.array([c.constraint for c in self.constraint_forces], dtype=str),
+                        constraint_force_bodies=np.array([c.body for c in self.constraint_forces], dtype=str),
+                        **{f"constraint_force_{k}_{part}": getattr(c, part) for k, c in enumerate(self.constraint_forces)
+                           for part in _FORCE_PARTS})
         data.update(joint_names=np.array(self.joint_names, dtype=str), imposed=np.array(self.imposed, dtype=str),
                     model_name=np.array(self.model_name), base=np.array(self.base),
                     integrator=np.array(self.integrator),
@@ -186,6 +198,12 @@ class Trajectory:
             if "multipliers" in f.files:
                 kw["multipliers"] = f["multipliers"]
                 kw["constraint_rows"] = tuple(str(x) for x in f["constraint_rows"])
+            if "constraint_force_labels" in f.files:
+                from locodyn.constraints.forces import ContactForce
+
+                kw["constraint_forces"] = tuple(
+                    ContactForce(str(label), str(body), *(f[f"constraint_force_{k}_{part}"] for part in _FORCE_PARTS))
+                    for k, (label, body) in enumerate(zip(f["constraint_force_labels"], f["constraint_force_bodies"])))
             if "contact_names" in f.files:
                 kw["contacts"] = Contacts(tuple(str(x) for x in f["contact_names"]),
                                           *(f[f"contact_{n}"] for n in _CONTACT_ARRAYS))
