@@ -59,12 +59,13 @@ def builtin_constraints(model) -> list:
     on frame ``ground_pivot``; ``wheeled_snake`` — a Wheel at each frame ``wheel_k`` (k = 0 … N − 1)
     with axle its y axis; ``snakeboard`` — a Wheel at frames ``front_wheel`` and ``back_wheel``
     (each truck's pivot) with axle the truck's y axis; every other built-in model: none ([]).
+    Any model's own ``couplings`` (``load_urdf(..., mimic="couple")``) come after them.
 
     Args:
         model: a Model loaded with :func:`locodyn.load` (recognised by ``model.name``).
     """
     make = BUILTIN_CONSTRAINTS.get(model.name)
-    return [] if make is None else make(model)
+    return ([] if make is None else make(model)) + list(model.couplings)
 
 
 __all__ = ["BUILTIN_CONSTRAINTS", "builtin_constraints"]

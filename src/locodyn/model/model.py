@@ -140,6 +140,10 @@ class Model:
             body frame at the body origin, (linear, angular) order, blocks [[kg, kg m], [kg m,
             kg m²]]. Every dynamics algorithm uses I_rigid + I_added (see
             :meth:`with_added_inertia`); set it with that method.
+        couplings: tuple of :class:`locodyn.constraints.Coupling` — the joints another joint
+            drives (``load_urdf(..., mimic="couple")``: one per URDF ``<mimic>`` element), empty by
+            default; enforced where passed as constraints (``simulate(constraints=...)``,
+            :func:`locodyn.constraints.builtin_constraints` includes them).
         geometries: tuple of :class:`locodyn.model.geometry.Geometry` — the shapes attached to
             the bodies (collision and visual), each placed in its body's frame (R_BG, p_BG), sizes
             in m; a URDF link merged by a fixed joint brings its shapes to the moving body.
@@ -181,6 +185,7 @@ class Model:
     gravity: np.ndarray
     geometries: tuple = ()
     added_inertias: np.ndarray | None = None
+    couplings: tuple = ()
     nq: int = field(init=False)
     nv: int = field(init=False)
     idx_q: np.ndarray = field(init=False, repr=False)

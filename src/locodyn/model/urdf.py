@@ -17,6 +17,7 @@ from __future__ import annotations
 import os
 import warnings
 import xml.etree.ElementTree as ET
+from dataclasses import replace
 
 import numpy as np
 
@@ -159,7 +160,7 @@ def _transform_inertial(inertial, R, p):
 
 
 def load_urdf(path, base: str = "free", gravity=(0.0, 0.0, -9.81), name: str | None = None,
-              strict: bool = False):
+              strict: bool = False, mimic: str = "independent"):
     """Read a URDF file into a Model.
 
     Args:
@@ -173,6 +174,12 @@ def load_urdf(path, base: str = "free", gravity=(0.0, 0.0, -9.81), name: str | N
             with an inertia; :func:`locodyn.model.builder.repair_inertial`) is repaired, with one
             :class:`locodyn.ModelWarning` per link naming the file, the link, the problem and the
             repair. True: those raise ModelError.
+        mimic: what a joint's ``<mimic joint="m" multiplier="k" offset="c"/>`` means:
+            ``"independent"`` (default): nothing, the joint is a joint like the others;
+            ``"couple"``: the model's ``couplings`` get one
+            :class:`locodyn.constraints.Coupling` (q_joint = k · q_m + c; multiplier 1 and
+            offset 0 by default, as in the URDF specification) per mimic element — pass them as
+            constraints (``simulate(constraints=model.couplings)``).
 
     Shapes: each link's ``<collision>`` and ``<visual>`` (box, cylinder, sphere, capsule, mesh)
     become ``model.geometries`` on the link's body (a merged link's on the moving body it is
@@ -190,6 +197,8 @@ def load_urdf(path, base: str = "free", gravity=(0.0, 0.0, -9.81), name: str | N
     """
     path = os.fspath(path)
     src = _Source(path)
+    if mimic not in ("independent", "couple"):
+        raise ModelError(f"{path}: mimic must be 'independent' or 'couple', found {mimic!r}")
     if base not in BASE_TYPES:
         raise ModelError(f"{path}: base must be one of {sorted(BASE_TYPES)}, found {base!r}")
     if not os.path.exists(path):
@@ -257,7 +266,7 @@ def load_urdf(path, base: str = "free", gravity=(0.0, 0.0, -9.81), name: str | N
             if hi > lo:
                 limits = (lo, hi)
         joints[jname] = dict(type=jtype, parent=ends["parent"], child=ends["child"], R=R, p=p,
-                             axis=axis, limits=limits)
+                             axis=axis, limits=limits, mimic=_read_mimic(src, joint, where))
         children[ends["parent"]].append(jname)
 
     roots = [n for n in links if n not in parent_of]
@@ -328,7 +337,44 @@ def load_urdf(path, base: str = "free", gravity=(0.0, 0.0, -9.81), name: str | N
         raise ModelError(f"{path}: {err}") from None
     for note in notes + [f"{path}: {s}" for s in singular]:
         warnings.warn(note, ModelWarning, stacklevel=2)
+    if mimic == "couple":
+        model = replace(model, couplings=_couplings(src, joints))
     return model
+
+
+def _read_mimic(src, joint, where):
+    """(master, multiplier, offset) of the joint's <mimic> element, or None."""
+    el = joint.find("mimic")
+    if el is None:
+        return None
+    master = el.get("joint")
+    if not master:
+        raise src.error(f"{where} <mimic>", "missing attribute 'joint' (the joint it follows)")
+    k = float(src.floats(el, "multiplier", 1, f"{where} <mimic>", default=(1.0,))[0])
+    c = float(src.floats(el, "offset", 1, f"{where} <mimic>", default=(0.0,))[0])
+    return master, k, c
+
+
+def _couplings(src, joints):
+    """One Coupling per joint with a <mimic>, its master checked to be a moving joint."""
+    from locodyn.constraints.descriptions import Coupling
+
+    out = []
+    for jname, j in joints.items():
+        if j["mimic"] is None:
+            continue
+        master, k, c = j["mimic"]
+        where = f"joint {jname!r} <mimic>"
+        if j["type"] == "fixed":
+            raise src.error(where, "a fixed joint cannot mimic another (it has no coordinate)")
+        if master not in joints:
+            raise src.error(where, f"names joint {master!r}, which is not defined")
+        if joints[master]["type"] == "fixed":
+            raise src.error(where, f"follows joint {master!r}, which is fixed (it has no coordinate)")
+        if master == jname:
+            raise src.error(where, "a joint cannot mimic itself")
+        out.append(Coupling(jname, master, ratio=k, offset=c))
+    return tuple(out)
 
 
 def _cycle_error(src: _Source, start: str, parent_of: dict, joints: dict) -> ModelError:
