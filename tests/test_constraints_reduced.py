@@ -117,3 +117,43 @@ def test_snakeboard_reduced_and_multiplier_dynamics_agree(board):
         J, _ = constraint_jacobian(model, cs, np.r_[y[:3], r])
         slip = max(slip, np.max(np.abs(J @ np.r_[y[3:], rd])))
     assert slip < 1e-9, slip
+
+
+@pytest.mark.parametrize("name, passive", [("snakeboard", ["rotor"]), ("snakeboard", ["back", "front"]),
+                                           ("wheeled_snake", ["joint_2"])])
+def test_passive_joints_join_the_unknowns(name, passive, rng):
+    """Some joints passive (driven by torques), the others imposed: the reduced dynamics in
+    ker A_u against the multiplier dynamics with the same joints imposed (KKT on M(q) by SVD)."""
+    model = ld.load(name)
+    cs = builtin_constraints(model)
+    d = model.nv_base
+    imposed = [j for j in model.joint_names if j not in passive]
+    for _ in range(4):
+        q = np.r_[rng.normal(size=d), rng.uniform(-0.6, 0.6, size=model.nv - d)]
+        # a velocity in ker J_c
+        n = np.linalg.svd(constraint_jacobian(model, cs, q)[0])[2]
+        rank = len(cs)
+        v = n[rank:].T @ rng.normal(size=model.nv - rank)
+        rdd = rng.normal(size=model.nv - d)
+        tau = rng.normal(size=len(passive))
+        out = reduced_dynamics(model, cs, q, v, rdd, passive=passive, tau=tau)
+        full_tau = np.zeros(model.nv - d)
+        for j, t in zip(passive, tau):
+            full_tau[model.joint_names.index(j)] = t
+        ref = constrained_dynamics(model, cs, q, v, full_tau,
+                                   imposed={j: rdd[model.joint_names.index(j)] for j in imposed})
+        err = np.max(np.abs(np.r_[out.base_acc, out.joint_acc] - ref.vdot)) / (1.0 + np.max(np.abs(ref.vdot)))
+        assert err < ALGORITHM_TOL, err
+        # the imposed accelerations are kept, the passive ones moved
+        for j in imposed:
+            assert out.joint_acc[model.joint_names.index(j)] == rdd[model.joint_names.index(j)]
+        assert out.H.shape[0] == d + len(passive)
+
+
+def test_bad_passive_arguments(board):
+    model, cs = board
+    q, v = np.zeros(6), np.zeros(6)
+    with pytest.raises(ValueError, match="passive: model 'snakeboard' has no joint 'tail'"):
+        reduced_dynamics(model, cs, q, v, np.zeros(3), passive=["tail"])
+    with pytest.raises(ValueError, match="tau: expected 1 finite torques"):
+        reduced_dynamics(model, cs, q, v, np.zeros(3), passive=["rotor"], tau=[1.0, 2.0])
