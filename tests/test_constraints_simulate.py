@@ -251,3 +251,32 @@ def test_each_wheel_force_is_recorded(tmp_path):
     back = ld.Trajectory.load(tmp_path / "run.npz")
     assert [c.constraint for c in back.constraint_forces] == [c.constraint for c in tr.constraint_forces]
     np.testing.assert_array_equal(back.constraint_forces[1].point, tr.constraint_forces[1].point)
+
+
+def test_five_link_wheeled_snake_followers():
+    """Five links, five wheels: over-constrained (rank 3 of 5 rows on the base), so only two
+    joints can be driven; the other two follow by the compatibility conditions. The dynamics
+    with the followers passive (their inertia and the constraints' multipliers decide nothing
+    the kinematics does not) against the forward locomotion kinematics with followers."""
+    model = ld.load("wheeled_snake", n_links=5)
+    cs = builtin_constraints(model)
+    leaders, followers = ["joint_1", "joint_2"], ["joint_3", "joint_4"]
+    gait = ld.gaits.sinusoid([0.3, 0.3], [0.5, 0.5], [0.0, np.pi / 2], [0.3, -0.3], joint_names=leaders)
+    rF0 = np.array([0.2, -0.1])
+    T = 3.0
+    kin = ld.forward_locomotion_kinematics(model, cs, gait, T, steps=3000, followers=followers, followers0=rF0)
+    q0, v0 = kin.q[0], kin.v[0]
+    tr = ld.simulate(model, q0, v0, duration=T, dt=1e-3, gait=gait, constraints=cs)
+    # the issue's 1e-6 (measured 8.6e-11: two RK4 integrations at 1 ms of the same motion)
+    np.testing.assert_allclose(tr.q, kin.q, rtol=0, atol=1e-6)
+    slip = max(np.max(np.abs(constraint_jacobian(model, cs, q)[0] @ v)) for q, v in zip(kin.q[::50], kin.v[::50]))
+    assert slip < SLIP_TOL, slip
+    assert np.ptp(kin.q[:, 5]) > 0.05 and np.hypot(*(kin.q[-1, :2] - kin.q[0, :2])) > 0.05, "nothing moves"
+    # the extended connection at the start: (η, ṙ_F) = −𝒜 ṙ_L
+    A = ld.kinematic_connection(model, cs, q0[3:], followers=followers)
+    assert A.shape == (5, 2)
+    np.testing.assert_allclose(-A @ v0[3:5], np.r_[v0[:3], v0[5:]], rtol=0, atol=1e-12)
+    with pytest.raises(ValueError, match="followers: model 'wheeled_snake' has no joint 'joint_9'"):
+        ld.kinematic_connection(model, cs, q0[3:], followers=["joint_9"])
+    with pytest.raises(ValueError, match="followers0 must be 2 finite values"):
+        ld.forward_locomotion_kinematics(model, cs, gait, T, followers=followers, followers0=[0.0])
