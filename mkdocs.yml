@@ -23,6 +23,7 @@ nav:
       - "Swimming: Lighthill's tail force": lighthill.md
       - "Swimming at low Reynolds number": viscous.md
       - Kinematic constraints: constraints.md
+      - "Cosserat rods: continuous bodies": cosserat.md
       - Scenarios: scenarios.md
       - Browser viewer: viewer.md
       - "Export: URDF and MJCF": export.md
@@ -33,6 +34,7 @@ nav:
       - locodyn.fluid: api/fluid.md
       - locodyn.gaits: api/gaits.md
       - locodyn.constraints: api/constraints.md
+      - locodyn.cosserat: api/cosserat.md
       - locodyn.engine: api/engine.md
       - locodyn.symbolic: api/symbolic.md
       - Scenarios and viewer: api/scenarios.md

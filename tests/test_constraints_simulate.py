@@ -202,7 +202,7 @@ def test_an_inconsistent_start_is_refused():
         ld.simulate(model, four_bar_configuration(model, 0.4), np.zeros(3), duration=0.1, dt=0.01, constraints=cs,
                     projection="yes")
     wheel = ld.constraints.Wheel("crank", (0.0, 0.0, 0.0), (0.0, 0.0, 1.0), rolling="crank", radius=0.05)
-    with pytest.raises(ValueError, match="rolling wheel is not in simulate"):
+    with pytest.raises(ld.ModelError, match="the wheel lies flat"):
         ld.simulate(model, four_bar_configuration(model, 0.4), np.zeros(3), duration=0.1, dt=0.01,
                     constraints=[wheel])
 
@@ -280,3 +280,52 @@ def test_five_link_wheeled_snake_followers():
         ld.kinematic_connection(model, cs, q0[3:], followers=["joint_9"])
     with pytest.raises(ValueError, match="followers0 must be 2 finite values"):
         ld.forward_locomotion_kinematics(model, cs, gait, T, followers=followers, followers0=[0.0])
+
+
+def _rolling_cart(rho=0.2, com=(0.1, 0.05, 0.0)):
+    """A planar chassis, its CoM off the wheel, on one wheel at (0, 0, ρ) spinning about the
+    chassis y axis: a rolling wheel (lateral and rolling rows) — the chassis turns about the
+    contact and rolls, two dofs (θ and the spin φ)."""
+    b = ld.ModelBuilder("cart", base="planar", gravity=(0, 0, -9.81))
+    b.add_base("chassis", mass=3.0, com=com, inertia=np.diag([0.02, 0.03, 0.04]))
+    b.add_body("wheel", parent="chassis", joint_name="spin", axis=(0, 1, 0), xyz=(0, 0, rho), mass=0.5,
+               inertia=np.diag([0.002, 0.004, 0.002]))
+    return b.build(), [ld.constraints.Wheel("wheel", (0, 0, 0), (0, 1, 0), rolling="spin", radius=rho)]
+
+
+def test_rolling_wheel_simulated():
+    """Rolling wheels in the compiled stage: against DOP853 on constrained_dynamics (KKT by SVD on
+    the Python rows) for a cart turning about its wheel, against the closed form φ̈ = τ/(mρ² + I_w)
+    for straight rolling; no slip, energy balance, the traction force recorded."""
+    rho = 0.2
+    model, cs = _rolling_cart(rho)
+    q0 = np.array([0.3, -0.2, 0.9, 0.4])
+    v0 = np.array([rho * 1.7, 0.0, 1.2, 1.7])  # rolls at 1.7 rad/s while turning at 1.2 rad/s
+    tau, T = 0.3, 2.0
+    tr = ld.simulate(model, q0, v0, duration=T, dt=1e-3, tau=np.array([tau]), constraints=cs)
+
+    def f(t, y):
+        q, v = y[:4], y[4:]
+        c, s = np.cos(q[2]), np.sin(q[2])
+        qd = np.r_[c * v[0] - s * v[1], s * v[0] + c * v[1], v[2], v[3]]
+        return np.r_[qd, constrained_dynamics(model, cs, q, v, [tau]).vdot]
+
+    ref = solve_ivp(f, (0, T), np.r_[q0, v0], method="DOP853", rtol=1e-12, atol=1e-12, t_eval=tr.t[::10])
+    np.testing.assert_allclose(tr.q[::10], ref.y[:4].T, rtol=0, atol=TRAJECTORY_TOL)
+    np.testing.assert_allclose(tr.v[::10], ref.y[4:].T, rtol=0, atol=10 * TRAJECTORY_TOL)
+    slip = max(np.max(np.abs(constraint_jacobian(model, cs, q)[0] @ v)) for q, v in zip(tr.q[::20], tr.v[::20]))
+    assert slip < SLIP_TOL, slip
+    assert np.max(np.abs(tr.energy_residual())) < ENERGY_TOL
+    assert np.ptp(tr.q[:, 2]) > 0.5, "the cart should turn"
+    # the wheel's force: λ_ℓ ℓ + λ_f f at the contact, as contact_forces gives it at a state
+    one = ld.constraints.contact_forces(model, cs, tr.q[700], tr.multipliers[700])[0]
+    np.testing.assert_allclose(tr.constraint_forces[0].world[700], one.world, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(tr.constraint_forces[0].point[700, 2], 0.0, atol=1e-12)  # C on the ground
+
+    # straight rolling, CoM over the wheel: x = ρ φ with φ̈ = τ / (m ρ² + I_w)
+    model, cs = _rolling_cart(rho, com=(0.0, 0.0, 0.0))
+    v0 = np.array([rho * 1.7, 0.0, 0.0, 1.7])
+    tr = ld.simulate(model, q0, v0, duration=T, dt=1e-3, tau=np.array([tau]), constraints=cs)
+    phidd = tau / (3.5 * rho**2 + 0.004)
+    np.testing.assert_allclose(tr.q[:, 3], 0.4 + 1.7 * tr.t + 0.5 * phidd * tr.t**2, rtol=0, atol=1e-10)
+    np.testing.assert_allclose(tr.multipliers[:, 1], 3.5 * rho * phidd, rtol=0, atol=1e-9)

@@ -12,6 +12,11 @@ LINEAR     d · (v_A(s_A) − v_B(s_B)): the world velocity of point s_A of body
 ANGULAR    d · (ω_A − ω_B), d fixed in body A's frame (a loop's align rows); dual: the torque d
            on A, −d on B
 COUPLING   q̇_j − ratio q̇_m; dual: the generalized force +1 on joint j and −ratio on joint m
+ROLLING    d · v_C of a rolling wheel (body A, spinning on its own joint): v_C = v_A(s_A) + ρ t × ω_A
+           the velocity of the wheel's material point at the contact C = centre − ρ t, with
+           e = R_A axle, t ∝ n − (n·e) e, f ∝ e × n, ℓ = n × f and d = ℓ (``FRAME_BODY`` slot 0:
+           the lateral row) or f (1: the rolling row); s_A the centre, the axle in d's slot, the
+           world normal n in s_B's, ρ in target's; dual: the force d at C
 =========  =====================================================================================
 
 ``ints`` (m, N_CINTS) = (kind, frame, body A, body B (−1: none; for a coupling the bodies of
@@ -28,7 +33,9 @@ import numpy as np
 from locodyn.constraints.descriptions import bind
 
 #: row kinds and direction frames
-LINEAR, ANGULAR, COUPLING = 0, 1, 2
+LINEAR, ANGULAR, COUPLING, ROLLING = 0, 1, 2, 3
+#: a ROLLING row's slot in the frame column: the lateral (ℓ) or the rolling (f) row
+ROLLING_LATERAL, ROLLING_FORWARD = 0, 1
 FRAME_BODY, FRAME_WORLD = 0, 1
 #: columns of ``ints`` and ``reals``
 K_KIND, K_FRAME, K_A, K_B, K_IVJ, K_IVM, K_IQJ, K_IQM, K_HOLO = range(9)
@@ -41,9 +48,6 @@ def constraint_program(model, constraints) -> tuple[np.ndarray, np.ndarray]:
     """(ints (m, N_CINTS) int64, reals (m, N_CREALS) float64) of ``constraints`` on ``model``
     (module docstring), the rows of :func:`locodyn.constraint_jacobian` in its order.
 
-    Raises:
-        ValueError: a rolling wheel (its contact point moves over the wheel: not in the compiled
-            stage yet; use a lateral Wheel, or :func:`locodyn.constrained_dynamics`).
     """
     ints, reals = [], []
 
@@ -52,13 +56,12 @@ def constraint_program(model, constraints) -> tuple[np.ndarray, np.ndarray]:
         ints.append([kind, frame, a, b, *joints, holonomic])
         reals.append([*sa, *sb, *d, target, ratio, offset])
 
-    for k, bc in enumerate(bind(model, constraints)):
+    for bc in bind(model, constraints):
         c, d = bc.constraint, bc.data
         if bc.kind == "rolling":
-            raise ValueError(f"constraints[{k}] (Wheel {c.body!r}, rolling={c.rolling!r}): a rolling wheel is not in "
-                             f"simulate's compiled constraint stage yet; use a Wheel without rolling, or "
-                             f"locodyn.constrained_dynamics for this one")
-        if bc.kind in ("wheel", "ring"):
+            for slot in (ROLLING_LATERAL, ROLLING_FORWARD):
+                row(ROLLING, slot, bc.bodies[0], -1, sa=d["point"], sb=d["normal"], d=d["axle"], target=d["radius"])
+        elif bc.kind in ("wheel", "ring"):
             for e in d["E"]:
                 row(LINEAR, FRAME_BODY, bc.bodies[0], -1, sa=d["point"], d=e)
         elif bc.kind == "anchor":

@@ -44,6 +44,8 @@ from locodyn.constraints.program import (
     K_IVM,
     K_KIND,
     LINEAR,
+    ROLLING,
+    ROLLING_LATERAL,
 )
 from locodyn.forces.base import add_point_force
 from locodyn.model.model import I_IV, I_NV, I_PARENT, R_S
@@ -75,6 +77,31 @@ def _point_motion(W_R_B, nu, i, s0, s1, s2):
             R[1, 0] * O0 + R[1, 1] * O1 + R[1, 2] * O2, R[2, 0] * O0 + R[2, 1] * O1 + R[2, 2] * O2)
 
 
+@njit(cache=True, inline="always")
+def _rolling_frame(ci, cr, k, W_R_B):
+    """A rolling wheel's contact frame (world): t (towards the ground, in the wheel's plane), the
+    row direction d (ℓ for the lateral row, f for the rolling one), e = R axle, n, and |w_t|,
+    |w_f|: t = w_t/|w_t|, w_t = n − (n·e) e; f = w_f/|w_f|, w_f = e × n; ℓ = n × f."""
+    R = W_R_B[ci[k, K_A]]
+    a0, a1, a2 = cr[k, C_D], cr[k, C_D + 1], cr[k, C_D + 2]
+    e0 = R[0, 0] * a0 + R[0, 1] * a1 + R[0, 2] * a2
+    e1 = R[1, 0] * a0 + R[1, 1] * a1 + R[1, 2] * a2
+    e2 = R[2, 0] * a0 + R[2, 1] * a1 + R[2, 2] * a2
+    n0, n1, n2 = cr[k, C_SB], cr[k, C_SB + 1], cr[k, C_SB + 2]
+    ne = n0 * e0 + n1 * e1 + n2 * e2
+    w0, w1, w2 = n0 - ne * e0, n1 - ne * e1, n2 - ne * e2
+    nt = np.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
+    t0, t1, t2 = w0 / nt, w1 / nt, w2 / nt
+    g0, g1, g2 = e1 * n2 - e2 * n1, e2 * n0 - e0 * n2, e0 * n1 - e1 * n0
+    nf = np.sqrt(g0 * g0 + g1 * g1 + g2 * g2)
+    f0, f1, f2 = g0 / nf, g1 / nf, g2 / nf
+    if ci[k, K_FRAME] == ROLLING_LATERAL:
+        d0, d1, d2 = n1 * f2 - n2 * f1, n2 * f0 - n0 * f2, n0 * f1 - n1 * f0
+    else:
+        d0, d1, d2 = f0, f1, f2
+    return t0, t1, t2, d0, d1, d2, e0, e1, e2, n0, n1, n2, nt, nf, f0, f1, f2
+
+
 @njit(cache=True)
 def row_values(ci, cr, W_R_B, nu, x, out):
     """out[k] = J_k x for the generalized vector x (nv,) whose body twists are nu (nb, 6)
@@ -84,6 +111,15 @@ def row_values(ci, cr, W_R_B, nu, x, out):
         if kind == COUPLING:
             # q̇_j − ratio q̇_m
             out[k] = x[ci[k, K_IVJ]] - cr[k, C_RATIO] * x[ci[k, K_IVM]]
+            continue
+        if kind == ROLLING:
+            # d · v_C, v_C = v_centre + ρ t × ω (world)
+            t0, t1, t2, d0, d1, d2, e0, e1, e2, n0, n1, n2, nt, nf, f0, f1, f2 = _rolling_frame(ci, cr, k, W_R_B)
+            v0, v1, v2, w0, w1, w2 = _point_motion(W_R_B, nu, ci[k, K_A], cr[k, C_SA], cr[k, C_SA + 1],
+                                                   cr[k, C_SA + 2])
+            rho = cr[k, C_TARGET]
+            out[k] = (d0 * (v0 + rho * (t1 * w2 - t2 * w1)) + d1 * (v1 + rho * (t2 * w0 - t0 * w2))
+                      + d2 * (v2 + rho * (t0 * w1 - t1 * w0)))
             continue
         d0, d1, d2 = _direction(ci, cr, k, W_R_B)
         a, b = ci[k, K_A], ci[k, K_B]
@@ -151,6 +187,44 @@ def _point_bias(W_R_B, nu, acc, i, s0, s1, s2):
             R[1, 0] * B0 + R[1, 1] * B1 + R[1, 2] * B2, R[2, 0] * B0 + R[2, 1] * B1 + R[2, 2] * B2)
 
 
+@njit(cache=True, inline="always")
+def _rolling_bias(ci, cr, k, W_R_B, nu, acc):
+    """(J̇_c v)_k of a rolling row: d/dt (d · v_C) at v̇ = 0 = ḋ · v_C + d · (a_centre + ρ ṫ × ω
+    + ρ t × α), with ė = ω × e, ṫ = (1 − t tᵀ) ẇ_t / |w_t|, ẇ_t = −(n·ė) e − (n·e) ė,
+    ḟ = (1 − f fᵀ)(ė × n) / |w_f|, ℓ̇ = n × ḟ (all world)."""
+    t0, t1, t2, d0, d1, d2, e0, e1, e2, n0, n1, n2, nt, nf, f0, f1, f2 = _rolling_frame(ci, cr, k, W_R_B)
+    i = ci[k, K_A]
+    s0, s1, s2 = cr[k, C_SA], cr[k, C_SA + 1], cr[k, C_SA + 2]
+    rho = cr[k, C_TARGET]
+    v0, v1, v2, w0, w1, w2 = _point_motion(W_R_B, nu, i, s0, s1, s2)
+    a0, a1, a2, b0, b1, b2 = _point_bias(W_R_B, nu, acc, i, s0, s1, s2)
+    # v_C = v_centre + ρ t × ω
+    c0 = v0 + rho * (t1 * w2 - t2 * w1)
+    c1 = v1 + rho * (t2 * w0 - t0 * w2)
+    c2 = v2 + rho * (t0 * w1 - t1 * w0)
+    # ė = ω × e
+    de0, de1, de2 = w1 * e2 - w2 * e1, w2 * e0 - w0 * e2, w0 * e1 - w1 * e0
+    nde = n0 * de0 + n1 * de1 + n2 * de2
+    ne = n0 * e0 + n1 * e1 + n2 * e2
+    # ṫ
+    u0, u1, u2 = -nde * e0 - ne * de0, -nde * e1 - ne * de1, -nde * e2 - ne * de2
+    tu = t0 * u0 + t1 * u1 + t2 * u2
+    dt0, dt1, dt2 = (u0 - tu * t0) / nt, (u1 - tu * t1) / nt, (u2 - tu * t2) / nt
+    # ḟ
+    g0, g1, g2 = de1 * n2 - de2 * n1, de2 * n0 - de0 * n2, de0 * n1 - de1 * n0
+    fg = f0 * g0 + f1 * g1 + f2 * g2
+    df0, df1, df2 = (g0 - fg * f0) / nf, (g1 - fg * f1) / nf, (g2 - fg * f2) / nf
+    if ci[k, K_FRAME] == ROLLING_LATERAL:
+        dd0, dd1, dd2 = n1 * df2 - n2 * df1, n2 * df0 - n0 * df2, n0 * df1 - n1 * df0
+    else:
+        dd0, dd1, dd2 = df0, df1, df2
+    # a_C = a_centre + ρ (ṫ × ω + t × α)
+    x0 = a0 + rho * (dt1 * w2 - dt2 * w1 + t1 * b2 - t2 * b1)
+    x1 = a1 + rho * (dt2 * w0 - dt0 * w2 + t2 * b0 - t0 * b2)
+    x2 = a2 + rho * (dt0 * w1 - dt1 * w0 + t0 * b1 - t1 * b0)
+    return dd0 * c0 + dd1 * c1 + dd2 * c2 + d0 * x0 + d1 * x1 + d2 * x2
+
+
 @njit(cache=True)
 def row_biases(ci, cr, W_R_B, nu, acc, out):
     """out[k] = (J̇_c v)_k, the rows' acceleration at v̇ = 0: d · (a_A − a_B) (+ ḋ · (v_A − v_B)
@@ -159,6 +233,9 @@ def row_biases(ci, cr, W_R_B, nu, acc, out):
         kind = ci[k, K_KIND]
         if kind == COUPLING:
             out[k] = 0.0
+            continue
+        if kind == ROLLING:
+            out[k] = _rolling_bias(ci, cr, k, W_R_B, nu, acc)
             continue
         d0, d1, d2 = _direction(ci, cr, k, W_R_B)
         a, b = ci[k, K_A], ci[k, K_B]
@@ -221,6 +298,19 @@ def add_row_force(ci, cr, k, lam, W_R_B, fext, tau):
     if kind == COUPLING:
         tau[ci[k, K_IVJ]] += lam
         tau[ci[k, K_IVM]] -= lam * cr[k, C_RATIO]
+        return
+    if kind == ROLLING:
+        # the force λ d at the contact C = centre − ρ t: body frame Rᵀ (λ d) at s − ρ Rᵀ t
+        t0, t1, t2, d0, d1, d2, e0, e1, e2, n0, n1, n2, nt, nf, f0, f1, f2 = _rolling_frame(ci, cr, k, W_R_B)
+        i = ci[k, K_A]
+        R = W_R_B[i]
+        rho = cr[k, C_TARGET]
+        s0 = cr[k, C_SA] - rho * (R[0, 0] * t0 + R[1, 0] * t1 + R[2, 0] * t2)
+        s1 = cr[k, C_SA + 1] - rho * (R[0, 1] * t0 + R[1, 1] * t1 + R[2, 1] * t2)
+        s2 = cr[k, C_SA + 2] - rho * (R[0, 2] * t0 + R[1, 2] * t1 + R[2, 2] * t2)
+        add_point_force(fext, i, s0, s1, s2, lam * (R[0, 0] * d0 + R[1, 0] * d1 + R[2, 0] * d2),
+                        lam * (R[0, 1] * d0 + R[1, 1] * d1 + R[2, 1] * d2),
+                        lam * (R[0, 2] * d0 + R[1, 2] * d1 + R[2, 2] * d2))
         return
     d0, d1, d2 = _direction(ci, cr, k, W_R_B)
     for side in range(2):

@@ -76,7 +76,7 @@ def simulate(model, q0, v0, *, duration, dt, gait=None, imposed=None, tau=None, 
             BoundForces, or a callable ``f(t, W_H_B (nb, 4, 4), B_v_B (nb, 6)) -> (nb, 6)`` of
             body-frame wrenches at the body origins (slow path); one or a sequence. The model's
             own gravity is always applied: do not add ``Gravity`` to a model that has gravity.
-        constraints: ideal constraints (:mod:`locodyn.constraints`: ``Wheel`` without rolling,
+        constraints: ideal constraints (:mod:`locodyn.constraints`: ``Wheel`` (rolling or not),
             ``Ring``, ``Anchor``, ``Loop``, ``Coupling``; one or a sequence) enforced by their
             multipliers at every stage (J_c v̇ + J̇_c v = 0, :mod:`locodyn.constraints.stage`);
             the state (q0, v0, after the gait's entries) must satisfy them to
