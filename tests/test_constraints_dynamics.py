@@ -259,3 +259,34 @@ def test_projection_closes_the_loop_and_removes_the_velocity_error(four_bar, rng
     # an admissible state is left alone
     again = project(model, cs, out.q, out.v)
     assert again.steps == 0 and np.max(np.abs(again.v - out.v)) < EXACT_TOL
+
+
+def test_weighted_distribution_of_redundant_contact_forces(rng):
+    """A 5-link wheeled snake has five wheels for three base dofs: the base rows alone leave two
+    multipliers free. Every joint actuated, the forces that produce the motion form an affine
+    family λ₀ + N y; the weighted distribution is its minimiser of Σ w λ² (closed form
+    y = −(Nᵀ W N)⁻¹ Nᵀ W λ₀), the default its minimum norm."""
+    from locodyn.constraints import builtin_constraints
+
+    model = ld.load("wheeled_snake", n_links=5)
+    cs = builtin_constraints(model)
+    q = np.r_[0.1, -0.2, 0.3, rng.uniform(-0.5, 0.5, size=4)]
+    J = constraint_jacobian(model, cs, q)[0]
+    n = np.linalg.svd(J)[2][5:]
+    v = n.T @ rng.normal(size=n.shape[0])
+    vdot = rng.normal(size=model.nv)
+    w = np.array([1.0, 4.0, 0.5, 2.0, 8.0])
+    plain = constraint_forces(model, cs, q, v, vdot)
+    weighted = constraint_forces(model, cs, q, v, vdot, weights=w)
+    # both produce the motion on the unactuated (base) rows
+    assert plain.residual < 1e-10 and weighted.residual < 1e-10
+    Jb = J[:, :3].T
+    N = np.linalg.svd(Jb)[2][3:].T  # the multipliers the base rows do not see
+    assert N.shape == (5, 2)
+    y = -np.linalg.solve(N.T @ (w[:, None] * N), N.T @ (w * plain.lam))
+    np.testing.assert_allclose(weighted.lam, plain.lam + N @ y, rtol=0, atol=1e-10 * np.abs(plain.lam).max())
+    assert np.abs(weighted.lam - plain.lam).max() > 1e-3, "the weights should move the distribution"
+    # the default is the minimum norm: orthogonal to the free directions
+    assert np.abs(N.T @ plain.lam).max() < 1e-10 * np.abs(plain.lam).max()
+    with pytest.raises(ValueError, match="weights: expected 5 finite weights > 0"):
+        constraint_forces(model, cs, q, v, vdot, weights=[1.0, -1.0, 1.0, 1.0, 1.0])

@@ -178,7 +178,7 @@ class ConstraintForces(NamedTuple):
     residual: float
 
 
-def constraint_forces(model, constraints, q, v, vdot, fext=None, actuated=None) -> ConstraintForces:
+def constraint_forces(model, constraints, q, v, vdot, fext=None, actuated=None, weights=None) -> ConstraintForces:
     """Inverse constrained dynamics: λ and τ with M v̇ + h = Sᵀτ + J_cᵀλ for a known motion.
 
     Args:
@@ -189,6 +189,10 @@ def constraint_forces(model, constraints, q, v, vdot, fext=None, actuated=None) 
         vdot: (nv,) v̇.
         fext: as :func:`constrained_dynamics`.
         actuated: joint names that carry a torque; None: every joint (the base never does).
+        weights: None (the minimum-norm multipliers), or (m,) positive weights w_k: where the
+            motion leaves the multipliers undetermined (over-constrained: more contacts than
+            needed, e.g. the wheels of a long wheeled snake), the distribution minimising
+            Σ_k w_k λ_k² among those that produce the motion (a heavier weight, less force).
 
     Returns:
         :class:`ConstraintForces` (lam (m,), tau (nv,), residual).
@@ -206,9 +210,17 @@ def constraint_forces(model, constraints, q, v, vdot, fext=None, actuated=None) 
             raise ValueError(f"actuated: {name!r} is not a joint of model {model.name!r}; joints: "
                              f"{list(model.joint_names)}")
         act[model.joint_v_index(name)] = True
-    # J_uᵀ λ = (M v̇ + h)_u, minimum norm
+    scale = np.ones(J.shape[0])
+    if weights is not None:
+        w = np.asarray(weights, dtype=np.float64)
+        if w.shape != (J.shape[0],) or not np.all(np.isfinite(w) & (w > 0.0)):
+            raise ValueError(f"weights: expected {J.shape[0]} finite weights > 0, one per constraint row, found "
+                             f"{np.asarray(weights).tolist()!r}")
+        scale = 1.0 / np.sqrt(w)
+    # J_uᵀ λ = (M v̇ + h)_u, minimum Σ w λ²: λ = W^{-1/2} μ with μ of minimum norm
     Ju = J[:, ~act].T
-    lam = np.linalg.lstsq(Ju, need[~act], rcond=DEPENDENT_ROW_TOL)[0] if Ju.size else np.zeros(J.shape[0])
+    lam = scale * np.linalg.lstsq(Ju * scale, need[~act], rcond=DEPENDENT_ROW_TOL)[0] if Ju.size \
+        else np.zeros(J.shape[0])
     tau = np.zeros(model.nv)
     # τ_a = (M v̇ + h − J_cᵀ λ)_a
     tau[act] = (need - J.T @ lam)[act]
