@@ -238,3 +238,33 @@ def test_rolling_wheel_errors():
         constraint_jacobian(model, [Wheel("wheel", rolling="spn", radius=0.1)], q)
     with pytest.raises(ModelError, match="lies flat"):
         constraint_jacobian(model, [Wheel("wheel", rolling="spin", radius=0.1, normal=(0, 1, 0))], q)
+
+
+@pytest.mark.parametrize("case", CASES, ids=lambda c: "-".join(map(str, c)))
+def test_compiled_rows_equal_the_python_rows(random_model, case, rng):
+    """The simulator's compiled rows (constraints/program.py + stage.py: J_c v, J̇_c v) against
+    constraint_jacobian's on every kind, tilted rolling wheels included, at random states."""
+    from locodyn.algorithms.kinematics import body_twists_into, compose_poses_into, local_transforms_into
+    from locodyn.constraints.program import constraint_program
+    from locodyn.constraints.stage import bias_accelerations_into, row_biases, row_values
+
+    model = random_model(*case).model
+    ints, reals = model.kernel_data[:2]
+    nb = model.nbodies
+    for _ in range(3):
+        cs = _random_constraints(model, rng)
+        q, v = model.random_configuration(rng), rng.normal(size=model.nv)
+        J, Jdv = constraint_jacobian(model, cs, q, v)
+        ci, cr = constraint_program(model, cs)
+        P_R_B, P_p_B = np.zeros((nb, 3, 3)), np.zeros((nb, 3))
+        W_R_B, W_p_B, nu, acc = np.zeros((nb, 3, 3)), np.zeros((nb, 3)), np.zeros((nb, 6)), np.zeros((nb, 6))
+        local_transforms_into(ints, reals, q, P_R_B, P_p_B)
+        compose_poses_into(ints, P_R_B, P_p_B, False, W_R_B, W_p_B)
+        body_twists_into(ints, reals, P_R_B, P_p_B, v, nu)
+        bias_accelerations_into(ints, reals, P_R_B, P_p_B, nu, v, acc)
+        values, biases = np.zeros(len(ci)), np.zeros(len(ci))
+        row_values(ci, cr, W_R_B, nu, v, values)
+        row_biases(ci, cr, W_R_B, nu, acc, biases)
+        scale = 1.0 + np.abs(J @ v).max() + np.abs(Jdv).max()
+        np.testing.assert_allclose(values, J @ v, rtol=0, atol=EXACT_TOL * scale)
+        np.testing.assert_allclose(biases, Jdv, rtol=0, atol=EXACT_TOL * scale)
