@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 
 from locodyn.cosserat.anchorage import Alternating, Fixed
-from locodyn.cosserat.gaits import (ConstantStrain, Ramp, TravellingWave, UserStrain,
-                                    peristaltic_wave)
+from locodyn.cosserat.gaits import (ConstantStrain, Ramp, StandingWave, TravellingWave,
+                                    UserStrain, peristaltic_wave)
 from locodyn.cosserat.loads import Gravity
 from locodyn.cosserat.locomotion import simulate_imposed
 from locodyn.cosserat.rod import Rod
@@ -54,6 +54,7 @@ def _wave():
     _wave(),
     Ramp(TravellingWave("bend_z", lambda X: 2.0 + 3.0 * X / L, 0.5, 2.0), duration=0.7, start=0.1),
     peristaltic_wave(0.2, 0.4, 1.5, 0.7),
+    StandingWave("bend_y", lambda X: -np.cos(2 * np.pi * X / L), 0.8, -np.pi / 2, mean=1.0),
     ConstantStrain({"bend_y": lambda X: np.sin(X)}),
 ])
 def test_gait_rates_are_exact_time_derivatives(gait):

@@ -12,6 +12,7 @@ one time t (s) and returns three (k, 6) arrays.
 
 Laws: :class:`TravellingWave` (A(X) sin(2π(X/λ − f t) + φ) on one component: a curvature wave
 of a snake or an eel with an amplitude envelope, a peristaltic stretching wave of an earthworm),
+:class:`StandingWave` (a shape A(X) oscillating in time: an inchworm's arch),
 :class:`ConstantStrain` (a pre-curved or pre-stretched rod), :class:`Ramp` (a quintic smoothstep
 start-up, the :mod:`locodyn.gaits` ramp), :class:`SumOfGaits` (also ``a + b``) and
 :class:`UserStrain` (user functions for δξ, its rate and its acceleration).
@@ -116,6 +117,36 @@ class TravellingWave(StrainGait):
         return (f"TravellingWave({self.component!r}, amplitude={self.amplitude!r}, "
                 f"wavelength={self.wavelength!r}, frequency={self.frequency!r}, "
                 f"phase={self.phase!r})")
+
+
+class StandingWave(TravellingWave):
+    """δξ_c(X, t) = A(X) (mean + sin(2π f t + φ)) on one strain component c: a shape A(X)
+    oscillating in time — the inchworm's arch (mean = 1, φ = −π/2: A(X)(1 − cos 2πft), from
+    the reference shape at t = 0 to 2A at t = 1/(2f)).
+
+    Args as :class:`TravellingWave`, without the wavelength; ``mean`` (—) offsets the sine.
+    """
+
+    def __init__(self, component, amplitude, frequency, phase=0.0, mean=0.0):
+        super().__init__(component, amplitude, 1.0, frequency, phase)
+        self.mean = _finite("StandingWave: mean", mean)
+
+    def evaluate(self, X, t):
+        X = _grid(X)
+        t = _finite("t", t)
+        A = self._envelope(X)
+        w = 2.0 * math.pi * self.frequency
+        theta = w * t + self.phase
+        out = np.zeros((3, X.shape[0], 6))
+        # δξ = A (m + sin θ),  δξ̇ = ω A cos θ,  δξ̈ = −ω² A sin θ,  θ = ωt + φ
+        out[0, :, self.index] = A * (self.mean + math.sin(theta))
+        out[1, :, self.index] = w * A * math.cos(theta)
+        out[2, :, self.index] = -w * w * A * math.sin(theta)
+        return out[0], out[1], out[2]
+
+    def __repr__(self):
+        return (f"StandingWave({self.component!r}, amplitude={self.amplitude!r}, "
+                f"frequency={self.frequency!r}, phase={self.phase!r}, mean={self.mean!r})")
 
 
 def peristaltic_wave(amplitude, wavelength, frequency, phase=0.0):
@@ -242,5 +273,5 @@ class UserStrain(StrainGait):
         return tuple(out)
 
 
-__all__ = ["ConstantStrain", "Ramp", "StrainGait", "SumOfGaits", "TravellingWave",
+__all__ = ["ConstantStrain", "Ramp", "StandingWave", "StrainGait", "SumOfGaits", "TravellingWave",
            "UserStrain", "peristaltic_wave"]

@@ -19,7 +19,8 @@ These head-frame integrals replace the backward recursion of composite inertias 
 the discrete algorithm (they are the same quantities: 𝕄(L) is the rod's locked inertia in the
 head frame). :func:`forward_sweep` integrates g (on SE(3)), a, b, 𝕄, 𝔹 and the momentum
 ℙ(X) = ∫ Ad_{g⁻¹}ᵀ 𝓜 η ds in one pass along X by the 4th-order Runge–Kutta–Munthe-Kaas scheme
-(RKMK4, Munthe-Kaas 1998): on [X_n, X_n + h], g = g_n exp(Θ̂) with Θ′ = dexp⁻¹_{−Θ} ξ, and the
+(RKMK4, Munthe-Kaas 1998): on [X_n, X_n + h], g = g_n exp(Θ̂) with Θ′ = dexp⁻¹_{−Θ} ξ (its
+Bernoulli series ξ + ½[Θ, ξ] + [Θ, [Θ, ξ]]/12, enough for order 4: Munthe-Kaas 1999), and the
 flat integrals by the same classical RK4 tableau, their integrands evaluated at the four stage
 states. The stage states (poses, twists) are returned so that state-dependent loads f̄ can be
 evaluated on them afterwards (f̄ does not feed back into the sweep), and 𝔽 then accumulated
@@ -42,6 +43,33 @@ RK4_A = np.array([0.0, 0.5, 0.5, 1.0])
 RK4_B = np.array([1.0, 2.0, 2.0, 1.0]) / 6.0
 #: offset of each stage in the half-step grid (X_n + c_i h = X_{2n + offset})
 STAGE_OFFSET = np.array([0, 1, 1, 2])
+
+
+@njit(cache=True)
+def _matvec6(M, v, out):
+    """out = M v for M (6, 6), v (6,) (plain loops: no BLAS call on tiny arrays)."""
+    for i in range(6):
+        acc = 0.0
+        for k in range(6):
+            acc += M[i, k] * v[k]
+        out[i] = acc
+
+
+@njit(cache=True)
+def _congruence(A, M, tmp, out):
+    """out = Aᵀ M A for (6, 6) arrays, by loops (tmp: (6, 6) scratch)."""
+    for i in range(6):
+        for j in range(6):
+            acc = 0.0
+            for k in range(6):
+                acc += M[i, k] * A[k, j]
+            tmp[i, j] = acc
+    for i in range(6):
+        for j in range(6):
+            acc = 0.0
+            for k in range(6):
+                acc += A[k, i] * tmp[k, j]
+            out[i, j] = acc
 
 
 @njit(cache=True)
@@ -85,6 +113,9 @@ def forward_sweep(h, xi, xid, xidd, M, eta0, R, p, a, b, Mc, Bc, Pc, sR, sp, set
     theta = np.zeros(6)
     ai = np.zeros(6)
     bi = np.zeros(6)
+    Meta = np.zeros(6)
+    Mb = np.zeros(6)
+    tmp = np.zeros((6, 6))
     for n in range(N):
         for i in range(4):
             # stage values: Θ_i = h a_{i,i−1} K_{i−1}, flat_i = flat_n + h a_{i,i−1} K_{i−1}
@@ -104,17 +135,21 @@ def forward_sweep(h, xi, xid, xidd, M, eta0, R, p, a, b, Mc, Bc, Pc, sR, sp, set
             sR[n, i] = Ri
             sp[n, i] = pi
             seta[n, i] = eta
-            # Θ′ = dexp⁻¹_{−Θ} ξ  (g′ = g ξ̂ in the local coordinates g = g_n exp Θ̂)
-            KT[i] = se3.dexp_inverse(-theta) @ xi[j]
+            # Θ′ = dexp⁻¹_{−Θ} ξ ≈ ξ + ½ [Θ, ξ] + (1/12) [Θ, [Θ, ξ]]  (g′ = g ξ̂ with
+            # g = g_n exp Θ̂; the Bernoulli series truncated after degree p − 2 = 2 keeps order 4)
+            c1 = se3.cross_motion(theta, xi[j])
+            KT[i] = xi[j] + 0.5 * c1 + se3.cross_motion(theta, c1) / 12.0
             # a′ = Ad_g ξ̇,   b′ = Ad_g (ξ̈ − ad_ξ̇ η)
             Ka[i] = se3.motion_to_parent(Ri, pi, xid[j])
             Kb[i] = se3.motion_to_parent(Ri, pi, xidd[j] - se3.cross_motion(xid[j], eta))
             # 𝕄′ = Ad_{g⁻¹}ᵀ 𝓜 Ad_{g⁻¹},  𝔹′ = Ad_{g⁻¹}ᵀ(𝓜 Ad_{g⁻¹} b − ad_ηᵀ 𝓜 η),  ℙ′ = Ad_{g⁻¹}ᵀ 𝓜 η
             Ai = se3.adjoint_inverse(Ri, pi)
-            KM[i] = Ai.T @ M[j] @ Ai
-            Meta = M[j] @ eta
-            KB[i] = Ai.T @ (M[j] @ se3.motion_to_child(Ri, pi, bi) - se3.coad(eta) @ Meta)
-            KP[i] = Ai.T @ Meta
+            _congruence(Ai, M[j], tmp, KM[i])
+            _matvec6(M[j], eta, Meta)
+            _matvec6(M[j], se3.motion_to_child(Ri, pi, bi), Mb)
+            # ad_ηᵀ 𝓜η = −ad*_η 𝓜η
+            KB[i] = se3.force_to_parent(Ri, pi, Mb + se3.cross_force(eta, Meta))
+            KP[i] = se3.force_to_parent(Ri, pi, Meta)
         # y_{n+1} = y_n + h Σ b_i K_i;  g_{n+1} = g_n exp(h Σ b_i K^Θ_i)
         theta[:] = 0.0
         a[n + 1] = a[n]
@@ -154,6 +189,14 @@ def load_integral(h, sR, sp, fbar, Fc):
 
 
 @njit(cache=True)
+def node_motion(R, p, eta0, a, head_acc, b, twist, acc):
+    """η(X_n) = Ad_{g⁻¹}(η₀ + a), η̇(X_n) = Ad_{g⁻¹}(η̇₀ + b) (N+1, 6), section frame."""
+    for n in range(R.shape[0]):
+        twist[n] = se3.motion_to_child(R[n], p[n], eta0 + a[n])
+        acc[n] = se3.motion_to_child(R[n], p[n], head_acc + b[n])
+
+
+@njit(cache=True)
 def stress_at_nodes(R, p, Mc, Bc, Fc, lam0, head_acc, out):
     """Λ(X_n) (N+1, 6) = Ad_gᵀ (Λ(0) + 𝕄 η̇₀ + 𝔹 − 𝔽), section frame (N, N m)."""
     for n in range(R.shape[0]):
@@ -162,7 +205,7 @@ def stress_at_nodes(R, p, Mc, Bc, Fc, lam0, head_acc, out):
         out[n] = se3.coadjoint(R[n], p[n]) @ W
 
 
-__all__ = ["forward_sweep", "load_integral", "stress_at_nodes"]
+__all__ = ["forward_sweep", "load_integral", "node_motion", "stress_at_nodes"]
 
 
 # --- the Python driver: static program, one call of the algorithm ---------------------------
@@ -403,9 +446,7 @@ def evaluate(program, gait, t, head_pose, head_twist, head_wrench=None, tip_wren
     pw = p_h + p @ R_h.T
     twist = np.empty((N + 1, 6))
     acc = np.empty((N + 1, 6))
-    for n in range(N + 1):
-        twist[n] = se3.motion_to_child(R[n], p[n], eta0 + a[n])
-        acc[n] = se3.motion_to_child(R[n], p[n], head_acc + b[n])
+    node_motion(R, p, eta0, a, head_acc, b, twist, acc)
     # momentum of head + rod + tip in the head frame, then in the world
     h_head = Mh @ eta0 + program._Pc[N] + A_L.T @ (Mt @ eta_L)
     momentum = se3.force_to_parent(R_h, p_h, h_head)

@@ -129,6 +129,11 @@ def simulate_imposed(rod, gait, duration, dt, *, head_pose=None, head_twist=None
         R, p = R @ Re, p + R @ pe
         eta = eta + h * (b @ Ke)
         t = t0 + (n + 1) * dt if n + 1 < steps else t0 + duration
+        if not (np.all(np.isfinite(R)) and np.all(np.isfinite(p)) and np.all(np.isfinite(eta))):
+            raise FloatingPointError(
+                f"simulate_imposed: the head state is not finite at t = {t!r} s: the explicit "
+                f"step dt = {dt!r} s is too large for the environment's stiffness (drag per "
+                f"unit mass) — reduce dt")
         # re-orthonormalise R (round-off only; exp keeps SO(3) exactly in exact arithmetic)
         u, _, vt = np.linalg.svd(R)
         R = u @ vt
