@@ -21,8 +21,9 @@ from locodyn.cosserat.imposed import imposed_dynamics
 from locodyn.cosserat.loads import Gravity
 from locodyn.cosserat.rod import Rod
 
-#: the rigid limit: observed ≤ 3e-13 (straight, exact quadrature) and ≤ 2e-12 (arc, N = 1024:
-#: the RK4 quadrature error of the trigonometric integrands, 1.5e-10 at N = 256, falling h⁴)
+#: the rigid limit: observed < 1e-13 (straight, with and without end bodies: exact quadrature)
+#: and 5.9e-13 (arc, N = 1024: the RK4 quadrature error of the trigonometric integrands,
+#: 1.5e-10 at N = 256, falling as h⁴)
 RIGID_TOL = 1e-10
 #: spatial order of RKMK4 along X, least-squares slope over N = 16…128 against N = 1024:
 #: observed 3.78 (head acceleration: pairwise 4.04, 3.55, 3.83, and 3.92 for 128 → 256, approaching
@@ -93,6 +94,36 @@ def test_rigid_limit_matches_one_body_aba(kappa, intervals):
     assert err <= RIGID_TOL, err
     # a free rod: no stress beyond the ends, Λ(L) = 0 = f₊
     assert np.max(np.abs(res.tip_residual)) <= RIGID_TOL * np.max(np.abs(wrench))
+
+
+def test_rigid_limit_with_head_and_tip_bodies():
+    from locodyn.model.model import spatial_inertia
+
+    m, com, Ic = _rigid_body_from_quadrature(0.0)
+    mh, ch, Ih = 0.3, np.array([-0.02, 0.01, 0.0]), np.diag([1e-4, 2e-4, 3e-4])
+    mt, ct, It = 0.2, np.array([0.03, 0.0, -0.01]), np.diag([2e-4, 1e-4, 1e-4])
+    tip_origin = np.array([L, 0.0, 0.0])
+    # one rigid body: total mass, CoM and inertia about it (parallel axes)
+    parts = [(m, com, Ic), (mh, ch, Ih), (mt, tip_origin + ct, It)]
+    M = sum(p[0] for p in parts)
+    C = sum(p[0] * p[1] for p in parts) / M
+    I = sum(p[2] + p[0] * ((p[1] - C) @ (p[1] - C) * np.eye(3) - np.outer(p[1] - C, p[1] - C))
+            for p in parts)
+    b = ld.ModelBuilder("lump", base="free", gravity=(0.0, 0.0, 0.0))
+    b.add_base("body", mass=M, com=C, inertia=I)
+    model = b.build()
+    rng = np.random.default_rng(5)
+    eta0, head_w, tip_w = rng.normal(size=6), rng.normal(size=6), rng.normal(size=6)
+    # the tip wrench acts in the tip frame at X = L: carried to the head frame
+    tip_in_head = np.concatenate([tip_w[:3], np.cross(tip_origin, tip_w[:3]) + tip_w[3:]])
+    expected = ld.aba(model, model.neutral(), eta0, head_w + tip_in_head)
+    res = imposed_dynamics(_rod(), ConstantStrain(np.zeros(6)), 0.0, head_twist=eta0,
+                           head_inertia=spatial_inertia(mh, ch, Ih),
+                           tip_inertia=spatial_inertia(mt, ct, It), head_wrench=head_w,
+                           tip_wrench=tip_w, intervals=4)
+    err = np.max(np.abs(res.head_acceleration - expected)) / np.max(np.abs(expected))
+    assert err <= RIGID_TOL, err
+    assert np.max(np.abs(res.tip_residual)) <= RIGID_TOL * np.max(np.abs(tip_w))
 
 
 def _wave():
@@ -228,3 +259,121 @@ def test_bad_gait_and_law_arguments():
         TravellingWave("bend_x", 1.0, 1.0, 1.0)
     with pytest.raises(ValueError, match="amplitude"):
         TravellingWave("bend_z", lambda X: X[:2], 1.0, 1.0).evaluate(np.linspace(0, 1, 5), 0.0)
+
+
+# --- the environment along X -------------------------------------------------------------------
+
+from locodyn.cosserat.loads import (AddedMass, GroundContact, LighthillTail,  # noqa: E402
+                                    QuadraticDrag, ResistiveDrag)
+from locodyn.cosserat.sections import Elliptic  # noqa: E402
+
+#: loads whose integrands are polynomials of degree ≤ 3 in X on a straight rod: RK4 (Simpson)
+#: integrates them exactly; observed < 1e-14 relative
+LOAD_TOL = 1e-12
+
+
+def _straight_body():
+    m, com, Ic = _rigid_body_from_quadrature(0.0)
+    b = ld.ModelBuilder("lump", base="free", gravity=(0.0, 0.0, 0.0))
+    b.add_base("body", mass=m, com=com, inertia=Ic)
+    return b.build()
+
+
+def test_resistive_and_quadratic_drag_match_closed_form_wrenches():
+    c_t, c_n, rho_f, c_d, c_f = 3.0, 11.0, 1000.0, 0.9, 0.02
+    eta0 = np.array([-0.4, 0.3, 0.0, 0.0, 0.0, 0.7])
+    Vx, Vy, Om = eta0[0], eta0[1], eta0[5]
+    # RFT on a straight rod, V(X) = (Vx, Vy + Ω X): F = ∫ f, τ_z = ∫ X f_y
+    F_rft = np.array([-c_t * Vx * L, -c_n * (Vy * L + Om * L**2 / 2), 0, 0, 0,
+                      -c_n * (Vy * L**2 / 2 + Om * L**3 / 3)])
+    model = _straight_body()
+    expected = ld.aba(model, model.neutral(), eta0, F_rft)
+    res = imposed_dynamics(_rod(), ConstantStrain(np.zeros(6)), 0.0, head_twist=eta0,
+                           loads=[ResistiveDrag(c_t, c_n)], intervals=4)
+    assert np.max(np.abs(res.head_acceleration - expected)) <= LOAD_TOL * np.max(np.abs(expected))
+    # quadratic strip drag of a translating rod: f_y = −½ρ C_d (2r)|V_y|V_y, f_x = −½ρ C_f 2πr|V_x|V_x
+    eta1 = np.array([-0.4, 0.3, 0.0, 0.0, 0.0, 0.0])
+    F_q = np.zeros(6)
+    F_q[0] = -0.5 * rho_f * c_f * 2 * math.pi * RADIUS * abs(Vx) * Vx * L
+    F_q[1] = -0.5 * rho_f * c_d * 2 * RADIUS * abs(Vy) * Vy * L
+    F_q[5] = F_q[1] * L / 2  # uniform along the rod: its moment about the head
+    expected = ld.aba(model, model.neutral(), eta1, F_q)
+    res = imposed_dynamics(_rod(), ConstantStrain(np.zeros(6)), 0.0, head_twist=eta1,
+                           loads=[QuadraticDrag(rho_f, c_d, c_f)], intervals=4)
+    assert np.max(np.abs(res.head_acceleration - expected)) <= LOAD_TOL * np.max(np.abs(expected))
+
+
+def test_added_mass_enters_the_inertia_per_direction():
+    a, b, rho_f = 0.02, 0.01, 1000.0
+    rod = Rod(L, section=Elliptic(a, b), density=RHO, young=1e6, shear=4e5)
+    A, Iy, Iz = math.pi * a * b, math.pi * a * b**3 / 4, math.pi * a**3 * b / 4
+    m = RHO * A * L
+    added = {0: 0.0, 1: rho_f * math.pi * b**2 * L, 2: rho_f * math.pi * a**2 * L}
+    roll = RHO * (Iy + Iz) * L + rho_f * math.pi * (a**2 - b**2) ** 2 / 8 * L
+    for axis, extra in added.items():
+        w = np.zeros(6)
+        w[axis] = 2.0
+        res = imposed_dynamics(rod, ConstantStrain(np.zeros(6)), 0.0, head_wrench=w,
+                               loads=[AddedMass(rho_f)], intervals=4)
+        # a force at the head also spins the rod: compare the CoM acceleration a + α × c
+        acc = res.head_acceleration
+        com_acc = acc[:3] + np.cross(acc[3:], [L / 2, 0.0, 0.0])
+        assert abs(com_acc[axis] - 2.0 / (m + extra)) <= LOAD_TOL * 2.0 / m
+    w = np.array([0, 0, 0, 0.3, 0, 0])
+    res = imposed_dynamics(rod, ConstantStrain(np.zeros(6)), 0.0, head_wrench=w,
+                           loads=[AddedMass(rho_f)], intervals=4)
+    assert abs(res.head_acceleration[3] - 0.3 / roll) <= LOAD_TOL * 0.3 / roll
+
+
+def test_lighthill_tail_matches_the_discrete_force_model():
+    from locodyn.forces import LighthillTail as DiscreteLighthill
+
+    a, b, rho_f = 0.02, 0.01, 1000.0
+    rod = Rod(L, section=Elliptic(a, b), density=RHO, young=1e6, shear=4e5)
+    # one body whose frame is the tip section; the discrete model's tail frame points forward
+    # (−x of the section) with n₁ = −y, n₂ = z: a half turn about z
+    builder = ld.ModelBuilder("tail", base="free", gravity=(0.0, 0.0, 0.0))
+    builder.add_base("tip", mass=1.0, inertia=np.eye(3))
+    builder.add_frame("tail", body="tip", rotation=np.diag([-1.0, -1.0, 1.0]))
+    model = builder.build()
+    eta = np.array([-0.7, 0.4, -0.2, 0.1, 0.3, -0.5])
+    H = np.eye(4)[None]
+    expected = DiscreteLighthill(rho_f, semi_axes=(a, b)).wrenches(model, 0.0, H, eta[None])[0]
+    got = LighthillTail(rho_f).end_wrench("tip", np.zeros((6, 6)), np.eye(3), np.zeros(3), eta, rod)
+    np.testing.assert_allclose(got, expected, rtol=1e-14, atol=1e-14 * np.max(np.abs(expected)))
+    assert LighthillTail(rho_f).end_wrench("head", None, None, None, eta, rod) is None
+
+
+@pytest.mark.parametrize("velocity,mu_index", [((-0.5, 0, 0), 0), ((0.5, 0, 0), 1), ((0, 0.5, 0), 2)])
+def test_ground_contact_carries_the_weight_and_slides_with_coulomb(velocity, mu_index):
+    g, k = 9.81, 1e5
+    mu = (0.11, 0.14, 0.2)
+    w = RHO * math.pi * RADIUS**2 * g
+    ground = GroundContact(k, 10.0, *mu, slip_velocity=1e-3)
+    # resting on the plane with the penetration that carries the weight: N = k δ = ρ A g
+    pose = (np.eye(3), np.array([0.0, 0.0, RADIUS - w / k]))
+    rest = imposed_dynamics(_rod(), ConstantStrain(np.zeros(6)), 0.0, head_pose=pose,
+                            loads=[Gravity((0, 0, -g)), ground], intervals=4)
+    assert np.max(np.abs(rest.head_acceleration)) <= LOAD_TOL * g
+    # sliding at |v| ≫ v_s: the friction decelerates the rod by μ g |v| / sqrt(|v|² + v_s²)
+    eta = np.concatenate([velocity, np.zeros(3)])
+    res = imposed_dynamics(_rod(), ConstantStrain(np.zeros(6)), 0.0, head_pose=pose,
+                           head_twist=eta, loads=[Gravity((0, 0, -g)), ground], intervals=4)
+    speed = np.linalg.norm(velocity)
+    expected = -mu[mu_index] * g * np.asarray(velocity) / math.sqrt(speed**2 + 1e-6)
+    np.testing.assert_allclose(res.head_acceleration[:3], expected, rtol=0,
+                               atol=LOAD_TOL * g)
+    np.testing.assert_allclose(res.head_acceleration[3:], 0.0, atol=LOAD_TOL * g / L)
+
+
+def test_bad_load_arguments():
+    with pytest.raises(ValueError, match="c_n"):
+        ResistiveDrag(1.0, -2.0)
+    with pytest.raises(ValueError, match="density"):
+        AddedMass(float("nan"))
+    with pytest.raises(ValueError, match="slip_velocity"):
+        GroundContact(1e4, 1.0, 0.1, 0.1, 0.1, slip_velocity=0.0)
+    with pytest.raises(ValueError, match="g"):
+        Gravity((0, 0))
+    with pytest.raises(ValueError, match="loads"):
+        imposed_dynamics(_rod(), _wave(), 0.0, loads=["water"])
