@@ -364,6 +364,12 @@ def test_ground_contact_carries_the_weight_and_slides_with_coulomb(velocity, mu_
     np.testing.assert_allclose(res.head_acceleration[:3], expected, rtol=0,
                                atol=LOAD_TOL * g)
     np.testing.assert_allclose(res.head_acceleration[3:], 0.0, atol=LOAD_TOL * g / L)
+    # sinking at v_z: the damping c pushes back, c |v_z| / (ρ A) upwards
+    sink = imposed_dynamics(_rod(), ConstantStrain(np.zeros(6)), 0.0, head_pose=pose,
+                            head_twist=[0, 0, -0.1, 0, 0, 0], loads=[Gravity((0, 0, -g)), ground],
+                            intervals=4)
+    up = 10.0 * 0.1 / (RHO * math.pi * RADIUS**2)
+    assert abs(sink.head_acceleration[2] - up) <= LOAD_TOL * up
 
 
 def test_bad_load_arguments():

@@ -140,6 +140,15 @@ def test_continuum_snake_matches_quasi_static_rft():
     assert np.max(np.abs(tr.p[:, :, 2])) == 0.0
 
 
+def test_continuum_snake_crawls_on_coulomb_ground():
+    snake = _load("continuum_snake")
+    out = snake.main(ground="coulomb", density=1000.0, dt=4e-3, intervals=12, cycles=1)
+    # head-first progression (Hu et al.'s snakes: ~0.1–0.3 body lengths per second)
+    assert out["forward_speed"] > 0.05 * 0.5
+    # the snake stays on the ground at its equilibrium penetration: the ground carries it
+    assert out["height_range"] <= 1e-6
+
+
 def test_slender_eel_swims_forward_by_its_tail_force():
     eel = _load("slender_eel")
     out = eel.main(cycles=1)

@@ -217,7 +217,7 @@ class LighthillTail(Load):
 
 class GroundContact(Load):
     """A horizontal plane z = ``height`` (world) under a rod of section semi-axis b along z:
-    per unit length a penalty normal force N = max(0, k δ − c δ̇) with δ = height − (p_z − r)
+    per unit length a penalty normal force N = max(0, k δ + c δ̇) with δ = height − (p_z − r)
     the penetration of the section's lowest point (r the section's largest semi-axis, the rod
     assumed nearly horizontal), and a regularised anisotropic Coulomb friction on the slip u of
     the centreline (its world velocity projected on the plane):
@@ -250,8 +250,8 @@ class GroundContact(Load):
         # world velocity of the centreline: v = R V
         v = np.einsum("kij,kj->ki", R, eta[:, :3])
         delta = self.height - (p[:, 2] - r)
-        # N = max(0, k δ − c δ̇), δ̇ = −v_z
-        N = np.where(delta > 0.0, np.maximum(0.0, self.k * delta + self.c * v[:, 2]), 0.0)
+        # N = max(0, k δ + c δ̇), δ̇ = −v_z (the damping resists the penetration rate)
+        N = np.where(delta > 0.0, np.maximum(0.0, self.k * delta - self.c * v[:, 2]), 0.0)
         u = v.copy()
         u[:, 2] = 0.0
         s = 1.0 / np.sqrt(np.sum(u * u, axis=1) + self.vs**2)
