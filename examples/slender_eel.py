@@ -26,16 +26,19 @@ WATER = 1000.0
 
 def swim(length=0.5, a=0.01, b=0.025, amplitude=8.0, wavelength=0.4, frequency=1.0,
          cycles=2, dt=0.01, intervals=16, lighthill=True, drag=(0.5, 0.01)):
-    """Ramp for one period, then ``cycles`` periods; returns (rod, trajectory)."""
+    """Ramp for one period, then ``cycles`` periods; returns (rod, trajectory). ``drag``:
+    (normal, tangential) coefficients of the quadratic strip drag, or None for a purely
+    reactive fluid (added mass and Lighthill's tail force only)."""
     rod = Rod(length, section=Elliptic(a, b), density=WATER, young=1e6, poisson=0.45,
               modes={"bend_z": 0})
-    envelope = lambda X: amplitude * (0.2 + 0.8 * np.asarray(X) / length)  # noqa: E731
     period = 1.0 / frequency
-    gait = Ramp(TravellingWave("bend_z", envelope, wavelength, frequency), period)
-    env = [AddedMass(WATER), QuadraticDrag(WATER, *drag)]
+    law = gait(length, amplitude, wavelength, frequency)
+    env = [AddedMass(WATER)]
+    if drag is not None:
+        env.append(QuadraticDrag(WATER, *drag))
     if lighthill:
         env.append(LighthillTail(WATER))
-    tr = simulate_imposed(rod, gait, (cycles + 1) * period, dt, environment=env,
+    tr = simulate_imposed(rod, law, (cycles + 1) * period, dt, environment=env,
                           intervals=intervals, record_every=max(1, int(round(period / dt / 25))))
     return rod, tr
 
@@ -45,6 +48,12 @@ def mean_velocity(tr, period):
     c = tr.p.mean(axis=1)
     k0 = int(np.argmin(np.abs(tr.t - (tr.t[-1] - period))))
     return (c[-1, :2] - c[k0, :2]) / (tr.t[-1] - tr.t[k0])
+
+
+def gait(length=0.5, amplitude=8.0, wavelength=0.4, frequency=1.0):
+    """The example's curvature law (the one :func:`swim` imposes)."""
+    envelope = lambda X: amplitude * (0.2 + 0.8 * np.asarray(X) / length)  # noqa: E731
+    return Ramp(TravellingWave("bend_z", envelope, wavelength, frequency), 1.0 / frequency)
 
 
 def main(cycles=2, **kw):

@@ -6,7 +6,9 @@ nearest the stretch minimum (→ ελ, the continuous law); the inchworm's step 
 arch's chord (scipy's Bessel J₀); the continuum snake's speed against the quasi-static resistive
 force theory solution computed here independently (scipy quadrature of the closed-form planar
 shape, a 3×3 force–moment balance per instant, scipy's adaptive ODE solver for the head); the
-eel's similarity law (quadratic forces and inertia: the speed scales with the frequency).
+eel's head motion against chains of rigid links in the same reactive fluid (locodyn.simulate
+with per-link strip added mass and locodyn.forces.LighthillTail) as the link count grows, and
+its similarity law (quadratic forces and inertia: the speed scales with the frequency).
 """
 
 from __future__ import annotations
@@ -36,6 +38,12 @@ SNAKE_TOL = 1e-3
 #: the eel at twice the frequency and half the step is the same discrete motion, twice as fast:
 #: observed exactly 0 (scaling by 2 is exact in binary floating point)
 SIMILARITY_TOL = 1e-9
+#: the eel in a reactive fluid (added mass + Lighthill) against chains of n rigid links through
+#: locodyn.simulate with the same added mass per link and locodyn.forces.LighthillTail: head
+#: position after 2 s, observed 3.2e-3, 7.3e-4, 1.4e-4 m for n = 8, 16, 32 (orders 2.1, 2.4)
+EEL_CHAIN_ORDER_MIN = 1.8
+#: … and the 32-link chain within this fraction of the displacement (observed 1.3e-3)
+EEL_CHAIN_32 = 5e-3
 #: geometric identities that are exact up to round-off
 EXACT_TOL = 1e-12
 
@@ -161,3 +169,70 @@ def test_slender_eel_swims_forward_by_its_tail_force():
     fast = eel.main(cycles=1, frequency=2.0, dt=0.005)
     np.testing.assert_allclose(fast["velocity"], 2.0 * out["velocity"],
                                rtol=SIMILARITY_TOL, atol=SIMILARITY_TOL * np.abs(out["velocity"]).max())
+
+
+def _eel_chain(n, length, a, b, density, water):
+    """n rigid elliptic links (pitch ℓ = L/n) hinged about z at X_j = j ℓ, link 0 hinged at the
+    massless head frame (the discrete-limit construction of test_cosserat_imposed), each link with
+    the strip added mass of its section integrated over [0, ℓ], a tail frame at the tip."""
+    import locodyn as ld
+
+    ell = length / n
+    A, Iy, Iz = math.pi * a * b, math.pi * a * b**3 / 4, math.pi * a**3 * b / 4
+    m = density * A * ell
+    Ic = np.diag([density * (Iy + Iz) * ell, density * Iy * ell + m * ell**2 / 12,
+                  density * Iz * ell + m * ell**2 / 12])
+    bld = ld.ModelBuilder(f"eel{n}", base="free", gravity=(0.0, 0.0, 0.0))
+    bld.add_base("head", mass=0.0)
+    parent, xyz = "head", (0.0, 0.0, 0.0)
+    for j in range(n):
+        bld.add_body(f"link{j}", parent=parent, joint="revolute", axis=(0, 0, 1), xyz=xyz,
+                     mass=m, com=(ell / 2, 0, 0), inertia=Ic)
+        parent, xyz = f"link{j}", (ell, 0.0, 0.0)
+    # the discrete Lighthill tail frame points forward: −x, n₁ = −y, n₂ = z
+    bld.add_frame("tail", body=f"link{n - 1}", xyz=(ell, 0, 0), rotation=np.diag([-1.0, -1.0, 1.0]))
+    model = bld.build()
+    # ½ ∫₀^ℓ (m_y (V_y + Ω_z x)² + m_z (V_z − Ω_y x)² + m_roll Ω_x²) dx
+    my, mz = water * math.pi * b * b, water * math.pi * a * a
+    mroll = water * math.pi * (a * a - b * b) ** 2 / 8
+    Aa = np.zeros((6, 6))
+    Aa[1, 1], Aa[1, 5], Aa[5, 5] = my * ell, my * ell**2 / 2, my * ell**3 / 3
+    Aa[2, 2], Aa[2, 4], Aa[4, 4] = mz * ell, -mz * ell**2 / 2, mz * ell**3 / 3
+    Aa[5, 1], Aa[4, 2], Aa[3, 3] = Aa[1, 5], Aa[2, 4], mroll * ell
+    return model.with_added_inertia({f"link{j}": Aa for j in range(n)})
+
+
+def test_slender_eel_matches_rigid_link_chains_in_a_reactive_fluid():
+    import warnings
+
+    import locodyn as ld
+    from locodyn.forces import LighthillTail
+
+    eel = _load("slender_eel")
+    length, a, b, water = 0.5, 0.01, 0.025, eel.WATER
+    rod, tr = eel.swim(length=length, a=a, b=b, cycles=1, dt=0.01, intervals=32, drag=None)
+    law = eel.gait(length)
+    gx, gw = np.polynomial.legendre.leggauss(8)
+    errors = []
+    for n in (8, 16, 32):
+        model = _eel_chain(n, length, a, b, rod.density, water)
+        ell = length / n
+        # joint j lumps the curvature of [X_j − ℓ/2, X_j + ℓ/2] ∩ [0, L] (Gauss, 8 points)
+        Xj = ell * np.arange(n)
+        lo, hi = np.maximum(Xj - ell / 2, 0.0), Xj + ell / 2
+        Xq = 0.5 * (lo + hi)[:, None] + 0.5 * (hi - lo)[:, None] * gx[None, :]
+        wq = 0.5 * (hi - lo)[:, None] * gw[None, :]
+
+        def joints(t, Xq=Xq, wq=wq):
+            parts = law.evaluate(Xq.ravel(), t)
+            return tuple((x[:, 5].reshape(Xq.shape) * wq).sum(axis=1) for x in parts)
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # the massless head frame
+            chain = ld.simulate(model, model.neutral(), np.zeros(model.nv), duration=tr.t[-1],
+                                dt=0.01, gait=ld.gaits.from_callable(joints, n),
+                                forces=[LighthillTail(water, semi_axes=(a, b))])
+        errors.append(np.max(np.abs(chain.q[-1, :3] - tr.head_p[-1])))
+    order = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    assert np.all(order >= EEL_CHAIN_ORDER_MIN), (errors, order)
+    assert errors[-1] <= EEL_CHAIN_32 * np.linalg.norm(tr.head_p[-1] - tr.head_p[0])
