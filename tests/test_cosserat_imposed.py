@@ -244,10 +244,15 @@ def test_cantilever_weight_statics_by_anchorage():
     (dict(head_inertia=np.ones((3, 3))), "head_inertia"),
     (dict(head_pose=(np.ones((3, 3)), np.zeros(3))), "head_pose"),
     (dict(anchor=0.1234), "anchorage"),
+    (dict(t="soon"), "t must"),
+    (dict(tip_wrench=[np.nan] * 6), "tip_wrench"),
+    (dict(tip_inertia=np.arange(36.0).reshape(6, 6)), "tip_inertia"),
 ])
 def test_bad_inputs_name_the_argument(kwargs, needle):
+    kwargs = dict(kwargs)
+    t = kwargs.pop("t", 0.0)
     with pytest.raises(ValueError, match=needle):
-        imposed_dynamics(_rod(), _wave(), 0.0, **kwargs)
+        imposed_dynamics(_rod(), _wave(), t, **kwargs)
 
 
 def test_bad_gait_and_law_arguments():

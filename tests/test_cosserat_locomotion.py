@@ -163,3 +163,5 @@ def test_user_strain_is_checked():
         UserStrain(lambda X, t: 0, None, lambda X, t: 0)
     with pytest.raises(ValueError, match="amplitude"):
         peristaltic_wave(1.5, 1.0, 1.0)
+    with pytest.raises(ValueError, match="components"):
+        UserStrain(lambda X, t: 0, lambda X, t: 0, lambda X, t: 0, components=(6,))

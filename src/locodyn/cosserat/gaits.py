@@ -254,7 +254,14 @@ class UserStrain(StrainGait):
                 raise ValueError(f"UserStrain: {label} must be a function (X, t) -> (k, 6), "
                                  f"found {f!r}")
         self.functions = (strain, rate, acceleration)
-        self._components = tuple(sorted(int(c) for c in components))
+        try:
+            comps = tuple(sorted({int(c) for c in components}))
+        except (TypeError, ValueError):
+            comps = ()
+        if not comps or comps[0] < 0 or comps[-1] > 5:
+            raise ValueError(f"UserStrain: components must be indices 0–5 of the strain "
+                             f"components it moves, found {components!r}")
+        self._components = comps
 
     @property
     def components(self):

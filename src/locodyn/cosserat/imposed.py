@@ -213,7 +213,7 @@ __all__ = ["forward_sweep", "load_integral", "node_motion", "stress_at_nodes"]
 from dataclasses import dataclass  # noqa: E402
 
 
-def _matrix6(label, value, default_zero=True):
+def _matrix6(label, value):
     if value is None:
         return np.zeros((6, 6))
     A = np.asarray(value, dtype=np.float64)
@@ -325,7 +325,8 @@ class ImposedResult:
         strain, strain_rate: (N+1, 6) ξ(X), ξ̇(X), section frame.
         stress: (N+1, 6) Λ(X) = (N, C) (N, N m), section frame: the wrench the part beyond X
             exerts on the part before; the torque C is what the muscles must produce.
-        momentum: (6,) (P, H) of head + rod + tip body in the world (kg m/s, kg m²/s).
+        momentum: (6,) (P, H) of head + rod + tip body in the world, about its origin
+            (kg m/s, kg m²/s); with an added mass load, the fluid's impulse is included.
         locked_inertia: (6, 6) 𝕄(L) + head + tip inertias in the head frame.
         tip_residual: (6,) Λ(L) − f₊ (N, N m), zero up to rounding: the check of the solve.
         contact: (6,) the anchorage wrench on the rod at X_a (section frame, N, N m), or None.
@@ -488,10 +489,13 @@ def imposed_dynamics(rod, gait, t=0.0, head_pose=None, head_twist=None, *, head_
     Returns:
         :class:`ImposedResult`.
     """
+    from locodyn.cosserat.gaits import _finite
+
+    t = _finite("t", t)
     program = ImposedProgram(rod, intervals, head_inertia, tip_inertia, loads)
     node = None if anchor is None else program.node_index(anchor)
-    return evaluate(program, gait, float(t), _pose(head_pose), head_twist, head_wrench,
-                    tip_wrench, node)
+    return evaluate(program, gait, t, _pose(head_pose), head_twist, head_wrench, tip_wrench,
+                    node)
 
 
 __all__ += ["ImposedProgram", "ImposedResult", "evaluate", "imposed_dynamics"]
