@@ -72,11 +72,122 @@ def _congruence(A, M, tmp, out):
             out[i, j] = acc
 
 
+#: below this rotation angle (rad) the exponential's coefficients use their Taylor series
+#: (truncation ~θ⁶/5040 < 1e-26 there, far below round-off)
+SMALL_ANGLE = 1e-4
+
+
 @njit(cache=True)
-def _compose_exp(Rn, pn, theta):
-    """g_n exp(Θ̂): (R, p)."""
-    Re, pe = se3.exp(theta)
-    return Rn @ Re, pn + Rn @ pe
+def _exp_into(theta, Re, pe):
+    """(Re, pe) = exp(Θ̂) for Θ = (v, ω): Re = I + A ω̂ + B ω̂², pe = (I + B ω̂ + C ω̂²) v with
+    A = sin θ/θ, B = (1 − cos θ)/θ², C = (θ − sin θ)/θ³, θ = |ω| (plain loops, no allocation)."""
+    w0, w1, w2 = theta[3], theta[4], theta[5]
+    t2 = w0 * w0 + w1 * w1 + w2 * w2
+    if t2 < SMALL_ANGLE * SMALL_ANGLE:
+        A = 1.0 - t2 / 6.0 + t2 * t2 / 120.0
+        B = 0.5 - t2 / 24.0 + t2 * t2 / 720.0
+        C = 1.0 / 6.0 - t2 / 120.0 + t2 * t2 / 5040.0
+    else:
+        t = np.sqrt(t2)
+        s, c = np.sin(t), np.cos(t)
+        A = s / t
+        B = (1.0 - c) / t2
+        C = (t - s) / (t2 * t)
+    # ω̂² = ω ωᵀ − θ² I
+    W = ((0.0, -w2, w1), (w2, 0.0, -w0), (-w1, w0, 0.0))
+    w = (w0, w1, w2)
+    for r in range(3):
+        acc = 0.0
+        for k in range(3):
+            W2 = w[r] * w[k] - (t2 if r == k else 0.0)
+            Re[r, k] = (1.0 if r == k else 0.0) + A * W[r][k] + B * W2
+            acc += ((1.0 if r == k else 0.0) + B * W[r][k] + C * W2) * theta[k]
+        pe[r] = acc
+
+
+@njit(cache=True)
+def _compose_into(Rn, pn, Re, pe, R, p):
+    """(R, p) = (Rn, pn)(Re, pe): R = Rn Re, p = pn + Rn pe."""
+    for r in range(3):
+        acc = pn[r]
+        for k in range(3):
+            acc += Rn[r, k] * pe[k]
+            v = 0.0
+            for m in range(3):
+                v += Rn[r, m] * Re[m, k]
+            R[r, k] = v
+        p[r] = acc
+
+
+@njit(cache=True)
+def _to_child(R, p, nu, out):
+    """out = Ad_{g⁻¹} ν = (Rᵀ(v − p × ω), Rᵀ ω)."""
+    l0 = nu[0] - (p[1] * nu[5] - p[2] * nu[4])
+    l1 = nu[1] - (p[2] * nu[3] - p[0] * nu[5])
+    l2 = nu[2] - (p[0] * nu[4] - p[1] * nu[3])
+    for r in range(3):
+        out[r] = R[0, r] * l0 + R[1, r] * l1 + R[2, r] * l2
+        out[3 + r] = R[0, r] * nu[3] + R[1, r] * nu[4] + R[2, r] * nu[5]
+
+
+@njit(cache=True)
+def _to_parent(R, p, nu, out):
+    """out = Ad_g ν = (R v + p × R ω, R ω)."""
+    for r in range(3):
+        out[3 + r] = R[r, 0] * nu[3] + R[r, 1] * nu[4] + R[r, 2] * nu[5]
+    for r in range(3):
+        out[r] = R[r, 0] * nu[0] + R[r, 1] * nu[1] + R[r, 2] * nu[2]
+    out[0] += p[1] * out[5] - p[2] * out[4]
+    out[1] += p[2] * out[3] - p[0] * out[5]
+    out[2] += p[0] * out[4] - p[1] * out[3]
+
+
+@njit(cache=True)
+def _force_to_parent(R, p, f, out):
+    """out = Ad_{g⁻¹}ᵀ f = (R F, p × R F + R τ)."""
+    for r in range(3):
+        out[r] = R[r, 0] * f[0] + R[r, 1] * f[1] + R[r, 2] * f[2]
+        out[3 + r] = R[r, 0] * f[3] + R[r, 1] * f[4] + R[r, 2] * f[5]
+    out[3] += p[1] * out[2] - p[2] * out[1]
+    out[4] += p[2] * out[0] - p[0] * out[2]
+    out[5] += p[0] * out[1] - p[1] * out[0]
+
+
+@njit(cache=True)
+def _cross_motion(a, b, out):
+    """out = ad_a b = (ω_a × v_b + v_a × ω_b, ω_a × ω_b)."""
+    out[0] = a[4] * b[2] - a[5] * b[1] + a[1] * b[5] - a[2] * b[4]
+    out[1] = a[5] * b[0] - a[3] * b[2] + a[2] * b[3] - a[0] * b[5]
+    out[2] = a[3] * b[1] - a[4] * b[0] + a[0] * b[4] - a[1] * b[3]
+    out[3] = a[4] * b[5] - a[5] * b[4]
+    out[4] = a[5] * b[3] - a[3] * b[5]
+    out[5] = a[3] * b[4] - a[4] * b[3]
+
+
+@njit(cache=True)
+def _cross_force(a, f, out):
+    """out = ad*_a f = −ad_aᵀ f = (ω × F, ω × τ + v × F)."""
+    out[0] = a[4] * f[2] - a[5] * f[1]
+    out[1] = a[5] * f[0] - a[3] * f[2]
+    out[2] = a[3] * f[1] - a[4] * f[0]
+    out[3] = a[4] * f[5] - a[5] * f[4] + a[1] * f[2] - a[2] * f[1]
+    out[4] = a[5] * f[3] - a[3] * f[5] + a[2] * f[0] - a[0] * f[2]
+    out[5] = a[3] * f[4] - a[4] * f[3] + a[0] * f[1] - a[1] * f[0]
+
+
+@njit(cache=True)
+def _adjoint_inverse_into(R, p, A):
+    """A = Ad_{g⁻¹} = [[Rᵀ, −Rᵀ p̂], [0, Rᵀ]]."""
+    P = ((0.0, -p[2], p[1]), (p[2], 0.0, -p[0]), (-p[1], p[0], 0.0))
+    for r in range(3):
+        for k in range(3):
+            A[r, k] = R[k, r]
+            A[3 + r, 3 + k] = R[k, r]
+            A[3 + r, k] = 0.0
+            v = 0.0
+            for m in range(3):
+                v += R[m, r] * P[m][k]
+            A[r, 3 + k] = -v
 
 
 @njit(cache=True)
@@ -113,61 +224,85 @@ def forward_sweep(h, xi, xid, xidd, M, eta0, R, p, a, b, Mc, Bc, Pc, sR, sp, set
     theta = np.zeros(6)
     ai = np.zeros(6)
     bi = np.zeros(6)
+    u = np.zeros(6)
+    c1 = np.zeros(6)
+    c2 = np.zeros(6)
     Meta = np.zeros(6)
     Mb = np.zeros(6)
+    eta = np.zeros(6)
     tmp = np.zeros((6, 6))
+    Ai = np.zeros((6, 6))
+    Re = np.zeros((3, 3))
+    pe = np.zeros(3)
     for n in range(N):
         for i in range(4):
             # stage values: Θ_i = h a_{i,i−1} K_{i−1}, flat_i = flat_n + h a_{i,i−1} K_{i−1}
-            if i == 0:
-                theta[:] = 0.0
-                ai[:] = a[n]
-                bi[:] = b[n]
-            else:
-                c = h * RK4_A[i]
-                theta[:] = c * KT[i - 1]
-                ai[:] = a[n] + c * Ka[i - 1]
-                bi[:] = b[n] + c * Kb[i - 1]
-            Ri, pi = _compose_exp(R[n], p[n], theta)
+            c = h * RK4_A[i]
+            for k in range(6):
+                if i == 0:
+                    theta[k] = 0.0
+                    ai[k] = a[n, k]
+                    bi[k] = b[n, k]
+                else:
+                    theta[k] = c * KT[i - 1, k]
+                    ai[k] = a[n, k] + c * Ka[i - 1, k]
+                    bi[k] = b[n, k] + c * Kb[i - 1, k]
+            # g_i = g_n exp(Θ̂_i)
+            _exp_into(theta, Re, pe)
+            Ri = sR[n, i]
+            pi = sp[n, i]
+            _compose_into(R[n], p[n], Re, pe, Ri, pi)
             j = 2 * n + STAGE_OFFSET[i]
             # η = Ad_{g⁻¹}(η₀ + a)
-            eta = se3.motion_to_child(Ri, pi, eta0 + ai)
-            sR[n, i] = Ri
-            sp[n, i] = pi
+            for k in range(6):
+                u[k] = eta0[k] + ai[k]
+            _to_child(Ri, pi, u, eta)
             seta[n, i] = eta
             # Θ′ = dexp⁻¹_{−Θ} ξ ≈ ξ + ½ [Θ, ξ] + (1/12) [Θ, [Θ, ξ]]  (g′ = g ξ̂ with
             # g = g_n exp Θ̂; the Bernoulli series truncated after degree p − 2 = 2 keeps order 4)
-            c1 = se3.cross_motion(theta, xi[j])
-            KT[i] = xi[j] + 0.5 * c1 + se3.cross_motion(theta, c1) / 12.0
+            _cross_motion(theta, xi[j], c1)
+            _cross_motion(theta, c1, c2)
+            for k in range(6):
+                KT[i, k] = xi[j, k] + 0.5 * c1[k] + c2[k] / 12.0
             # a′ = Ad_g ξ̇,   b′ = Ad_g (ξ̈ − ad_ξ̇ η)
-            Ka[i] = se3.motion_to_parent(Ri, pi, xid[j])
-            Kb[i] = se3.motion_to_parent(Ri, pi, xidd[j] - se3.cross_motion(xid[j], eta))
+            _to_parent(Ri, pi, xid[j], Ka[i])
+            _cross_motion(xid[j], eta, c1)
+            for k in range(6):
+                u[k] = xidd[j, k] - c1[k]
+            _to_parent(Ri, pi, u, Kb[i])
             # 𝕄′ = Ad_{g⁻¹}ᵀ 𝓜 Ad_{g⁻¹},  𝔹′ = Ad_{g⁻¹}ᵀ(𝓜 Ad_{g⁻¹} b − ad_ηᵀ 𝓜 η),  ℙ′ = Ad_{g⁻¹}ᵀ 𝓜 η
-            Ai = se3.adjoint_inverse(Ri, pi)
+            _adjoint_inverse_into(Ri, pi, Ai)
             _congruence(Ai, M[j], tmp, KM[i])
             _matvec6(M[j], eta, Meta)
-            _matvec6(M[j], se3.motion_to_child(Ri, pi, bi), Mb)
+            _to_child(Ri, pi, bi, u)
+            _matvec6(M[j], u, Mb)
             # ad_ηᵀ 𝓜η = −ad*_η 𝓜η
-            KB[i] = se3.force_to_parent(Ri, pi, Mb + se3.cross_force(eta, Meta))
-            KP[i] = se3.force_to_parent(Ri, pi, Meta)
+            _cross_force(eta, Meta, c1)
+            for k in range(6):
+                u[k] = Mb[k] + c1[k]
+            _force_to_parent(Ri, pi, u, KB[i])
+            _force_to_parent(Ri, pi, Meta, KP[i])
         # y_{n+1} = y_n + h Σ b_i K_i;  g_{n+1} = g_n exp(h Σ b_i K^Θ_i)
-        theta[:] = 0.0
-        a[n + 1] = a[n]
-        b[n + 1] = b[n]
-        Mc[n + 1] = Mc[n]
-        Bc[n + 1] = Bc[n]
-        Pc[n + 1] = Pc[n]
+        for k in range(6):
+            theta[k] = 0.0
+            a[n + 1, k] = a[n, k]
+            b[n + 1, k] = b[n, k]
+            Bc[n + 1, k] = Bc[n, k]
+            Pc[n + 1, k] = Pc[n, k]
+            for m in range(6):
+                Mc[n + 1, k, m] = Mc[n, k, m]
         for i in range(4):
             w = h * RK4_B[i]
-            theta += w * KT[i]
-            a[n + 1] += w * Ka[i]
-            b[n + 1] += w * Kb[i]
-            Mc[n + 1] += w * KM[i]
-            Bc[n + 1] += w * KB[i]
-            Pc[n + 1] += w * KP[i]
-        Rn, pn = _compose_exp(R[n], p[n], theta)
-        R[n + 1] = Rn
-        p[n + 1] = pn
+            for k in range(6):
+                theta[k] += w * KT[i, k]
+                a[n + 1, k] += w * Ka[i, k]
+                b[n + 1, k] += w * Kb[i, k]
+                Bc[n + 1, k] += w * KB[i, k]
+                Pc[n + 1, k] += w * KP[i, k]
+                for m in range(6):
+                    Mc[n + 1, k, m] += w * KM[i, k, m]
+        _exp_into(theta, Re, pe)
+        _compose_into(R[n], p[n], Re, pe, R[n + 1], p[n + 1])
 
 
 @njit(cache=True)
@@ -181,28 +316,47 @@ def load_integral(h, sR, sp, fbar, Fc):
     """
     N = sR.shape[0]
     Fc[0] = 0.0
+    out = np.zeros(6)
     for n in range(N):
         Fc[n + 1] = Fc[n]
         for i in range(4):
             # 𝔽′ = Ad_{g⁻¹}ᵀ f̄
-            Fc[n + 1] += h * RK4_B[i] * se3.force_to_parent(sR[n, i], sp[n, i], fbar[n, i])
+            _force_to_parent(sR[n, i], sp[n, i], fbar[n, i], out)
+            for k in range(6):
+                Fc[n + 1, k] += h * RK4_B[i] * out[k]
 
 
 @njit(cache=True)
 def node_motion(R, p, eta0, a, head_acc, b, twist, acc):
     """η(X_n) = Ad_{g⁻¹}(η₀ + a), η̇(X_n) = Ad_{g⁻¹}(η̇₀ + b) (N+1, 6), section frame."""
+    u = np.zeros(6)
     for n in range(R.shape[0]):
-        twist[n] = se3.motion_to_child(R[n], p[n], eta0 + a[n])
-        acc[n] = se3.motion_to_child(R[n], p[n], head_acc + b[n])
+        for k in range(6):
+            u[k] = eta0[k] + a[n, k]
+        _to_child(R[n], p[n], u, twist[n])
+        for k in range(6):
+            u[k] = head_acc[k] + b[n, k]
+        _to_child(R[n], p[n], u, acc[n])
 
 
 @njit(cache=True)
 def stress_at_nodes(R, p, Mc, Bc, Fc, lam0, head_acc, out):
     """Λ(X_n) (N+1, 6) = Ad_gᵀ (Λ(0) + 𝕄 η̇₀ + 𝔹 − 𝔽), section frame (N, N m)."""
+    W = np.zeros(6)
     for n in range(R.shape[0]):
-        W = lam0 + Mc[n] @ head_acc + Bc[n] - Fc[n]
-        # Λ = Ad_gᵀ W  (W = Ad_{g⁻¹}ᵀ Λ is the stress carried to the head frame)
-        out[n] = se3.coadjoint(R[n], p[n]) @ W
+        for k in range(6):
+            acc = lam0[k] + Bc[n, k] - Fc[n, k]
+            for m in range(6):
+                acc += Mc[n, k, m] * head_acc[m]
+            W[k] = acc
+        # Λ = Ad_gᵀ W = (Rᵀ F, Rᵀ (τ − p × F))  (W = Ad_{g⁻¹}ᵀ Λ, the stress in the head frame)
+        q0, q1, q2 = p[n, 0], p[n, 1], p[n, 2]
+        t0 = W[3] - (q1 * W[2] - q2 * W[1])
+        t1 = W[4] - (q2 * W[0] - q0 * W[2])
+        t2 = W[5] - (q0 * W[1] - q1 * W[0])
+        for r in range(3):
+            out[n, r] = R[n, 0, r] * W[0] + R[n, 1, r] * W[1] + R[n, 2, r] * W[2]
+            out[n, 3 + r] = R[n, 0, r] * t0 + R[n, 1, r] * t1 + R[n, 2, r] * t2
 
 
 __all__ = ["forward_sweep", "load_integral", "node_motion", "stress_at_nodes"]
@@ -401,9 +555,10 @@ def evaluate(program, gait, t, head_pose, head_twist, head_wrench=None, tip_wren
     N = program.N
     R, p, a, b = program._R, program._p, program._a, program._b
     # world poses of the stages, then f̄ (section frame) there
-    sRw = np.einsum("ij,nkjl->nkil", R_h, program._sR)
-    spw = p_h + np.einsum("ij,nkj->nki", R_h, program._sp)
     fbar = np.zeros((N, 4, 6))
+    if program.loads:
+        sRw = np.einsum("ij,nkjl->nkil", R_h, program._sR)
+        spw = p_h + np.einsum("ij,nkj->nki", R_h, program._sp)
     for load in program.loads:
         f = load.distributed(program.stage_X.reshape(-1), sRw.reshape(-1, 3, 3),
                              spw.reshape(-1, 3), program._seta.reshape(-1, 6), program.rod)
