@@ -39,6 +39,11 @@ GRAVITY_MOMENTUM_TOL = 1e-6
 #: ∝ h⁴; the difference's own error is below: 7.9e-6 at dt = 4e-3, N = 24)
 CONTACT_RATE_TOL = 5e-6
 
+#: the energy balance dE/dt = −∫ Λ·ξ̇ dX in void (4th-order central difference of E at
+#: dt = 2e-3 s against the Simpson quadrature of the stress power on the nodes): observed
+#: 1.4e-3 (N = 16), 6.5e-5 (N = 32) relative to max |P| — the stress field's spatial error
+ENERGY_BALANCE_TOL = 3e-4
+
 L, RADIUS, RHO = 0.8, 0.03, 1100.0
 
 
@@ -88,6 +93,19 @@ def test_momentum_is_conserved_in_void():
     assert drift <= MOMENTUM_DRIFT_TOL, drift
     # the body did move: the invariant is not trivially met by a body at rest
     assert np.linalg.norm(tr.head_p[-1] - tr.head_p[0]) > 0.05
+
+
+def test_kinetic_energy_rate_is_the_stress_power():
+    dt = 2e-3
+    tr = simulate_imposed(_rod(), _wave(), 0.5, dt, head_twist=[0.1, 0, 0, 0, 0, 0.2],
+                          intervals=32)
+    E, P = tr.energy["kinetic"], tr.energy["actuation_power"]
+    # dE/dt = (−E_{n+2} + 8 E_{n+1} − 8 E_{n−1} + E_{n−2}) / (12 dt)
+    rate = (-E[4:] + 8 * E[3:-1] - 8 * E[1:-3] + E[:-4]) / (12 * dt)
+    err = np.max(np.abs(rate - P[2:-2])) / np.max(np.abs(P))
+    assert err <= ENERGY_BALANCE_TOL, err
+    # the muscles do work both ways over a cycle: the check is not on a vanishing power
+    assert P.max() > 0.1 * np.abs(P).max() and P.min() < -0.1 * np.abs(P).max()
 
 
 def test_time_order_is_four():

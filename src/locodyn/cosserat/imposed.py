@@ -191,7 +191,7 @@ def _adjoint_inverse_into(R, p, A):
 
 
 @njit(cache=True)
-def forward_sweep(h, xi, xid, xidd, M, eta0, R, p, a, b, Mc, Bc, Pc, sR, sp, seta):
+def forward_sweep(h, xi, xid, xidd, M, eta0, R, p, a, b, Mc, Bc, Pc, Ec, sR, sp, seta):
     """One RKMK4 sweep along X of the head-frame kinematics and integrals.
 
     Args:
@@ -204,6 +204,7 @@ def forward_sweep(h, xi, xid, xidd, M, eta0, R, p, a, b, Mc, Bc, Pc, sR, sp, set
         R (N+1, 3, 3), p (N+1, 3): g(X_n), section n in the head frame (m).
         a, b (N+1, 6): the twist and acceleration integrals of the module docstring.
         Mc (N+1, 6, 6), Bc (N+1, 6), Pc (N+1, 6): 𝕄, 𝔹, ℙ cumulated from X = 0.
+        Ec (N+1,): the kinetic energy ∫₀^X ½ ηᵀ 𝓜 η ds (J).
         sR (N, 4, 3, 3), sp (N, 4, 3), seta (N, 4, 6): head-frame pose and section-frame twist
             of the four RK stages of each interval.
     """
@@ -215,6 +216,8 @@ def forward_sweep(h, xi, xid, xidd, M, eta0, R, p, a, b, Mc, Bc, Pc, sR, sp, set
     Mc[0] = 0.0
     Bc[0] = 0.0
     Pc[0] = 0.0
+    Ec[0] = 0.0
+    KE = np.zeros(4)
     KT = np.zeros((4, 6))
     Ka = np.zeros((4, 6))
     Kb = np.zeros((4, 6))
@@ -282,6 +285,9 @@ def forward_sweep(h, xi, xid, xidd, M, eta0, R, p, a, b, Mc, Bc, Pc, sR, sp, set
                 u[k] = Mb[k] + c1[k]
             _force_to_parent(Ri, pi, u, KB[i])
             _force_to_parent(Ri, pi, Meta, KP[i])
+            # E′ = ½ ηᵀ 𝓜 η
+            KE[i] = 0.5 * (eta[0] * Meta[0] + eta[1] * Meta[1] + eta[2] * Meta[2]
+                           + eta[3] * Meta[3] + eta[4] * Meta[4] + eta[5] * Meta[5])
         # y_{n+1} = y_n + h Σ b_i K_i;  g_{n+1} = g_n exp(h Σ b_i K^Θ_i)
         for k in range(6):
             theta[k] = 0.0
@@ -291,8 +297,10 @@ def forward_sweep(h, xi, xid, xidd, M, eta0, R, p, a, b, Mc, Bc, Pc, sR, sp, set
             Pc[n + 1, k] = Pc[n, k]
             for m in range(6):
                 Mc[n + 1, k, m] = Mc[n, k, m]
+        Ec[n + 1] = Ec[n]
         for i in range(4):
             w = h * RK4_B[i]
+            Ec[n + 1] += w * KE[i]
             for k in range(6):
                 theta[k] += w * KT[i, k]
                 a[n + 1, k] += w * Ka[i, k]
@@ -429,6 +437,14 @@ class ImposedProgram:
         self.X = np.linspace(0.0, rod.length, self.N + 1)
         self.grid = np.linspace(0.0, rod.length, 2 * self.N + 1)
         self.stage_X = (self.X[:-1, None] + self.h * RK4_C[None, :])
+        # node quadrature: composite Simpson for an even N, else the trapezoid rule
+        w = np.full(self.N + 1, self.h)
+        if self.N % 2 == 0:
+            w[1:-1:2], w[2:-1:2] = 4.0 * self.h / 3.0, 2.0 * self.h / 3.0
+            w[0] = w[-1] = self.h / 3.0
+        else:
+            w[0] = w[-1] = 0.5 * self.h
+        self.node_weights = w
         self.xi0 = rod.reference_strain(self.grid)
         self.M_rigid = rod.mass_density(self.grid)
         self.loads = tuple(loads)
@@ -451,6 +467,7 @@ class ImposedProgram:
         self._Mc = np.empty((N + 1, 6, 6))
         self._Bc = np.empty((N + 1, 6))
         self._Pc = np.empty((N + 1, 6))
+        self._Ec = np.empty(N + 1)
         self._Fc = np.zeros((N + 1, 6))
         self._sR = np.empty((N, 4, 3, 3))
         self._sp = np.empty((N, 4, 3))
@@ -483,6 +500,12 @@ class ImposedResult:
             (kg m/s, kg m²/s); with an added mass load, the fluid's impulse is included.
         locked_inertia: (6, 6) 𝕄(L) + head + tip inertias in the head frame.
         tip_residual: (6,) Λ(L) − f₊ (N, N m), zero up to rounding: the check of the solve.
+        kinetic_energy: ½ ∫ ηᵀ𝓜η dX + the end bodies' (J), added mass included.
+        actuation_power: −∫₀^L Λ · ξ̇ dX (W), the power the imposed strain (the muscles) puts
+            into the body: d(kinetic energy)/dt = actuation_power + the external loads' power
+            (∫ f̄·η dX and the end wrenches'). Composite Simpson on the nodes for an even N
+            (order 4), trapezoid for an odd N (order 2); across an anchored node, where Λ
+            jumps, the rule loses its order.
         contact: (6,) the anchorage wrench on the rod at X_a (section frame, N, N m), or None.
         anchor: the anchored node index, or None.
     """
@@ -500,6 +523,8 @@ class ImposedResult:
     momentum: np.ndarray
     locked_inertia: np.ndarray
     tip_residual: np.ndarray
+    kinetic_energy: float = 0.0
+    actuation_power: float = 0.0
     contact: np.ndarray | None = None
     anchor: int | None = None
 
@@ -516,7 +541,7 @@ def _strain_tables(program, gait, t):
 
 def _world_twist_sweep(program, xi, xid, xidd, eta0):
     forward_sweep(program.h, xi, xid, xidd, program.M, eta0, program._R, program._p, program._a,
-                  program._b, program._Mc, program._Bc, program._Pc, program._sR, program._sp,
+                  program._b, program._Mc, program._Bc, program._Pc, program._Ec, program._sR, program._sp,
                   program._seta)
 
 
@@ -606,11 +631,16 @@ def evaluate(program, gait, t, head_pose, head_twist, head_wrench=None, tip_wren
     # momentum of head + rod + tip in the head frame, then in the world
     h_head = Mh @ eta0 + program._Pc[N] + A_L.T @ (Mt @ eta_L)
     momentum = se3.force_to_parent(R_h, p_h, h_head)
+    kinetic = program._Ec[N] + 0.5 * (eta0 @ Mh @ eta0 + eta_L @ Mt @ eta_L)
+    # P = −∫ Λ·ξ̇ dX on the nodes
+    density = -np.einsum("nk,nk->n", stress, xid[::2])
+    power = program.node_weights @ density
     return ImposedResult(X=program.X, head_acceleration=head_acc, head_twist=eta0, R=Rw, p=pw,
                          twist=twist, acceleration=acc, strain=xi[::2].copy(),
                          strain_rate=xid[::2].copy(), stress=stress, momentum=momentum,
-                         locked_inertia=M_tot, tip_residual=tip_residual, contact=contact,
-                         anchor=anchor)
+                         locked_inertia=M_tot, tip_residual=tip_residual,
+                         kinetic_energy=float(kinetic), actuation_power=float(power),
+                         contact=contact, anchor=anchor)
 
 
 def imposed_dynamics(rod, gait, t=0.0, head_pose=None, head_twist=None, *, head_inertia=None,

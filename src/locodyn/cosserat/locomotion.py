@@ -60,7 +60,8 @@ def simulate_imposed(rod, gait, duration, dt, *, head_pose=None, head_twist=None
     Returns:
         :class:`~locodyn.cosserat.trajectory.RodTrajectory` with t, X (nodes), R, p (section
         poses), strain, stress, head_R, head_p, head_twist, head_acceleration, momentum (world,
-        about the origin) and ``stats`` (steps, evaluations, intervals); two extra attributes:
+        about the origin), ``energy`` {"kinetic" (J), "actuation_power" (W): see
+        :class:`~locodyn.cosserat.imposed.ImposedResult`} and ``stats`` (steps, evaluations, intervals); two extra attributes:
         ``contact`` (N, 6), the anchorage wrench on the rod (anchored section frame, N, N m;
         NaN where nothing is anchored) and ``anchor`` (N,), the anchored node (−1: none).
     """
@@ -158,6 +159,8 @@ def _trajectory(program, records, steps, evaluations, method):
         head_twist=np.stack([r.head_twist for r in res]),
         head_acceleration=np.stack([r.head_acceleration for r in res]),
         momentum=np.stack([r.momentum for r in res]),
+        energy={"kinetic": np.array([r.kinetic_energy for r in res]),
+                "actuation_power": np.array([r.actuation_power for r in res])},
         stats={"steps": int(steps), "evaluations": int(evaluations),
                "intervals": int(program.N)},
         method=f"macro-continuous imposed strain, RKMK4 in X (N = {program.N}), "
