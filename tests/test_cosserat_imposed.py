@@ -377,6 +377,26 @@ def test_ground_contact_carries_the_weight_and_slides_with_coulomb(velocity, mu_
     assert abs(sink.head_acceleration[2] - up) <= LOAD_TOL * up
 
 
+def test_user_distributed_load_equals_the_same_gravity():
+    from locodyn.cosserat.loads import DistributedLoad
+
+    g = np.array([0.3, -1.0, -9.81])
+    w = RHO * math.pi * RADIUS**2
+
+    def weight(X, R, p, eta):
+        f = np.zeros((X.shape[0], 6))
+        f[:, :3] = w * np.einsum("kji,j->ki", R, g)
+        return f
+
+    kw = dict(head_twist=[0.1, 0, 0, 0, 0.2, 0.3], intervals=8)
+    a = imposed_dynamics(_rod(), _wave(), 0.1, loads=[DistributedLoad(weight)], **kw)
+    b = imposed_dynamics(_rod(), _wave(), 0.1, loads=[Gravity(g)], **kw)
+    # the same weight given by hand (Gravity itself is checked by the momentum growth m g t)
+    np.testing.assert_allclose(a.head_acceleration, b.head_acceleration, rtol=0, atol=1e-12)
+    with pytest.raises(ValueError, match="DistributedLoad"):
+        imposed_dynamics(_rod(), _wave(), 0.1, loads=[DistributedLoad(lambda *a: np.zeros(3))])
+
+
 def test_bad_load_arguments():
     with pytest.raises(ValueError, match="c_n"):
         ResistiveDrag(1.0, -2.0)

@@ -23,7 +23,7 @@ f = −c_t (u·t) t − c_n (u − (u·t) t)); :class:`QuadraticDrag` (Morison/T
 formula of :class:`locodyn.forces.LighthillTail`, applied at X = L) and :class:`GroundContact`
 (a penalty normal contact of the centreline's lowest section point with a horizontal plane and a
 regularised anisotropic Coulomb friction, the law of :class:`locodyn.forces.Ground`, per unit
-length).
+length) and :class:`DistributedLoad` (a user function of the sections' state).
 """
 
 from __future__ import annotations
@@ -277,5 +277,26 @@ class GroundContact(Load):
                 f"{self.forward!r}, backward={self.backward!r}, lateral={self.lateral!r})")
 
 
-__all__ = ["AddedMass", "GroundContact", "Gravity", "LighthillTail", "Load", "QuadraticDrag",
-           "ResistiveDrag", "semi_axes"]
+class DistributedLoad(Load):
+    """A user's distributed load: ``function(X, R, p, eta)`` → (m, 6) f̄ in the section frame
+    (N/m, N m/m), with the arguments of :meth:`Load.distributed` (the rod left out)."""
+
+    def __init__(self, function):
+        if not callable(function):
+            raise ValueError(f"DistributedLoad: function must be a callable (X, R, p, eta) -> "
+                             f"(m, 6), found {function!r}")
+        self.function = function
+
+    def distributed(self, X, R, p, eta, rod):
+        f = np.asarray(self.function(X, R, p, eta), dtype=np.float64)
+        if f.shape != (X.shape[0], 6) or not np.all(np.isfinite(f)):
+            raise ValueError(f"DistributedLoad: function must return a finite ({X.shape[0]}, 6) "
+                             f"array, found shape {f.shape}")
+        return f
+
+    def __repr__(self):
+        return f"DistributedLoad({getattr(self.function, '__name__', self.function)!r})"
+
+
+__all__ = ["AddedMass", "DistributedLoad", "GroundContact", "Gravity", "LighthillTail", "Load",
+           "QuadraticDrag", "ResistiveDrag", "semi_axes"]
