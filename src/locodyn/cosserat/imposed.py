@@ -1,4 +1,5 @@
-"""Numba kernels of the macro-continuous locomotion algorithm (Boyer, Porez & Khalil 2006).
+"""The macro-continuous locomotion algorithm (Boyer, Porez & Khalil 2006): Numba kernels and
+their driver :func:`imposed_dynamics`.
 
 A rod with an imposed strain field ξ(X), ξ̇(X), ξ̈(X) and a head (the X = 0 section) with pose
 g₀ and twist η₀. With g(X) the pose of section X in the **head frame** (g(0) = identity), the
@@ -539,10 +540,10 @@ def _strain_tables(program, gait, t):
     return program.xi0 + d, dd, ddd
 
 
-def _world_twist_sweep(program, xi, xid, xidd, eta0):
+def _sweep(program, xi, xid, xidd, eta0):
     forward_sweep(program.h, xi, xid, xidd, program.M, eta0, program._R, program._p, program._a,
-                  program._b, program._Mc, program._Bc, program._Pc, program._Ec, program._sR, program._sp,
-                  program._seta)
+                  program._b, program._Mc, program._Bc, program._Pc, program._Ec, program._sR,
+                  program._sp, program._seta)
 
 
 def _end_wrench(program, which, inertia, R, p, eta):
@@ -572,11 +573,11 @@ def evaluate(program, gait, t, head_pose, head_twist, head_wrench=None, tip_wren
     if anchor is not None:
         # forward locomotion kinematics: η(X_a) = Ad_{g⁻¹}(η₀ + a(X_a)) = 0 ⇒ η₀ = −a(X_a);
         # a does not depend on η₀, a first sweep with any η₀ gives it
-        _world_twist_sweep(program, xi, xid, xidd, np.zeros(6))
+        _sweep(program, xi, xid, xidd, np.zeros(6))
         eta0 = -program._a[anchor].copy()
     else:
         eta0 = _vector6("head_twist", head_twist)
-    _world_twist_sweep(program, xi, xid, xidd, eta0)
+    _sweep(program, xi, xid, xidd, eta0)
     N = program.N
     R, p, a, b = program._R, program._p, program._a, program._b
     # world poses of the stages, then f̄ (section frame) there

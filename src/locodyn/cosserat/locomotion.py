@@ -61,7 +61,8 @@ def simulate_imposed(rod, gait, duration, dt, *, head_pose=None, head_twist=None
         :class:`~locodyn.cosserat.trajectory.RodTrajectory` with t, X (nodes), R, p (section
         poses), strain, stress, head_R, head_p, head_twist, head_acceleration, momentum (world,
         about the origin), ``energy`` {"kinetic" (J), "actuation_power" (W): see
-        :class:`~locodyn.cosserat.imposed.ImposedResult`} and ``stats`` (steps, evaluations, intervals); two extra attributes:
+        :class:`~locodyn.cosserat.imposed.ImposedResult`} and ``stats`` (steps, evaluations,
+        intervals); two extra attributes:
         ``contact`` (N, 6), the anchorage wrench on the rod (anchored section frame, N, N m;
         NaN where nothing is anchored) and ``anchor`` (N,), the anchored node (−1: none).
     """
