@@ -66,8 +66,9 @@ class TravellingWave(StrainGait):
     Args:
         component: a name of :data:`~locodyn.cosserat.strain.COMPONENTS` (``"bend_z"`` for a
             lateral undulation, ``"bend_y"`` pitch, ``"stretch"`` a peristaltic wave).
-        amplitude: A (rad/m for a curvature, — for a stretch or shear): a number, or a function
-            X (m, array) ↦ A(X) (array) — an envelope, e.g. growing towards the tail for an eel.
+        amplitude: A (rad/m for a curvature, — for a stretch or shear): a number, or a
+            vectorised function X (m, (k,) array) ↦ A(X) ((k,) array) — an envelope, e.g.
+            growing towards the tail for an eel.
         wavelength: λ (m), > 0; the wave travels towards +X (head to tail) for f > 0.
         frequency: f (Hz), any sign (0 gives a standing shape).
         phase: φ (rad).
@@ -163,7 +164,8 @@ class ConstantStrain(StrainGait):
     """δξ(X) constant in time: a pre-curved or pre-stretched shape (rates zero).
 
     Args:
-        strain: (6,) deviation from ξ₀, or {component name: value or function X ↦ value}.
+        strain: (6,) deviation from ξ₀, or {component name: value or vectorised function
+            X ((k,) array, m) ↦ (k,) values}.
     """
 
     def __init__(self, strain):

@@ -51,7 +51,9 @@ def simulate_imposed(rod, gait, duration, dt, *, head_pose=None, head_twist=None
             functions t ↦ (6,).
         environment: loads of :mod:`locodyn.cosserat.loads` (gravity, drag, added mass,
             Lighthill, ground).
-        anchorages: an :class:`~locodyn.cosserat.anchorage.Anchorage` schedule, or None.
+        anchorages: an :class:`~locodyn.cosserat.anchorage.Anchorage` schedule, or None. The
+            anchored node is held over each step (read at the step's midpoint): for the full
+            order, choose dt so that the schedule switches on step boundaries.
         intervals: N, the RKMK4 intervals along X.
         record_every: keep one state every this many steps (the first and last always kept).
         method: the RKMK tableau, ``"rk4"`` (order 4) or ``"euler"``.
