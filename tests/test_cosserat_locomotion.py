@@ -19,7 +19,8 @@ from locodyn.cosserat.locomotion import simulate_imposed
 from locodyn.cosserat.rod import Rod
 
 #: Richardson-extrapolated central differences (step 1e-3 s) of smooth laws: truncation
-#: ~h⁴ ω⁶ A ≈ 1e-9 relative, rounding ~1e-16/h² ≈ 1e-10; observed ≤ 4e-10
+#: ~h⁴ ω⁶ A/30, rounding ~1e-16/h² ≈ 1e-10; observed ≤ 2.9e-9 relative (the ramped 2 Hz wave's
+#: acceleration, where ω⁶ is largest), ≤ 2.6e-10 for the others
 GAIT_RATE_TOL = 1e-8
 #: momentum drift in void over 2 periods (N = 48, dt = 0.01 s): observed 1.9e-5 relative to
 #: max |P|. The rate of the discrete momentum equals the discrete balance up to the RKMK4
@@ -27,7 +28,7 @@ GAIT_RATE_TOL = 1e-8
 #: drift is 2.2e-6, 1.5e-7, 1.9e-7 for N = 48, 96, 192 (then the time error dominates)
 MOMENTUM_DRIFT_TOL = 5e-5
 #: RKMK4 in time: the head-position error's pairwise orders for dt = 0.04 → 0.02 → 0.01
-#: against dt = 0.0025: observed 3.96, 4.00
+#: against dt = 0.0025: observed 4.02, 4.01
 TIME_ORDER_MIN = 3.7
 #: linear momentum under gravity, P(t) − P(0) − m g t, relative to m g t: the rate of the
 #: discrete momentum matches the discrete balance up to the RKMK4 spatial error (h⁴), plus the
