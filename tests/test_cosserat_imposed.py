@@ -36,7 +36,7 @@ DISCRETE_ORDER_MIN = 1.8
 #: the 64-link chain's head acceleration error relative to its size: observed 1.8e-4
 DISCRETE_ERROR_64 = 1e-3
 #: the cantilever's weight statics: the moments are quadratic in X, RK4 (Simpson) integrates
-#: them exactly; observed 1e-15 relative
+#: them exactly; observed ≤ 3e-16 relative
 STATIC_TOL = 1e-12
 
 L, RADIUS, RHO = 0.8, 0.03, 1100.0
@@ -224,12 +224,13 @@ def test_cantilever_weight_statics_by_anchorage():
                            anchor=0.0, intervals=8)
     w = RHO * math.pi * RADIUS**2 * g
     X = res.X
-    # weight statics of a clamped beam along x: N_z = −w (L − X), C_y = w (L − X)² / 2 (X > 0)
-    expected_N = -w * (L - X[1:])
-    expected_C = w * (L - X[1:]) ** 2 / 2
+    # weight statics of a clamped beam along x: N_z = −w (L − X), C_y = w (L − X)² / 2 (at the
+    # anchored node X = 0 the stress is the limit from the rod's side: the clamp's reaction)
+    expected_N = -w * (L - X)
+    expected_C = w * (L - X) ** 2 / 2
     scale = w * L
-    assert np.max(np.abs(res.stress[1:, 2] - expected_N)) <= STATIC_TOL * scale
-    assert np.max(np.abs(res.stress[1:, 4] - expected_C)) <= STATIC_TOL * scale * L
+    assert np.max(np.abs(res.stress[:, 2] - expected_N)) <= STATIC_TOL * scale
+    assert np.max(np.abs(res.stress[:, 4] - expected_C)) <= STATIC_TOL * scale * L
     # the clamp carries the weight: force w L up, moment −w L²/2 about y
     assert abs(res.contact[2] - w * L) <= STATIC_TOL * scale
     assert abs(res.contact[4] + w * L**2 / 2) <= STATIC_TOL * scale * L
