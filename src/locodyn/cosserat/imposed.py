@@ -496,7 +496,8 @@ class ImposedResult:
         twist, acceleration: (N+1, 6) η(X), η̇(X), section frame.
         strain, strain_rate: (N+1, 6) ξ(X), ξ̇(X), section frame.
         stress: (N+1, 6) Λ(X) = (N, C) (N, N m), section frame: the wrench the part beyond X
-            exerts on the part before; the torque C is what the muscles must produce.
+            exerts on the part before; the torque C is what the muscles must produce. Λ jumps
+            by −(contact) across an anchored node X_a; there it is the limit X → X_a⁺.
         momentum: (6,) (P, H) of head + rod + tip body in the world, about its origin
             (kg m/s, kg m²/s); with an added mass load, the fluid's impulse is included.
         locked_inertia: (6, 6) 𝕄(L) + head + tip inertias in the head frame.
