@@ -1,0 +1,688 @@
+"""The macro-continuous locomotion algorithm (Boyer, Porez & Khalil 2006): Numba kernels and
+their driver :func:`imposed_dynamics`.
+
+A rod with an imposed strain field ξ(X), ξ̇(X), ξ̈(X) and a head (the X = 0 section) with pose
+g₀ and twist η₀. With g(X) the pose of section X in the **head frame** (g(0) = identity), the
+section kinematics g′ = g ξ̂, η′ = −ad_ξ η + ξ̇, η̇′ = −ad_ξ η̇ − ad_ξ̇ η + ξ̈ have the closed forms
+
+    η(X) = Ad_{g⁻¹} (η₀ + a(X)),    a(X) = ∫₀^X Ad_g ξ̇ ds
+    η̇(X) = Ad_{g⁻¹} (η̇₀ + b(X)),   b(X) = ∫₀^X Ad_g (ξ̈ − ad_ξ̇ η) ds
+
+(differentiate: (Ad_{g⁻¹})′ = −ad_ξ Ad_{g⁻¹}), so η̇ is affine in the unknown η̇₀. The balance
+of the sections 𝓜η̇ − ad_ηᵀ𝓜η = f̄ + Λ′ − ad_ξᵀΛ, carried to the head frame
+((Ad_{g⁻¹}ᵀΛ)′ = Ad_{g⁻¹}ᵀ(Λ′ − ad_ξᵀΛ)), integrates to
+
+    Ad_{g⁻¹}ᵀ Λ(X) = Λ(0) + 𝕄(X) η̇₀ + 𝔹(X) − 𝔽(X)
+    𝕄(X) = ∫₀^X Ad_{g⁻¹}ᵀ 𝓜 Ad_{g⁻¹} ds,   𝔹(X) = ∫₀^X Ad_{g⁻¹}ᵀ (𝓜 Ad_{g⁻¹} b − ad_ηᵀ 𝓜 η) ds,
+    𝔽(X) = ∫₀^X Ad_{g⁻¹}ᵀ f̄ ds.
+
+These head-frame integrals replace the backward recursion of composite inertias and biases of
+the discrete algorithm (they are the same quantities: 𝕄(L) is the rod's locked inertia in the
+head frame). :func:`forward_sweep` integrates g (on SE(3)), a, b, 𝕄, 𝔹 and the momentum
+ℙ(X) = ∫ Ad_{g⁻¹}ᵀ 𝓜 η ds in one pass along X by the 4th-order Runge–Kutta–Munthe-Kaas scheme
+(RKMK4, Munthe-Kaas 1998): on [X_n, X_n + h], g = g_n exp(Θ̂) with Θ′ = dexp⁻¹_{−Θ} ξ (its
+Bernoulli series ξ + ½[Θ, ξ] + [Θ, [Θ, ξ]]/12, enough for order 4: Munthe-Kaas 1999), and the
+flat integrals by the same classical RK4 tableau, their integrands evaluated at the four stage
+states. The stage states (poses, twists) are returned so that state-dependent loads f̄ can be
+evaluated on them afterwards (f̄ does not feed back into the sweep), and 𝔽 then accumulated
+with the same weights: the whole scheme is the RKMK4 method on the augmented system, order 4.
+
+The fields are tabulated once on the 2N + 1 points X_j = j h/2 (nodes and interval midpoints,
+the RK4 stage abscissae c = 0, ½, ½, 1).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from locodyn.lie import se3
+
+#: RK4 (Kutta 1901) tableau: stage abscissae, couplings a_{i,i−1}, weights
+RK4_C = np.array([0.0, 0.5, 0.5, 1.0])
+RK4_A = np.array([0.0, 0.5, 0.5, 1.0])
+RK4_B = np.array([1.0, 2.0, 2.0, 1.0]) / 6.0
+#: offset of each stage in the half-step grid (X_n + c_i h = X_{2n + offset})
+STAGE_OFFSET = np.array([0, 1, 1, 2])
+
+
+@njit(cache=True)
+def _matvec6(M, v, out):
+    """out = M v for M (6, 6), v (6,) (plain loops: no BLAS call on tiny arrays)."""
+    for i in range(6):
+        acc = 0.0
+        for k in range(6):
+            acc += M[i, k] * v[k]
+        out[i] = acc
+
+
+@njit(cache=True)
+def _congruence(A, M, tmp, out):
+    """out = Aᵀ M A for (6, 6) arrays, by loops (tmp: (6, 6) scratch)."""
+    for i in range(6):
+        for j in range(6):
+            acc = 0.0
+            for k in range(6):
+                acc += M[i, k] * A[k, j]
+            tmp[i, j] = acc
+    for i in range(6):
+        for j in range(6):
+            acc = 0.0
+            for k in range(6):
+                acc += A[k, i] * tmp[k, j]
+            out[i, j] = acc
+
+
+#: below this rotation angle (rad) the exponential's coefficients use their Taylor series
+#: (truncation ~θ⁶/5040 < 1e-26 there, far below round-off)
+SMALL_ANGLE = 1e-4
+
+
+@njit(cache=True)
+def _exp_into(theta, Re, pe):
+    """(Re, pe) = exp(Θ̂) for Θ = (v, ω): Re = I + A ω̂ + B ω̂², pe = (I + B ω̂ + C ω̂²) v with
+    A = sin θ/θ, B = (1 − cos θ)/θ², C = (θ − sin θ)/θ³, θ = |ω| (plain loops, no allocation)."""
+    w0, w1, w2 = theta[3], theta[4], theta[5]
+    t2 = w0 * w0 + w1 * w1 + w2 * w2
+    if t2 < SMALL_ANGLE * SMALL_ANGLE:
+        A = 1.0 - t2 / 6.0 + t2 * t2 / 120.0
+        B = 0.5 - t2 / 24.0 + t2 * t2 / 720.0
+        C = 1.0 / 6.0 - t2 / 120.0 + t2 * t2 / 5040.0
+    else:
+        t = np.sqrt(t2)
+        s, c = np.sin(t), np.cos(t)
+        A = s / t
+        B = (1.0 - c) / t2
+        C = (t - s) / (t2 * t)
+    # ω̂² = ω ωᵀ − θ² I
+    W = ((0.0, -w2, w1), (w2, 0.0, -w0), (-w1, w0, 0.0))
+    w = (w0, w1, w2)
+    for r in range(3):
+        acc = 0.0
+        for k in range(3):
+            W2 = w[r] * w[k] - (t2 if r == k else 0.0)
+            Re[r, k] = (1.0 if r == k else 0.0) + A * W[r][k] + B * W2
+            acc += ((1.0 if r == k else 0.0) + B * W[r][k] + C * W2) * theta[k]
+        pe[r] = acc
+
+
+@njit(cache=True)
+def _compose_into(Rn, pn, Re, pe, R, p):
+    """(R, p) = (Rn, pn)(Re, pe): R = Rn Re, p = pn + Rn pe."""
+    for r in range(3):
+        acc = pn[r]
+        for k in range(3):
+            acc += Rn[r, k] * pe[k]
+            v = 0.0
+            for m in range(3):
+                v += Rn[r, m] * Re[m, k]
+            R[r, k] = v
+        p[r] = acc
+
+
+@njit(cache=True)
+def _to_child(R, p, nu, out):
+    """out = Ad_{g⁻¹} ν = (Rᵀ(v − p × ω), Rᵀ ω)."""
+    l0 = nu[0] - (p[1] * nu[5] - p[2] * nu[4])
+    l1 = nu[1] - (p[2] * nu[3] - p[0] * nu[5])
+    l2 = nu[2] - (p[0] * nu[4] - p[1] * nu[3])
+    for r in range(3):
+        out[r] = R[0, r] * l0 + R[1, r] * l1 + R[2, r] * l2
+        out[3 + r] = R[0, r] * nu[3] + R[1, r] * nu[4] + R[2, r] * nu[5]
+
+
+@njit(cache=True)
+def _to_parent(R, p, nu, out):
+    """out = Ad_g ν = (R v + p × R ω, R ω)."""
+    for r in range(3):
+        out[3 + r] = R[r, 0] * nu[3] + R[r, 1] * nu[4] + R[r, 2] * nu[5]
+    for r in range(3):
+        out[r] = R[r, 0] * nu[0] + R[r, 1] * nu[1] + R[r, 2] * nu[2]
+    out[0] += p[1] * out[5] - p[2] * out[4]
+    out[1] += p[2] * out[3] - p[0] * out[5]
+    out[2] += p[0] * out[4] - p[1] * out[3]
+
+
+@njit(cache=True)
+def _force_to_parent(R, p, f, out):
+    """out = Ad_{g⁻¹}ᵀ f = (R F, p × R F + R τ)."""
+    for r in range(3):
+        out[r] = R[r, 0] * f[0] + R[r, 1] * f[1] + R[r, 2] * f[2]
+        out[3 + r] = R[r, 0] * f[3] + R[r, 1] * f[4] + R[r, 2] * f[5]
+    out[3] += p[1] * out[2] - p[2] * out[1]
+    out[4] += p[2] * out[0] - p[0] * out[2]
+    out[5] += p[0] * out[1] - p[1] * out[0]
+
+
+@njit(cache=True)
+def _cross_motion(a, b, out):
+    """out = ad_a b = (ω_a × v_b + v_a × ω_b, ω_a × ω_b)."""
+    out[0] = a[4] * b[2] - a[5] * b[1] + a[1] * b[5] - a[2] * b[4]
+    out[1] = a[5] * b[0] - a[3] * b[2] + a[2] * b[3] - a[0] * b[5]
+    out[2] = a[3] * b[1] - a[4] * b[0] + a[0] * b[4] - a[1] * b[3]
+    out[3] = a[4] * b[5] - a[5] * b[4]
+    out[4] = a[5] * b[3] - a[3] * b[5]
+    out[5] = a[3] * b[4] - a[4] * b[3]
+
+
+@njit(cache=True)
+def _cross_force(a, f, out):
+    """out = ad*_a f = −ad_aᵀ f = (ω × F, ω × τ + v × F)."""
+    out[0] = a[4] * f[2] - a[5] * f[1]
+    out[1] = a[5] * f[0] - a[3] * f[2]
+    out[2] = a[3] * f[1] - a[4] * f[0]
+    out[3] = a[4] * f[5] - a[5] * f[4] + a[1] * f[2] - a[2] * f[1]
+    out[4] = a[5] * f[3] - a[3] * f[5] + a[2] * f[0] - a[0] * f[2]
+    out[5] = a[3] * f[4] - a[4] * f[3] + a[0] * f[1] - a[1] * f[0]
+
+
+@njit(cache=True)
+def _adjoint_inverse_into(R, p, A):
+    """A = Ad_{g⁻¹} = [[Rᵀ, −Rᵀ p̂], [0, Rᵀ]]."""
+    P = ((0.0, -p[2], p[1]), (p[2], 0.0, -p[0]), (-p[1], p[0], 0.0))
+    for r in range(3):
+        for k in range(3):
+            A[r, k] = R[k, r]
+            A[3 + r, 3 + k] = R[k, r]
+            A[3 + r, k] = 0.0
+            v = 0.0
+            for m in range(3):
+                v += R[m, r] * P[m][k]
+            A[r, 3 + k] = -v
+
+
+@njit(cache=True)
+def forward_sweep(h, xi, xid, xidd, M, eta0, R, p, a, b, Mc, Bc, Pc, Ec, sR, sp, seta):
+    """One RKMK4 sweep along X of the head-frame kinematics and integrals.
+
+    Args:
+        h: interval length (m); N = R.shape[0] − 1 intervals.
+        xi, xid, xidd: (2N+1, 6) ξ, ξ̇, ξ̈ at X_j = j h/2 (section frame; —, rad/m and rates).
+        M: (2N+1, 6, 6) inertia density 𝓜 at the same points (kg/m, kg m), added mass included.
+        eta0: (6,) head twist η₀ (head frame; m/s, rad/s).
+
+    Outputs (written in place), at the N + 1 nodes X_n = n h:
+        R (N+1, 3, 3), p (N+1, 3): g(X_n), section n in the head frame (m).
+        a, b (N+1, 6): the twist and acceleration integrals of the module docstring.
+        Mc (N+1, 6, 6), Bc (N+1, 6), Pc (N+1, 6): 𝕄, 𝔹, ℙ cumulated from X = 0.
+        Ec (N+1,): the kinetic energy ∫₀^X ½ ηᵀ 𝓜 η ds (J).
+        sR (N, 4, 3, 3), sp (N, 4, 3), seta (N, 4, 6): head-frame pose and section-frame twist
+            of the four RK stages of each interval.
+    """
+    N = R.shape[0] - 1
+    R[0] = np.eye(3)
+    p[0] = 0.0
+    a[0] = 0.0
+    b[0] = 0.0
+    Mc[0] = 0.0
+    Bc[0] = 0.0
+    Pc[0] = 0.0
+    Ec[0] = 0.0
+    KE = np.zeros(4)
+    KT = np.zeros((4, 6))
+    Ka = np.zeros((4, 6))
+    Kb = np.zeros((4, 6))
+    KM = np.zeros((4, 6, 6))
+    KB = np.zeros((4, 6))
+    KP = np.zeros((4, 6))
+    theta = np.zeros(6)
+    ai = np.zeros(6)
+    bi = np.zeros(6)
+    u = np.zeros(6)
+    c1 = np.zeros(6)
+    c2 = np.zeros(6)
+    Meta = np.zeros(6)
+    Mb = np.zeros(6)
+    eta = np.zeros(6)
+    tmp = np.zeros((6, 6))
+    Ai = np.zeros((6, 6))
+    Re = np.zeros((3, 3))
+    pe = np.zeros(3)
+    for n in range(N):
+        for i in range(4):
+            # stage values: Θ_i = h a_{i,i−1} K_{i−1}, flat_i = flat_n + h a_{i,i−1} K_{i−1}
+            c = h * RK4_A[i]
+            for k in range(6):
+                if i == 0:
+                    theta[k] = 0.0
+                    ai[k] = a[n, k]
+                    bi[k] = b[n, k]
+                else:
+                    theta[k] = c * KT[i - 1, k]
+                    ai[k] = a[n, k] + c * Ka[i - 1, k]
+                    bi[k] = b[n, k] + c * Kb[i - 1, k]
+            # g_i = g_n exp(Θ̂_i)
+            _exp_into(theta, Re, pe)
+            Ri = sR[n, i]
+            pi = sp[n, i]
+            _compose_into(R[n], p[n], Re, pe, Ri, pi)
+            j = 2 * n + STAGE_OFFSET[i]
+            # η = Ad_{g⁻¹}(η₀ + a)
+            for k in range(6):
+                u[k] = eta0[k] + ai[k]
+            _to_child(Ri, pi, u, eta)
+            seta[n, i] = eta
+            # Θ′ = dexp⁻¹_{−Θ} ξ ≈ ξ + ½ [Θ, ξ] + (1/12) [Θ, [Θ, ξ]]  (g′ = g ξ̂ with
+            # g = g_n exp Θ̂; the Bernoulli series truncated after degree p − 2 = 2 keeps order 4)
+            _cross_motion(theta, xi[j], c1)
+            _cross_motion(theta, c1, c2)
+            for k in range(6):
+                KT[i, k] = xi[j, k] + 0.5 * c1[k] + c2[k] / 12.0
+            # a′ = Ad_g ξ̇,   b′ = Ad_g (ξ̈ − ad_ξ̇ η)
+            _to_parent(Ri, pi, xid[j], Ka[i])
+            _cross_motion(xid[j], eta, c1)
+            for k in range(6):
+                u[k] = xidd[j, k] - c1[k]
+            _to_parent(Ri, pi, u, Kb[i])
+            # 𝕄′ = Ad_{g⁻¹}ᵀ 𝓜 Ad_{g⁻¹},  𝔹′ = Ad_{g⁻¹}ᵀ(𝓜 Ad_{g⁻¹} b − ad_ηᵀ 𝓜 η),  ℙ′ = Ad_{g⁻¹}ᵀ 𝓜 η
+            _adjoint_inverse_into(Ri, pi, Ai)
+            _congruence(Ai, M[j], tmp, KM[i])
+            _matvec6(M[j], eta, Meta)
+            _to_child(Ri, pi, bi, u)
+            _matvec6(M[j], u, Mb)
+            # ad_ηᵀ 𝓜η = −ad*_η 𝓜η
+            _cross_force(eta, Meta, c1)
+            for k in range(6):
+                u[k] = Mb[k] + c1[k]
+            _force_to_parent(Ri, pi, u, KB[i])
+            _force_to_parent(Ri, pi, Meta, KP[i])
+            # E′ = ½ ηᵀ 𝓜 η
+            KE[i] = 0.5 * (eta[0] * Meta[0] + eta[1] * Meta[1] + eta[2] * Meta[2]
+                           + eta[3] * Meta[3] + eta[4] * Meta[4] + eta[5] * Meta[5])
+        # y_{n+1} = y_n + h Σ b_i K_i;  g_{n+1} = g_n exp(h Σ b_i K^Θ_i)
+        for k in range(6):
+            theta[k] = 0.0
+            a[n + 1, k] = a[n, k]
+            b[n + 1, k] = b[n, k]
+            Bc[n + 1, k] = Bc[n, k]
+            Pc[n + 1, k] = Pc[n, k]
+            for m in range(6):
+                Mc[n + 1, k, m] = Mc[n, k, m]
+        Ec[n + 1] = Ec[n]
+        for i in range(4):
+            w = h * RK4_B[i]
+            Ec[n + 1] += w * KE[i]
+            for k in range(6):
+                theta[k] += w * KT[i, k]
+                a[n + 1, k] += w * Ka[i, k]
+                b[n + 1, k] += w * Kb[i, k]
+                Bc[n + 1, k] += w * KB[i, k]
+                Pc[n + 1, k] += w * KP[i, k]
+                for m in range(6):
+                    Mc[n + 1, k, m] += w * KM[i, k, m]
+        _exp_into(theta, Re, pe)
+        _compose_into(R[n], p[n], Re, pe, R[n + 1], p[n + 1])
+
+
+@njit(cache=True)
+def load_integral(h, sR, sp, fbar, Fc):
+    """𝔽 at the nodes (N+1, 6): the RK4-weighted sum of Ad_{g⁻¹}ᵀ f̄ over the stages.
+
+    Args:
+        h: interval length (m); sR (N, 4, 3, 3), sp (N, 4, 3): stage poses in the head frame;
+        fbar (N, 4, 6): f̄ at the stages, section frame (N/m, N m/m).
+        Fc (N+1, 6): output.
+    """
+    N = sR.shape[0]
+    Fc[0] = 0.0
+    out = np.zeros(6)
+    for n in range(N):
+        Fc[n + 1] = Fc[n]
+        for i in range(4):
+            # 𝔽′ = Ad_{g⁻¹}ᵀ f̄
+            _force_to_parent(sR[n, i], sp[n, i], fbar[n, i], out)
+            for k in range(6):
+                Fc[n + 1, k] += h * RK4_B[i] * out[k]
+
+
+@njit(cache=True)
+def node_motion(R, p, eta0, a, head_acc, b, twist, acc):
+    """η(X_n) = Ad_{g⁻¹}(η₀ + a), η̇(X_n) = Ad_{g⁻¹}(η̇₀ + b) (N+1, 6), section frame."""
+    u = np.zeros(6)
+    for n in range(R.shape[0]):
+        for k in range(6):
+            u[k] = eta0[k] + a[n, k]
+        _to_child(R[n], p[n], u, twist[n])
+        for k in range(6):
+            u[k] = head_acc[k] + b[n, k]
+        _to_child(R[n], p[n], u, acc[n])
+
+
+@njit(cache=True)
+def stress_at_nodes(R, p, Mc, Bc, Fc, lam0, head_acc, out):
+    """Λ(X_n) (N+1, 6) = Ad_gᵀ (Λ(0) + 𝕄 η̇₀ + 𝔹 − 𝔽), section frame (N, N m)."""
+    W = np.zeros(6)
+    for n in range(R.shape[0]):
+        for k in range(6):
+            acc = lam0[k] + Bc[n, k] - Fc[n, k]
+            for m in range(6):
+                acc += Mc[n, k, m] * head_acc[m]
+            W[k] = acc
+        # Λ = Ad_gᵀ W = (Rᵀ F, Rᵀ (τ − p × F))  (W = Ad_{g⁻¹}ᵀ Λ, the stress in the head frame)
+        q0, q1, q2 = p[n, 0], p[n, 1], p[n, 2]
+        t0 = W[3] - (q1 * W[2] - q2 * W[1])
+        t1 = W[4] - (q2 * W[0] - q0 * W[2])
+        t2 = W[5] - (q0 * W[1] - q1 * W[0])
+        for r in range(3):
+            out[n, r] = R[n, 0, r] * W[0] + R[n, 1, r] * W[1] + R[n, 2, r] * W[2]
+            out[n, 3 + r] = R[n, 0, r] * t0 + R[n, 1, r] * t1 + R[n, 2, r] * t2
+
+
+__all__ = ["forward_sweep", "load_integral", "node_motion", "stress_at_nodes"]
+
+
+# --- the Python driver: static program, one call of the algorithm ---------------------------
+
+from dataclasses import dataclass  # noqa: E402
+
+
+def _matrix6(label, value):
+    if value is None:
+        return np.zeros((6, 6))
+    A = np.asarray(value, dtype=np.float64)
+    if A.shape != (6, 6) or not np.all(np.isfinite(A)) or np.max(np.abs(A - A.T)) > 1e-9 * max(
+            1.0, float(np.max(np.abs(A)))):
+        raise ValueError(f"{label} must be a finite symmetric 6×6 spatial inertia ((linear, "
+                         f"angular) order, kg, kg m, kg m²), found {np.shape(value)} {value!r}")
+    return A
+
+
+def _vector6(label, value):
+    if value is None:
+        return np.zeros(6)
+    v = np.asarray(value, dtype=np.float64)
+    if v.shape != (6,) or not np.all(np.isfinite(v)):
+        raise ValueError(f"{label} must be 6 finite numbers (linear, angular), found {value!r}")
+    return v
+
+
+def _pose(value):
+    if value is None:
+        return np.eye(3), np.zeros(3)
+    try:
+        R, p = value
+        R = np.asarray(R, dtype=np.float64)
+        p = np.asarray(p, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"head_pose must be (R (3, 3), p (3,)), found {value!r}") from None
+    if R.shape != (3, 3) or p.shape != (3,) or not (np.all(np.isfinite(R)) and np.all(np.isfinite(p))):
+        raise ValueError(f"head_pose must be (R (3, 3), p (3,)) finite, found shapes "
+                         f"{R.shape}, {p.shape}")
+    if np.max(np.abs(R.T @ R - np.eye(3))) > 1e-9 or np.linalg.det(R) < 0.0:
+        raise ValueError("head_pose: R must be a rotation matrix (RᵀR = I, det R = 1)")
+    return R, p
+
+
+class ImposedProgram:
+    """The static tables of the algorithm for one rod, grid and environment.
+
+    Args:
+        rod: the :class:`~locodyn.cosserat.rod.Rod` (its 𝓜(X) and ξ₀(X)).
+        intervals: N ≥ 1 equal intervals of length h = L/N along X.
+        head_inertia, tip_inertia: optional 6×6 spatial inertias (head frame at X = 0, tip
+            section frame at X = L; (linear, angular) order, kg, kg m, kg m²) of rigid end bodies.
+        loads: a sequence of :mod:`locodyn.cosserat.loads` models (added inertia densities are
+            tabulated here, distributed forces evaluated at each call).
+    """
+
+    def __init__(self, rod, intervals=32, head_inertia=None, tip_inertia=None, loads=()):
+        from locodyn.cosserat.rod import Rod
+
+        if not isinstance(rod, Rod):
+            raise ValueError(f"rod must be a locodyn.cosserat.Rod, found {rod!r}")
+        if isinstance(intervals, bool) or not isinstance(intervals, (int, np.integer)) or intervals < 1:
+            raise ValueError(f"intervals must be an integer ≥ 1, found {intervals!r}")
+        self.rod = rod
+        self.N = int(intervals)
+        self.h = rod.length / self.N
+        self.X = np.linspace(0.0, rod.length, self.N + 1)
+        self.grid = np.linspace(0.0, rod.length, 2 * self.N + 1)
+        self.stage_X = (self.X[:-1, None] + self.h * RK4_C[None, :])
+        # node quadrature: composite Simpson for an even N, else the trapezoid rule
+        w = np.full(self.N + 1, self.h)
+        if self.N % 2 == 0:
+            w[1:-1:2], w[2:-1:2] = 4.0 * self.h / 3.0, 2.0 * self.h / 3.0
+            w[0] = w[-1] = self.h / 3.0
+        else:
+            w[0] = w[-1] = 0.5 * self.h
+        self.node_weights = w
+        self.xi0 = rod.reference_strain(self.grid)
+        self.M_rigid = rod.mass_density(self.grid)
+        self.loads = tuple(loads)
+        for load in self.loads:
+            if not hasattr(load, "distributed"):
+                raise ValueError(f"loads: each load must be a locodyn.cosserat.loads model, "
+                                 f"found {load!r}")
+        self.M = self.M_rigid.copy()
+        for load in self.loads:
+            extra = load.inertia_density(self.grid, rod)
+            if extra is not None:
+                self.M += extra
+        self.head_inertia = _matrix6("head_inertia", head_inertia)
+        self.tip_inertia = _matrix6("tip_inertia", tip_inertia)
+        N = self.N
+        self._R = np.empty((N + 1, 3, 3))
+        self._p = np.empty((N + 1, 3))
+        self._a = np.empty((N + 1, 6))
+        self._b = np.empty((N + 1, 6))
+        self._Mc = np.empty((N + 1, 6, 6))
+        self._Bc = np.empty((N + 1, 6))
+        self._Pc = np.empty((N + 1, 6))
+        self._Ec = np.empty(N + 1)
+        self._Fc = np.zeros((N + 1, 6))
+        self._sR = np.empty((N, 4, 3, 3))
+        self._sp = np.empty((N, 4, 3))
+        self._seta = np.empty((N, 4, 6))
+
+    def node_index(self, X, label="anchorage"):
+        """The node n with X_n = X (ValueError if X is not a node of the grid)."""
+        n = int(round(float(X) / self.h))
+        if not (0 <= n <= self.N) or abs(n * self.h - float(X)) > 1e-9 * self.rod.length:
+            raise ValueError(f"{label}: X = {X!r} m must be a node j·L/N of the grid "
+                             f"(L = {self.rod.length!r} m, N = {self.N} intervals)")
+        return n
+
+
+@dataclass
+class ImposedResult:
+    """One evaluation of the macro-continuous algorithm. Frames: 'section' is the section frame
+    at X (x along the tangent); world quantities are about the world origin. SI units.
+
+    Attributes:
+        X: (N+1,) nodes (m).
+        head_acceleration: (6,) η̇₀, head frame (m/s², rad/s²).
+        head_twist: (6,) η₀, head frame (m/s, rad/s) (given, or from the anchorage).
+        R, p: (N+1, 3, 3), (N+1, 3) section poses in the world (m).
+        twist, acceleration: (N+1, 6) η(X), η̇(X), section frame.
+        strain, strain_rate: (N+1, 6) ξ(X), ξ̇(X), section frame.
+        stress: (N+1, 6) Λ(X) = (N, C) (N, N m), section frame: the wrench the part beyond X
+            exerts on the part before; the torque C is what the muscles must produce. Λ jumps
+            by −(contact) across an anchored node X_a; there it is the limit X → X_a⁺.
+        momentum: (6,) (P, H) of head + rod + tip body in the world, about its origin
+            (kg m/s, kg m²/s); with an added mass load, the fluid's impulse is included.
+        locked_inertia: (6, 6) 𝕄(L) + head + tip inertias in the head frame.
+        tip_residual: (6,) Λ(L) − f₊ (N, N m), zero up to rounding: the check of the solve.
+        kinetic_energy: ½ ∫ ηᵀ𝓜η dX + the end bodies' (J), added mass included.
+        actuation_power: −∫₀^L Λ · ξ̇ dX (W), the power the imposed strain (the muscles) puts
+            into the body: d(kinetic energy)/dt = actuation_power + the external loads' power
+            (∫ f̄·η dX and the end wrenches'). Composite Simpson on the nodes for an even N
+            (order 4), trapezoid for an odd N (order 2); across an anchored node, where Λ
+            jumps, the rule loses its order.
+        contact: (6,) the anchorage wrench on the rod at X_a (section frame, N, N m), or None.
+        anchor: the anchored node index, or None.
+    """
+
+    X: np.ndarray
+    head_acceleration: np.ndarray
+    head_twist: np.ndarray
+    R: np.ndarray
+    p: np.ndarray
+    twist: np.ndarray
+    acceleration: np.ndarray
+    strain: np.ndarray
+    strain_rate: np.ndarray
+    stress: np.ndarray
+    momentum: np.ndarray
+    locked_inertia: np.ndarray
+    tip_residual: np.ndarray
+    kinetic_energy: float = 0.0
+    actuation_power: float = 0.0
+    contact: np.ndarray | None = None
+    anchor: int | None = None
+
+
+def _strain_tables(program, gait, t):
+    from locodyn.cosserat.gaits import StrainGait
+
+    if not isinstance(gait, StrainGait):
+        raise ValueError(f"gait must be a locodyn.cosserat gait (TravellingWave, ConstantStrain, "
+                         f"Ramp, SumOfGaits, UserStrain), found {gait!r}")
+    d, dd, ddd = gait.evaluate(program.grid, t)
+    return program.xi0 + d, dd, ddd
+
+
+def _sweep(program, xi, xid, xidd, eta0):
+    forward_sweep(program.h, xi, xid, xidd, program.M, eta0, program._R, program._p, program._a,
+                  program._b, program._Mc, program._Bc, program._Pc, program._Ec, program._sR,
+                  program._sp, program._seta)
+
+
+def _end_wrench(program, which, inertia, R, p, eta):
+    total = np.zeros(6)
+    for load in program.loads:
+        w = load.end_wrench(which, inertia, R, p, eta, program.rod)
+        if w is not None:
+            total += w
+    return total
+
+
+def evaluate(program, gait, t, head_pose, head_twist, head_wrench=None, tip_wrench=None,
+             anchor=None):
+    """The macro-continuous algorithm at time t on a built :class:`ImposedProgram`.
+
+    Args:
+        gait: the imposed strain law; head_pose (R, p) world; head_twist η₀ (6,) head frame —
+            ignored (computed) when ``anchor`` is given.
+        head_wrench, tip_wrench: external wrenches (6,) on the head (head frame, at its origin)
+            and on the tip (tip section frame), besides the loads.
+        anchor: a node index n_a whose section is held fixed (η(X_a) = 0, η̇(X_a) = 0), or None.
+    """
+    R_h, p_h = head_pose
+    xi, xid, xidd = _strain_tables(program, gait, t)
+    F_h = _vector6("head_wrench", head_wrench)
+    F_t = _vector6("tip_wrench", tip_wrench)
+    if anchor is not None:
+        # forward locomotion kinematics: η(X_a) = Ad_{g⁻¹}(η₀ + a(X_a)) = 0 ⇒ η₀ = −a(X_a);
+        # a does not depend on η₀, a first sweep with any η₀ gives it
+        _sweep(program, xi, xid, xidd, np.zeros(6))
+        eta0 = -program._a[anchor].copy()
+    else:
+        eta0 = _vector6("head_twist", head_twist)
+    _sweep(program, xi, xid, xidd, eta0)
+    N = program.N
+    R, p, a, b = program._R, program._p, program._a, program._b
+    # world poses of the stages, then f̄ (section frame) there
+    fbar = np.zeros((N, 4, 6))
+    if program.loads:
+        sRw = np.einsum("ij,nkjl->nkil", R_h, program._sR)
+        spw = p_h + np.einsum("ij,nkj->nki", R_h, program._sp)
+    for load in program.loads:
+        f = load.distributed(program.stage_X.reshape(-1), sRw.reshape(-1, 3, 3),
+                             spw.reshape(-1, 3), program._seta.reshape(-1, 6), program.rod)
+        if f is not None:
+            fbar += np.asarray(f).reshape(N, 4, 6)
+    load_integral(program.h, program._sR, program._sp, fbar, program._Fc)
+    Mh, Mt = program.head_inertia, program.tip_inertia
+    A_L = se3.adjoint_inverse(R[N], p[N])
+    eta_L = A_L @ (eta0 + a[N])
+    Rw_L, pw_L = R_h @ R[N], p_h + R_h @ p[N]
+    F_h = F_h + _end_wrench(program, "head", Mh, R_h, p_h, eta0)
+    F_t = F_t + _end_wrench(program, "tip", Mt, Rw_L, pw_L, eta_L)
+    # total Newton–Euler in the head frame: 𝕄_tot η̇₀ + bias = F_h + Ad_{g_L⁻¹}ᵀ F_t + 𝔽(L)
+    M_tot = Mh + program._Mc[N] + A_L.T @ Mt @ A_L
+    bias_h = -se3.coad(eta0) @ (Mh @ eta0)
+    bias_t = -se3.coad(eta_L) @ (Mt @ eta_L)
+    bias = bias_h + program._Bc[N] + A_L.T @ (Mt @ (A_L @ b[N]) + bias_t)
+    external = F_h + A_L.T @ F_t + program._Fc[N]
+    contact = None
+    Fc = program._Fc
+    if anchor is None:
+        head_acc = np.linalg.solve(M_tot, external - bias)
+    else:
+        # the anchored section does not accelerate: η̇(X_a) = Ad_{g⁻¹}(η̇₀ + b(X_a)) = 0
+        head_acc = -b[anchor].copy()
+        # the contact wrench on the rod balances the total equation: Ad_{g_a⁻¹}ᵀ F_a = residual
+        residual = M_tot @ head_acc + bias - external
+        contact = se3.coadjoint(R[anchor], p[anchor]) @ residual
+        # Λ jumps by −F_a across X_a: carried as a load concentrated at the node
+        Fc = Fc.copy()
+        Fc[anchor:] += residual
+    # Λ(0) = −f₋ with the head's balance: Λ(0) = Mh η̇₀ − ad_η₀ᵀ Mh η₀ − F_h
+    lam0 = Mh @ head_acc + bias_h - F_h
+    stress = np.empty((N + 1, 6))
+    stress_at_nodes(R, p, program._Mc, program._Bc, Fc, lam0, head_acc, stress)
+    # tip check: f₊ = F_t − (Mt η̇_L − ad_η_Lᵀ Mt η_L)
+    acc_L = A_L @ (head_acc + b[N])
+    tip_residual = stress[N] - (F_t - Mt @ acc_L - bias_t)
+    # sections in the world, their twists and accelerations (section frame)
+    Rw = np.einsum("ij,njk->nik", R_h, R)
+    pw = p_h + p @ R_h.T
+    twist = np.empty((N + 1, 6))
+    acc = np.empty((N + 1, 6))
+    node_motion(R, p, eta0, a, head_acc, b, twist, acc)
+    # momentum of head + rod + tip in the head frame, then in the world
+    h_head = Mh @ eta0 + program._Pc[N] + A_L.T @ (Mt @ eta_L)
+    momentum = se3.force_to_parent(R_h, p_h, h_head)
+    kinetic = program._Ec[N] + 0.5 * (eta0 @ Mh @ eta0 + eta_L @ Mt @ eta_L)
+    # P = −∫ Λ·ξ̇ dX on the nodes
+    density = -np.einsum("nk,nk->n", stress, xid[::2])
+    power = program.node_weights @ density
+    return ImposedResult(X=program.X, head_acceleration=head_acc, head_twist=eta0, R=Rw, p=pw,
+                         twist=twist, acceleration=acc, strain=xi[::2].copy(),
+                         strain_rate=xid[::2].copy(), stress=stress, momentum=momentum,
+                         locked_inertia=M_tot, tip_residual=tip_residual,
+                         kinetic_energy=float(kinetic), actuation_power=float(power),
+                         contact=contact, anchor=anchor)
+
+
+def imposed_dynamics(rod, gait, t=0.0, head_pose=None, head_twist=None, *, head_inertia=None,
+                     tip_inertia=None, head_wrench=None, tip_wrench=None, loads=(), anchor=None,
+                     intervals=32):
+    """Forward locomotion dynamics and inverse (stress) dynamics of a rod with an imposed strain.
+
+    The macro-continuous algorithm (Boyer, Porez & Khalil 2006): forward RKMK4 integration along
+    X of the section poses, twists and accelerations (affine in the head acceleration η̇₀), the
+    head-frame integrals of the locked inertia and of the bias (not a backward recursion: see the
+    module docstring), the head acceleration from the total Newton–Euler equation, then the
+    stress Λ(X) with Λ(0) = −f₋.
+
+    Args:
+        rod: the :class:`~locodyn.cosserat.rod.Rod`.
+        gait: a strain gait (:mod:`locodyn.cosserat.gaits`): ξ = ξ₀ + δξ on the controlled
+            components, exact ξ̇, ξ̈.
+        t: time (s).
+        head_pose: (R (3, 3), p (3,)) of the X = 0 section in the world (identity by default).
+        head_twist: η₀ (6,) in the head frame (m/s, rad/s), zero by default.
+        head_inertia, tip_inertia: optional rigid end bodies (6×6 spatial inertias, head frame /
+            tip section frame).
+        head_wrench, tip_wrench: external wrenches (6,) (N, N m) on the head (head frame) and the
+            tip (tip section frame).
+        loads: environment models of :mod:`locodyn.cosserat.loads` (gravity, drag, added mass,
+            Lighthill, ground friction).
+        anchor: X_a (m), a grid node held fixed (kinematic contact): η₀ and η̇₀ then follow from
+            the strain, and the result's ``contact`` is the anchorage wrench.
+        intervals: N, the number of RKMK4 intervals along X (spatial order 4).
+
+    Returns:
+        :class:`ImposedResult`.
+    """
+    from locodyn.cosserat.gaits import _finite
+
+    t = _finite("t", t)
+    program = ImposedProgram(rod, intervals, head_inertia, tip_inertia, loads)
+    node = None if anchor is None else program.node_index(anchor)
+    return evaluate(program, gait, t, _pose(head_pose), head_twist, head_wrench, tip_wrench,
+                    node)
+
+
+__all__ += ["ImposedProgram", "ImposedResult", "evaluate", "imposed_dynamics"]
