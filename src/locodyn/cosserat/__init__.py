@@ -3,10 +3,37 @@
 Rigid bodies become cross-sections, joint coordinates the strain field ξ(X), inter-body wrenches
 the stress field Λ(X). :class:`Rod` holds the geometry, material and strain modes;
 :mod:`~locodyn.cosserat.strain` the components, the locomotion-mode table and the mode bases.
+With an imposed strain (a gait of :mod:`~locodyn.cosserat.gaits`), :func:`imposed_dynamics` is
+the macro-continuous algorithm at one instant and :func:`simulate_imposed` the head's motion in
+time, in the environment of :mod:`~locodyn.cosserat.loads` and with the kinematic contacts of
+:mod:`~locodyn.cosserat.anchorage`. docs/cosserat.md describes both models and their checks.
 """
 
+from locodyn.cosserat.anchorage import Alternating, Anchorage, Fixed, MostContracted
+from locodyn.cosserat.gaits import (
+    ConstantStrain,
+    Ramp,
+    StandingWave,
+    StrainGait,
+    SumOfGaits,
+    TravellingWave,
+    UserStrain,
+    peristaltic_wave,
+)
+from locodyn.cosserat.imposed import ImposedProgram, ImposedResult, imposed_dynamics
+from locodyn.cosserat.loads import (
+    AddedMass,
+    DistributedLoad,
+    GroundContact,
+    Gravity,
+    LighthillTail,
+    Load,
+    QuadraticDrag,
+    ResistiveDrag,
+    semi_axes,
+)
+from locodyn.cosserat.locomotion import simulate_imposed
 from locodyn.cosserat.rod import STRAIGHT, Rod
-from locodyn.cosserat.trajectory import RodTrajectory
 from locodyn.cosserat.sections import Circular, Elliptic, Rectangular, Section
 from locodyn.cosserat.strain import (
     COMPONENTS,
@@ -19,9 +46,14 @@ from locodyn.cosserat.strain import (
     StrainBasis,
     gauss_legendre,
 )
+from locodyn.cosserat.trajectory import RodTrajectory
 
 __all__ = [
-    "COMPONENTS", "LOCOMOTION_MODES", "STRAIGHT", "Basis", "Circular", "Elliptic", "Functions",
-    "Legendre", "PiecewiseConstant", "PiecewiseLinear", "Rectangular", "Rod", "RodTrajectory", "Section",
-    "StrainBasis", "gauss_legendre",
+    "COMPONENTS", "LOCOMOTION_MODES", "STRAIGHT", "AddedMass", "Alternating", "Anchorage", "Basis",
+    "Circular", "ConstantStrain", "DistributedLoad", "Elliptic", "Fixed", "Functions", "Gravity",
+    "GroundContact", "ImposedProgram", "ImposedResult", "Legendre", "LighthillTail", "Load",
+    "MostContracted", "PiecewiseConstant", "PiecewiseLinear", "QuadraticDrag", "Ramp", "Rectangular",
+    "ResistiveDrag", "Rod", "RodTrajectory", "Section", "StandingWave", "StrainBasis", "StrainGait",
+    "SumOfGaits", "TravellingWave", "UserStrain", "gauss_legendre", "imposed_dynamics",
+    "peristaltic_wave", "semi_axes", "simulate_imposed",
 ]

@@ -33,6 +33,8 @@ the RK4 stage abscissae c = 0, ½, ½, 1).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 from numba import njit
 
@@ -372,9 +374,6 @@ __all__ = ["forward_sweep", "load_integral", "node_motion", "stress_at_nodes"]
 
 
 # --- the Python driver: static program, one call of the algorithm ---------------------------
-
-from dataclasses import dataclass  # noqa: E402
-
 
 def _matrix6(label, value):
     if value is None:

@@ -167,10 +167,9 @@ def _trajectory(program, records, steps, evaluations, method):
         stats={"steps": int(steps), "evaluations": int(evaluations),
                "intervals": int(program.N)},
         method=f"macro-continuous imposed strain, RKMK4 in X (N = {program.N}), "
-               f"RKMK {method} in t")
-    traj.contact = np.stack([r.contact if r.contact is not None else np.full(6, np.nan)
-                             for r in res])
-    traj.anchor = np.array([-1 if r.anchor is None else r.anchor for r in res])
+               f"RKMK {method} in t",
+        contact=np.stack([r.contact if r.contact is not None else np.full(6, np.nan) for r in res]),
+        anchor=np.array([-1 if r.anchor is None else r.anchor for r in res]))
     return traj
 
 

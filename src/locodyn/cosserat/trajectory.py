@@ -27,6 +27,9 @@ class RodTrajectory:
         energy: {name: (N,)} kinetic, elastic, gravity, … (J) where the model computes them.
         momentum: (N, 6) the total momentum (P, H) in the world frame about its origin
             (kg m/s, kg m²/s), or None.
+        contact: (N, 6) the anchorage's wrench on the rod (anchored section frame, N, N m; NaN
+            where nothing is anchored), or None. anchor: (N,) the anchored grid node (−1: none),
+            or None.
         stats: {name: int} steps, iterations, evaluations.
         method: a short description of the model and the integrator.
     """
@@ -45,6 +48,8 @@ class RodTrajectory:
     head_acceleration: np.ndarray | None = None
     energy: dict = field(default_factory=dict)
     momentum: np.ndarray | None = None
+    contact: np.ndarray | None = None
+    anchor: np.ndarray | None = None
     stats: dict = field(default_factory=dict)
     method: str = ""
 
