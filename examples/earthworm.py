@@ -1,4 +1,4 @@
-"""An earthworm crawling by a peristaltic wave of stretching, anchored by its contracted segment.
+"""An earthworm crawling by a peristaltic wave of stretching, anchored by its contracted segments.
 
 The worm is a Cosserat rod (``locodyn.cosserat.Rod``) whose stretch Γ_x = 1 + ε sin(2π(X/λ − f t)
 + φ) is imposed (``peristaltic_wave``): a wave running head → tail (+X). At every instant the most
@@ -13,6 +13,12 @@ at the grid node nearest the minimum (spacing h), the node lags the minimum unif
 [−h/2, h/2] and the average is ελ sinc(πh/λ) (sinc x = sin x / x) — the example's phase φ puts
 the switches between nodes on the time steps, so the RK4 step never straddles one.
 
+``anchorage="segments"`` anchors every contracted segment at once (``ContractedSegments``: the
+least-stretch node of each run of contracted nodes, one per wavelength): the anchors are one
+wavelength apart, their head twists agree, and the same displacement follows, while the weight
+is shared between the segments (the minimum-norm distribution of the statically indeterminate
+contact forces).
+
 Run ``python examples/earthworm.py`` to print the displacement per cycle against both formulas.
 ``main()`` returns the numbers it prints.
 """
@@ -23,7 +29,7 @@ import math
 
 import numpy as np
 
-from locodyn.cosserat.anchorage import MostContracted
+from locodyn.cosserat.anchorage import ContractedSegments, MostContracted
 from locodyn.cosserat.gaits import peristaltic_wave
 from locodyn.cosserat.loads import Gravity
 from locodyn.cosserat.locomotion import simulate_imposed
@@ -31,9 +37,13 @@ from locodyn.cosserat.rod import Rod
 
 
 def crawl(length=0.1, radius=0.003, strain=0.2, waves=2, frequency=1.0, intervals=64, cycles=2,
-          substeps=4):
+          substeps=4, anchorage="most"):
     """Simulate ``cycles`` periods; returns (rod, trajectory, λ, h). ``waves`` wavelengths fit the
-    body; the time step is the anchor's switching interval h/(λf) over ``substeps``."""
+    body; the time step is the anchor's switching interval h/(λf) over ``substeps``;
+    ``anchorage``: ``"most"`` (the most contracted node) or ``"segments"`` (every contracted
+    segment at once)."""
+    if anchorage not in ("most", "segments"):
+        raise ValueError(f"anchorage must be 'most' or 'segments', found {anchorage!r}")
     rod = Rod(length, radius=radius, density=1050.0, young=5e4, poisson=0.45,
               modes={"stretch": 0})
     lam = length / waves
@@ -44,7 +54,8 @@ def crawl(length=0.1, radius=0.003, strain=0.2, waves=2, frequency=1.0, interval
     switch = h / (lam * frequency)
     tr = simulate_imposed(rod, gait, cycles / frequency, switch / substeps,
                           environment=[Gravity((0.0, 0.0, -9.81))],
-                          anchorages=MostContracted(), intervals=intervals,
+                          anchorages=MostContracted() if anchorage == "most"
+                          else ContractedSegments(), intervals=intervals,
                           record_every=substeps)
     return rod, tr, lam, h
 
@@ -62,7 +73,9 @@ def main(strain=0.2, cycles=2, intervals=64, **kw):
     weight = rod.mass() * 9.81
     out = {"step_per_cycle": per_cycle, "continuous": continuous, "nodal": nodal,
            "lateral_drift": float(np.max(np.abs(tr.head_p[:, 1:]))),
-           "contact_vertical": float(np.nanmax(np.abs(tr.contact[:, 2] - weight))) / weight,
+           "contact_vertical": float(max(abs(c[:, 2].sum() - weight) for c in tr.contacts))
+           / weight,
+           "anchors": [len(a) for a in tr.anchors],
            "weight": weight}
     print(f"earthworm: {per_cycle * 1e3:.4f} mm per cycle head-first "
           f"(analytic ελ = {continuous * 1e3:.4f} mm, with a node anchorage "

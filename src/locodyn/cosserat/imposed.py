@@ -370,7 +370,52 @@ def stress_at_nodes(R, p, Mc, Bc, Fc, lam0, head_acc, out):
             out[n, 3 + r] = R[n, 0, r] * t0 + R[n, 1, r] * t1 + R[n, 2, r] * t2
 
 
-__all__ = ["forward_sweep", "load_integral", "node_motion", "stress_at_nodes"]
+@njit(cache=True)
+def point_bodies(R, p, eta0, a, b, nodes, Mb, Mh, Bh, Ph, Eb, twist):
+    """The head-frame terms of rigid bodies attached to the grid nodes ``nodes`` (k,).
+
+    Args:
+        R (N+1, 3, 3), p (N+1, 3): g(X_n) in the head frame; eta0 (6,) η₀; a, b (N+1, 6): the
+            twist and acceleration integrals of :func:`forward_sweep`.
+        nodes (k,): the node n_b of each body; Mb (k, 6, 6): its spatial inertia in the section
+            frame at X_b (kg, kg m, kg m²).
+
+    Outputs (written in place), with A_b = Ad_{g_b⁻¹} and η_b = A_b (η₀ + a(X_b)):
+        Mh (k, 6, 6): A_bᵀ M_b A_b;  Bh (k, 6): A_bᵀ (M_b A_b b(X_b) − ad_{η_b}ᵀ M_b η_b);
+        Ph (k, 6): A_bᵀ M_b η_b (head frame);  Eb (k,): ½ η_bᵀ M_b η_b (J);
+        twist (k, 6): η_b (section frame).
+    """
+    u = np.zeros(6)
+    eta = np.zeros(6)
+    Meta = np.zeros(6)
+    Mbb = np.zeros(6)
+    c1 = np.zeros(6)
+    A = np.zeros((6, 6))
+    tmp = np.zeros((6, 6))
+    for i in range(nodes.shape[0]):
+        n = nodes[i]
+        # η_b = Ad_{g_b⁻¹}(η₀ + a(X_b))
+        for k in range(6):
+            u[k] = eta0[k] + a[n, k]
+        _to_child(R[n], p[n], u, eta)
+        twist[i] = eta
+        # the point inertia in the head frame: A_bᵀ M_b A_b
+        _adjoint_inverse_into(R[n], p[n], A)
+        _congruence(A, Mb[i], tmp, Mh[i])
+        # bias: A_bᵀ (M_b A_b b − ad_ηᵀ M_b η), ad_ηᵀ M η = −ad*_η M η
+        _matvec6(Mb[i], eta, Meta)
+        _to_child(R[n], p[n], b[n], u)
+        _matvec6(Mb[i], u, Mbb)
+        _cross_force(eta, Meta, c1)
+        for k in range(6):
+            u[k] = Mbb[k] + c1[k]
+        _force_to_parent(R[n], p[n], u, Bh[i])
+        _force_to_parent(R[n], p[n], Meta, Ph[i])
+        Eb[i] = 0.5 * (eta[0] * Meta[0] + eta[1] * Meta[1] + eta[2] * Meta[2]
+                       + eta[3] * Meta[3] + eta[4] * Meta[4] + eta[5] * Meta[5])
+
+
+__all__ = ["forward_sweep", "load_integral", "node_motion", "point_bodies", "stress_at_nodes"]
 
 
 # --- the Python driver: static program, one call of the algorithm ---------------------------
@@ -395,7 +440,7 @@ def _vector6(label, value):
     return v
 
 
-def _pose(value):
+def _pose(value, label="head_pose"):
     if value is None:
         return np.eye(3), np.zeros(3)
     try:
@@ -403,13 +448,47 @@ def _pose(value):
         R = np.asarray(R, dtype=np.float64)
         p = np.asarray(p, dtype=np.float64)
     except (TypeError, ValueError):
-        raise ValueError(f"head_pose must be (R (3, 3), p (3,)), found {value!r}") from None
+        raise ValueError(f"{label} must be (R (3, 3), p (3,)), found {value!r}") from None
     if R.shape != (3, 3) or p.shape != (3,) or not (np.all(np.isfinite(R)) and np.all(np.isfinite(p))):
-        raise ValueError(f"head_pose must be (R (3, 3), p (3,)) finite, found shapes "
+        raise ValueError(f"{label} must be (R (3, 3), p (3,)) finite, found shapes "
                          f"{R.shape}, {p.shape}")
     if np.max(np.abs(R.T @ R - np.eye(3))) > 1e-9 or np.linalg.det(R) < 0.0:
-        raise ValueError("head_pose: R must be a rotation matrix (RᵀR = I, det R = 1)")
+        raise ValueError(f"{label}: R must be a rotation matrix (RᵀR = I, det R = 1)")
     return R, p
+
+
+class AttachedBody:
+    """A rigid body fixed to the rod's section at X (m), an interior grid node 0 < X < L (a
+    battery pack, a segment's electronics).
+
+    Args:
+        X: the section's reference arc length (m).
+        inertia: (6, 6) spatial inertia of the body in its own frame ((linear, angular) order,
+            kg, kg m, kg m²), e.g. ``locodyn.model.model.spatial_inertia(m, com, I_com)``.
+        offset: optional pose (R (3, 3), p (3,)) of the body frame in the section frame at X
+            (m); identity by default (the body frame is the section frame).
+
+    Attributes ``section_inertia`` (6, 6): the inertia carried to the section frame,
+    Ad_{o⁻¹}ᵀ M Ad_{o⁻¹}; ``wrench_to_section`` (6, 6): Ad_{o⁻¹}ᵀ, which carries a wrench in
+    the body frame to the section frame.
+    """
+
+    def __init__(self, X, inertia, offset=None):
+        try:
+            self.X = float(X)
+        except (TypeError, ValueError):
+            raise ValueError(f"AttachedBody: X must be a number (m), found {X!r}") from None
+        if not np.isfinite(self.X):
+            raise ValueError(f"AttachedBody: X must be finite (m), found {X!r}")
+        self.inertia = _matrix6("AttachedBody: inertia", inertia)
+        R_o, p_o = _pose(offset, "AttachedBody: offset")
+        self.offset = (R_o, p_o)
+        A = se3.adjoint_inverse(R_o, p_o)
+        self.wrench_to_section = A.T
+        self.section_inertia = A.T @ self.inertia @ A
+
+    def __repr__(self):
+        return f"AttachedBody(X={self.X!r})"
 
 
 class ImposedProgram:
@@ -422,9 +501,11 @@ class ImposedProgram:
             section frame at X = L; (linear, angular) order, kg, kg m, kg m²) of rigid end bodies.
         loads: a sequence of :mod:`locodyn.cosserat.loads` models (added inertia densities are
             tabulated here, distributed forces evaluated at each call).
+        bodies: a sequence of :class:`AttachedBody`, rigid bodies at interior grid nodes.
     """
 
-    def __init__(self, rod, intervals=32, head_inertia=None, tip_inertia=None, loads=()):
+    def __init__(self, rod, intervals=32, head_inertia=None, tip_inertia=None, loads=(),
+                 bodies=()):
         from locodyn.cosserat.rod import Rod
 
         if not isinstance(rod, Rod):
@@ -459,6 +540,20 @@ class ImposedProgram:
                 self.M += extra
         self.head_inertia = _matrix6("head_inertia", head_inertia)
         self.tip_inertia = _matrix6("tip_inertia", tip_inertia)
+        self.bodies = tuple(bodies)
+        for body in self.bodies:
+            if not isinstance(body, AttachedBody):
+                raise ValueError(f"bodies: each must be a locodyn.cosserat AttachedBody, found "
+                                 f"{body!r}")
+        self.body_nodes = np.array([self.node_index(body.X, "bodies") for body in self.bodies],
+                                   dtype=np.int64)
+        for body, n in zip(self.bodies, self.body_nodes):
+            if not 0 < n < self.N:
+                raise ValueError(f"bodies: X = {body.X!r} m must be an interior node (0 < X < L "
+                                 f"= {self.rod.length!r} m); use head_inertia / tip_inertia for "
+                                 f"the ends")
+        k = len(self.bodies)
+        self.body_inertia = np.array([b.section_inertia for b in self.bodies]).reshape(k, 6, 6)
         N = self.N
         self._R = np.empty((N + 1, 3, 3))
         self._p = np.empty((N + 1, 3))
@@ -472,6 +567,11 @@ class ImposedProgram:
         self._sR = np.empty((N, 4, 3, 3))
         self._sp = np.empty((N, 4, 3))
         self._seta = np.empty((N, 4, 6))
+        self._bM = np.empty((k, 6, 6))
+        self._bB = np.empty((k, 6))
+        self._bP = np.empty((k, 6))
+        self._bE = np.empty(k)
+        self._beta = np.empty((k, 6))
 
     def node_index(self, X, label="anchorage"):
         """The node n with X_n = X (ValueError if X is not a node of the grid)."""
@@ -507,8 +607,15 @@ class ImposedResult:
             (∫ f̄·η dX and the end wrenches'). Composite Simpson on the nodes for an even N
             (order 4), trapezoid for an odd N (order 2); across an anchored node, where Λ
             jumps, the rule loses its order.
-        contact: (6,) the anchorage wrench on the rod at X_a (section frame, N, N m), or None.
-        anchor: the anchored node index, or None.
+        contact: (6,) the anchorage wrench on the rod at X_a (section frame, N, N m), or None;
+            with several anchors, the first (least X) anchor's.
+        anchor: the anchored node index, or None; with several anchors, the first one.
+        anchors: (k,) tuple of the anchored node indices, increasing (empty: none).
+        contacts: (k, 6) the contact wrench on the rod at each anchor (its section frame, N,
+            N m): the weighted minimum-norm distribution of the total (see :func:`evaluate`).
+        body_wrenches: (k_b, 6) for each attached body, the jump Λ(X_b⁺) − Λ(X_b⁻) (section
+            frame, N, N m): its inertial wrench M_b η̇_b − ad_{η_b}ᵀ M_b η_b minus the external
+            wrenches on it. Λ at the node X_b is the limit X → X_b⁺.
     """
 
     X: np.ndarray
@@ -528,6 +635,9 @@ class ImposedResult:
     actuation_power: float = 0.0
     contact: np.ndarray | None = None
     anchor: int | None = None
+    anchors: tuple = ()
+    contacts: np.ndarray | None = None
+    body_wrenches: np.ndarray | None = None
 
 
 def _strain_tables(program, gait, t):
@@ -555,8 +665,71 @@ def _end_wrench(program, which, inertia, R, p, eta):
     return total
 
 
+#: consistency of several anchored sections: the head twists (accelerations) they imply must
+#: agree to this fraction of the largest |a(X)| (|b(X)|) along the rod. A strain that moves the
+#: anchors rigidly relative to each other gives a(X_i) = a(X_j) up to round-off (observed
+#: ≤ 1e-15 relative for a stretching wave with anchors one wavelength apart); an inconsistent
+#: set misses by O(1)
+ANCHOR_CONSISTENCY_TOL = 1e-9
+
+
+def _anchor_nodes(anchor):
+    """None / a node / a sequence of nodes → an increasing tuple of distinct nodes."""
+    if anchor is None:
+        return ()
+    if isinstance(anchor, (int, np.integer)):
+        return (int(anchor),)
+    return tuple(sorted({int(n) for n in anchor}))
+
+
+def _check_consistent(program, nodes, table, what):
+    """Raise when the head twists / accelerations −table[n] implied by the anchors differ."""
+    ref = table[nodes[0]]
+    scale = float(np.max(np.abs(table)))
+    for n in nodes[1:]:
+        mismatch = float(np.max(np.abs(table[n] - ref)))
+        if mismatch > ANCHOR_CONSISTENCY_TOL * scale:
+            X = program.X
+            raise ValueError(
+                f"anchorages: the anchored sections X = {X[nodes[0]]:.6g} m and X = {X[n]:.6g} m "
+                f"imply different head {what}s (max difference {mismatch:.3e}, "
+                f"{mismatch / scale:.3e} of the largest along the rod; tolerance "
+                f"{ANCHOR_CONSISTENCY_TOL:.0e}): the imposed strain does not move them rigidly "
+                f"relative to each other (anchored nodes {list(nodes)})")
+
+
+def _contact_weights(weights, k):
+    """(k, 6) positive weights from None, (k,) or (k, 6)."""
+    if weights is None:
+        return np.ones((k, 6))
+    w = np.asarray(weights, dtype=np.float64)
+    if w.shape == (k,):
+        w = np.repeat(w[:, None], 6, axis=1)
+    if w.shape != (k, 6) or not np.all(np.isfinite(w) & (w > 0.0)):
+        raise ValueError(f"anchor_weights: expected {k} finite weights > 0 (one per anchored "
+                         f"section) or ({k}, 6) (one per wrench component), found "
+                         f"{np.asarray(weights).tolist()!r}")
+    return w
+
+
+def distribute_contacts(T, residual, weights):
+    """The minimum-norm contact wrenches F_a (k, 6) with Σ_a T_a F_a = residual.
+
+    Args:
+        T: (k, 6, 6) T_a = Ad_{g_a⁻¹}ᵀ, which carries a wrench in anchor a's section frame to the
+            head frame; residual: (6,) the total contact wrench needed (head frame, N, N m);
+        weights: (k, 6) positive w_a: the distribution minimises Σ_a Σ_i w_ai F_ai² (a heavier
+            weight, less force), as ``locodyn.constraint_forces(weights=)``.
+    """
+    # min Σ wF² s.t. Σ T_a F_a = r:  F_a = W_a⁻¹ T_aᵀ μ,  (Σ_a T_a W_a⁻¹ T_aᵀ) μ = r
+    Winv = 1.0 / weights
+    S = np.einsum("aij,aj,akj->ik", T, Winv, T)
+    mu = np.linalg.solve(S, residual)
+    return Winv * np.einsum("aji,j->ai", T, mu)
+
+
 def evaluate(program, gait, t, head_pose, head_twist, head_wrench=None, tip_wrench=None,
-             anchor=None):
+             anchor=None, body_wrenches=None, anchor_weights=None):
     """The macro-continuous algorithm at time t on a built :class:`ImposedProgram`.
 
     Args:
@@ -564,22 +737,43 @@ def evaluate(program, gait, t, head_pose, head_twist, head_wrench=None, tip_wren
             ignored (computed) when ``anchor`` is given.
         head_wrench, tip_wrench: external wrenches (6,) on the head (head frame, at its origin)
             and on the tip (tip section frame), besides the loads.
-        anchor: a node index n_a whose section is held fixed (η(X_a) = 0, η̇(X_a) = 0), or None.
+        anchor: a node index n_a, or a sequence of node indices, whose sections are held fixed
+            (η(X_a) = 0, η̇(X_a) = 0), or None. Several anchors must be kinematically consistent
+            (they imply the same η₀ and η̇₀, to :data:`ANCHOR_CONSISTENCY_TOL`; else ValueError);
+            their contact wrenches are then statically indeterminate and the result gives the
+            weighted minimum-norm distribution (:func:`distribute_contacts`).
+        body_wrenches: (k_b, 6) external wrenches on the attached bodies (each in its body
+            frame, at its origin; N, N m), besides the loads; zero by default.
+        anchor_weights: None, (k,) or (k, 6) positive weights of the contact distribution, one
+            per anchored section (increasing X) or per wrench component of each (section frame).
     """
     R_h, p_h = head_pose
     xi, xid, xidd = _strain_tables(program, gait, t)
     F_h = _vector6("head_wrench", head_wrench)
     F_t = _vector6("tip_wrench", tip_wrench)
-    if anchor is not None:
+    nodes = _anchor_nodes(anchor)
+    kb = program.body_nodes.shape[0]
+    if body_wrenches is None:
+        F_b = np.zeros((kb, 6))
+    else:
+        F_b = np.asarray(body_wrenches, dtype=np.float64)
+        if F_b.shape != (kb, 6) or not np.all(np.isfinite(F_b)):
+            raise ValueError(f"body_wrenches must be ({kb}, 6) finite (one wrench per attached "
+                             f"body, body frame), found shape {np.shape(body_wrenches)}")
+    if nodes:
         # forward locomotion kinematics: η(X_a) = Ad_{g⁻¹}(η₀ + a(X_a)) = 0 ⇒ η₀ = −a(X_a);
         # a does not depend on η₀, a first sweep with any η₀ gives it
         _sweep(program, xi, xid, xidd, np.zeros(6))
-        eta0 = -program._a[anchor].copy()
+        if len(nodes) > 1:
+            _check_consistent(program, nodes, program._a, "twist")
+        eta0 = -program._a[nodes[0]].copy()
     else:
         eta0 = _vector6("head_twist", head_twist)
     _sweep(program, xi, xid, xidd, eta0)
     N = program.N
     R, p, a, b = program._R, program._p, program._a, program._b
+    if len(nodes) > 1:
+        _check_consistent(program, nodes, b, "acceleration")
     # world poses of the stages, then f̄ (section frame) there
     fbar = np.zeros((N, 4, 6))
     if program.loads:
@@ -597,25 +791,53 @@ def evaluate(program, gait, t, head_pose, head_twist, head_wrench=None, tip_wren
     Rw_L, pw_L = R_h @ R[N], p_h + R_h @ p[N]
     F_h = F_h + _end_wrench(program, "head", Mh, R_h, p_h, eta0)
     F_t = F_t + _end_wrench(program, "tip", Mt, Rw_L, pw_L, eta_L)
+    # attached bodies: point inertias A_bᵀ M_b A_b at X_b, their bias and momentum
+    bn = program.body_nodes
+    point_bodies(R, p, eta0, a, b, bn, program.body_inertia, program._bM, program._bB,
+                 program._bP, program._bE, program._beta)
+    # their external wrenches in the section frame: the user's (body frame) and the loads'
+    F_bs = np.empty((kb, 6))
+    for i, body in enumerate(program.bodies):
+        n = bn[i]
+        F_bs[i] = body.wrench_to_section @ F_b[i] + _end_wrench(
+            program, "body", body.section_inertia, R_h @ R[n], p_h + R_h @ p[n], program._beta[i])
+    # T_b = Ad_{g_b⁻¹}ᵀ carries a section-frame wrench at X_b to the head frame
+    T_b = np.array([se3.adjoint_inverse(R[n], p[n]).T for n in bn]).reshape(kb, 6, 6)
     # total Newton–Euler in the head frame: 𝕄_tot η̇₀ + bias = F_h + Ad_{g_L⁻¹}ᵀ F_t + 𝔽(L)
-    M_tot = Mh + program._Mc[N] + A_L.T @ Mt @ A_L
+    #   + Σ_b T_b F_b, with 𝕄_tot, bias including the bodies' point terms
+    M_tot = Mh + program._Mc[N] + A_L.T @ Mt @ A_L + program._bM.sum(axis=0)
     bias_h = -se3.coad(eta0) @ (Mh @ eta0)
     bias_t = -se3.coad(eta_L) @ (Mt @ eta_L)
-    bias = bias_h + program._Bc[N] + A_L.T @ (Mt @ (A_L @ b[N]) + bias_t)
-    external = F_h + A_L.T @ F_t + program._Fc[N]
-    contact = None
-    Fc = program._Fc
-    if anchor is None:
+    bias = (bias_h + program._Bc[N] + A_L.T @ (Mt @ (A_L @ b[N]) + bias_t)
+            + program._bB.sum(axis=0))
+    external = F_h + A_L.T @ F_t + program._Fc[N] + np.einsum("bij,bj->i", T_b, F_bs)
+    Fc = program._Fc.copy()
+    contacts = np.zeros((0, 6))
+    if not nodes:
         head_acc = np.linalg.solve(M_tot, external - bias)
     else:
-        # the anchored section does not accelerate: η̇(X_a) = Ad_{g⁻¹}(η̇₀ + b(X_a)) = 0
-        head_acc = -b[anchor].copy()
-        # the contact wrench on the rod balances the total equation: Ad_{g_a⁻¹}ᵀ F_a = residual
+        # the anchored sections do not accelerate: η̇(X_a) = Ad_{g⁻¹}(η̇₀ + b(X_a)) = 0
+        head_acc = -b[nodes[0]].copy()
+        # the contact wrenches on the rod balance the total equation: Σ_a T_a F_a = residual
         residual = M_tot @ head_acc + bias - external
-        contact = se3.coadjoint(R[anchor], p[anchor]) @ residual
+        T_a = np.array([se3.adjoint_inverse(R[n], p[n]).T for n in nodes])
+        if len(nodes) == 1:
+            contacts = se3.coadjoint(R[nodes[0]], p[nodes[0]]) @ residual
+            contacts = contacts[None]
+        else:
+            contacts = distribute_contacts(T_a, residual,
+                                           _contact_weights(anchor_weights, len(nodes)))
         # Λ jumps by −F_a across X_a: carried as a load concentrated at the node
-        Fc = Fc.copy()
-        Fc[anchor:] += residual
+        for n, T, F in zip(nodes, T_a, contacts):
+            Fc[n:] += T @ F
+    # each body's balance M_b η̇_b − ad_ηᵀ M_b η_b = F_b + Λ(X_b⁺) − Λ(X_b⁻): Λ jumps by its
+    # inertial wrench minus its external one (head frame: T_b(…) = 𝕄_b η̇₀ + 𝔹_b − T_b F_b)
+    jumps = np.empty((kb, 6))
+    for i in range(kb):
+        n = bn[i]
+        w_head = program._bM[i] @ head_acc + program._bB[i] - T_b[i] @ F_bs[i]
+        Fc[n:] -= w_head
+        jumps[i] = se3.coadjoint(R[n], p[n]) @ w_head
     # Λ(0) = −f₋ with the head's balance: Λ(0) = Mh η̇₀ − ad_η₀ᵀ Mh η₀ − F_h
     lam0 = Mh @ head_acc + bias_h - F_h
     stress = np.empty((N + 1, 6))
@@ -629,10 +851,11 @@ def evaluate(program, gait, t, head_pose, head_twist, head_wrench=None, tip_wren
     twist = np.empty((N + 1, 6))
     acc = np.empty((N + 1, 6))
     node_motion(R, p, eta0, a, head_acc, b, twist, acc)
-    # momentum of head + rod + tip in the head frame, then in the world
-    h_head = Mh @ eta0 + program._Pc[N] + A_L.T @ (Mt @ eta_L)
+    # momentum of head + rod + bodies + tip in the head frame, then in the world
+    h_head = Mh @ eta0 + program._Pc[N] + A_L.T @ (Mt @ eta_L) + program._bP.sum(axis=0)
     momentum = se3.force_to_parent(R_h, p_h, h_head)
-    kinetic = program._Ec[N] + 0.5 * (eta0 @ Mh @ eta0 + eta_L @ Mt @ eta_L)
+    kinetic = (program._Ec[N] + 0.5 * (eta0 @ Mh @ eta0 + eta_L @ Mt @ eta_L)
+               + program._bE.sum())
     # P = −∫ Λ·ξ̇ dX on the nodes
     density = -np.einsum("nk,nk->n", stress, xid[::2])
     power = program.node_weights @ density
@@ -641,12 +864,14 @@ def evaluate(program, gait, t, head_pose, head_twist, head_wrench=None, tip_wren
                          strain_rate=xid[::2].copy(), stress=stress, momentum=momentum,
                          locked_inertia=M_tot, tip_residual=tip_residual,
                          kinetic_energy=float(kinetic), actuation_power=float(power),
-                         contact=contact, anchor=anchor)
+                         contact=contacts[0].copy() if nodes else None,
+                         anchor=nodes[0] if nodes else None, anchors=nodes,
+                         contacts=contacts, body_wrenches=jumps)
 
 
 def imposed_dynamics(rod, gait, t=0.0, head_pose=None, head_twist=None, *, head_inertia=None,
                      tip_inertia=None, head_wrench=None, tip_wrench=None, loads=(), anchor=None,
-                     intervals=32):
+                     intervals=32, bodies=(), body_wrenches=None, anchor_weights=None):
     """Forward locomotion dynamics and inverse (stress) dynamics of a rod with an imposed strain.
 
     The macro-continuous algorithm (Boyer, Porez & Khalil 2006): forward RKMK4 integration along
@@ -668,9 +893,19 @@ def imposed_dynamics(rod, gait, t=0.0, head_pose=None, head_twist=None, *, head_
             tip (tip section frame).
         loads: environment models of :mod:`locodyn.cosserat.loads` (gravity, drag, added mass,
             Lighthill, ground friction).
-        anchor: X_a (m), a grid node held fixed (kinematic contact): η₀ and η̇₀ then follow from
-            the strain, and the result's ``contact`` is the anchorage wrench.
+        anchor: X_a (m), a grid node held fixed (kinematic contact), or a sequence of such
+            nodes held at once: η₀ and η̇₀ then follow from the strain, and the result's
+            ``contacts`` (k, 6) are the anchorage wrenches (``contact``: the first one's). Several
+            anchors must be moved rigidly relative to each other by the strain (else ValueError
+            naming them); their statically indeterminate wrenches are the minimum-norm
+            distribution, Σ_a w_a |F_a|² least (each F_a in its section frame, N, N m).
         intervals: N, the number of RKMK4 intervals along X (spatial order 4).
+        bodies: :class:`AttachedBody` rigid bodies at interior grid nodes X_b (point inertias in
+            the head-frame integrals; Λ jumps at X_b by the body's inertial minus external
+            wrench, see ``ImposedResult.body_wrenches``).
+        body_wrenches: (len(bodies), 6) external wrenches on them (body frame, N, N m).
+        anchor_weights: None, (k,) or (k, 6) positive weights w_a of the contact distribution
+            (anchors in increasing X).
 
     Returns:
         :class:`ImposedResult`.
@@ -678,10 +913,19 @@ def imposed_dynamics(rod, gait, t=0.0, head_pose=None, head_twist=None, *, head_
     from locodyn.cosserat.gaits import _finite
 
     t = _finite("t", t)
-    program = ImposedProgram(rod, intervals, head_inertia, tip_inertia, loads)
-    node = None if anchor is None else program.node_index(anchor)
+    program = ImposedProgram(rod, intervals, head_inertia, tip_inertia, loads, bodies)
+    if anchor is None:
+        node = None
+    elif np.ndim(anchor) == 0:
+        node = program.node_index(anchor)
+    else:
+        node = tuple(program.node_index(X, "anchorage") for X in anchor)
+        if not node:
+            raise ValueError("anchorage: an empty sequence of anchored sections (give None for "
+                             "no anchorage)")
     return evaluate(program, gait, t, _pose(head_pose), head_twist, head_wrench, tip_wrench,
-                    node)
+                    node, body_wrenches, anchor_weights)
 
 
-__all__ += ["ImposedProgram", "ImposedResult", "evaluate", "imposed_dynamics"]
+__all__ += ["ANCHOR_CONSISTENCY_TOL", "AttachedBody", "ImposedProgram", "ImposedResult",
+            "distribute_contacts", "evaluate", "imposed_dynamics"]

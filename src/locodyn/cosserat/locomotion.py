@@ -26,17 +26,23 @@ from locodyn.sim.integrators import tableau
 
 
 def _anchor_node(program, anchorages, t, gait):
+    """The anchored nodes at t: None, or an increasing tuple of node indices."""
     if anchorages is None:
         return None
     d, _, _ = gait.evaluate(program.X, t)
     X_a = anchorages.section(t, program.X, program.rod.reference_strain(program.X) + d)
-    return None if X_a is None else program.node_index(X_a, "anchorages")
+    if X_a is None:
+        return None
+    if np.ndim(X_a) == 0:
+        return (program.node_index(X_a, "anchorages"),)
+    nodes = tuple(sorted({program.node_index(x, "anchorages") for x in X_a}))
+    return nodes if nodes else None
 
 
 def simulate_imposed(rod, gait, duration, dt, *, head_pose=None, head_twist=None,
                      head_inertia=None, tip_inertia=None, head_wrench=None, tip_wrench=None,
                      environment=(), anchorages=None, intervals=32, record_every=1,
-                     method="rk4", t0=0.0):
+                     method="rk4", t0=0.0, bodies=(), body_wrenches=None, anchor_weights=None):
     """Simulate a rod whose strain is imposed by ``gait``: the head's locomotion, the sections'
     poses and the stress along X and t.
 
@@ -52,13 +58,19 @@ def simulate_imposed(rod, gait, duration, dt, *, head_pose=None, head_twist=None
         environment: loads of :mod:`locodyn.cosserat.loads` (gravity, drag, added mass,
             Lighthill, ground).
         anchorages: an :class:`~locodyn.cosserat.anchorage.Anchorage` schedule, or None. The
-            anchored node is held over each step (read at the step's midpoint): for the full
-            order, choose dt so that the schedule switches on step boundaries.
+            anchored nodes (one or several at once) are held over each step (read at the step's
+            midpoint): for the full order, choose dt so that the schedule switches on step
+            boundaries. Several anchors must be kinematically consistent (ValueError otherwise).
         intervals: N, the RKMK4 intervals along X.
         record_every: keep one state every this many steps (the first and last always kept).
         method: the RKMK tableau, ``"rk4"`` (order 4) or ``"euler"``.
         t0: the initial time (s) of the gait.
-
+        bodies: :class:`~locodyn.cosserat.imposed.AttachedBody` rigid bodies at interior nodes.
+        body_wrenches: (len(bodies), 6) constant external wrenches on them (body frame, N, N m),
+            or a function t ↦ (len(bodies), 6).
+        anchor_weights: None, (k,) or (k, 6) weights of the minimum-norm contact distribution
+            (see :func:`~locodyn.cosserat.imposed.imposed_dynamics`), or a function
+            (t, anchored nodes) ↦ such weights when the number of anchors varies.
     Returns:
         :class:`~locodyn.cosserat.trajectory.RodTrajectory` with t, X (nodes), R, p (section
         poses), strain, stress, head_R, head_p, head_twist, head_acceleration, momentum (world,
@@ -66,7 +78,10 @@ def simulate_imposed(rod, gait, duration, dt, *, head_pose=None, head_twist=None
         :class:`~locodyn.cosserat.imposed.ImposedResult`} and ``stats`` (steps, evaluations,
         intervals); two extra attributes:
         ``contact`` (N, 6), the anchorage wrench on the rod (anchored section frame, N, N m;
-        NaN where nothing is anchored) and ``anchor`` (N,), the anchored node (−1: none).
+        NaN where nothing is anchored) and ``anchor`` (N,), the anchored node (−1: none) — with
+        several anchors, the first (least X) one's; and two plain attributes (not saved by
+        ``RodTrajectory.save``): ``anchors``, a list (one per record) of tuples of anchored
+        nodes, and ``contacts``, a list of (k, 6) arrays, their contact wrenches.
     """
     duration = float(duration)
     dt = float(dt)
@@ -79,10 +94,11 @@ def simulate_imposed(rod, gait, duration, dt, *, head_pose=None, head_twist=None
         raise ValueError(f"record_every must be an integer ≥ 1, found {record_every!r}")
     if anchorages is not None and not isinstance(anchorages, Anchorage):
         raise ValueError(f"anchorages must be a locodyn.cosserat.anchorage schedule (Fixed, "
-                         f"Alternating, MostContracted) or None, found {anchorages!r}")
+                         f"Alternating, MostContracted, ContractedSegments) or None, found "
+                         f"{anchorages!r}")
     if method not in ("rk4", "euler"):
         raise ValueError(f"method must be 'rk4' or 'euler', found {method!r}")
-    program = ImposedProgram(rod, intervals, head_inertia, tip_inertia, environment)
+    program = ImposedProgram(rod, intervals, head_inertia, tip_inertia, environment, bodies)
     A, b, c, _, _ = tableau(method)
     s = b.shape[0]
 
@@ -90,8 +106,10 @@ def simulate_imposed(rod, gait, duration, dt, *, head_pose=None, head_twist=None
         return _vector6(label, w(t) if callable(w) else w)
 
     def rhs(t, R, p, eta, anchor):
+        Fb = body_wrenches(t) if callable(body_wrenches) else body_wrenches
+        w = anchor_weights(t, anchor) if callable(anchor_weights) else anchor_weights
         return evaluate(program, gait, t, (R, p), eta, wrench("head_wrench", head_wrench, t),
-                        wrench("tip_wrench", tip_wrench, t), anchor)
+                        wrench("tip_wrench", tip_wrench, t), anchor, Fb, w)
 
     R, p = _pose(head_pose)
     eta = _vector6("head_twist", head_twist)
@@ -118,7 +136,7 @@ def simulate_imposed(rod, gait, duration, dt, *, head_pose=None, head_twist=None
             theta = h * (A[i, :i] @ KT[:i])
             eta_i = eta + h * (A[i, :i] @ Ke[:i])
             Re, pe = se3.exp(theta)
-            if i == 0 and res.anchor == anchor:
+            if i == 0 and res.anchors == (anchor or ()):
                 # the first stage is the state the previous step ended on
                 res_i = res
             else:
@@ -170,6 +188,8 @@ def _trajectory(program, records, steps, evaluations, method):
                f"RKMK {method} in t",
         contact=np.stack([r.contact if r.contact is not None else np.full(6, np.nan) for r in res]),
         anchor=np.array([-1 if r.anchor is None else r.anchor for r in res]))
+    traj.anchors = [r.anchors for r in res]
+    traj.contacts = [r.contacts for r in res]
     return traj
 
 
