@@ -22,11 +22,12 @@ from scipy.integrate import simpson
 
 from locodyn.cosserat.anchorage import ContractedSegments, Fixed
 from locodyn.cosserat.gaits import ConstantStrain, TravellingWave, peristaltic_wave
-from locodyn.cosserat.imposed import imposed_dynamics
+from locodyn.cosserat.imposed import AttachedBody, imposed_dynamics
 from locodyn.cosserat.loads import Gravity
 from locodyn.cosserat.locomotion import simulate_imposed
 from locodyn.cosserat.rod import Rod
-from locodyn.lie import se3
+from locodyn.lie import se3, so3
+from locodyn.model.model import spatial_inertia
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 
@@ -39,7 +40,8 @@ EARTHWORM_TOL = 2e-5
 EXACT_TOL = 1e-12
 #: Σ contacts = dP/dt − weight, the momentum rate by 4th-order central differences (dt = 2e-3 s)
 #: over 0.3 s, relative to max |dP/dt|: observed 1.5e-5 (N = 32) and 7.6e-7 (N = 64), the RKMK4
-#: spatial error (∝ h⁴) of the momentum and of the Simpson centre of mass
+#: spatial error (∝ h⁴) of the momentum and of the Simpson centre of mass; 5.4e-7 (N = 64) with
+#: a body on the tail (which raises max |dP/dt| from 0.46 to 0.65 N)
 RATE_TOL = 5e-6
 #: the two-support statics: the integrands are polynomials of degree ≤ 2 in X on a straight rod,
 #: which RK4 (Simpson) integrates exactly; observed ≤ 4e-16 relative
@@ -123,13 +125,26 @@ def test_anchored_sections_do_not_move():
         np.abs(res.acceleration))
 
 
-def test_sum_of_contacts_is_the_momentum_rate_minus_the_weight():
+#: a rigid body on the waving tail (X_b = 0.75 m, a node of N = 64): mass (kg), CoM and
+#: inertia about it in its frame, and its frame's offset in the section frame
+BODY = (0.3, np.array([0.0, 0.01, -0.02]), np.diag([2e-4, 1e-4, 3e-4]),
+        (so3.exp(np.array([0.2, 0.1, -0.4])), np.array([0.01, 0.0, 0.02])))
+X_BODY = 0.75
+
+
+@pytest.mark.parametrize("with_body", [False, True])
+def test_sum_of_contacts_is_the_momentum_rate_minus_the_weight(with_body):
     dt, N = 2e-3, 64
     w = RHO * math.pi * RADIUS**2
+    mb, cb, Ib, (Ro, po) = BODY
+    bodies = [AttachedBody(X_BODY, spatial_inertia(mb, cb, Ib), offset=(Ro, po))] \
+        if with_body else []
+    nb = int(round(X_BODY / (L / N)))
     totals = []
     for weights in (None, [1.0, 10.0]):
         tr = simulate_imposed(_rod(), _gait(), 0.3, dt, environment=[Gravity(G)],
-                              anchorages=Fixed([X1, X2]), intervals=N, anchor_weights=weights)
+                              anchorages=Fixed([X1, X2]), intervals=N, anchor_weights=weights,
+                              bodies=bodies)
         P = tr.momentum
         # dP/dt by the 4th-order central difference
         rate = (-P[4:] + 8 * P[3:-1] - 8 * P[1:-3] + P[:-4]) / (12 * dt)
@@ -140,6 +155,9 @@ def test_sum_of_contacts_is_the_momentum_rate_minus_the_weight():
                           for n, F in zip(tr.anchors[k], tr.contacts[k]))
             com = simpson(tr.p[k], x=tr.X, axis=0)
             weight = w * L * np.concatenate([G, np.cross(com / L, G)])
+            if with_body:
+                where = tr.p[k, nb] + tr.R[k, nb] @ (po + Ro @ cb)
+                weight = weight + mb * np.concatenate([G, np.cross(where, G)])
             total.append(contact + weight)
         total = np.array(total)
         assert all(a == (24, 40) for a in tr.anchors)

@@ -19,13 +19,14 @@ import pytest
 import locodyn as ld
 from locodyn.cosserat.gaits import ConstantStrain, TravellingWave
 from locodyn.cosserat.imposed import AttachedBody, imposed_dynamics
+from locodyn.cosserat.loads import Gravity
 from locodyn.cosserat.locomotion import simulate_imposed
 from locodyn.cosserat.rod import Rod
 from locodyn.lie import se3, so3
 from locodyn.model.model import spatial_inertia
 
-#: the rigid limit with two offset interior bodies: a straight rod's integrands are polynomials
-#: (RK4 exact); observed 2e-16 relative
+#: the rigid limit with two offset interior bodies, with and without gravity: a straight rod's
+#: integrands are polynomials (RK4 exact); observed 2e-16 relative
 RIGID_TOL = 1e-10
 #: discrete chain → rod, the link model a midpoint discretisation of the strain (order 2), the
 #: bodies split half–half between the links meeting at X_b (the average of the two links'
@@ -43,6 +44,9 @@ MOMENTUM_DRIFT_TOL = 5e-5
 JUMP_TOL = 1e-4
 #: the result's body_wrenches against the balance computed here: observed ≤ 2.1e-15 relative
 EXACT_TOL = 1e-12
+#: a clamped rod with a body under gravity: integrands of degree ≤ 2 in X, RK4 (Simpson) exact;
+#: observed ≤ 3.5e-16 relative
+STATIC_TOL = 1e-12
 
 L, RADIUS, RHO = 0.8, 0.03, 1100.0
 
@@ -81,7 +85,16 @@ def _lumped_model():
     return b.build()
 
 
-def test_rigid_limit_with_interior_bodies_matches_one_body_aba():
+def _lumped_weight(g):
+    """The weight of the rod and its bodies as a wrench about the head (head frame = world)."""
+    A = math.pi * RADIUS**2
+    parts = [(RHO * A * L, np.array([L / 2, 0.0, 0.0]))]
+    parts += [(mb, np.array([X, 0.0, 0.0]) + po + Ro @ c) for X, mb, c, _, (Ro, po) in SPECS]
+    return sum(np.concatenate([m * g, np.cross(c, m * g)]) for m, c in parts)
+
+
+@pytest.mark.parametrize("gravity", [None, np.array([0.5, -2.0, -9.81])])
+def test_rigid_limit_with_interior_bodies_matches_one_body_aba(gravity):
     model = _lumped_model()
     rng = np.random.default_rng(7)
     eta0, head_w, body_w = rng.normal(size=6), rng.normal(size=6), rng.normal(size=(2, 6))
@@ -90,14 +103,43 @@ def test_rigid_limit_with_interior_bodies_matches_one_body_aba():
     for (X, _, _, _, (Ro, po)), F in zip(SPECS, body_w):
         f, origin = Ro @ F[:3], np.array([X, 0.0, 0.0]) + po
         total += np.concatenate([f, np.cross(origin, f) + Ro @ F[3:]])
+    loads = []
+    if gravity is not None:
+        total += _lumped_weight(gravity)
+        loads = [Gravity(gravity)]
     expected = ld.aba(model, model.neutral(), eta0, total)
     res = imposed_dynamics(_rod(), ConstantStrain(np.zeros(6)), 0.0, head_twist=eta0,
                            head_wrench=head_w, bodies=_bodies(), body_wrenches=body_w,
-                           intervals=4)
+                           loads=loads, intervals=4)
     err = np.max(np.abs(res.head_acceleration - expected)) / np.max(np.abs(expected))
     assert err <= RIGID_TOL, err
     # nothing beyond the tip: Λ(L) = 0, whatever the bodies carried
     assert np.max(np.abs(res.tip_residual)) <= RIGID_TOL * np.max(np.abs(total))
+
+
+def test_clamped_rod_with_a_body_matches_its_statics():
+    g = np.array([0.0, 0.0, -9.81])
+    X_b, mb, c, I, (Ro, po) = SPECS[0]
+    body = AttachedBody(X_b, spatial_inertia(mb, c, I), offset=(Ro, po))
+    res = imposed_dynamics(_rod(), ConstantStrain(np.zeros(6)), 0.0, loads=[Gravity(g)],
+                           bodies=[body], anchor=0.0, intervals=8)
+    w = RHO * math.pi * RADIUS**2
+    where = np.array([X_b, 0.0, 0.0]) + po + Ro @ c
+    # Λ(X) = the weights beyond X, about the section X (at the body's node: X → X_b⁺)
+    for X, stress in zip(res.X, res.stress):
+        F = w * (L - X) * g
+        C = np.cross(np.array([(L + X) / 2 - X, 0.0, 0.0]), F)
+        if X < X_b - 1e-12:
+            F = F + mb * g
+            C = C + np.cross(where - np.array([X, 0.0, 0.0]), mb * g)
+        scale = (w * L + mb) * 9.81
+        assert np.max(np.abs(stress[:3] - F)) <= STATIC_TOL * scale
+        assert np.max(np.abs(stress[3:] - C)) <= STATIC_TOL * scale * L
+    # the clamp carries everything: minus the weights' wrench about X = 0
+    F = w * L * g + mb * g
+    C = np.cross([L / 2, 0.0, 0.0], w * L * g) + np.cross(where, mb * g)
+    expected = -np.concatenate([F, C])
+    assert np.max(np.abs(res.contact - expected)) <= STATIC_TOL * np.max(np.abs(expected))
 
 
 def _wave():

@@ -10,8 +10,9 @@ Every load model has three hooks, all optional in effect (returning None):
   reference arc lengths X (m,), the sections' world poses R (m, 3, 3), p (m, 3) and twists η
   (m, 6) (section frame);
 * ``end_wrench(end, inertia, R, p, eta, rod)`` → (6,): a wrench on the rigid head body
-  (``end = "head"``, head frame) or tip body (``"tip"``, tip section frame), with that body's
-  6×6 spatial inertia, world pose and twist.
+  (``end = "head"``, head frame), tip body (``"tip"``, tip section frame) or a body attached
+  to an interior section (``"body"``, that section's frame), with that body's 6×6 spatial
+  inertia (in the same frame), the frame's world pose and twist.
 
 Models: :class:`Gravity`; :class:`AddedMass` (strip theory, the formulas of
 :func:`locodyn.fluid.section_added_mass`: ρ_f π b² across y, ρ_f π a² across z, none axial, roll

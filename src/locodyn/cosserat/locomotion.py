@@ -8,10 +8,11 @@ integrates the flat system
 
     Θ̇ = dexp⁻¹_{−Θ} η₀,   η̇₀ = a(t, g_n exp Θ, η₀)
 
-then sets g_{n+1} = g_n exp(Θ_{n+1}) (Iserles et al. 2000). While an anchorage holds a section,
-η₀ is not a state but the kinematic η₀(t) = −a(X_a, t) of :mod:`locodyn.cosserat.anchorage`,
-and only Θ̇ = dexp⁻¹_{−Θ} η₀ is integrated (η₀ is reset at the end of each step to the
-kinematic value, so that leaving the anchorage starts from the true twist).
+then sets g_{n+1} = g_n exp(Θ_{n+1}) (Iserles et al. 2000). While an anchorage holds one or
+several sections, η₀ is not a state but the kinematic η₀(t) = −a(X_a, t) of
+:mod:`locodyn.cosserat.anchorage`, and only Θ̇ = dexp⁻¹_{−Θ} η₀ is integrated (η₀ is reset at
+the end of each step to the kinematic value, so that leaving the anchorage starts from the true
+twist).
 """
 
 from __future__ import annotations
