@@ -42,6 +42,12 @@ MOMENTUM_DRIFT_TOL = 5e-5
 #: Λ(X_b⁻) by cubic extrapolation from the four nodes before X_b (error ∝ h⁴ Λ⁗): the jump
 #: against the body's balance observed 5.5e-3, 3.5e-4, 2.5e-5 relative for N = 32, 64, 128
 JUMP_TOL = 1e-4
+#: dE/dt (4th-order central difference, dt = 2e-3 s) = −∫ Λ·ξ̇ dX in void with the bodies, the
+#: power integrated piecewise between the jumps at X_b with Λ's one-sided limits: observed
+#: 1.4e-3 (N = 20), 2.4e-5 (N = 40), 6.8e-6 (N = 60: pieces of 15, 15 and 30 intervals, the
+#: odd ones closed by Simpson's 3/8 rule) and 1.8e-6 (N = 80) relative to max |P|; one Simpson
+#: rule across the jumps gave 6.4e-3 (N = 40) and 3.2e-3 (N = 80), first order
+ENERGY_BALANCE_TOL = 1e-5
 #: the result's body_wrenches against the balance computed here: observed ≤ 2.1e-15 relative
 EXACT_TOL = 1e-12
 #: a clamped rod with a body under gravity: integrands of degree ≤ 2 in X, RK4 (Simpson) exact;
@@ -229,6 +235,20 @@ def test_momentum_is_conserved_in_void_with_bodies():
     P = tr.momentum
     drift = np.max(np.abs(P - P[0])) / np.max(np.abs(P))
     assert drift <= MOMENTUM_DRIFT_TOL, drift
+
+
+def test_kinetic_energy_rate_is_the_stress_power_with_bodies():
+    dt = 2e-3
+    gait = (TravellingWave("bend_z", 5.0, 0.6, 1.0)
+            + TravellingWave("bend_y", 1.5, 0.9, -1.4, 0.3))
+    tr = simulate_imposed(_rod(), gait, 0.5, dt, head_twist=[0.1, 0, 0, 0, 0, 0.2],
+                          bodies=_bodies(), intervals=60)
+    E, P = tr.energy["kinetic"], tr.energy["actuation_power"]
+    # dE/dt = (−E_{n+2} + 8 E_{n+1} − 8 E_{n−1} + E_{n−2}) / (12 dt)
+    rate = (-E[4:] + 8 * E[3:-1] - 8 * E[1:-3] + E[:-4]) / (12 * dt)
+    err = np.max(np.abs(rate - P[2:-2])) / np.max(np.abs(P))
+    assert err <= ENERGY_BALANCE_TOL, err
+    assert P.max() > 0.1 * np.abs(P).max() and P.min() < -0.1 * np.abs(P).max()
 
 
 def test_stress_jump_at_each_body_is_its_balance():

@@ -518,14 +518,8 @@ class ImposedProgram:
         self.X = np.linspace(0.0, rod.length, self.N + 1)
         self.grid = np.linspace(0.0, rod.length, 2 * self.N + 1)
         self.stage_X = (self.X[:-1, None] + self.h * RK4_C[None, :])
-        # node quadrature: composite Simpson for an even N, else the trapezoid rule
-        w = np.full(self.N + 1, self.h)
-        if self.N % 2 == 0:
-            w[1:-1:2], w[2:-1:2] = 4.0 * self.h / 3.0, 2.0 * self.h / 3.0
-            w[0] = w[-1] = self.h / 3.0
-        else:
-            w[0] = w[-1] = 0.5 * self.h
-        self.node_weights = w
+        # node quadrature of a smooth field: composite Simpson, 3/8 on an odd tail (order 4)
+        self.node_weights = _piecewise_weights(self.N, self.h)
         self.xi0 = rod.reference_strain(self.grid)
         self.M_rigid = rod.mass_density(self.grid)
         self.loads = tuple(loads)
@@ -604,9 +598,10 @@ class ImposedResult:
         kinetic_energy: ½ ∫ ηᵀ𝓜η dX + the end bodies' (J), added mass included.
         actuation_power: −∫₀^L Λ · ξ̇ dX (W), the power the imposed strain (the muscles) puts
             into the body: d(kinetic energy)/dt = actuation_power + the external loads' power
-            (∫ f̄·η dX and the end wrenches'). Composite Simpson on the nodes for an even N
-            (order 4), trapezoid for an odd N (order 2); across an anchored node, where Λ
-            jumps, the rule loses its order.
+            (∫ f̄·η dX and the end wrenches'). Integrated on the nodes piecewise between the
+            nodes where Λ jumps (anchors, attached bodies), with Λ's one-sided limits there:
+            composite Simpson on each piece, its last three intervals by Simpson's 3/8 rule
+            when their number is odd (order 4), the trapezoid on a one-interval piece.
         contact: (6,) the anchorage wrench on the rod at X_a (section frame, N, N m), or None;
             with several anchors, the first (least X) anchor's.
         anchor: the anchored node index, or None; with several anchors, the first one.
@@ -726,6 +721,41 @@ def distribute_contacts(T, residual, weights):
     S = np.einsum("aij,aj,akj->ik", T, Winv, T)
     mu = np.linalg.solve(S, residual)
     return Winv * np.einsum("aji,j->ai", T, mu)
+
+
+def _piecewise_weights(m, h):
+    """Order-4 weights (m+1,) on m ≥ 1 equal intervals: composite Simpson, the last three
+    intervals by Simpson's 3/8 rule for an odd m ≥ 3, the trapezoid for m = 1."""
+    w = np.zeros(m + 1)
+    if m == 1:
+        w[:] = 0.5 * h
+        return w
+    even = m if m % 2 == 0 else m - 3
+    # Simpson h/3 (1, 4, 1) on each pair of intervals
+    for i in range(0, even, 2):
+        w[i:i + 3] += (h / 3.0) * np.array([1.0, 4.0, 1.0])
+    if even < m:
+        # Simpson's 3/8: 3h/8 (1, 3, 3, 1)
+        w[even:] += (3.0 * h / 8.0) * np.array([1.0, 3.0, 3.0, 1.0])
+    return w
+
+
+def _piecewise_power(h, stress, rate, jump):
+    """−∫ Λ·ξ̇ dX (W) from the node values (N+1, 6) (Λ at a jump node is Λ(X⁺)), the jumps
+    {node: Λ(X⁺) − Λ(X⁻)}: each piece between jump nodes by :func:`_piecewise_weights`."""
+    N = stress.shape[0] - 1
+    density = -np.einsum("nk,nk->n", stress, rate)
+    cuts = sorted(n for n in jump if 0 < n < N)
+    total = 0.0
+    start = 0
+    for end in cuts + [N]:
+        d = density[start:end + 1].copy()
+        if end in jump:
+            # the piece ends at X_end⁻: Λ(X⁻) = Λ(X⁺) − jump
+            d[-1] = -float((stress[end] - jump[end]) @ rate[end])
+        total += _piecewise_weights(end - start, h) @ d
+        start = end
+    return float(total)
 
 
 def evaluate(program, gait, t, head_pose, head_twist, head_wrench=None, tip_wrench=None,
@@ -856,9 +886,13 @@ def evaluate(program, gait, t, head_pose, head_twist, head_wrench=None, tip_wren
     momentum = se3.force_to_parent(R_h, p_h, h_head)
     kinetic = (program._Ec[N] + 0.5 * (eta0 @ Mh @ eta0 + eta_L @ Mt @ eta_L)
                + program._bE.sum())
-    # P = −∫ Λ·ξ̇ dX on the nodes
-    density = -np.einsum("nk,nk->n", stress, xid[::2])
-    power = program.node_weights @ density
+    # P = −∫ Λ·ξ̇ dX on the nodes, piecewise between the jumps Λ(X⁺) − Λ(X⁻) of Λ
+    jump = {}
+    for n, F in zip(nodes, contacts):
+        jump[n] = jump.get(n, 0.0) - F
+    for n, W in zip(bn, jumps):
+        jump[int(n)] = jump.get(int(n), 0.0) + W
+    power = _piecewise_power(program.h, stress, xid[::2], jump)
     return ImposedResult(X=program.X, head_acceleration=head_acc, head_twist=eta0, R=Rw, p=pw,
                          twist=twist, acceleration=acc, strain=xi[::2].copy(),
                          strain_rate=xid[::2].copy(), stress=stress, momentum=momentum,
