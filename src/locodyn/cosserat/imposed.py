@@ -29,11 +29,19 @@ with the same weights: the whole scheme is the RKMK4 method on the augmented sys
 
 The fields are tabulated once on the 2N + 1 points X_j = j h/2 (nodes and interval midpoints,
 the RK4 stage abscissae c = 0, ½, ½, 1).
+
+Rigid bodies attached to interior nodes X_b (:class:`AttachedBody`, spatial inertia M_b in the
+section frame) are point inertias in the same integrals — 𝕄 += A_bᵀ M_b A_b, 𝔹 +=
+A_bᵀ(M_b A_b b(X_b) − ad_{η_b}ᵀ M_b η_b), ℙ += A_bᵀ M_b η_b with A_b = Ad_{g_b⁻¹} — and their
+external wrenches concentrated loads at X_b (:func:`point_bodies`); Λ jumps there by the body's
+inertial minus external wrench. Anchored nodes (one or several) fix η₀ = −a(X_a) and
+η̇₀ = −b(X_a); their contact wrenches close the total balance and make Λ jump by −F_a.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from numba import njit
@@ -591,11 +599,11 @@ class ImposedResult:
         stress: (N+1, 6) Λ(X) = (N, C) (N, N m), section frame: the wrench the part beyond X
             exerts on the part before; the torque C is what the muscles must produce. Λ jumps
             by −(contact) across an anchored node X_a; there it is the limit X → X_a⁺.
-        momentum: (6,) (P, H) of head + rod + tip body in the world, about its origin
+        momentum: (6,) (P, H) of head + rod + attached + tip bodies in the world, about its origin
             (kg m/s, kg m²/s); with an added mass load, the fluid's impulse is included.
-        locked_inertia: (6, 6) 𝕄(L) + head + tip inertias in the head frame.
+        locked_inertia: (6, 6) 𝕄(L) + head, attached and tip inertias in the head frame.
         tip_residual: (6,) Λ(L) − f₊ (N, N m), zero up to rounding: the check of the solve.
-        kinetic_energy: ½ ∫ ηᵀ𝓜η dX + the end bodies' (J), added mass included.
+        kinetic_energy: ½ ∫ ηᵀ𝓜η dX + the end and attached bodies' (J), added mass included.
         actuation_power: −∫₀^L Λ · ξ̇ dX (W), the power the imposed strain (the muscles) puts
             into the body: d(kinetic energy)/dt = actuation_power + the external loads' power
             (∫ f̄·η dX and the end wrenches'). Integrated on the nodes piecewise between the
@@ -723,28 +731,33 @@ def distribute_contacts(T, residual, weights):
     return Winv * np.einsum("aji,j->ai", T, mu)
 
 
+@lru_cache(maxsize=256)
 def _piecewise_weights(m, h):
     """Order-4 weights (m+1,) on m ≥ 1 equal intervals: composite Simpson, the last three
-    intervals by Simpson's 3/8 rule for an odd m ≥ 3, the trapezoid for m = 1."""
+    intervals by Simpson's 3/8 rule for an odd m ≥ 3, the trapezoid for m = 1 (cached, read-only)."""
     w = np.zeros(m + 1)
     if m == 1:
         w[:] = 0.5 * h
-        return w
-    even = m if m % 2 == 0 else m - 3
-    # Simpson h/3 (1, 4, 1) on each pair of intervals
-    for i in range(0, even, 2):
-        w[i:i + 3] += (h / 3.0) * np.array([1.0, 4.0, 1.0])
-    if even < m:
-        # Simpson's 3/8: 3h/8 (1, 3, 3, 1)
-        w[even:] += (3.0 * h / 8.0) * np.array([1.0, 3.0, 3.0, 1.0])
+    else:
+        even = m if m % 2 == 0 else m - 3
+        # Simpson h/3 (1, 4, 1) on each pair of intervals
+        w[1:even:2] += 4.0 * h / 3.0
+        w[0:even:2] += h / 3.0
+        w[2:even + 1:2] += h / 3.0
+        if even < m:
+            # Simpson's 3/8: 3h/8 (1, 3, 3, 1)
+            w[even:] += (3.0 * h / 8.0) * np.array([1.0, 3.0, 3.0, 1.0])
+    w.setflags(write=False)
     return w
 
 
-def _piecewise_power(h, stress, rate, jump):
+def _piecewise_power(program, stress, rate, jump):
     """−∫ Λ·ξ̇ dX (W) from the node values (N+1, 6) (Λ at a jump node is Λ(X⁺)), the jumps
     {node: Λ(X⁺) − Λ(X⁻)}: each piece between jump nodes by :func:`_piecewise_weights`."""
-    N = stress.shape[0] - 1
+    N, h = program.N, program.h
     density = -np.einsum("nk,nk->n", stress, rate)
+    if not jump or list(jump) == [0]:
+        return float(program.node_weights @ density)
     cuts = sorted(n for n in jump if 0 < n < N)
     total = 0.0
     start = 0
@@ -823,24 +836,30 @@ def evaluate(program, gait, t, head_pose, head_twist, head_wrench=None, tip_wren
     F_t = F_t + _end_wrench(program, "tip", Mt, Rw_L, pw_L, eta_L)
     # attached bodies: point inertias A_bᵀ M_b A_b at X_b, their bias and momentum
     bn = program.body_nodes
-    point_bodies(R, p, eta0, a, b, bn, program.body_inertia, program._bM, program._bB,
-                 program._bP, program._bE, program._beta)
-    # their external wrenches in the section frame: the user's (body frame) and the loads'
-    F_bs = np.empty((kb, 6))
-    for i, body in enumerate(program.bodies):
-        n = bn[i]
-        F_bs[i] = body.wrench_to_section @ F_b[i] + _end_wrench(
-            program, "body", body.section_inertia, R_h @ R[n], p_h + R_h @ p[n], program._beta[i])
-    # T_b = Ad_{g_b⁻¹}ᵀ carries a section-frame wrench at X_b to the head frame
-    T_b = np.array([se3.adjoint_inverse(R[n], p[n]).T for n in bn]).reshape(kb, 6, 6)
+    F_bs = np.zeros((kb, 6))
+    T_b = np.zeros((kb, 6, 6))
+    body_M, body_B, body_F = 0.0, 0.0, 0.0
+    if kb:
+        point_bodies(R, p, eta0, a, b, bn, program.body_inertia, program._bM, program._bB,
+                     program._bP, program._bE, program._beta)
+        for i, body in enumerate(program.bodies):
+            n = bn[i]
+            # the external wrench in the section frame: the user's (body frame) and the loads'
+            F_bs[i] = body.wrench_to_section @ F_b[i] + _end_wrench(
+                program, "body", body.section_inertia, R_h @ R[n], p_h + R_h @ p[n],
+                program._beta[i])
+            # T_b = Ad_{g_b⁻¹}ᵀ carries a section-frame wrench at X_b to the head frame
+            T_b[i] = se3.adjoint_inverse(R[n], p[n]).T
+        body_M = program._bM.sum(axis=0)
+        body_B = program._bB.sum(axis=0)
+        body_F = np.einsum("bij,bj->i", T_b, F_bs)
     # total Newton–Euler in the head frame: 𝕄_tot η̇₀ + bias = F_h + Ad_{g_L⁻¹}ᵀ F_t + 𝔽(L)
     #   + Σ_b T_b F_b, with 𝕄_tot, bias including the bodies' point terms
-    M_tot = Mh + program._Mc[N] + A_L.T @ Mt @ A_L + program._bM.sum(axis=0)
+    M_tot = Mh + program._Mc[N] + A_L.T @ Mt @ A_L + body_M
     bias_h = -se3.coad(eta0) @ (Mh @ eta0)
     bias_t = -se3.coad(eta_L) @ (Mt @ eta_L)
-    bias = (bias_h + program._Bc[N] + A_L.T @ (Mt @ (A_L @ b[N]) + bias_t)
-            + program._bB.sum(axis=0))
-    external = F_h + A_L.T @ F_t + program._Fc[N] + np.einsum("bij,bj->i", T_b, F_bs)
+    bias = bias_h + program._Bc[N] + A_L.T @ (Mt @ (A_L @ b[N]) + bias_t) + body_B
+    external = F_h + A_L.T @ F_t + program._Fc[N] + body_F
     Fc = program._Fc.copy()
     contacts = np.zeros((0, 6))
     if not nodes:
@@ -882,17 +901,19 @@ def evaluate(program, gait, t, head_pose, head_twist, head_wrench=None, tip_wren
     acc = np.empty((N + 1, 6))
     node_motion(R, p, eta0, a, head_acc, b, twist, acc)
     # momentum of head + rod + bodies + tip in the head frame, then in the world
-    h_head = Mh @ eta0 + program._Pc[N] + A_L.T @ (Mt @ eta_L) + program._bP.sum(axis=0)
+    h_head = Mh @ eta0 + program._Pc[N] + A_L.T @ (Mt @ eta_L)
+    kinetic = program._Ec[N] + 0.5 * (eta0 @ Mh @ eta0 + eta_L @ Mt @ eta_L)
+    if kb:
+        h_head = h_head + program._bP.sum(axis=0)
+        kinetic += program._bE.sum()
     momentum = se3.force_to_parent(R_h, p_h, h_head)
-    kinetic = (program._Ec[N] + 0.5 * (eta0 @ Mh @ eta0 + eta_L @ Mt @ eta_L)
-               + program._bE.sum())
     # P = −∫ Λ·ξ̇ dX on the nodes, piecewise between the jumps Λ(X⁺) − Λ(X⁻) of Λ
     jump = {}
     for n, F in zip(nodes, contacts):
         jump[n] = jump.get(n, 0.0) - F
     for n, W in zip(bn, jumps):
         jump[int(n)] = jump.get(int(n), 0.0) + W
-    power = _piecewise_power(program.h, stress, xid[::2], jump)
+    power = _piecewise_power(program, stress, xid[::2], jump)
     return ImposedResult(X=program.X, head_acceleration=head_acc, head_twist=eta0, R=Rw, p=pw,
                          twist=twist, acceleration=acc, strain=xi[::2].copy(),
                          strain_rate=xid[::2].copy(), stress=stress, momentum=momentum,
