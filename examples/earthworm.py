@@ -73,15 +73,18 @@ def main(strain=0.2, cycles=2, intervals=64, **kw):
     weight = rod.mass() * 9.81
     out = {"step_per_cycle": per_cycle, "continuous": continuous, "nodal": nodal,
            "lateral_drift": float(np.max(np.abs(tr.head_p[:, 1:]))),
-           "contact_vertical": float(max(abs(c[:, 2].sum() - weight) for c in tr.contacts))
-           / weight,
+           # the anchored segments together carry the weight (records with an anchor)
+           "contact_vertical": float(max(abs(c[:, 2].sum() - weight) for c in tr.contacts
+                                         if len(c))) / weight,
            "anchors": [len(a) for a in tr.anchors],
            "weight": weight}
     print(f"earthworm: {per_cycle * 1e3:.4f} mm per cycle head-first "
           f"(analytic ελ = {continuous * 1e3:.4f} mm, with a node anchorage "
-          f"ελ sinc(πh/λ) = {nodal * 1e3:.4f} mm)")
+          f"ελ sinc(πh/λ) = {nodal * 1e3:.4f} mm), up to {max(out['anchors'])} segment(s) "
+          f"anchored at once")
     return out
 
 
 if __name__ == "__main__":
     main()
+    main(anchorage="segments")

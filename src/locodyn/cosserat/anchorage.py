@@ -41,7 +41,8 @@ def _number(label, value, positive=False):
 
 
 class Anchorage:
-    """A schedule of anchored sections."""
+    """A schedule of anchored sections: ``section(t, X, strain)`` returns X_a (m), a sequence
+    of such sections anchored together, or None (nothing anchored)."""
 
     def section(self, t, X, strain):  # pragma: no cover - interface
         raise NotImplementedError
