@@ -15,6 +15,7 @@ import math
 
 import numpy as np
 import pytest
+from scipy import integrate
 
 import locodyn as ld
 from locodyn.cosserat.gaits import ConstantStrain, TravellingWave
@@ -26,7 +27,9 @@ from locodyn.lie import se3, so3
 from locodyn.model.model import spatial_inertia
 
 #: the rigid limit with two offset interior bodies, with and without gravity: a straight rod's
-#: integrands are polynomials (RK4 exact); observed 2e-16 relative
+#: integrands are polynomials (RK4 exact), observed 2e-16 relative; on an arc (κ = 2.5 /m,
+#: N = 1024, the bodies' sections turned by 0.5 and 1 rad) the RK4 quadrature error of the
+#: trigonometric integrands, observed 5.6e-13 (5.9e-13 without the bodies)
 RIGID_TOL = 1e-10
 #: discrete chain → rod, the link model a midpoint discretisation of the strain (order 2), the
 #: bodies split half–half between the links meeting at X_b (the average of the two links'
@@ -121,6 +124,53 @@ def test_rigid_limit_with_interior_bodies_matches_one_body_aba(gravity):
     assert err <= RIGID_TOL, err
     # nothing beyond the tip: Λ(L) = 0, whatever the bodies carried
     assert np.max(np.abs(res.tip_residual)) <= RIGID_TOL * np.max(np.abs(total))
+
+
+def _arc_pose(kappa, X):
+    """The section X of a rod bent into an arc of curvature κ about z (head frame)."""
+    c, s = math.cos(kappa * X), math.sin(kappa * X)
+    return (np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]),
+            np.array([s / kappa, (1.0 - c) / kappa, 0.0]))
+
+
+def test_rigid_limit_on_an_arc_with_interior_bodies():
+    kappa = 2.5
+    A, Ia = math.pi * RADIUS**2, math.pi * RADIUS**4 / 4
+
+    def quad(f):
+        return integrate.quad(f, 0.0, L, epsabs=1e-14, epsrel=1e-13, limit=200)[0]
+
+    # the arc's mass, first and second moments about the head by adaptive quadrature
+    J = RHO * np.diag([2.0 * Ia, Ia, Ia])
+    m = RHO * A * L
+    first = np.array([quad(lambda X, i=i: RHO * A * _arc_pose(kappa, X)[1][i]) for i in range(3)])
+    Io = np.array([[quad(lambda X, i=i, j=j: (lambda R, p: (R @ J @ R.T)[i, j] + RHO * A * (
+        (p @ p) * (i == j) - p[i] * p[j]))(*_arc_pose(kappa, X))) for j in range(3)]
+        for i in range(3)])
+    parts = [(m, first / m, Io - m * ((first / m) @ (first / m) * np.eye(3)
+                                     - np.outer(first / m, first / m)))]
+    rng = np.random.default_rng(9)
+    eta0, body_w = rng.normal(size=6), rng.normal(size=(2, 6))
+    total = np.zeros(6)
+    for (X, mb, c, I, (Ro, po)), F in zip(SPECS, body_w):
+        Rb, pb = _arc_pose(kappa, X)
+        parts.append((mb, pb + Rb @ (po + Ro @ c), Rb @ Ro @ I @ Ro.T @ Rb.T))
+        f, origin = Rb @ Ro @ F[:3], pb + Rb @ po
+        total += np.concatenate([f, np.cross(origin, f) + Rb @ Ro @ F[3:]])
+    M = sum(p[0] for p in parts)
+    C = sum(p[0] * p[1] for p in parts) / M
+    I = sum(p[2] + p[0] * ((p[1] - C) @ (p[1] - C) * np.eye(3) - np.outer(p[1] - C, p[1] - C))
+            for p in parts)
+    b = ld.ModelBuilder("lump", base="free", gravity=(0.0, 0.0, 0.0))
+    b.add_base("body", mass=M, com=C, inertia=I)
+    model = b.build()
+    expected = ld.aba(model, model.neutral(), eta0, total)
+    rod = Rod(L, radius=RADIUS, density=RHO, young=1e6, shear=4e5,
+              reference_strain=[1.0, 0, 0, 0, 0, kappa])
+    res = imposed_dynamics(rod, ConstantStrain(np.zeros(6)), 0.0, head_twist=eta0,
+                           bodies=_bodies(), body_wrenches=body_w, intervals=1024)
+    err = np.max(np.abs(res.head_acceleration - expected)) / np.max(np.abs(expected))
+    assert err <= RIGID_TOL, err
 
 
 def test_clamped_rod_with_a_body_matches_its_statics():
