@@ -20,19 +20,9 @@ inchworm's head / tail) and :class:`MostContracted` (an earthworm: the node of l
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
-
-def _number(label, value, positive=False):
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{label} must be a number, found {value!r}") from None
-    if not math.isfinite(x) or (positive and x <= 0.0):
-        raise ValueError(f"{label} must be finite{' and > 0' if positive else ''}, found {value!r}")
-    return x
+from locodyn.cosserat._checks import finite_number
 
 
 class Anchorage:
@@ -46,7 +36,7 @@ class Fixed(Anchorage):
     """The section X_a (m) anchored at all times (``X = 0``: a clamped head)."""
 
     def __init__(self, X):
-        self.X = _number("Fixed: X", X)
+        self.X = finite_number("Fixed: X", X)
 
     def section(self, t, X, strain):
         return self.X
@@ -60,10 +50,10 @@ class Alternating(Anchorage):
     ``second`` during the second half: the inchworm's head and tail."""
 
     def __init__(self, first, second, period, start=0.0):
-        self.first = _number("Alternating: first", first)
-        self.second = _number("Alternating: second", second)
-        self.period = _number("Alternating: period", period, positive=True)
-        self.start = _number("Alternating: start", start)
+        self.first = finite_number("Alternating: first", first)
+        self.second = finite_number("Alternating: second", second)
+        self.period = finite_number("Alternating: period", period, positive=True)
+        self.start = finite_number("Alternating: start", start)
 
     def section(self, t, X, strain):
         phase = ((t - self.start) / self.period) % 1.0

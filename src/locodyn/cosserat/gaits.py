@@ -24,18 +24,11 @@ import math
 
 import numpy as np
 
+from locodyn.cosserat._checks import finite_number
 from locodyn.cosserat.strain import component_index
 from locodyn.gaits.program import smoothstep
 
 
-def _finite(label, value, positive=False):
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{label} must be a number, found {value!r}") from None
-    if not math.isfinite(x) or (positive and x <= 0.0):
-        raise ValueError(f"{label} must be finite{' and > 0' if positive else ''}, found {value!r}")
-    return x
 
 
 def _grid(X):
@@ -80,11 +73,11 @@ class TravellingWave(StrainGait):
         if callable(amplitude):
             self.amplitude = amplitude
         else:
-            a = _finite("TravellingWave: amplitude", amplitude)
+            a = finite_number("TravellingWave: amplitude", amplitude)
             self.amplitude = a
-        self.wavelength = _finite("TravellingWave: wavelength", wavelength, positive=True)
-        self.frequency = _finite("TravellingWave: frequency", frequency)
-        self.phase = _finite("TravellingWave: phase", phase)
+        self.wavelength = finite_number("TravellingWave: wavelength", wavelength, positive=True)
+        self.frequency = finite_number("TravellingWave: frequency", frequency)
+        self.phase = finite_number("TravellingWave: phase", phase)
 
     @property
     def components(self):
@@ -101,7 +94,7 @@ class TravellingWave(StrainGait):
 
     def evaluate(self, X, t):
         X = _grid(X)
-        t = _finite("t", t)
+        t = finite_number("t", t)
         A = self._envelope(X)
         w = 2.0 * math.pi * self.frequency
         # θ = 2π(X/λ − f t) + φ;  ∂θ/∂t = −ω
@@ -130,11 +123,11 @@ class StandingWave(TravellingWave):
 
     def __init__(self, component, amplitude, frequency, phase=0.0, mean=0.0):
         super().__init__(component, amplitude, 1.0, frequency, phase)
-        self.mean = _finite("StandingWave: mean", mean)
+        self.mean = finite_number("StandingWave: mean", mean)
 
     def evaluate(self, X, t):
         X = _grid(X)
-        t = _finite("t", t)
+        t = finite_number("t", t)
         A = self._envelope(X)
         w = 2.0 * math.pi * self.frequency
         theta = w * t + self.phase
@@ -153,7 +146,7 @@ class StandingWave(TravellingWave):
 def peristaltic_wave(amplitude, wavelength, frequency, phase=0.0):
     """A stretching wave Γ_x − 1 = ε sin(2π(X/λ − f t) + φ) (earthworm): ε = ``amplitude`` ∈
     (−1, 1) (the relative elongation, a stretch 1 + ε must stay positive)."""
-    eps = _finite("peristaltic_wave: amplitude", amplitude)
+    eps = finite_number("peristaltic_wave: amplitude", amplitude)
     if not abs(eps) < 1.0:
         raise ValueError(f"peristaltic_wave: amplitude must be in (-1, 1) (a positive stretch "
                          f"1 ± amplitude), found {amplitude!r}")
@@ -173,7 +166,7 @@ class ConstantStrain(StrainGait):
         if isinstance(strain, dict):
             for name, value in strain.items():
                 i = component_index(name, "ConstantStrain")
-                self.values[i] = value if callable(value) else _finite(
+                self.values[i] = value if callable(value) else finite_number(
                     f"ConstantStrain: strain[{name!r}]", value)
         else:
             arr = np.asarray(strain, dtype=np.float64)
@@ -188,7 +181,7 @@ class ConstantStrain(StrainGait):
 
     def evaluate(self, X, t):
         X = _grid(X)
-        _finite("t", t)
+        finite_number("t", t)
         d = np.zeros((X.shape[0], 6))
         for i, v in self.values.items():
             d[:, i] = np.asarray(v(X), dtype=np.float64) if callable(v) else v
@@ -208,8 +201,8 @@ class Ramp(StrainGait):
         if not isinstance(gait, StrainGait):
             raise ValueError(f"Ramp: gait must be a StrainGait, found {gait!r}")
         self.gait = gait
-        self.duration = _finite("Ramp: duration", duration, positive=True)
-        self.start = _finite("Ramp: start", start)
+        self.duration = finite_number("Ramp: duration", duration, positive=True)
+        self.start = finite_number("Ramp: start", start)
 
     @property
     def components(self):
@@ -271,7 +264,7 @@ class UserStrain(StrainGait):
 
     def evaluate(self, X, t):
         X = _grid(X)
-        t = _finite("t", t)
+        t = finite_number("t", t)
         out = []
         for label, f in zip(("strain", "rate", "acceleration"), self.functions):
             v = np.asarray(f(X, t), dtype=np.float64)

@@ -38,6 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from locodyn.cosserat._checks import finite_number
 from locodyn.lie import se3
 
 #: RK4 (Kutta 1901) tableau: stage abscissae, couplings a_{i,i−1}, weights
@@ -675,9 +676,7 @@ def imposed_dynamics(rod, gait, t=0.0, head_pose=None, head_twist=None, *, head_
     Returns:
         :class:`ImposedResult`.
     """
-    from locodyn.cosserat.gaits import _finite
-
-    t = _finite("t", t)
+    t = finite_number("t", t)
     program = ImposedProgram(rod, intervals, head_inertia, tip_inertia, loads)
     node = None if anchor is None else program.node_index(anchor)
     return evaluate(program, gait, t, _pose(head_pose), head_twist, head_wrench, tip_wrench,

@@ -32,15 +32,7 @@ import math
 
 import numpy as np
 
-
-def _nonneg(label, value):
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{label} must be a number ≥ 0, found {value!r}") from None
-    if not math.isfinite(x) or x < 0.0:
-        raise ValueError(f"{label} must be finite and ≥ 0, found {value!r}")
-    return x
+from locodyn.forces.base import as_nonnegative
 
 
 def _vec3(label, value):
@@ -116,7 +108,7 @@ class AddedMass(Load):
     of the algorithm's 𝓜; gravity does not act on it."""
 
     def __init__(self, density):
-        self.density = _nonneg("AddedMass: density", density)
+        self.density = as_nonnegative("AddedMass: density", density)
 
     def inertia_density(self, X, rod):
         a, b = semi_axes(rod, X)
@@ -138,8 +130,8 @@ class ResistiveDrag(Load):
     anisotropic form (c_n > c_t: a snake's scales) as well as low-Reynolds drag."""
 
     def __init__(self, c_t, c_n):
-        self.c_t = _nonneg("ResistiveDrag: c_t", c_t)
-        self.c_n = _nonneg("ResistiveDrag: c_n", c_n)
+        self.c_t = as_nonnegative("ResistiveDrag: c_t", c_t)
+        self.c_n = as_nonnegative("ResistiveDrag: c_n", c_n)
 
     def distributed(self, X, R, p, eta, rod):
         f = np.zeros((X.shape[0], 6))
@@ -160,9 +152,9 @@ class QuadraticDrag(Load):
     perimeter, a circle's 2πr). Section frame, N/m."""
 
     def __init__(self, density, normal_coefficient=1.0, tangential_coefficient=0.01):
-        self.density = _nonneg("QuadraticDrag: density", density)
-        self.c_d = _nonneg("QuadraticDrag: normal_coefficient", normal_coefficient)
-        self.c_f = _nonneg("QuadraticDrag: tangential_coefficient", tangential_coefficient)
+        self.density = as_nonnegative("QuadraticDrag: density", density)
+        self.c_d = as_nonnegative("QuadraticDrag: normal_coefficient", normal_coefficient)
+        self.c_f = as_nonnegative("QuadraticDrag: tangential_coefficient", tangential_coefficient)
 
     def distributed(self, X, R, p, eta, rod):
         a, b = semi_axes(rod, X)
@@ -194,7 +186,7 @@ class LighthillTail(Load):
     """
 
     def __init__(self, density):
-        self.density = _nonneg("LighthillTail: density", density)
+        self.density = as_nonnegative("LighthillTail: density", density)
 
     def end_wrench(self, end, inertia, R, p, eta, rod):
         if end != "tip":
@@ -233,13 +225,13 @@ class GroundContact(Load):
 
     def __init__(self, stiffness, damping, forward, backward, lateral, height=0.0,
                  slip_velocity=1e-3):
-        self.k = _nonneg("GroundContact: stiffness", stiffness)
-        self.c = _nonneg("GroundContact: damping", damping)
-        self.forward = _nonneg("GroundContact: forward", forward)
-        self.backward = _nonneg("GroundContact: backward", backward)
-        self.lateral = _nonneg("GroundContact: lateral", lateral)
+        self.k = as_nonnegative("GroundContact: stiffness", stiffness)
+        self.c = as_nonnegative("GroundContact: damping", damping)
+        self.forward = as_nonnegative("GroundContact: forward", forward)
+        self.backward = as_nonnegative("GroundContact: backward", backward)
+        self.lateral = as_nonnegative("GroundContact: lateral", lateral)
         self.height = float(height)
-        self.vs = _nonneg("GroundContact: slip_velocity", slip_velocity)
+        self.vs = as_nonnegative("GroundContact: slip_velocity", slip_velocity)
         if self.vs == 0.0:
             raise ValueError("GroundContact: slip_velocity must be > 0 (the regularisation), "
                              "found 0")
