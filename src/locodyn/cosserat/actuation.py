@@ -17,6 +17,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
 from locodyn.lie import so3
 
@@ -87,24 +88,61 @@ def check_tendons(tendons):
     return tendons
 
 
+@njit(cache=True)
+def tendon_force(q, xi0_q, Phi_q, PwT_q, offsets, tensions, f, Jm):
+    """f = ∫ Φᵀ Σ_i Λ_a,i dX (n,) and Jm = ∂f/∂q (n, n) (out), on a quadrature rule.
+
+    Args:
+        q: (n,) GVS coordinates.
+        xi0_q, Phi_q: (k, 6), (k, 6, n) ξ₀ and Φ at the rule's nodes; PwT_q: (k, n, 6) w Φᵀ.
+        offsets: (m, 3) tendon offsets d_i (m); tensions: (m,) T_i (N).
+    """
+    f[:] = 0.0
+    Jm[:, :] = 0.0
+    eye = np.eye(3)
+    lam = np.empty(6)
+    L6 = np.empty((6, 3))
+    R6 = np.empty((3, 6))
+    for k in range(xi0_q.shape[0]):
+        xi = xi0_q[k] + Phi_q[k] @ q
+        for i in range(offsets.shape[0]):
+            T = tensions[i]
+            if T == 0.0:
+                continue
+            d = offsets[i]
+            # u = Γ + K × d, t_c = u/|u|, Λ_a = T (t_c, d × t_c)
+            u = xi[:3] + so3.cross(xi[3:], d)
+            norm = math.sqrt(u @ u)
+            t = u / norm
+            lam[:3] = T * t
+            lam[3:] = T * so3.cross(d, t)
+            f += PwT_q[k] @ lam
+            # ∂Λ_a/∂ξ = T [I; d^] (I − t tᵀ)/|u| [I, −d^]
+            P = (eye - np.outer(t, t)) / norm
+            Dh = so3.hat(d)
+            L6[:3] = eye
+            L6[3:] = Dh
+            R6[:, :3] = eye
+            R6[:, 3:] = -Dh
+            Jm += PwT_q[k] @ ((T * (L6 @ P)) @ R6) @ Phi_q[k]
+
+
+def tendon_arrays(tendons):
+    """(m, 3) offsets of the tendons."""
+    return np.array([t.offset for t in tendons], dtype=np.float64).reshape(-1, 3)
+
+
 def actuation_force(grid, tendons, q, t, jacobian=False):
     """∫ Φᵀ Σ_i Λ_a,i dX (n,) at time t (s) on the grid's fine rule, and its q-Jacobian (n, n)
     when ``jacobian`` (else None)."""
     n = grid.n
     f = np.zeros(n)
-    Jm = np.zeros((n, n)) if jacobian else None
-    if not tendons:
-        return f, Jm
-    xi = grid.xi0_q + grid.Phi_q @ q
-    for tendon in tendons:
-        T = tendon.tension_at(t)
-        if T == 0.0:
-            continue
-        f += np.einsum("kai,ki->a", grid.PwT_q, tendon.stress(xi, T))
-        if jacobian:
-            Jm += np.einsum("kai,kij,kjb->ab", grid.PwT_q, tendon.stress_jacobian(xi, T),
-                            grid.Phi_q)
-    return f, Jm
+    Jm = np.zeros((n, n))
+    if tendons:
+        tensions = np.array([tendon.tension_at(t) for tendon in tendons])
+        tendon_force(q, grid.xi0_q, grid.Phi_q, grid.PwT_q, tendon_arrays(tendons), tensions,
+                     f, Jm)
+    return f, (Jm if jacobian else None)
 
 
 def actuation_stress(grid, tendons, strain, t):
@@ -117,4 +155,5 @@ def actuation_stress(grid, tendons, strain, t):
     return out
 
 
-__all__ = ["Tendon", "actuation_force", "actuation_stress", "check_tendons"]
+__all__ = ["Tendon", "actuation_force", "actuation_stress", "check_tendons", "tendon_arrays",
+           "tendon_force"]

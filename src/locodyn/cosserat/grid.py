@@ -123,7 +123,7 @@ class GVSGrid:
         PwT = self.wq[:, None, None] * np.transpose(self.Phi_q, (0, 2, 1))
         self.K = np.einsum("kai,kij,kjb->ab", PwT, rod.hooke(self.Xq), self.Phi_q)
         self.D = np.einsum("kai,kij,kjb->ab", PwT, rod.viscous(self.Xq), self.Phi_q)
-        self.PwT_q = PwT  # (k, n, 6) w Φᵀ on the fine rule
+        self.PwT_q = np.ascontiguousarray(PwT)  # (k, n, 6) w Φᵀ on the fine rule
         self._work = None
 
     def work(self):

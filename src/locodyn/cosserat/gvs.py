@@ -64,34 +64,110 @@ SQRT3 = math.sqrt(3.0)
 
 @njit(cache=True)
 def _series_terms(norm):
-    """Number of terms N of Σ B^k/(k+1)! such that norm^N/N! < SERIES_TOL."""
+    """Number of terms N of Σ B^k/(k+1)! such that norm^N/N! < SERIES_TOL (Ż enters each term
+    once, linearly: the bound is set by ‖Z‖ alone)."""
     term = 1.0
     k = 0
     while term > SERIES_TOL and k < SERIES_MAX_TERMS:
         k += 1
         term *= norm / k
-    return k + 1
+    return k + 2
+
+
+@njit(cache=True)
+def _ad_add(a, b, scale, out):
+    """out += scale · ad_a b = scale (ω_a × v_b + v_a × ω_b, ω_a × ω_b), in place."""
+    out[0] += scale * (a[4] * b[2] - a[5] * b[1] + a[1] * b[5] - a[2] * b[4])
+    out[1] += scale * (a[5] * b[0] - a[3] * b[2] + a[2] * b[3] - a[0] * b[5])
+    out[2] += scale * (a[3] * b[1] - a[4] * b[0] + a[0] * b[4] - a[1] * b[3])
+    out[3] += scale * (a[4] * b[5] - a[5] * b[4])
+    out[4] += scale * (a[5] * b[3] - a[3] * b[5])
+    out[5] += scale * (a[3] * b[4] - a[4] * b[3])
+
+
+@njit(cache=True)
+def _mm(A, B, out):
+    """out = A B for small dense matrices (no BLAS call)."""
+    for i in range(A.shape[0]):
+        for j in range(B.shape[1]):
+            acc = 0.0
+            for k in range(A.shape[1]):
+                acc += A[i, k] * B[k, j]
+            out[i, j] = acc
+
+
+@njit(cache=True)
+def _mv(A, x, out):
+    """out = A x (no BLAS call)."""
+    for i in range(A.shape[0]):
+        acc = 0.0
+        for k in range(A.shape[1]):
+            acc += A[i, k] * x[k]
+        out[i] = acc
+
+
+@njit(cache=True)
+def _to_child(R, p, x, out):
+    """out = Ad_{g⁻¹} x = (Rᵀ (v − p × ω), Rᵀ ω) for g = (R, p) and a twist x (6,)."""
+    l0 = x[0] - (p[1] * x[5] - p[2] * x[4])
+    l1 = x[1] - (p[2] * x[3] - p[0] * x[5])
+    l2 = x[2] - (p[0] * x[4] - p[1] * x[3])
+    for i in range(3):
+        out[i] = R[0, i] * l0 + R[1, i] * l1 + R[2, i] * l2
+        out[i + 3] = R[0, i] * x[3] + R[1, i] * x[4] + R[2, i] * x[5]
+
+
+@njit(cache=True)
+def _dexp_apply(om, X, out):
+    """out = dexp_{−Ω} X (6, m) = Σ_k (−ad_Ω)^k X/(k+1)!, by Horner (SERIES_TOL)."""
+    norm = (math.sqrt(om[0] * om[0] + om[1] * om[1] + om[2] * om[2])
+            + math.sqrt(om[3] * om[3] + om[4] * om[4] + om[5] * om[5]))
+    N = _series_terms(norm)
+    m = X.shape[1]
+    c = 1.0
+    for k in range(2, N + 2):
+        c /= k
+    col = np.empty(6)
+    new = np.empty(6)
+    for j in range(m):
+        for i in range(6):
+            col[i] = c * X[i, j]
+        ck = c
+        for k in range(N - 1, -1, -1):
+            ck *= k + 2
+            for i in range(6):
+                new[i] = ck * X[i, j]
+            _ad_add(om, col, -1.0, new)
+            col[:] = new
+        for i in range(6):
+            out[i, j] = col[i]
 
 
 @njit(cache=True)
 def dexp_rate(om, omd):
     """(ν, (dT/dt) Ω̇) for T = dexp_{−Ω}: ν = T Ω̇ (6,) and the derivative of T along Ω̇
     applied to Ω̇ (6,), by the block series f([[Z, Ż], [0, Z]]) [0; Ω̇], Z = −ad_Ω, Ż = −ad_Ω̇."""
-    norm = math.sqrt(np.sum(om * om)) + math.sqrt(np.sum(omd * omd))
+    norm = (math.sqrt(om[0] * om[0] + om[1] * om[1] + om[2] * om[2])
+            + math.sqrt(om[3] * om[3] + om[4] * om[4] + om[5] * om[5]))
     N = _series_terms(norm)
-    # c_k = 1/(k+1)! for k = 0 … N
-    c = np.empty(N + 1)
-    c[0] = 1.0
-    for k in range(1, N + 1):
-        c[k] = c[k - 1] / (k + 1)
-    # Horner: y = c_N x; y = c_k x + B y, x = [0; Ω̇]
+    # Horner from k = N down to 0 with c_k = 1/(k+1)!: y = c_k x + B y, x = [0; Ω̇]
+    c = 1.0
+    for k in range(2, N + 2):
+        c /= k
     top = np.zeros(6)
-    bot = c[N] * omd
+    bot = c * omd
+    new_top = np.empty(6)
+    new_bot = np.empty(6)
     for k in range(N - 1, -1, -1):
-        new_top = -(se3.cross_motion(om, top) + se3.cross_motion(omd, bot))
-        new_bot = c[k] * omd - se3.cross_motion(om, bot)
-        top = new_top
-        bot = new_bot
+        c *= k + 2
+        new_top[:] = 0.0
+        _ad_add(om, top, -1.0, new_top)
+        _ad_add(omd, bot, -1.0, new_top)
+        for i in range(6):
+            new_bot[i] = c * omd[i]
+        _ad_add(om, bot, -1.0, new_bot)
+        top[:] = new_top
+        bot[:] = new_bot
     return bot, top
 
 
@@ -115,35 +191,77 @@ def forward(q, qdot, h, Phi_m, xi0_m, R, p, J, eta, etadot):
     eta[0] = 0.0
     etadot[0] = 0.0
     Sm = np.empty((6, n))
+    TS = np.empty((6, n + 1))
+    Y = np.empty((6, n + 1))
+    xi1 = np.empty(6)
+    xi2 = np.empty(6)
+    dxi1 = np.empty(6)
+    dxi2 = np.empty(6)
+    om = np.empty(6)
+    omd = np.empty(6)
+    omdd = np.zeros(6)
+    col1 = np.empty(6)
+    col2 = np.empty(6)
+    tmp = np.empty(6)
+    R3 = np.empty((3, 3))
     for s in range(S):
         hs = h[s]
         c = SQRT3 * hs * hs / 12.0
         P1 = Phi_m[s, 0]
         P2 = Phi_m[s, 1]
-        xi1 = xi0_m[s, 0] + P1 @ q
-        xi2 = xi0_m[s, 1] + P2 @ q
-        dxi1 = P1 @ qdot
-        dxi2 = P2 @ qdot
-        # Magnus: Ω = h/2 (ξ₁ + ξ₂) + (√3h²/12) ad_ξ₁ ξ₂ and its q-derivative S
-        om = 0.5 * hs * (xi1 + xi2) + c * se3.cross_motion(xi1, xi2)
-        ad1 = se3.ad(xi1)
-        ad2 = se3.ad(xi2)
-        Sm[:, :] = 0.5 * hs * (P1 + P2) + c * (ad1 @ P2 - ad2 @ P1)
-        omd = Sm @ qdot
-        omdd = 2.0 * c * se3.cross_motion(dxi1, dxi2)
+        _mv(P1, q, xi1)
+        _mv(P2, q, xi2)
+        xi1 += xi0_m[s, 0]
+        xi2 += xi0_m[s, 1]
+        _mv(P1, qdot, dxi1)
+        _mv(P2, qdot, dxi2)
+        # Magnus: Ω = h/2 (ξ₁ + ξ₂) + (√3h²/12) ad_ξ₁ ξ₂ and S = ∂Ω/∂q
+        for i in range(6):
+            om[i] = 0.5 * hs * (xi1[i] + xi2[i])
+        _ad_add(xi1, xi2, c, om)
+        for j in range(n):
+            for i in range(6):
+                col1[i] = P1[i, j]
+                col2[i] = P2[i, j]
+                Sm[i, j] = 0.5 * hs * (col1[i] + col2[i])
+            tmp[:] = 0.0
+            _ad_add(xi1, col2, c, tmp)
+            _ad_add(xi2, col1, -c, tmp)
+            for i in range(6):
+                Sm[i, j] += tmp[i]
+        _mv(Sm, qdot, omd)
+        # Ω̈ = (√3h²/6) ad_ξ̇₁ ξ̇₂ (q̈ = 0)
+        omdd[:] = 0.0
+        _ad_add(dxi1, dxi2, 2.0 * c, omdd)
         # g₊ = g exp(Ω̂)
         Rs, ps = se3.exp(om)
-        p[s + 1] = p[s] + R[s] @ ps
-        R[s + 1] = R[s] @ Rs
-        # J₊ = Ad_{exp(−Ω)} J + dexp_{−Ω} S
-        T = se3.dexp(-om)
-        Ai = se3.adjoint_inverse(Rs, ps)
-        J[s + 1] = Ai @ J[s] + T @ Sm
-        # η₊ = Ad η + ν ;  η̇₊ = Ad η̇ − ad_ν η₊ + Ṫ Ω̇ + T Ω̈
+        _mv(R[s], ps, tmp[:3])
+        for i in range(3):
+            p[s + 1, i] = p[s, i] + tmp[i]
+        _mm(R[s], Rs, R3)
+        R[s + 1] = R3
+        # J₊ = Ad_{exp(−Ω)} J + dexp_{−Ω} S ;  η₊ = Ad η + ν ;
+        # η̇₊ = Ad η̇ − ad_ν η₊ + Ṫ Ω̇ + T Ω̈   (T = dexp_{−Ω} by its series, on [S | Ω̈])
+        for i in range(6):
+            for j in range(n):
+                Y[i, j] = Sm[i, j]
+            Y[i, n] = omdd[i]
+        _dexp_apply(om, Y, TS)
         nu, tdot = dexp_rate(om, omd)
-        eta[s + 1] = Ai @ eta[s] + nu
-        etadot[s + 1] = (Ai @ etadot[s] - se3.cross_motion(nu, eta[s + 1]) + tdot
-                         + T @ omdd)
+        for j in range(n):
+            for i in range(6):
+                col1[i] = J[s, i, j]
+            _to_child(Rs, ps, col1, col2)
+            for i in range(6):
+                J[s + 1, i, j] = col2[i] + TS[i, j]
+        _to_child(Rs, ps, eta[s], tmp)
+        for i in range(6):
+            eta[s + 1, i] = tmp[i] + nu[i]
+        _to_child(Rs, ps, etadot[s], tmp)
+        tdot += tmp
+        _ad_add(nu, eta[s + 1], -1.0, tdot)
+        for i in range(6):
+            etadot[s + 1, i] = tdot[i] + TS[i, n]
 
 
 @njit(cache=True)
@@ -165,32 +283,73 @@ def assemble(q, qdot, h, Phi_m, xi0_m, Mw, gravity, tip_world, tip_body, R, p, J
         The gravity potential energy V = −gᵀ Σ_k (m_k p_k + R_k m_k c_k) (J).
     """
     forward(q, qdot, h, Phi_m, xi0_m, R, p, J, eta, etadot)
+    n = q.shape[0]
     M[:, :] = 0.0
     b[:] = 0.0
     Q[:] = 0.0
     V = 0.0
-    fg = np.zeros(6)
+    MJ = np.empty((6, n))
+    f = np.empty(6)
+    hk = np.empty(6)
+    a = np.empty(6)
     for k in range(R.shape[0]):
         Mk = Mw[k]
         if Mk[0, 0] == 0.0 and Mk[3, 3] == 0.0:
             continue
         Jk = J[k]
+        _mm(Mk, Jk, MJ)
         # M += Jᵀ 𝓜 J
-        M += Jk.T @ (Mk @ Jk)
-        # b += Jᵀ (𝓜 η̇ − ad_ηᵀ 𝓜 η)   (−ad_ηᵀ f = ad*_η f)
-        hk = Mk @ eta[k]
-        b += Jk.T @ (Mk @ etadot[k] + se3.cross_force(eta[k], hk))
-        # Q += Jᵀ 𝓜 (Rᵀ g, 0)
-        fg[:3] = R[k].T @ gravity
-        Q += Jk.T @ (Mk @ fg)
-        mc = np.array([Mk[5, 1], Mk[3, 2], Mk[4, 0]])  # m c from the block m c^
-        V -= gravity @ (Mk[0, 0] * p[k] + R[k] @ mc)
+        for i in range(n):
+            for j in range(i, n):
+                acc = 0.0
+                for l in range(6):
+                    acc += Jk[l, i] * MJ[l, j]
+                M[i, j] += acc
+        # f = 𝓜 η̇ − ad_ηᵀ 𝓜 η + 𝓜 (Rᵀ g, 0)  (−ad_ηᵀ h = ad*_η h = (ω × h_v, ω × h_ω + v × h_v))
+        _mv(Mk, eta[k], hk)
+        _mv(Mk, etadot[k], f)
+        e = eta[k]
+        f[0] += e[4] * hk[2] - e[5] * hk[1]
+        f[1] += e[5] * hk[0] - e[3] * hk[2]
+        f[2] += e[3] * hk[1] - e[4] * hk[0]
+        f[3] += e[4] * hk[5] - e[5] * hk[4] + e[1] * hk[2] - e[2] * hk[1]
+        f[4] += e[5] * hk[3] - e[3] * hk[5] + e[2] * hk[0] - e[0] * hk[2]
+        f[5] += e[3] * hk[4] - e[4] * hk[3] + e[0] * hk[1] - e[1] * hk[0]
+        Rk = R[k]
+        for i in range(3):
+            a[i] = Rk[0, i] * gravity[0] + Rk[1, i] * gravity[1] + Rk[2, i] * gravity[2]
+            a[i + 3] = 0.0
+        _mv(Mk, a, hk)
+        # b += Jᵀ (𝓜 η̇ − ad_ηᵀ 𝓜 η),  Q += Jᵀ 𝓜 (Rᵀ g, 0)
+        for i in range(n):
+            accb = 0.0
+            accq = 0.0
+            for l in range(6):
+                accb += Jk[l, i] * f[l]
+                accq += Jk[l, i] * hk[l]
+            b[i] += accb
+            Q[i] += accq
+        # V −= gᵀ (m p + R m c), m c = vee of the block m c^
+        mc0, mc1, mc2 = Mk[5, 1], Mk[3, 2], Mk[4, 0]
+        for i in range(3):
+            V -= gravity[i] * (Mk[0, 0] * p[k, i] + Rk[i, 0] * mc0 + Rk[i, 1] * mc1
+                               + Rk[i, 2] * mc2)
+    for i in range(n):
+        for j in range(i):
+            M[i, j] = M[j, i]
     S = R.shape[0] - 1
     # Q += J(L)ᵀ [(Rᵀ F, Rᵀ τ) + W_tip]
-    w = np.empty(6)
-    w[:3] = R[S].T @ tip_world[:3]
-    w[3:] = R[S].T @ tip_world[3:]
-    Q += J[S].T @ (w + tip_body)
+    RS = R[S]
+    for i in range(3):
+        a[i] = (RS[0, i] * tip_world[0] + RS[1, i] * tip_world[1] + RS[2, i] * tip_world[2]
+                + tip_body[i])
+        a[i + 3] = (RS[0, i] * tip_world[3] + RS[1, i] * tip_world[4] + RS[2, i] * tip_world[5]
+                    + tip_body[i + 3])
+    for i in range(n):
+        acc = 0.0
+        for l in range(6):
+            acc += J[S, l, i] * a[l]
+        Q[i] += acc
     return V
 
 

@@ -1,0 +1,311 @@
+"""Dynamics of a soft rod clamped at its base: GVS equations, implicit generalised-α integrator.
+
+The GVS equations of motion (Renda et al. 2018; Boyer et al. 2021) on the coordinates q (n,):
+
+    M(q) q̈ + b(q, q̇) + K q + D q̇ + ∫ Φᵀ Λ_a(ξ, t) dX = Q_g(q) + Q_tip(q)
+
+(M, b, Q by the recursive kernels of :mod:`~locodyn.cosserat.gvs`, K, D, tendons by Gauss
+quadrature) are integrated by the generalised-α method of Chung & Hulbert in the form of Arnold
+& Brüls (2007): the equations hold exactly at every t_{n+1}, with a pseudo-acceleration a,
+
+    (1 − α_m) a_{n+1} + α_m a_n = (1 − α_f) q̈_{n+1} + α_f q̈_n
+    q_{n+1} = q_n + h q̇_n + h² (1/2 − β) a_n + h² β a_{n+1}
+    q̇_{n+1} = q̇_n + h (1 − γ) a_n + h γ a_{n+1}
+
+α_m = (2ρ∞ − 1)/(ρ∞ + 1), α_f = ρ∞/(ρ∞ + 1), γ = 1/2 + α_f − α_m, β = (γ + 1/2)²/4: second
+order, unconditionally stable on linear problems, ρ∞ ∈ [0, 1] the spectral radius at h → ∞
+(ρ∞ = 1: no numerical dissipation, the trapezoidal rule). Each step solves the exact residual
+for q̈_{n+1} by Newton with the iteration matrix
+
+    S = M + γ' (D + ∂b/∂q̇) + β' (K + ∂(∫ΦᵀΛ_a)/∂q − ∂Q/∂q),  β' = β h² c, γ' = γ h c,
+    c = (1 − α_f)/(1 − α_m),
+
+formed at the predictor every :data:`TANGENT_EVERY` steps (∂Q/∂q and ∂b/∂q̇ by central differences of the exact
+kernels: an iteration matrix, the converged step zeroes the exact residual to
+:data:`NEWTON_TOL`; the tendons' ∂/∂q is analytic).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from locodyn.cosserat import gvs
+from locodyn.cosserat.actuation import (actuation_stress, check_tendons, tendon_arrays,
+                                        tendon_force)
+from locodyn.cosserat.grid import TANGENT_STEP, GVSGrid, TipBody
+from locodyn.cosserat.rod import Rod
+from locodyn.cosserat.trajectory import RodTrajectory
+
+#: Newton stops when ‖r‖ ≤ NEWTON_TOL · (‖M q̈‖ + ‖b‖ + ‖K q‖ + ‖D q̇‖ + ‖A‖ + ‖Q‖), the scale of
+#: the terms that cancel in r (each is exact to round-off, so ‖r‖ cannot go far below 1e-15 of it)
+NEWTON_TOL = 1e-10
+#: Newton iterations per step before the step is declared failed
+NEWTON_MAX_ITERATIONS = 25
+#: the iteration matrix S is formed again every TANGENT_EVERY steps, and within a step that has
+#: taken NEWTON_REFRESH iterations (S only sets the convergence rate, never the solution)
+TANGENT_EVERY = 20
+NEWTON_REFRESH = 8
+
+
+def alpha_parameters(rho_inf):
+    """(α_m, α_f, γ, β) of the generalised-α method for the spectral radius ρ∞ ∈ [0, 1]."""
+    r = float(rho_inf)
+    if not (0.0 <= r <= 1.0):
+        raise ValueError(f"rho_inf must be in [0, 1], found {rho_inf!r}")
+    am = (2.0 * r - 1.0) / (r + 1.0)
+    af = r / (r + 1.0)
+    gamma = 0.5 + af - am
+    beta = 0.25 * (gamma + 0.5) ** 2
+    return am, af, gamma, beta
+
+
+@njit(cache=True)
+def _terms(q, v, tensions, h, Phi_m, xi0_m, Mw, K, D, gravity, tip_world, tip_body, xi0_q,
+           Phi_q, PwT_q, offsets, work, f_act, J_act):
+    """M (work), the force f = b + K q + D q̇ + A − Q (n,) and its scale (see NEWTON_TOL)."""
+    R, p, J, eta, etadot, M, b, Q = work
+    gvs.assemble(q, v, h, Phi_m, xi0_m, Mw, gravity, tip_world, tip_body, R, p, J, eta, etadot,
+                 M, b, Q)
+    tendon_force(q, xi0_q, Phi_q, PwT_q, offsets, tensions, f_act, J_act)
+    Kq = K @ q
+    Dv = D @ v
+    f = b + Kq + Dv + f_act - Q
+    scale = (np.sqrt(b @ b) + np.sqrt(Kq @ Kq) + np.sqrt(Dv @ Dv) + np.sqrt(f_act @ f_act)
+             + np.sqrt(Q @ Q))
+    return f, scale
+
+
+@njit(cache=True)
+def _integrate(q0, v0, steps, dt, every, am, af, gamma, beta, tensions, h, Phi_m, xi0_m, Mw, K,
+               D, gravity, tip_world, tip_body, xi0_q, Phi_q, PwT_q, offsets, work, tol,
+               max_iter, tangent_step, tangent_every, out_q, out_v, out_acc, stats):
+    """Generalised-α steps; writes q, q̇, q̈ every ``every`` steps into out_* and
+    stats = (Newton iterations, kernel evaluations, largest iterations in a step, failed step
+    index + 1 or 0)."""
+    n = q0.shape[0]
+    R, p, J, eta, etadot, M, b, Q = work
+    f_act = np.zeros(n)
+    J_act = np.zeros((n, n))
+    q = q0.copy()
+    v = v0.copy()
+    # q̈₀ from M q̈₀ = −f(q₀, q̇₀)
+    f, _ = _terms(q, v, tensions[0], h, Phi_m, xi0_m, Mw, K, D, gravity, tip_world, tip_body,
+                  xi0_q, Phi_q, PwT_q, offsets, work, f_act, J_act)
+    acc = np.linalg.solve(M, -f)
+    a = acc.copy()
+    acc_old = acc.copy()
+    out_q[0] = q
+    out_v[0] = v
+    out_acc[0] = acc
+    c = (1.0 - af) / (1.0 - am)
+    bp = beta * dt * dt * c
+    gp = gamma * dt * c
+    evals = 1
+    iters = 0
+    worst = 0
+    zero = np.zeros(n)
+    Sm = np.empty((n, n))
+    refresh = True
+    for step in range(steps):
+        T = tensions[step + 1]
+        # predictor: q̈_{n+1} = 2 q̈_n − q̈_{n−1} (q̈_n after the first step)
+        acc_new = 2.0 * acc - acc_old if step > 0 else acc.copy()
+        a_new = (af * acc - am * a + (1.0 - af) * acc_new) / (1.0 - am)
+        q_new = q + dt * v + dt * dt * ((0.5 - beta) * a + beta * a_new)
+        v_new = v + dt * ((1.0 - gamma) * a + gamma * a_new)
+        converged = False
+        for it in range(max_iter + 1):
+            f, scale = _terms(q_new, v_new, T, h, Phi_m, xi0_m, Mw, K, D, gravity, tip_world,
+                              tip_body, xi0_q, Phi_q, PwT_q, offsets, work, f_act, J_act)
+            evals += 1
+            Ma = M @ acc_new
+            # r = M q̈ + b + K q + D q̇ + A − Q
+            r = Ma + f
+            if np.sqrt(r @ r) <= tol * (scale + np.sqrt(Ma @ Ma)):
+                converged = True
+                break
+            if it == max_iter:
+                break
+            if refresh or it == NEWTON_REFRESH:
+                refresh = False
+                # S = M + γ' ∂r/∂q̇ + β' ∂r/∂q at fixed q̈ (differences of the exact residual)
+                Sm[:, :] = M
+                for i in range(n):
+                    e = tangent_step * max(1.0, abs(q_new[i]))
+                    dq = np.zeros(n)
+                    dq[i] = e
+                    rp, _ = _terms(q_new + dq, v_new, T, h, Phi_m, xi0_m, Mw, K, D, gravity,
+                                   tip_world, tip_body, xi0_q, Phi_q, PwT_q, offsets, work,
+                                   f_act, J_act)
+                    rp += M @ acc_new
+                    rm, _ = _terms(q_new - dq, v_new, T, h, Phi_m, xi0_m, Mw, K, D, gravity,
+                                   tip_world, tip_body, xi0_q, Phi_q, PwT_q, offsets, work,
+                                   f_act, J_act)
+                    rm += M @ acc_new
+                    Sm[:, i] += bp * (rp - rm) / (2.0 * e)
+                    ev = tangent_step * max(1.0, abs(v_new[i]))
+                    dv = np.zeros(n)
+                    dv[i] = ev
+                    rp, _ = _terms(q_new, v_new + dv, T, h, Phi_m, xi0_m, Mw, K, D, gravity,
+                                   tip_world, tip_body, xi0_q, Phi_q, PwT_q, offsets, work,
+                                   f_act, J_act)
+                    rm, _ = _terms(q_new, v_new - dv, T, h, Phi_m, xi0_m, Mw, K, D, gravity,
+                                   tip_world, tip_body, xi0_q, Phi_q, PwT_q, offsets, work,
+                                   f_act, J_act)
+                    Sm[:, i] += gp * (rp - rm) / (2.0 * ev)
+                    evals += 4
+            delta = np.linalg.solve(Sm, -r)
+            acc_new += delta
+            a_new += c * delta
+            q_new += bp * delta
+            v_new += gp * delta
+            iters += 1
+            worst = max(worst, it + 1)
+        if not converged:
+            stats[0], stats[1], stats[2], stats[3] = iters, evals, worst, step + 1
+            return
+        acc_old = acc
+        q, v, acc, a = q_new, v_new, acc_new, a_new
+        if (step + 1) % tangent_every == 0:
+            refresh = True
+        if (step + 1) % every == 0:
+            k = (step + 1) // every
+            out_q[k] = q
+            out_v[k] = v
+            out_acc[k] = acc
+    stats[0], stats[1], stats[2], stats[3] = iters, evals, worst, 0
+
+
+def _tensions(tendons, times):
+    """(N, m) tendon tensions at the step times (N)."""
+    if not tendons:
+        return np.zeros((times.shape[0], 0))
+    return np.array([[t.tension_at(s) for t in tendons] for s in times])
+
+
+def _positive_number(label, value):
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"simulate_soft: {label} must be a number, found {value!r}") from None
+    if not (math.isfinite(x) and x > 0.0):
+        raise ValueError(f"simulate_soft: {label} must be finite and > 0, found {value!r}")
+    return x
+
+
+def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *, q0=None,
+                  qdot0=None, tip_force=None, tip_torque=None, tip_wrench=None, actuators=(),
+                  tip_body=None, intervals=8, rho_inf=0.9, output_every=1):
+    """Simulate a soft rod clamped at X = 0 (generalised-α on the GVS equations).
+
+    Args:
+        rod: a :class:`~locodyn.cosserat.rod.Rod` (free components and bases: the coordinates).
+        duration: simulated time (s), > 0; the number of steps is round(duration / dt).
+        dt: time step h (s), > 0.
+        gravity: (3,) world gravity (m/s²).
+        clamp: "base": the X = 0 section fixed at the world frame, reference centreline along +x.
+        q0, qdot0: (n,) initial GVS coordinates and rates (0: the reference shape at rest).
+        tip_force, tip_torque: (3,) dead tip load in the world frame (N, N m).
+        tip_wrench: (6,) a follower wrench (F, τ) in the tip frame (N, N m).
+        actuators: :class:`~locodyn.cosserat.actuation.Tendon` objects (tension schedules).
+        tip_body: a :class:`~locodyn.cosserat.grid.TipBody` fixed to the tip.
+        intervals: pieces of the quadrature / Magnus grid (:class:`GVSGrid`).
+        rho_inf: the generalised-α spectral radius at infinity, in [0, 1] (1: no numerical
+            dissipation).
+        output_every: record every this many steps (and the initial state).
+
+    Returns:
+        :class:`~locodyn.cosserat.trajectory.RodTrajectory` at the recorded times, sections at
+        the grid nodes X; energies kinetic ½ q̇ᵀMq̇, elastic ½ qᵀKq, gravity −Σ m gᵀp,
+        load −Fᵀp_L (a dead tip force), tendon Σ T ℓ_cable (a potential for constant T).
+
+    Raises:
+        ValueError on bad input; RuntimeError if Newton fails in a step (reduce dt).
+    """
+    if not isinstance(rod, Rod):
+        raise ValueError(f"simulate_soft: rod must be a locodyn.cosserat.Rod, found {rod!r}")
+    if clamp != "base":
+        raise ValueError(f"simulate_soft: clamp must be 'base' (the base section fixed at the "
+                         f"world frame), found {clamp!r}")
+    duration = _positive_number("duration (s)", duration)
+    dt = _positive_number("dt (s)", dt)
+    if isinstance(output_every, bool) or not isinstance(output_every, (int, np.integer)) \
+            or output_every < 1:
+        raise ValueError(f"simulate_soft: output_every must be an integer ≥ 1, found "
+                         f"{output_every!r}")
+    tendons = check_tendons(actuators)
+    if tip_body is not None and not isinstance(tip_body, TipBody):
+        raise ValueError(f"simulate_soft: tip_body must be a TipBody or None, found {tip_body!r}")
+    am, af, gamma, beta = alpha_parameters(rho_inf)
+    grid = GVSGrid(rod, intervals, tip_body)
+    g = grid.vector("gravity (m/s²)", gravity)
+    F = grid.vector("tip_force (N)", tip_force)
+    tau = grid.vector("tip_torque (N m)", tip_torque)
+    wb = grid.vector("tip_wrench (N, N m)", tip_wrench, 6)
+    q = grid.coordinates("q0", q0)
+    v = grid.coordinates("qdot0", qdot0)
+    steps = max(1, int(round(duration / dt)))
+    times = np.arange(steps + 1) * dt
+    tensions = _tensions(tendons, times)
+    offsets = tendon_arrays(tendons)
+    outputs = steps // output_every + 1
+    n = grid.n
+    out_q, out_v, out_acc = (np.zeros((outputs, n)) for _ in range(3))
+    stats = np.zeros(4, dtype=np.int64)
+    tip_world = np.concatenate([F, tau])
+    _integrate(q, v, steps, dt, output_every, am, af, gamma, beta, tensions, grid.h, grid.Phi_m,
+               grid.xi0_m, grid.Mw, grid.K, grid.D, g, tip_world, wb, grid.xi0_q, grid.Phi_q,
+               grid.PwT_q, offsets, grid.work(), NEWTON_TOL, NEWTON_MAX_ITERATIONS,
+               TANGENT_STEP, TANGENT_EVERY, out_q, out_v, out_acc, stats)
+    if stats[3]:
+        raise RuntimeError(f"simulate_soft: Newton did not converge in step {int(stats[3])} "
+                           f"(t = {stats[3] * dt:.6g} s) within {NEWTON_MAX_ITERATIONS} "
+                           f"iterations; reduce dt or use more modes / intervals")
+    return _record(grid, tendons, times[::output_every][:outputs], out_q, out_v, out_acc, g, F,
+                   tensions[::output_every][:outputs], stats, steps, rho_inf, dt)
+
+
+def _record(grid, tendons, t, out_q, out_v, out_acc, g, F, tensions, stats, steps, rho_inf, dt):
+    """The RodTrajectory of recorded states: poses, strains, stresses, energies."""
+    N, k = t.shape[0], grid.X.shape[0]
+    R = np.empty((N, k, 3, 3))
+    p = np.empty((N, k, 3))
+    strain = np.empty((N, k, 6))
+    stress = np.empty((N, k, 6))
+    kinetic, elastic, gravity, load, tendon = (np.zeros(N) for _ in range(5))
+    zero6 = np.zeros(6)
+    for i in range(N):
+        q, v = out_q[i], out_v[i]
+        M, _, _, V = grid.evaluate(q, v, g, zero6, zero6)
+        kinetic[i] = 0.5 * v @ M @ v
+        gravity[i] = V
+        R[i], p[i] = grid.poses(q)
+        strain[i] = grid.strain(q)
+        # Λ = Σ (ξ − ξ₀) + Υ ξ̇ (material stress; the tendons' Λ_a is apart)
+        stress[i] = (np.einsum("kij,kj->ki", grid.Sigma, strain[i] - grid.xi0)
+                     + np.einsum("kij,kj->ki", grid.Upsilon, grid.Phi @ v))
+        elastic[i] = 0.5 * q @ grid.K @ q
+        load[i] = -F @ p[i, -1]
+        if tendons:
+            xi_q = grid.xi0_q + grid.Phi_q @ q
+            tendon[i] = sum(T * td.length(xi_q, grid.wq) for T, td in zip(tensions[i], tendons))
+    energy = {"kinetic": kinetic, "elastic": elastic, "gravity": gravity}
+    if np.any(F):
+        energy["load"] = load
+    if tendons:
+        energy["tendon"] = tendon
+    return RodTrajectory(
+        t=t, X=grid.X.copy(), R=R, p=p, strain=strain, stress=stress, q=out_q.copy(),
+        qdot=out_v.copy(), head_R=np.broadcast_to(np.eye(3), (N, 3, 3)).copy(),
+        head_p=np.zeros((N, 3)), head_twist=np.zeros((N, 6)), energy=energy,
+        stats={"steps": int(steps), "newton_iterations": int(stats[0]),
+               "evaluations": int(stats[1]), "max_iterations": int(stats[2])},
+        method=f"GVS ({grid.n} coordinates, {grid.intervals} intervals, Magnus-4), "
+               f"generalised-alpha rho_inf={rho_inf:g}, dt={dt:g} s",
+    )
+
+
+__all__ = ["NEWTON_MAX_ITERATIONS", "NEWTON_TOL", "alpha_parameters", "simulate_soft"]
