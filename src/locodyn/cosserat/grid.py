@@ -170,7 +170,10 @@ class GVSGrid:
 
     def vector(self, label, value, size=3):
         """A finite (size,) float array, or a ValueError naming ``label``."""
-        out = np.zeros(size) if value is None else np.asarray(value, dtype=np.float64)
+        try:
+            out = np.zeros(size) if value is None else np.asarray(value, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise ValueError(f"{label} must be {size} finite numbers, found {value!r}") from None
         if out.shape != (size,) or not np.all(np.isfinite(out)):
             raise ValueError(f"{label} must be {size} finite numbers, found {value!r}")
         return out
