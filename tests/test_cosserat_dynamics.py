@@ -1,0 +1,242 @@
+"""GVS kinematics and dynamics of a clamped soft rod against independent oracles and invariants.
+
+Oracles: central differences of the pose map (the Jacobian J and the velocity product J̇q̇), a
+product of many matrix exponentials (scipy) for the Magnus integration and its order 4,
+Euler–Bernoulli's first two cantilever frequencies, the trapezoidal rule's known period
+elongation (ωh)²/12; invariants: energy with zero viscosity, energy decay with viscosity, the
+integrator's order 2, stability at 100× the explicit limit.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.linalg import eigh, expm
+
+from locodyn.cosserat import COMPONENTS, Legendre, Rod
+from locodyn.cosserat import gvs
+from locodyn.cosserat.dynamics import alpha_parameters, simulate_soft
+from locodyn.cosserat.grid import GVSGrid, TipBody
+from locodyn.lie import se3
+from numdiff import central_difference
+
+#: J and J̇ q̇ against central differences (step 1e-6: truncation ~1e-12, rounding ~1e-10;
+#: observed 1.1e-10 and 1.9e-10)
+JACOBIAN_TOL = 1e-8
+#: Magnus: observed orders 3.98 … 4.02 between 2, 4, 8 intervals
+MAGNUS_ORDER = 3.8
+#: first frequency vs Euler–Bernoulli (β₁L = 1.875104…), Legendre(5) bending: observed −1.04e-5,
+#: the rotary inertia of the sections that EB leaves out (≈ −β₁² r_g²/2L² = −1.1e-5 here)
+FREQUENCY_RTOL = 3e-5
+#: second frequency (observed −1.0e-4, rotary inertia ≈ −β₂² r_g²/2L² ≈ −6.9e-5 + modes)
+FREQUENCY2_RTOL = 3e-4
+#: the simulated period against T₁ (1 + (ω₁h)²/12), the trapezoidal rule's elongation
+#: (observed 5e-9 relative, amplitude 1e-4 m: nonlinearity ~1e-8)
+PERIOD_RTOL = 1e-7
+#: |E(t) − E(0)| / max |V_g| with zero viscosity at dt = 1 ms, ρ∞ = 1 (observed 9.7e-7; the
+#: energy error of the trapezoidal rule is O(h²) and bounded, not a drift)
+ENERGY_RTOL = 1e-5
+#: observed time-convergence order of the tip position (generalised-α is second order;
+#: observed 1.98, 2.01, 2.07 — the last one inflated by the reference's own error, 1/16 of it)
+ORDER_LOW, ORDER_HIGH = 1.9, 2.15
+#: stability at dt = 100 × the explicit step (20 ms): total energy above its initial value by at
+#: most this share of |V_g| (observed 6.6e-5), tip within STABLE_TIP_TOL (m) of a 1 ms run
+#: (observed 1.9e-2 m over a 0.85 m sag: the 20 ms step's phase error on ω₁ = 4.4 rad/s)
+STABLE_ENERGY_RTOL = 1e-3
+STABLE_TIP_TOL = 5e-2
+#: energy may rise by round-off only in the viscous run (observed increase 0)
+DECAY_SLACK = 1e-10
+
+
+def _rod(modes=None, **kwargs):
+    params = dict(density=1000.0, young=1e7, poisson=0.5)
+    params.update(kwargs)
+    return Rod(1.0, radius=0.025,
+               modes=modes or {"stretch": Legendre(0), "bend_y": Legendre(3)}, **params)
+
+
+def _kinematics(grid, q, qdot):
+    R, p, J, eta, etadot = (a.copy() for a in grid.work()[:5])
+    gvs.forward(q, qdot, grid.h, grid.Phi_m, grid.xi0_m, R, p, J, eta, etadot)
+    return R, p, J, eta, etadot
+
+
+def _homogeneous(R, p):
+    G = np.eye(4)
+    G[:3, :3], G[:3, 3] = R, p
+    return G
+
+
+def test_jacobian_and_velocity_product_against_differences():
+    modes = {"stretch": Legendre(1), "shear_y": Legendre(0), "torsion": Legendre(1),
+             "bend_y": Legendre(2), "bend_z": Legendre(2)}
+    grid = GVSGrid(_rod(modes), intervals=4)
+    rng = np.random.default_rng(3)
+    q = 0.8 * rng.standard_normal(grid.n)
+    qdot = rng.standard_normal(grid.n)
+    R, p, J, eta, etadot = _kinematics(grid, q, qdot)
+    zero = np.zeros(grid.n)
+    for k in (4, 7, grid.X.size - 1):
+        Gi = np.linalg.inv(_homogeneous(R[k], p[k]))
+
+        def pose(x, k=k):
+            Rx, px = _kinematics(grid, x, zero)[:2]
+            return _homogeneous(Rx[k], px[k])
+
+        dG = central_difference(pose, q, 1e-6).reshape(4, 4, grid.n)
+        body = np.stack([se3.vee(Gi @ dG[:, :, i]) for i in range(grid.n)], axis=1)
+        assert np.abs(body - J[k]).max() < JACOBIAN_TOL
+        assert np.abs(eta[k] - J[k] @ qdot).max() < JACOBIAN_TOL
+        # J̇ q̇ = d/ds η(q + s q̇, q̇) at s = 0
+        ds = central_difference(lambda s, k=k: _kinematics(grid, q + s[0] * qdot, qdot)[3][k],
+                                np.zeros(1), 1e-6)[:, 0]
+        assert np.abs(ds - etadot[k]).max() < JACOBIAN_TOL
+    assert np.abs(etadot).max() > 0.1  # not vacuous
+
+
+def test_magnus_integration_is_fourth_order():
+    modes = {"stretch": Legendre(1), "torsion": Legendre(1), "bend_y": Legendre(2),
+             "bend_z": Legendre(2)}
+    rod = _rod(modes)
+    q = np.array([0.1, -0.05, 0.9, 0.3, 0.2, -0.8, 0.4, -0.3, 1.1, 0.2, -0.2])[:rod.basis.size]
+    # reference: a product of 4000 exponentials of ξ at midpoints (second order, error ~1e-8)
+    N = 4000
+    X = (np.arange(N) + 0.5) / N
+    xi = rod.reference_strain(X) + rod.basis.evaluate(X, 1.0) @ q
+    G = np.eye(4)
+    for k in range(N):
+        G = G @ expm(se3.hat(xi[k] / N))
+    errors = []
+    for intervals in (2, 4, 8):
+        grid = GVSGrid(rod, intervals)
+        p = _kinematics(grid, q, np.zeros(grid.n))[1]
+        errors.append(np.linalg.norm(p[-1] - G[:3, 3]))
+    orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    assert np.all(orders > MAGNUS_ORDER), (errors, orders)
+
+
+def _slender():
+    L, r, E, rho = 1.0, 0.005, 1e7, 1000.0
+    rod = Rod(L, radius=r, density=rho, young=E, poisson=0.5, modes={"bend_z": Legendre(5)})
+    A, I = math.pi * r * r, math.pi * r**4 / 4.0
+    return rod, math.sqrt(E * I / (rho * A * L**4))
+
+
+def test_cantilever_frequencies_euler_bernoulli():
+    rod, scale = _slender()
+    grid = GVSGrid(rod, 8)
+    zero = np.zeros(grid.n)
+    M = grid.evaluate(zero, zero, np.zeros(3), np.zeros(6), np.zeros(6))[0].copy()
+    omega = np.sqrt(eigh(grid.K, M, eigvals_only=True))
+    beta1, beta2 = 1.875104068711961, 4.694091132974175
+    assert abs(omega[0] / (beta1**2 * scale) - 1.0) < FREQUENCY_RTOL
+    assert abs(omega[1] / (beta2**2 * scale) - 1.0) < FREQUENCY2_RTOL
+
+
+def test_free_oscillation_period():
+    rod, _ = _slender()
+    grid = GVSGrid(rod, 8)
+    zero = np.zeros(grid.n)
+    M = grid.evaluate(zero, zero, np.zeros(3), np.zeros(6), np.zeros(6))[0].copy()
+    w2, vectors = eigh(grid.K, M)
+    omega = math.sqrt(w2[0])
+    q0 = vectors[:, 0] / np.abs(vectors[:, 0]).max() * 1e-4
+    T1 = 2.0 * math.pi / omega
+    dt = T1 / 200.0
+    traj = simulate_soft(rod, 5 * T1, dt, gravity=(0.0, 0.0, 0.0), q0=q0, rho_inf=1.0)
+    y, t = traj.tip_position[:, 1], traj.t
+    i = np.flatnonzero((y[:-1] > 0.0) & (y[1:] <= 0.0))
+    crossings = t[i] - y[i] * (t[i + 1] - t[i]) / (y[i + 1] - y[i])
+    period = np.diff(crossings).mean()
+    assert len(crossings) >= 4
+    assert abs(period / (T1 * (1.0 + (omega * dt) ** 2 / 12.0)) - 1.0) < PERIOD_RTOL
+
+
+def _total(traj):
+    e = traj.energy
+    return e["kinetic"] + e["elastic"] + e["gravity"]
+
+
+def test_energy_is_conserved_without_viscosity():
+    traj = simulate_soft(_rod(), 1.0, 1e-3, rho_inf=1.0, output_every=5)
+    E = _total(traj)
+    scale = np.abs(traj.energy["gravity"]).max()
+    assert np.abs(E - E[0]).max() < ENERGY_RTOL * scale
+    assert traj.energy["kinetic"].max() > 0.1 * scale  # it moved: energy was exchanged
+
+
+def test_viscous_energy_never_increases():
+    traj = simulate_soft(_rod(viscosity=2e4), 1.0, 2e-3, rho_inf=1.0)
+    E = _total(traj)
+    scale = np.abs(traj.energy["gravity"]).max()
+    assert np.diff(E).max() <= DECAY_SLACK * scale
+    assert E[-1] < E[0] - 0.02 * scale  # it did dissipate (observed 0.049 of |V_g|)
+
+
+def test_time_convergence_order():
+    # two bending modes (ω ≤ 43 rad/s): every mode is resolved at these steps, so the error is
+    # in its asymptotic regime (a 4-mode basis has ω₄ = 347 rad/s, whose phase error
+    # (ω h)² ω t/12 is O(1) at h = 1 ms); the error is the largest over a common 8 ms grid
+    rod = _rod({"bend_y": Legendre(1)})
+    steps = (8e-3, 4e-3, 2e-3, 1e-3, 0.25e-3)
+    tips = [simulate_soft(rod, 0.4, dt, rho_inf=0.8, output_every=round(8e-3 / dt)).tip_position
+            for dt in steps]
+    errors = [np.abs(tip - tips[-1]).max() for tip in tips[:-1]]
+    orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    assert np.all((orders > ORDER_LOW) & (orders < ORDER_HIGH)), (errors, orders)
+
+
+def test_stable_far_beyond_the_explicit_limit():
+    # all six strains free: the axial and shear waves set the explicit step of a 50-element
+    # rod, dt ≈ (L/50) √(ρ/E); 100× that is 20 ms here
+    rod = _rod({name: Legendre(2) for name in COMPONENTS})
+    dt_explicit = (rod.length / 50) * math.sqrt(rod.density / rod.young)
+    dt = 100 * dt_explicit
+    traj = simulate_soft(rod, 2.0, dt)
+    fine = simulate_soft(rod, 2.0, dt / 20, output_every=20)
+    E = _total(traj)
+    scale = np.abs(traj.energy["gravity"]).max()
+    assert np.all(np.isfinite(traj.p))
+    # bounded: no energy is created beyond the scheme's O(h²) error (observed 6.6e-5 of |V_g|)
+    assert E.max() <= E[0] + STABLE_ENERGY_RTOL * scale
+    # the slow bending motion is still right: tip within STABLE_TIP_TOL of the 1 ms run
+    assert np.abs(traj.tip_position - fine.tip_position).max() < STABLE_TIP_TOL
+    assert traj.tip_position[:, 2].min() < -0.1  # it sagged
+
+
+def test_tip_body_adds_its_inertia():
+    rod = _rod({"bend_y": Legendre(3)})
+    m = 0.3
+    grid = GVSGrid(rod, 4, TipBody(m, inertia=np.diag([1e-4, 2e-4, 3e-4]), offset=(0.02, 0, 0)))
+    bare = GVSGrid(rod, 4)
+    rng = np.random.default_rng(1)
+    q, v = 0.3 * rng.standard_normal(grid.n), rng.standard_normal(grid.n)
+    M = grid.evaluate(q, v, np.zeros(3), np.zeros(6), np.zeros(6))[0].copy()
+    M0 = bare.evaluate(q, v, np.zeros(3), np.zeros(6), np.zeros(6))[0].copy()
+    J = _kinematics(bare, q, v)[2][-1]
+    assert np.abs(M - M0 - J.T @ TipBody(m, np.diag([1e-4, 2e-4, 3e-4]), (0.02, 0, 0))
+                  .spatial_inertia() @ J).max() < 1e-12 * np.abs(M).max()
+
+
+def test_bad_inputs_name_the_argument():
+    rod = _rod()
+    cases = [
+        (dict(duration=0.0), "duration"),
+        (dict(dt=-1.0), "dt"),
+        (dict(gravity=(0, 0)), "gravity"),
+        (dict(q0=np.zeros(2)), "q0"),
+        (dict(qdot0=[np.inf] * 5), "qdot0"),
+        (dict(rho_inf=1.5), "rho_inf"),
+        (dict(output_every=0), "output_every"),
+        (dict(clamp="free"), "clamp"),
+        (dict(actuators=[1.0]), "actuators"),
+    ]
+    for kwargs, word in cases:
+        args = dict(duration=0.01, dt=1e-3)
+        args.update(kwargs)
+        with pytest.raises(ValueError, match=word):
+            simulate_soft(rod, **args)
+    with pytest.raises(ValueError, match="rho_inf"):
+        alpha_parameters(-0.1)
