@@ -20,7 +20,8 @@ for q̈_{n+1} by Newton with the iteration matrix
     S = M + γ' (D + ∂b/∂q̇) + β' (K + ∂(∫ΦᵀΛ_a)/∂q − ∂Q/∂q),  β' = β h² c, γ' = γ h c,
     c = (1 − α_f)/(1 − α_m),
 
-formed at the predictor every :data:`TANGENT_EVERY` steps (∂Q/∂q and ∂b/∂q̇ by central differences of the exact
+formed at the predictor every :data:`TANGENT_EVERY` steps and improved by Broyden's rank-one
+update after every iteration (∂Q/∂q and ∂b/∂q̇ by central differences of the exact
 kernels: an iteration matrix, the converged step zeroes the exact residual to
 :data:`NEWTON_TOL`; the tendons' ∂/∂q is analytic).
 """
@@ -65,9 +66,10 @@ def alpha_parameters(rho_inf):
 @njit(cache=True)
 def _terms(q, v, tensions, h, Phi_m, xi0_m, Mw, K, D, gravity, tip_world, tip_body, xi0_q,
            Phi_q, PwT_q, offsets, work, f_act, J_act):
-    """M (work), the force f = b + K q + D q̇ + A − Q (n,) and its scale (see NEWTON_TOL)."""
+    """M (work), the force f = b + K q + D q̇ + A − Q (n,), its scale (see NEWTON_TOL) and the
+    gravity potential (J)."""
     R, p, J, eta, etadot, M, b, Q = work
-    gvs.assemble(q, v, h, Phi_m, xi0_m, Mw, gravity, tip_world, tip_body, R, p, J, eta, etadot,
+    V = gvs.assemble(q, v, h, Phi_m, xi0_m, Mw, gravity, tip_world, tip_body, R, p, J, eta, etadot,
                  M, b, Q)
     tendon_force(q, xi0_q, Phi_q, PwT_q, offsets, tensions, f_act, J_act)
     Kq = K @ q
@@ -75,14 +77,16 @@ def _terms(q, v, tensions, h, Phi_m, xi0_m, Mw, K, D, gravity, tip_world, tip_bo
     f = b + Kq + Dv + f_act - Q
     scale = (np.sqrt(b @ b) + np.sqrt(Kq @ Kq) + np.sqrt(Dv @ Dv) + np.sqrt(f_act @ f_act)
              + np.sqrt(Q @ Q))
-    return f, scale
+    return f, scale, V
 
 
 @njit(cache=True)
 def _integrate(q0, v0, steps, dt, every, am, af, gamma, beta, tensions, h, Phi_m, xi0_m, Mw, K,
                D, gravity, tip_world, tip_body, xi0_q, Phi_q, PwT_q, offsets, work, tol,
-               max_iter, tangent_step, tangent_every, out_q, out_v, out_acc, stats):
-    """Generalised-α steps; writes q, q̇, q̈ every ``every`` steps into out_* and
+               max_iter, tangent_step, tangent_every, out_q, out_v, out_acc, out_R, out_p,
+               out_kin, out_V, stats):
+    """Generalised-α steps; writes q, q̇, q̈, the section poses, ½q̇ᵀMq̇ and V_g every ``every``
+    steps into out_* and
     stats = (Newton iterations, kernel evaluations, largest iterations in a step, failed step
     index + 1 or 0)."""
     n = q0.shape[0]
@@ -92,7 +96,7 @@ def _integrate(q0, v0, steps, dt, every, am, af, gamma, beta, tensions, h, Phi_m
     q = q0.copy()
     v = v0.copy()
     # q̈₀ from M q̈₀ = −f(q₀, q̇₀)
-    f, _ = _terms(q, v, tensions[0], h, Phi_m, xi0_m, Mw, K, D, gravity, tip_world, tip_body,
+    f, _, V = _terms(q, v, tensions[0], h, Phi_m, xi0_m, Mw, K, D, gravity, tip_world, tip_body,
                   xi0_q, Phi_q, PwT_q, offsets, work, f_act, J_act)
     acc = np.linalg.solve(M, -f)
     a = acc.copy()
@@ -100,6 +104,10 @@ def _integrate(q0, v0, steps, dt, every, am, af, gamma, beta, tensions, h, Phi_m
     out_q[0] = q
     out_v[0] = v
     out_acc[0] = acc
+    out_R[0] = R
+    out_p[0] = p
+    out_kin[0] = 0.5 * v @ (M @ v)
+    out_V[0] = V
     c = (1.0 - af) / (1.0 - am)
     bp = beta * dt * dt * c
     gp = gamma * dt * c
@@ -117,8 +125,10 @@ def _integrate(q0, v0, steps, dt, every, am, af, gamma, beta, tensions, h, Phi_m
         q_new = q + dt * v + dt * dt * ((0.5 - beta) * a + beta * a_new)
         v_new = v + dt * ((1.0 - gamma) * a + gamma * a_new)
         converged = False
+        broyden = False
+        delta = np.zeros(n)
         for it in range(max_iter + 1):
-            f, scale = _terms(q_new, v_new, T, h, Phi_m, xi0_m, Mw, K, D, gravity, tip_world,
+            f, scale, V = _terms(q_new, v_new, T, h, Phi_m, xi0_m, Mw, K, D, gravity, tip_world,
                               tip_body, xi0_q, Phi_q, PwT_q, offsets, work, f_act, J_act)
             evals += 1
             Ma = M @ acc_new
@@ -129,6 +139,9 @@ def _integrate(q0, v0, steps, dt, every, am, af, gamma, beta, tensions, h, Phi_m
                 break
             if it == max_iter:
                 break
+            if it > 0 and broyden:
+                # Broyden's update from the last step δ: S += r δᵀ/(δᵀδ) (as S δ = −r_prev)
+                Sm += np.outer(r, delta) / (delta @ delta)
             if refresh or it == NEWTON_REFRESH:
                 refresh = False
                 # S = M + γ' ∂r/∂q̇ + β' ∂r/∂q at fixed q̈ (differences of the exact residual)
@@ -137,11 +150,11 @@ def _integrate(q0, v0, steps, dt, every, am, af, gamma, beta, tensions, h, Phi_m
                     e = tangent_step * max(1.0, abs(q_new[i]))
                     dq = np.zeros(n)
                     dq[i] = e
-                    rp, _ = _terms(q_new + dq, v_new, T, h, Phi_m, xi0_m, Mw, K, D, gravity,
+                    rp, _, _ = _terms(q_new + dq, v_new, T, h, Phi_m, xi0_m, Mw, K, D, gravity,
                                    tip_world, tip_body, xi0_q, Phi_q, PwT_q, offsets, work,
                                    f_act, J_act)
                     rp += M @ acc_new
-                    rm, _ = _terms(q_new - dq, v_new, T, h, Phi_m, xi0_m, Mw, K, D, gravity,
+                    rm, _, _ = _terms(q_new - dq, v_new, T, h, Phi_m, xi0_m, Mw, K, D, gravity,
                                    tip_world, tip_body, xi0_q, Phi_q, PwT_q, offsets, work,
                                    f_act, J_act)
                     rm += M @ acc_new
@@ -149,15 +162,16 @@ def _integrate(q0, v0, steps, dt, every, am, af, gamma, beta, tensions, h, Phi_m
                     ev = tangent_step * max(1.0, abs(v_new[i]))
                     dv = np.zeros(n)
                     dv[i] = ev
-                    rp, _ = _terms(q_new, v_new + dv, T, h, Phi_m, xi0_m, Mw, K, D, gravity,
+                    rp, _, _ = _terms(q_new, v_new + dv, T, h, Phi_m, xi0_m, Mw, K, D, gravity,
                                    tip_world, tip_body, xi0_q, Phi_q, PwT_q, offsets, work,
                                    f_act, J_act)
-                    rm, _ = _terms(q_new, v_new - dv, T, h, Phi_m, xi0_m, Mw, K, D, gravity,
+                    rm, _, _ = _terms(q_new, v_new - dv, T, h, Phi_m, xi0_m, Mw, K, D, gravity,
                                    tip_world, tip_body, xi0_q, Phi_q, PwT_q, offsets, work,
                                    f_act, J_act)
                     Sm[:, i] += gp * (rp - rm) / (2.0 * ev)
                     evals += 4
             delta = np.linalg.solve(Sm, -r)
+            broyden = True
             acc_new += delta
             a_new += c * delta
             q_new += bp * delta
@@ -176,6 +190,11 @@ def _integrate(q0, v0, steps, dt, every, am, af, gamma, beta, tensions, h, Phi_m
             out_q[k] = q
             out_v[k] = v
             out_acc[k] = acc
+            # the last evaluation was at the accepted state
+            out_R[k] = R
+            out_p[k] = p
+            out_kin[k] = 0.5 * v @ (M @ v)
+            out_V[k] = V
     stats[0], stats[1], stats[2], stats[3] = iters, evals, worst, 0
 
 
@@ -254,44 +273,39 @@ def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *,
     outputs = steps // output_every + 1
     n = grid.n
     out_q, out_v, out_acc = (np.zeros((outputs, n)) for _ in range(3))
+    k = grid.X.shape[0]
+    out_R, out_p = np.zeros((outputs, k, 3, 3)), np.zeros((outputs, k, 3))
+    out_kin, out_V = np.zeros(outputs), np.zeros(outputs)
     stats = np.zeros(4, dtype=np.int64)
     tip_world = np.concatenate([F, tau])
     _integrate(q, v, steps, dt, output_every, am, af, gamma, beta, tensions, grid.h, grid.Phi_m,
                grid.xi0_m, grid.Mw, grid.K, grid.D, g, tip_world, wb, grid.xi0_q, grid.Phi_q,
                grid.PwT_q, offsets, grid.work(), NEWTON_TOL, NEWTON_MAX_ITERATIONS,
-               TANGENT_STEP, TANGENT_EVERY, out_q, out_v, out_acc, stats)
+               TANGENT_STEP, TANGENT_EVERY, out_q, out_v, out_acc, out_R, out_p, out_kin, out_V,
+               stats)
     if stats[3]:
         raise RuntimeError(f"simulate_soft: Newton did not converge in step {int(stats[3])} "
                            f"(t = {stats[3] * dt:.6g} s) within {NEWTON_MAX_ITERATIONS} "
                            f"iterations; reduce dt or use more modes / intervals")
-    return _record(grid, tendons, times[::output_every][:outputs], out_q, out_v, out_acc, g, F,
-                   tensions[::output_every][:outputs], stats, steps, rho_inf, dt)
+    return _record(grid, tendons, times[::output_every][:outputs], out_q, out_v, out_R, out_p,
+                   out_kin, out_V, F, tensions[::output_every][:outputs], stats, steps, rho_inf,
+                   dt)
 
 
-def _record(grid, tendons, t, out_q, out_v, out_acc, g, F, tensions, stats, steps, rho_inf, dt):
-    """The RodTrajectory of recorded states: poses, strains, stresses, energies."""
-    N, k = t.shape[0], grid.X.shape[0]
-    R = np.empty((N, k, 3, 3))
-    p = np.empty((N, k, 3))
-    strain = np.empty((N, k, 6))
-    stress = np.empty((N, k, 6))
-    kinetic, elastic, gravity, load, tendon = (np.zeros(N) for _ in range(5))
-    zero6 = np.zeros(6)
-    for i in range(N):
-        q, v = out_q[i], out_v[i]
-        M, _, _, V = grid.evaluate(q, v, g, zero6, zero6)
-        kinetic[i] = 0.5 * v @ M @ v
-        gravity[i] = V
-        R[i], p[i] = grid.poses(q)
-        strain[i] = grid.strain(q)
-        # Λ = Σ (ξ − ξ₀) + Υ ξ̇ (material stress; the tendons' Λ_a is apart)
-        stress[i] = (np.einsum("kij,kj->ki", grid.Sigma, strain[i] - grid.xi0)
-                     + np.einsum("kij,kj->ki", grid.Upsilon, grid.Phi @ v))
-        elastic[i] = 0.5 * q @ grid.K @ q
-        load[i] = -F @ p[i, -1]
-        if tendons:
-            xi_q = grid.xi0_q + grid.Phi_q @ q
-            tendon[i] = sum(T * td.length(xi_q, grid.wq) for T, td in zip(tensions[i], tendons))
+def _record(grid, tendons, t, out_q, out_v, R, p, kinetic, gravity, F, tensions, stats, steps,
+            rho_inf, dt):
+    """The RodTrajectory of recorded states: strains, stresses, energies."""
+    N = t.shape[0]
+    # ξ = ξ₀ + Φ q;  Λ = Σ (ξ − ξ₀) + Υ Φ q̇ (material stress; the tendons' Λ_a is apart)
+    strain = grid.xi0[None] + np.einsum("kin,tn->tki", grid.Phi, out_q)
+    stress = (np.einsum("kij,tkj->tki", grid.Sigma, strain - grid.xi0[None])
+              + np.einsum("kij,kjn,tn->tki", grid.Upsilon, grid.Phi, out_v))
+    elastic = 0.5 * np.einsum("ti,ij,tj->t", out_q, grid.K, out_q)
+    load = -p[:, -1] @ F
+    tendon = np.zeros(N)
+    for i in range(N if tendons else 0):
+        xi_q = grid.xi0_q + grid.Phi_q @ out_q[i]
+        tendon[i] = sum(T * td.length(xi_q, grid.wq) for T, td in zip(tensions[i], tendons))
     energy = {"kinetic": kinetic, "elastic": elastic, "gravity": gravity}
     if np.any(F):
         energy["load"] = load

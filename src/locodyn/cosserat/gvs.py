@@ -48,7 +48,7 @@ import math
 import numpy as np
 from numba import njit
 
-from locodyn.lie import se3, so3
+from locodyn.lie import so3
 
 #: the dexp-derivative series f(B) = Σ B^k/(k+1)! is summed to the first k with
 #: ‖B‖^k/k! below this (relative to 1): its truncation is then below round-off
@@ -107,6 +107,35 @@ def _mv(A, x, out):
 
 
 @njit(cache=True)
+def _exp_into(om, R, p):
+    """(R, p) = exp(Ω̂) written into R (3, 3), p (3,): R = I + s₁ w^ + s₂ w^²,
+    p = J_l v = v + s₂ w × v + s₃ w × (w × v), s_m of :func:`locodyn.lie.so3.trig_series`."""
+    w0, w1, w2 = om[3], om[4], om[5]
+    theta = math.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
+    s1 = so3.trig_series(theta, 1)
+    s2 = so3.trig_series(theta, 2)
+    s3 = so3.trig_series(theta, 3)
+    t2 = theta * theta
+    # w^² = w wᵀ − θ² I
+    R[0, 0] = 1.0 + s2 * (w0 * w0 - t2)
+    R[1, 1] = 1.0 + s2 * (w1 * w1 - t2)
+    R[2, 2] = 1.0 + s2 * (w2 * w2 - t2)
+    R[0, 1] = -s1 * w2 + s2 * w0 * w1
+    R[1, 0] = s1 * w2 + s2 * w0 * w1
+    R[0, 2] = s1 * w1 + s2 * w0 * w2
+    R[2, 0] = -s1 * w1 + s2 * w0 * w2
+    R[1, 2] = -s1 * w0 + s2 * w1 * w2
+    R[2, 1] = s1 * w0 + s2 * w1 * w2
+    v0, v1, v2 = om[0], om[1], om[2]
+    c0 = w1 * v2 - w2 * v1
+    c1 = w2 * v0 - w0 * v2
+    c2 = w0 * v1 - w1 * v0
+    p[0] = v0 + s2 * c0 + s3 * (w1 * c2 - w2 * c1)
+    p[1] = v1 + s2 * c1 + s3 * (w2 * c0 - w0 * c2)
+    p[2] = v2 + s2 * c2 + s3 * (w0 * c1 - w1 * c0)
+
+
+@njit(cache=True)
 def _to_child(R, p, x, out):
     """out = Ad_{g⁻¹} x = (Rᵀ (v − p × ω), Rᵀ ω) for g = (R, p) and a twist x (6,)."""
     l0 = x[0] - (p[1] * x[5] - p[2] * x[4])
@@ -118,8 +147,9 @@ def _to_child(R, p, x, out):
 
 
 @njit(cache=True)
-def _dexp_apply(om, X, out):
-    """out = dexp_{−Ω} X (6, m) = Σ_k (−ad_Ω)^k X/(k+1)!, by Horner (SERIES_TOL)."""
+def _dexp_apply(om, X, out, col, new):
+    """out = dexp_{−Ω} X (6, m) = Σ_k (−ad_Ω)^k X/(k+1)!, by Horner (SERIES_TOL); col, new:
+    (6,) work arrays."""
     norm = (math.sqrt(om[0] * om[0] + om[1] * om[1] + om[2] * om[2])
             + math.sqrt(om[3] * om[3] + om[4] * om[4] + om[5] * om[5]))
     N = _series_terms(norm)
@@ -127,8 +157,6 @@ def _dexp_apply(om, X, out):
     c = 1.0
     for k in range(2, N + 2):
         c /= k
-    col = np.empty(6)
-    new = np.empty(6)
     for j in range(m):
         for i in range(6):
             col[i] = c * X[i, j]
@@ -144,9 +172,8 @@ def _dexp_apply(om, X, out):
 
 
 @njit(cache=True)
-def dexp_rate(om, omd):
-    """(ν, (dT/dt) Ω̇) for T = dexp_{−Ω}: ν = T Ω̇ (6,) and the derivative of T along Ω̇
-    applied to Ω̇ (6,), by the block series f([[Z, Ż], [0, Z]]) [0; Ω̇], Z = −ad_Ω, Ż = −ad_Ω̇."""
+def _dexp_rate_into(om, omd, bot, top, new_top, new_bot):
+    """bot = ν = T Ω̇, top = (dT/dt) Ω̇ (see :func:`dexp_rate`); new_top, new_bot: work (6,)."""
     norm = (math.sqrt(om[0] * om[0] + om[1] * om[1] + om[2] * om[2])
             + math.sqrt(om[3] * om[3] + om[4] * om[4] + om[5] * om[5]))
     N = _series_terms(norm)
@@ -154,10 +181,9 @@ def dexp_rate(om, omd):
     c = 1.0
     for k in range(2, N + 2):
         c /= k
-    top = np.zeros(6)
-    bot = c * omd
-    new_top = np.empty(6)
-    new_bot = np.empty(6)
+    for i in range(6):
+        top[i] = 0.0
+        bot[i] = c * omd[i]
     for k in range(N - 1, -1, -1):
         c *= k + 2
         new_top[:] = 0.0
@@ -168,7 +194,15 @@ def dexp_rate(om, omd):
         _ad_add(om, bot, -1.0, new_bot)
         top[:] = new_top
         bot[:] = new_bot
-    return bot, top
+
+
+@njit(cache=True)
+def dexp_rate(om, omd):
+    """(ν, (dT/dt) Ω̇) for T = dexp_{−Ω}: ν = T Ω̇ (6,) and the derivative of T along Ω̇
+    applied to Ω̇ (6,), by the block series f([[Z, Ż], [0, Z]]) [0; Ω̇], Z = −ad_Ω, Ż = −ad_Ω̇."""
+    nu, tdot = np.empty(6), np.empty(6)
+    _dexp_rate_into(om, omd, nu, tdot, np.empty(6), np.empty(6))
+    return nu, tdot
 
 
 @njit(cache=True)
@@ -204,6 +238,9 @@ def forward(q, qdot, h, Phi_m, xi0_m, R, p, J, eta, etadot):
     col2 = np.empty(6)
     tmp = np.empty(6)
     R3 = np.empty((3, 3))
+    Rs = np.empty((3, 3))
+    ps = np.empty(3)
+    nu, tdot, w1, w2 = np.empty(6), np.empty(6), np.empty(6), np.empty(6)
     for s in range(S):
         hs = h[s]
         c = SQRT3 * hs * hs / 12.0
@@ -234,7 +271,7 @@ def forward(q, qdot, h, Phi_m, xi0_m, R, p, J, eta, etadot):
         omdd[:] = 0.0
         _ad_add(dxi1, dxi2, 2.0 * c, omdd)
         # g₊ = g exp(Ω̂)
-        Rs, ps = se3.exp(om)
+        _exp_into(om, Rs, ps)
         _mv(R[s], ps, tmp[:3])
         for i in range(3):
             p[s + 1, i] = p[s, i] + tmp[i]
@@ -246,8 +283,8 @@ def forward(q, qdot, h, Phi_m, xi0_m, R, p, J, eta, etadot):
             for j in range(n):
                 Y[i, j] = Sm[i, j]
             Y[i, n] = omdd[i]
-        _dexp_apply(om, Y, TS)
-        nu, tdot = dexp_rate(om, omd)
+        _dexp_apply(om, Y, TS, w1, w2)
+        _dexp_rate_into(om, omd, nu, tdot, w1, w2)
         for j in range(n):
             for i in range(6):
                 col1[i] = J[s, i, j]
