@@ -48,6 +48,9 @@ SPEEDUP_TARGET = 30.0
 ELASTICA_RUNS = ((25, 4e-5), (50, 2e-5), (100, 1e-5))
 # (label, {component: Legendre degree}, intervals, dt)
 LOCODYN_RUNS = [
+    ("bend 1", {"bend_y": 1}, 2, 1e-2),
+    ("bend 2", {"bend_y": 2}, 2, 1e-2),
+    ("bend 2", {"bend_y": 2}, 4, 8e-3),
     ("bend 2", {"bend_y": 2}, 4, 4e-3),
     ("bend 3", {"bend_y": 3}, 4, 4e-3),
     ("bend 3", {"bend_y": 3}, 6, 2e-3),

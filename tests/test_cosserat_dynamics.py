@@ -19,6 +19,7 @@ from locodyn.cosserat import COMPONENTS, Legendre, Rod
 from locodyn.cosserat import gvs
 from locodyn.cosserat.dynamics import alpha_parameters, simulate_soft
 from locodyn.cosserat.grid import GVSGrid, TipBody
+from locodyn.cosserat.statics import equilibrium
 from locodyn.lie import se3
 from numdiff import central_difference
 
@@ -46,6 +47,9 @@ ORDER_LOW, ORDER_HIGH = 1.9, 2.15
 #: (observed 1.9e-2 m over a 0.85 m sag: the 20 ms step's phase error on ω₁ = 4.4 rad/s)
 STABLE_ENERGY_RTOL = 1e-3
 STABLE_TIP_TOL = 5e-2
+#: a damped rod's tip after 6 s against equilibrium()'s (m) (damping ratio ζ = 3μω₁/2E ≈ 0.66 on
+#: the first mode: e^{−ζω₁t} ≈ 4e-8 of the 0.6 m release offset; observed 4.4e-8 m)
+SETTLE_TOL = 1e-6
 #: energy may rise by round-off only in the viscous run (observed increase 0)
 DECAY_SLACK = 1e-10
 
@@ -240,3 +244,17 @@ def test_bad_inputs_name_the_argument():
             simulate_soft(rod, **args)
     with pytest.raises(ValueError, match="rho_inf"):
         alpha_parameters(-0.1)
+
+
+def test_damped_rod_settles_on_the_static_shape():
+    # a dead tip load, a tip body's weight and gravity: the viscous motion ends where the
+    # static Newton solution is (two different solvers of the same residual)
+    rod = _rod({"stretch": Legendre(1), "shear_z": Legendre(1), "bend_y": Legendre(3),
+                "bend_z": Legendre(2)}, viscosity=1e6)
+    loads = dict(tip_force=(0.0, 0.3, -0.5), tip_torque=(0.02, 0.0, 0.0),
+                 tip_body=TipBody(0.05, offset=(0.01, 0.0, 0.0)))
+    static = equilibrium(rod, gravity=(0.0, 0.0, -9.81), **loads)
+    traj = simulate_soft(rod, 6.0, 5e-3, gravity=(0.0, 0.0, -9.81), output_every=100, **loads)
+    assert np.linalg.norm(traj.tip_position[-1] - static.tip_position) < SETTLE_TOL
+    assert np.linalg.norm(traj.tip_position[0] - static.tip_position) > 0.1
+    assert traj.energy["kinetic"][-1] < 1e-9 * np.abs(traj.energy["gravity"]).max()

@@ -17,9 +17,10 @@ from scipy.optimize import brentq
 from scipy.special import ellipe, ellipeinc, ellipk, ellipkinc
 
 from locodyn.cosserat import COMPONENTS, Legendre, Rod
-from locodyn.cosserat.actuation import Tendon
-from locodyn.cosserat.grid import TipBody
+from locodyn.cosserat.actuation import Tendon, actuation_force
+from locodyn.cosserat.grid import GVSGrid, TipBody
 from locodyn.cosserat.statics import equilibrium
+from numdiff import central_difference
 
 #: Timoshenko's tip deflection (observed 9.3e-8 relative, the geometric nonlinearity at δ/L = 3e-4
 #: being ~1e-7); the brief's bound
@@ -36,6 +37,9 @@ ELASTICA_TABLE_TOL = 5e-5 + ELASTICA_TOL
 ARC_TOL = 1e-10
 #: tendon arc and its constant internal stress (observed 4e-16 m, 5e-14 N)
 TENDON_TOL = 1e-9
+#: the tendons' analytic ∂f/∂q and f = ∂(Σ T ℓ)/∂q against central differences (step 1e-6;
+#: observed 2e-10 relative)
+TENDON_JACOBIAN_TOL = 1e-7
 #: tip mass + self weight against Euler–Bernoulli, an unshearable inextensible rod at δ/L = 2e-4
 #: (observed 3.4e-8: the geometric nonlinearity ~ (δ/L)²)
 TIP_MASS_RTOL = 1e-6
@@ -102,14 +106,18 @@ def test_large_tip_load_elastica(alpha):
     assert eq.residual < 1e-10
 
 
+@pytest.mark.parametrize("follower", [False, True])
 @pytest.mark.parametrize("modes", [{"bend_z": Legendre(0)},
                                    {name: Legendre(2) for name in COMPONENTS}])
-def test_pure_tip_moment_is_a_circular_arc(modes):
+def test_pure_tip_moment_is_a_circular_arc(modes, follower):
     L, r, E = 1.0, 0.02, 1e6
     EI = E * math.pi * r**4 / 4.0
     rod = Rod(L, radius=r, density=1000.0, young=E, poisson=0.5, modes=modes)
     k = 1.5 * math.pi / L  # three quarters of a turn
-    eq = equilibrium(rod, tip_torque=(0.0, 0.0, k * EI), intervals=4)
+    if follower:  # a couple about the tip frame's z: the same as the dead couple about world z
+        eq = equilibrium(rod, tip_wrench=(0.0, 0.0, 0.0, 0.0, 0.0, k * EI), intervals=4)
+    else:
+        eq = equilibrium(rod, tip_torque=(0.0, 0.0, k * EI), intervals=4)
     X = eq.X
     arc = np.stack([np.sin(k * X) / k, (1.0 - np.cos(k * X)) / k, 0.0 * X], axis=1)
     assert np.abs(eq.positions - arc).max() < ARC_TOL
@@ -138,6 +146,22 @@ def test_tendon_bends_a_constant_curvature_arc():
     assert np.abs(eq.stress - expected).max() < TENDON_TOL
     assert np.abs(eq.stress + eq.actuation).max() < TENDON_TOL
     assert eq.tip_position[2] > 0.05 * L  # it did bend
+
+
+def test_tendon_force_jacobian_against_differences():
+    rod = Rod(1.0, radius=0.02, density=1000.0, young=1e6, poisson=0.5,
+              modes={name: Legendre(2) for name in COMPONENTS})
+    grid = GVSGrid(rod, 4)
+    tendons = [Tendon((0.012, -0.004), 3.0), Tendon((-0.01, 0.008), 1.5)]
+    q = 0.3 * np.random.default_rng(5).standard_normal(grid.n)
+    f, Jm = actuation_force(grid, tendons, q, 0.0, jacobian=True)
+    numeric = central_difference(lambda x: actuation_force(grid, tendons, x, 0.0)[0], q, 1e-6)
+    assert np.abs(Jm - numeric).max() < TENDON_JACOBIAN_TOL * np.abs(Jm).max()
+    # the force is the gradient of the potential Σ T ℓ_cable
+    xi = lambda x: grid.xi0_q + grid.Phi_q @ x  # noqa: E731
+    energy = lambda x: sum(t.tension * t.length(xi(x), grid.wq) for t in tendons)  # noqa: E731
+    gradient = central_difference(lambda x: np.array([energy(x)]), q, 1e-6)[0]
+    assert np.abs(f - gradient).max() < TENDON_JACOBIAN_TOL * np.abs(f).max()
 
 
 def test_tip_mass_and_weight_small_deflection():

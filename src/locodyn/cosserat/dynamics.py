@@ -17,13 +17,13 @@ order, unconditionally stable on linear problems, ρ∞ ∈ [0, 1] the spectral 
 (ρ∞ = 1: no numerical dissipation, the trapezoidal rule). Each step solves the exact residual
 for q̈_{n+1} by Newton with the iteration matrix
 
-    S = M + γ' (D + ∂b/∂q̇) + β' (K + ∂(∫ΦᵀΛ_a)/∂q − ∂Q/∂q),  β' = β h² c, γ' = γ h c,
-    c = (1 − α_f)/(1 − α_m),
+    S = M + γ' ∂r/∂q̇ + β' ∂r/∂q,  β' = β h² c, γ' = γ h c,  c = (1 − α_f)/(1 − α_m)
 
-formed at the predictor every :data:`TANGENT_EVERY` steps and improved by Broyden's rank-one
-update after every iteration (∂Q/∂q and ∂b/∂q̇ by central differences of the exact
-kernels: an iteration matrix, the converged step zeroes the exact residual to
-:data:`NEWTON_TOL`; the tendons' ∂/∂q is analytic).
+(∂r/∂q holds K, the tendons' stiffness, the geometric stiffness of gravity and of the tip load
+and ∂(M q̈ + b)/∂q; ∂r/∂q̇ holds D and ∂b/∂q̇), formed by central differences of the exact
+residual at the predictor every :data:`TANGENT_EVERY` steps and improved by Broyden's rank-one
+update after every iteration: an iteration matrix only — the converged step zeroes the exact
+residual to :data:`NEWTON_TOL`.
 """
 
 from __future__ import annotations
