@@ -50,6 +50,12 @@ STABLE_TIP_TOL = 5e-2
 #: a damped rod's tip after 6 s against equilibrium()'s (m) (damping ratio ζ = 3μω₁/2E ≈ 0.66 on
 #: the first mode: e^{−ζω₁t} ≈ 4e-8 of the 0.6 m release offset; observed 4.4e-8 m)
 SETTLE_TOL = 1e-6
+#: free head, straight rod: the analytic cylinder inertia, Euler's equations and the weight
+#: (the 2-point Gauss rule integrates X² exactly: round-off, observed 2e-16)
+RIGID_TOL = 1e-12
+#: free head, constant-strain curved rod against a 40-point Gauss rule on scipy's exp: the grid's
+#: order-4 mass rule at 16 intervals (observed 6.9e-7 at 8, 4.3e-8 at 16 relative: order 4.0)
+CURVED_TOL = 1e-7
 #: energy may rise by round-off only in the viscous run (observed increase 0)
 DECAY_SLACK = 1e-10
 
@@ -258,3 +264,83 @@ def test_damped_rod_settles_on_the_static_shape():
     assert np.linalg.norm(traj.tip_position[-1] - static.tip_position) < SETTLE_TOL
     assert np.linalg.norm(traj.tip_position[0] - static.tip_position) > 0.1
     assert traj.energy["kinetic"][-1] < 1e-9 * np.abs(traj.energy["gravity"]).max()
+
+
+def _spatial_inertia(m, c, Ic):
+    """[[m I, −m c^], [m c^, I_c − m c^ c^]] (6, 6) about a frame whose origin is −c from the
+    centre of mass."""
+    C = np.array([[0.0, -c[2], c[1]], [c[2], 0.0, -c[0]], [-c[1], c[0], 0.0]])
+    out = np.zeros((6, 6))
+    out[:3, :3] = m * np.eye(3)
+    out[:3, 3:] = -m * C
+    out[3:, :3] = m * C
+    out[3:, 3:] = Ic - m * C @ C
+    return out
+
+
+def test_free_head_rigid_limit_straight_cylinder():
+    # q = 0: the head block of M is the spatial inertia of a cylinder about its end (analytic);
+    # with q̇ = 0 the head rows are Euler's rigid-body equations, and the weight acts at L/2
+    L, r, rho = 1.0, 0.025, 1000.0
+    rod = _rod({"bend_y": Legendre(2), "bend_z": Legendre(2)})
+    grid = GVSGrid(rod, 4, base="free")
+    m = rho * math.pi * r * r * L
+    Ic = np.diag([m * r * r / 2, m * r * r / 4 + m * L * L / 12, m * r * r / 4 + m * L * L / 12])
+    I0 = _spatial_inertia(m, np.array([L / 2, 0.0, 0.0]), Ic)
+    eta0 = np.array([0.3, -0.2, 0.5, 1.1, -0.7, 0.4])
+    qdot = np.r_[eta0, np.zeros(grid.n - 6)]
+    g = np.array([0.0, 0.0, -9.81])
+    M, b, Q, V = grid.evaluate(np.zeros(grid.n), qdot, g, np.zeros(6), np.zeros(6))
+    assert np.abs(M[:6, :6] - I0).max() < RIGID_TOL * np.abs(I0).max()
+    # b₀ = −ad_η₀ᵀ (I₀ η₀)
+    euler = -se3.coad(eta0) @ (I0 @ eta0)
+    assert np.abs(b[:6] - euler).max() < RIGID_TOL * np.abs(euler).max()
+    weight = np.r_[m * g, np.cross([L / 2, 0.0, 0.0], m * g)]
+    assert np.abs(Q[:6] - weight).max() < RIGID_TOL * np.abs(weight).max()
+    assert abs(V - (-m * g @ [L / 2, 0.0, 0.0])) < RIGID_TOL * m * 9.81 * L
+
+
+def test_free_head_inertia_of_a_curved_rod():
+    # constant strain (a helix piece): M_head = ∫ Ad_{g(X)⁻¹}ᵀ 𝓜 Ad_{g(X)⁻¹} dX with
+    # g(X) = exp(X ξ̂) from scipy and a 40-point Gauss rule — an independent quadrature
+    rod = _rod({name: Legendre(0) for name in COMPONENTS})
+    xi = np.array([1.05, 0.02, -0.03, 0.8, 1.5, -2.0])
+    q = np.r_[np.zeros(6), xi - rod.reference_strain(0.0)[0]]
+    nodes, weights = np.polynomial.legendre.leggauss(40)
+    X, w = 0.5 * (nodes + 1.0), 0.5 * weights
+    Mdens = rod.mass_density(X)
+    ref = np.zeros((6, 6))
+    for k in range(X.size):
+        G = expm(se3.hat(X[k] * xi))
+        A = se3.adjoint_inverse(G[:3, :3].copy(), G[:3, 3].copy())
+        ref += w[k] * A.T @ Mdens[k] @ A
+    errors = []
+    for intervals in (8, 16):
+        grid = GVSGrid(rod, intervals, base="free")
+        M = grid.evaluate(q, np.zeros(grid.n), np.zeros(3), np.zeros(6), np.zeros(6))[0]
+        errors.append(np.abs(M[:6, :6] - ref).max() / np.abs(ref).max())
+    assert errors[1] < CURVED_TOL and errors[0] / errors[1] > 2**MAGNUS_ORDER, errors
+
+
+def test_free_head_velocity_product_against_differences():
+    grid = GVSGrid(_rod({"stretch": Legendre(1), "bend_y": Legendre(2), "bend_z": Legendre(1)}),
+                   4, base="free")
+    rng = np.random.default_rng(8)
+    q = np.r_[np.zeros(6), 0.7 * rng.standard_normal(grid.n - 6)]
+    qdot = rng.standard_normal(grid.n)
+    R, p, J, eta, etadot = _kinematics_free(grid, q, qdot)
+    move = np.r_[np.zeros(6), qdot[6:]]  # the shape moves, the head's twist is a rate
+    for k in (5, grid.X.size - 1):
+        assert np.abs(eta[k] - J[k] @ qdot).max() < JACOBIAN_TOL
+        ds = central_difference(
+            lambda s, k=k: _kinematics_free(grid, q + s[0] * move, qdot)[3][k], np.zeros(1),
+            1e-6)[:, 0]
+        assert np.abs(ds - etadot[k]).max() < JACOBIAN_TOL
+    with pytest.raises(ValueError, match="base"):
+        GVSGrid(_rod(), 4, base="floating")
+
+
+def _kinematics_free(grid, q, qdot):
+    R, p, J, eta, etadot = (a.copy() for a in grid.work()[:5])
+    gvs.forward(q, qdot, grid.h, grid.Phi_m, grid.xi0_m, R, p, J, eta, etadot, True)
+    return R, p, J, eta, etadot

@@ -38,7 +38,7 @@ ARC_TOL = 1e-10
 #: tendon arc and its constant internal stress (observed 4e-16 m, 5e-14 N)
 TENDON_TOL = 1e-9
 #: the tendons' analytic ∂f/∂q and f = ∂(Σ T ℓ)/∂q against central differences (step 1e-6;
-#: observed 2e-10 relative)
+#: observed 2.9e-10 relative)
 TENDON_JACOBIAN_TOL = 1e-7
 #: tip mass + self weight against Euler–Bernoulli, an unshearable inextensible rod at δ/L = 2e-4
 #: (observed 3.4e-8: the geometric nonlinearity ~ (δ/L)²)

@@ -75,6 +75,9 @@ class GVSGrid:
         intervals: equal pieces of [0, L], each with 2 Gauss points (mass quadrature) and 3
             Magnus steps; ≥ 1.
         tip_body: an optional :class:`TipBody`.
+        base: "clamped" (X = 0 fixed at the world frame) or "free" (a free head: the
+            coordinates are then (0₆, q) with rates (η₀, q̇), n = 6 + basis.size, and Φ, K, D
+            carry 6 zero head columns first).
 
     Attributes:
         X: (S+1,) node arc lengths (m), S = 3·intervals; X[0] = 0, X[-1] = L.
@@ -86,7 +89,10 @@ class GVSGrid:
         K, D: (n, n) stiffness ∫ΦᵀΣΦ (N m … per unit q²) and viscosity ∫ΦᵀΥΦ.
     """
 
-    def __init__(self, rod, intervals=8, tip_body=None):
+    def __init__(self, rod, intervals=8, tip_body=None, base="clamped"):
+        if base not in ("clamped", "free"):
+            raise ValueError(f"base must be 'clamped' or 'free', found {base!r}")
+        self.free = base == "free"
         if not isinstance(rod, Rod):
             raise ValueError(f"rod must be a locodyn.cosserat.Rod, found {rod!r}")
         intervals = _count("intervals", intervals, 1)
@@ -94,7 +100,12 @@ class GVSGrid:
             raise ValueError(f"tip_body must be a TipBody or None, found {tip_body!r}")
         L = rod.length
         self.rod, self.intervals, self.tip_body = rod, intervals, tip_body
-        self.n = rod.basis.size
+        head = 6 if self.free else 0
+        self.n = rod.basis.size + head
+
+        def modes(X):  # Φ (k, 6, n) with the head's zero columns first
+            Phi = rod.basis.evaluate(X, L)
+            return np.concatenate([np.zeros((Phi.shape[0], 6, head)), Phi], axis=2)
         H = L / intervals
         a = np.arange(intervals) * H
         nodes = np.stack([a, a + _G * H, a + (1.0 - _G) * H], axis=1).reshape(-1)
@@ -103,7 +114,7 @@ class GVSGrid:
         S = self.h.shape[0]
         # Magnus points: each step's own two Gauss points
         Xm = (self.X[:-1, None] + self.h[:, None] * np.array([_G, 1.0 - _G])[None, :]).reshape(-1)
-        self.Phi_m = rod.basis.evaluate(Xm, L).reshape(S, 2, 6, self.n)
+        self.Phi_m = np.ascontiguousarray(modes(Xm).reshape(S, 2, 6, self.n))
         self.xi0_m = rod.reference_strain(Xm).reshape(S, 2, 6)
         # mass quadrature: weight H/2 at the Gauss nodes (indices 3i+1, 3i+2), 0 at the ends
         w = np.zeros(S + 1)
@@ -113,12 +124,12 @@ class GVSGrid:
         self.Mw = w[:, None, None] * rod.mass_density(self.X)
         if tip_body is not None:
             self.Mw[-1] += tip_body.spatial_inertia()
-        self.Phi = rod.basis.evaluate(self.X, L)
+        self.Phi = modes(self.X)
         self.xi0 = rod.reference_strain(self.X)
         self.Sigma = rod.hooke(self.X)
         self.Upsilon = rod.viscous(self.X)
         self.Xq, self.wq = gauss_legendre(intervals, L, points=STIFFNESS_POINTS)
-        self.Phi_q = rod.basis.evaluate(self.Xq, L)
+        self.Phi_q = modes(self.Xq)
         self.xi0_q = rod.reference_strain(self.Xq)
         PwT = self.wq[:, None, None] * np.transpose(self.Phi_q, (0, 2, 1))
         self.K = np.einsum("kai,kij,kjb->ab", PwT, rod.hooke(self.Xq), self.Phi_q)
@@ -140,7 +151,7 @@ class GVSGrid:
         copy what must outlive the next call)."""
         R, p, J, eta, etadot, M, b, Q = self.work()
         V = gvs.assemble(q, qdot, self.h, self.Phi_m, self.xi0_m, self.Mw, gravity, tip_world,
-                         tip_body, R, p, J, eta, etadot, M, b, Q)
+                         tip_body, R, p, J, eta, etadot, M, b, Q, self.free)
         return M, b, Q, V
 
     def external_tangent(self, q, gravity, tip_world, tip_body):

@@ -206,16 +206,19 @@ def dexp_rate(om, omd):
 
 
 @njit(cache=True)
-def forward(q, qdot, h, Phi_m, xi0_m, R, p, J, eta, etadot):
+def forward(q, qdot, h, Phi_m, xi0_m, R, p, J, eta, etadot, free=False):
     """Section poses, Jacobians, twists and velocity-product accelerations at the S + 1 nodes.
 
     Args:
-        q, qdot: (n,) GVS coordinates and rates.
+        q, qdot: (n,) GVS coordinates and rates. With a free base, q = (0₆, q_s) and
+            q̇ = (η₀, q̇_s): η₀ the head's twist (head frame), Φ's first 6 columns zero.
         h: (S,) step lengths (m).
         Phi_m: (S, 2, 6, n) Φ at each step's two Gauss points; xi0_m: (S, 2, 6) ξ₀ there.
         R, p: (S+1, 3, 3), (S+1, 3) out: section frames in the base (= world) frame (m).
         J: (S+1, 6, n) out: body Jacobians (section frame; m, rad per unit of q̇).
         eta, etadot: (S+1, 6) out: η = J q̇ (m/s, rad/s) and J̇ q̇ (m/s², rad/s²).
+        free: the base (X = 0) is a free head: poses are then in the head frame and J's first
+            6 columns are the head's, J₀ = [I₆, 0], η(0) = η₀.
     """
     S = h.shape[0]
     n = q.shape[0]
@@ -224,6 +227,10 @@ def forward(q, qdot, h, Phi_m, xi0_m, R, p, J, eta, etadot):
     J[0] = 0.0
     eta[0] = 0.0
     etadot[0] = 0.0
+    if free:
+        for i in range(6):
+            J[0, i, i] = 1.0
+            eta[0, i] = qdot[i]
     Sm = np.empty((6, n))
     TS = np.empty((6, n + 1))
     Y = np.empty((6, n + 1))
@@ -303,7 +310,7 @@ def forward(q, qdot, h, Phi_m, xi0_m, R, p, J, eta, etadot):
 
 @njit(cache=True)
 def assemble(q, qdot, h, Phi_m, xi0_m, Mw, gravity, tip_world, tip_body, R, p, J, eta, etadot,
-             M, b, Q):
+             M, b, Q, free=False):
     """M(q), b(q, q̇) and the external generalised force Q(q) (gravity + tip loads).
 
     Args:
@@ -315,11 +322,13 @@ def assemble(q, qdot, h, Phi_m, xi0_m, Mw, gravity, tip_world, tip_body, R, p, J
         tip_body: (6,) tip wrench in the tip section frame (N, N m).
         R, p, J, eta, etadot: work arrays of :func:`forward` (filled).
         M: (n, n), b: (n,), Q: (n,) out.
+        free: a free head (see :func:`forward`); ``gravity`` and ``tip_world`` are then given in
+            the head frame and V is relative to the head's origin.
 
     Returns:
         The gravity potential energy V = −gᵀ Σ_k (m_k p_k + R_k m_k c_k) (J).
     """
-    forward(q, qdot, h, Phi_m, xi0_m, R, p, J, eta, etadot)
+    forward(q, qdot, h, Phi_m, xi0_m, R, p, J, eta, etadot, free)
     n = q.shape[0]
     M[:, :] = 0.0
     b[:] = 0.0
