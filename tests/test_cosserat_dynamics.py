@@ -56,6 +56,16 @@ RIGID_TOL = 1e-12
 #: free head, constant-strain curved rod against a 40-point Gauss rule on scipy's exp: the grid's
 #: order-4 mass rule at 16 intervals (observed 6.9e-7 at 8, 4.3e-8 at 16 relative: order 4.0)
 CURVED_TOL = 1e-7
+#: a free rod's world momentum in void at dt = 1 ms, relative (observed 1.6e-5: the Lie-group
+#: generalised-α's O(h²) error, 6.6e-5 at 2 ms, 4.5e-6 at 0.5 ms)
+FREE_MOMENTUM_RTOL = 5e-5
+#: its energy with a constant tendon tension, no viscosity, ρ∞ = 1, dt = 1 ms, relative to the
+#: largest kinetic energy (observed 1.1e-5; 4.1e-5 at 2 ms)
+FREE_ENERGY_RTOL = 5e-5
+#: P(t) − P₀ − m g t of a falling, spinning rod at dt = 2 ms relative to m g t (observed 2.7e-7)
+FREE_FALL_RTOL = 1e-6
+#: the observed order of those errors (2 for generalised-α; observed 1.9–2.0)
+FREE_ORDER = 1.8
 #: energy may rise by round-off only in the viscous run (observed increase 0)
 DECAY_SLACK = 1e-10
 
@@ -344,3 +354,57 @@ def _kinematics_free(grid, q, qdot):
     R, p, J, eta, etadot = (a.copy() for a in grid.work()[:5])
     gvs.forward(q, qdot, grid.h, grid.Phi_m, grid.xi0_m, R, p, J, eta, etadot, True)
     return R, p, J, eta, etadot
+
+
+def _free_rod(**kwargs):
+    return _rod({"stretch": Legendre(1), "shear_y": Legendre(0), "shear_z": Legendre(0),
+                 "torsion": Legendre(1), "bend_y": Legendre(2), "bend_z": Legendre(2)}, **kwargs)
+
+
+def _tumbling(dt, actuators):
+    rod = _free_rod()
+    twist = np.array([0.2, -0.1, 0.3, 0.5, 1.0, -0.7])
+    c, s = math.cos(0.4), math.sin(0.4)
+    head = (np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]), np.array([0.3, -0.2, 1.0]))
+    return simulate_soft(rod, 0.6, dt, gravity=(0.0, 0.0, 0.0), clamp=None, actuators=actuators,
+                         head=head, head_twist=twist, rho_inf=1.0, output_every=round(0.01 / dt))
+
+
+def test_free_rod_in_void_conserves_momentum_and_energy():
+    # two tendons pulled by tension pulses (internal forces) on a tumbling rod: the momentum
+    # (P, H) about the world origin stays at its initial value, up to the Lie-group
+    # generalised-α's O(h²) error (the scheme is not momentum-preserving): its error must fall
+    # at order 2; with a constant tension and no viscosity the energy kinetic + elastic +
+    # T ℓ_cable likewise
+    from locodyn.cosserat.actuation import Tendon
+
+    pulse = Tendon((0.01, 0.005), lambda t: 20.0 * math.sin(math.pi * t / 0.3) ** 2)
+    steady = Tendon((-0.008, 0.01), 10.0)
+    momentum, energy = [], []
+    for dt in (2e-3, 1e-3):
+        traj = _tumbling(dt, [pulse, steady])
+        mom = traj.momentum
+        momentum.append(np.abs(mom - mom[0]).max() / np.abs(mom[0]).max())
+        e = _tumbling(dt, [steady]).energy
+        E = e["kinetic"] + e["elastic"] + e["tendon"]
+        energy.append(np.abs(E - E[0]).max() / e["kinetic"].max())
+    assert momentum[1] < FREE_MOMENTUM_RTOL and energy[1] < FREE_ENERGY_RTOL
+    assert momentum[0] / momentum[1] > 2**FREE_ORDER and energy[0] / energy[1] > 2**FREE_ORDER
+    assert np.abs(traj.q).max() > 0.05  # it deformed
+    assert np.linalg.norm(traj.head_p[-1] - traj.head_p[0]) > 0.1  # it moved
+
+
+def test_free_rod_falls_with_its_weight():
+    # gravity only: P(t) = P₀ + m g t, up to the O(h²) error; the head is the X = 0 section
+    rod = _free_rod()
+    m = rod.mass()
+    errors = []
+    for dt in (4e-3, 2e-3):
+        traj = simulate_soft(rod, 0.3, dt, gravity=(0.0, 0.0, -9.81), clamp=None,
+                             head_twist=[0.0, 0.0, 0.0, 0.0, 0.0, 2.0], output_every=round(0.01 / dt))
+        P = traj.momentum[:, :3]
+        expected = P[0] + m * np.outer(traj.t, [0.0, 0.0, -9.81])
+        errors.append(np.abs(P - expected).max() / (m * 9.81 * traj.t[-1]))
+    assert errors[1] < FREE_FALL_RTOL and errors[0] / errors[1] > 2**FREE_ORDER
+    assert np.abs(traj.p[:, 0] - traj.head_p).max() < 1e-15
+    assert np.abs(traj.R[:, 0] - traj.head_R).max() < 1e-15

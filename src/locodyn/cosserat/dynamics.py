@@ -65,12 +65,12 @@ def alpha_parameters(rho_inf):
 
 @njit(cache=True)
 def _terms(q, v, tensions, h, Phi_m, xi0_m, Mw, K, D, gravity, tip_world, tip_body, xi0_q,
-           Phi_q, PwT_q, offsets, work, f_act, J_act):
+           Phi_q, PwT_q, offsets, work, f_act, J_act, free=False):
     """M (work), the force f = b + K q + D q̇ + A − Q (n,), its scale (see NEWTON_TOL) and the
-    gravity potential (J)."""
+    gravity potential (J); ``free``: a free head (:func:`gvs.assemble`)."""
     R, p, J, eta, etadot, M, b, Q = work
     V = gvs.assemble(q, v, h, Phi_m, xi0_m, Mw, gravity, tip_world, tip_body, R, p, J, eta, etadot,
-                 M, b, Q)
+                     M, b, Q, free)
     tendon_force(q, xi0_q, Phi_q, PwT_q, offsets, tensions, f_act, J_act)
     Kq = K @ q
     Dv = D @ v
@@ -217,16 +217,20 @@ def _positive_number(label, value):
 
 def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *, q0=None,
                   qdot0=None, tip_force=None, tip_torque=None, tip_wrench=None, actuators=(),
-                  tip_body=None, intervals=8, rho_inf=0.9, output_every=1):
-    """Simulate a soft rod clamped at X = 0 (generalised-α on the GVS equations).
+                  tip_body=None, intervals=8, rho_inf=0.9, output_every=1, head=None,
+                  head_twist=None):
+    """Simulate a soft rod clamped at X = 0, or free (generalised-α on the GVS equations).
 
     Args:
         rod: a :class:`~locodyn.cosserat.rod.Rod` (free components and bases: the coordinates).
         duration: simulated time (s), > 0; the number of steps is round(duration / dt).
         dt: time step h (s), > 0.
         gravity: (3,) world gravity (m/s²).
-        clamp: "base": the X = 0 section fixed at the world frame, reference centreline along +x.
+        clamp: "base": the X = 0 section fixed at the world frame, reference centreline along +x;
+            None: a free rod (:mod:`~locodyn.cosserat.free`), its head at ``head``.
         q0, qdot0: (n,) initial GVS coordinates and rates (0: the reference shape at rest).
+        head: (R (3, 3), p (3,)) the free head's initial pose in the world (identity, 0).
+        head_twist: (6,) the free head's initial twist η₀ = (V, Ω), head frame (m/s, rad/s).
         tip_force, tip_torque: (3,) dead tip load in the world frame (N, N m).
         tip_wrench: (6,) a follower wrench (F, τ) in the tip frame (N, N m).
         actuators: :class:`~locodyn.cosserat.actuation.Tendon` objects (tension schedules).
@@ -238,17 +242,19 @@ def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *,
 
     Returns:
         :class:`~locodyn.cosserat.trajectory.RodTrajectory` at the recorded times, sections at
-        the grid nodes X; energies kinetic ½ q̇ᵀMq̇, elastic ½ qᵀKq, gravity −Σ m gᵀp,
-        load −Fᵀp_L (a dead tip force), tendon Σ T ℓ_cable (a potential for constant T).
+        the grid nodes X (world frame); energies kinetic ½ vᵀMv, elastic ½ qᵀKq, gravity
+        −Σ m gᵀp, load −Fᵀp_L (a dead tip force, clamped rods), tendon Σ T ℓ_cable (a potential
+        for constant T); a free rod also has head_R, head_p, head_twist and momentum (P, H) in
+        the world frame about its origin.
 
     Raises:
         ValueError on bad input; RuntimeError if Newton fails in a step (reduce dt).
     """
     if not isinstance(rod, Rod):
         raise ValueError(f"simulate_soft: rod must be a locodyn.cosserat.Rod, found {rod!r}")
-    if clamp != "base":
+    if clamp not in ("base", None):
         raise ValueError(f"simulate_soft: clamp must be 'base' (the base section fixed at the "
-                         f"world frame), found {clamp!r}")
+                         f"world frame) or None (a free rod), found {clamp!r}")
     duration = _positive_number("duration (s)", duration)
     dt = _positive_number("dt (s)", dt)
     if isinstance(output_every, bool) or not isinstance(output_every, (int, np.integer)) \
@@ -259,18 +265,23 @@ def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *,
     if tip_body is not None and not isinstance(tip_body, TipBody):
         raise ValueError(f"simulate_soft: tip_body must be a TipBody or None, found {tip_body!r}")
     am, af, gamma, beta = alpha_parameters(rho_inf)
-    grid = GVSGrid(rod, intervals, tip_body)
+    grid = GVSGrid(rod, intervals, tip_body, base="clamped" if clamp == "base" else "free")
     g = grid.vector("gravity (m/s²)", gravity)
     F = grid.vector("tip_force (N)", tip_force)
     tau = grid.vector("tip_torque (N m)", tip_torque)
     wb = grid.vector("tip_wrench (N, N m)", tip_wrench, 6)
-    q = grid.coordinates("q0", q0)
-    v = grid.coordinates("qdot0", qdot0)
+    ns = rod.basis.size
+    q = grid.vector("q0", q0, ns)
+    v = grid.vector("qdot0", qdot0, ns)
     steps = max(1, int(round(duration / dt)))
     times = np.arange(steps + 1) * dt
     tensions = _tensions(tendons, times)
     offsets = tendon_arrays(tendons)
     outputs = steps // output_every + 1
+    if clamp is None:
+        return _simulate_free(grid, tendons, q, v, head, head_twist, steps, dt, output_every,
+                              outputs, (am, af, gamma, beta), tensions, offsets, g, F, tau, wb,
+                              times, rho_inf)
     n = grid.n
     out_q, out_v, out_acc = (np.zeros((outputs, n)) for _ in range(3))
     k = grid.X.shape[0]
@@ -290,6 +301,52 @@ def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *,
     return _record(grid, tendons, times[::output_every][:outputs], out_q, out_v, out_R, out_p,
                    out_kin, out_V, F, tensions[::output_every][:outputs], stats, steps, rho_inf,
                    dt)
+
+
+def _simulate_free(grid, tendons, q, v, head, head_twist, steps, dt, every, outputs, alpha,
+                   tensions, offsets, g, F, tau, wb, times, rho_inf):
+    """The free-rod branch of :func:`simulate_soft` (Lie-group generalised-α)."""
+    from locodyn.cosserat.free import integrate_free
+
+    if head is None:
+        R0, p0 = np.eye(3), np.zeros(3)
+    else:
+        try:
+            R0, p0 = (np.asarray(x, dtype=np.float64) for x in head)
+        except (TypeError, ValueError):
+            raise ValueError(f"simulate_soft: head must be (R (3, 3), p (3,)), found "
+                             f"{head!r}") from None
+        if R0.shape != (3, 3) or p0.shape != (3,) or not np.all(np.isfinite(R0)) \
+                or np.abs(R0.T @ R0 - np.eye(3)).max() > 1e-9 or np.linalg.det(R0) < 0.0:
+            raise ValueError(f"simulate_soft: head must be (R (3, 3) a rotation, p (3,)), found "
+                             f"{head!r}")
+    eta0 = grid.vector("head_twist", head_twist, 6)
+    n, k = grid.n, grid.X.shape[0]
+    q_ext, v_ext = np.r_[np.zeros(6), q], np.r_[eta0, v]
+    out_q, out_v = np.zeros((outputs, n)), np.zeros((outputs, n))
+    out_R0, out_p0 = np.zeros((outputs, 3, 3)), np.zeros((outputs, 3))
+    out_R, out_p = np.zeros((outputs, k, 3, 3)), np.zeros((outputs, k, 3))
+    out_kin, out_V, out_mom = np.zeros(outputs), np.zeros(outputs), np.zeros((outputs, 6))
+    stats = np.zeros(4, dtype=np.int64)
+    am, af, gamma, beta = alpha
+    integrate_free(R0.copy(), p0.copy(), q_ext, v_ext, steps, dt, every, am, af, gamma, beta,
+                   tensions, grid.h, grid.Phi_m, grid.xi0_m, grid.Mw, grid.K, grid.D, g,
+                   np.concatenate([F, tau]), wb, grid.xi0_q, grid.Phi_q, grid.PwT_q, offsets,
+                   grid.work(), NEWTON_TOL, NEWTON_MAX_ITERATIONS, TANGENT_STEP, TANGENT_EVERY,
+                   out_q, out_v, out_R0, out_p0, out_R, out_p, out_kin, out_V, out_mom, stats)
+    if stats[3]:
+        raise RuntimeError(f"simulate_soft: Newton did not converge in step {int(stats[3])} "
+                           f"(t = {stats[3] * dt:.6g} s); reduce dt")
+    # world poses: R = R₀ R_rel, p = p₀ + R₀ p_rel
+    R = np.einsum("tij,tkjl->tkil", out_R0, out_R)
+    p = out_p0[:, None, :] + np.einsum("tij,tkj->tki", out_R0, out_p)
+    traj = _record(grid, tendons, times[::every][:outputs], out_q, out_v, R, p, out_kin, out_V,
+                   np.zeros(3), tensions[::every][:outputs], stats, steps, rho_inf, dt)
+    traj.q, traj.qdot = out_q[:, 6:].copy(), out_v[:, 6:].copy()
+    traj.head_R, traj.head_p, traj.head_twist = out_R0, out_p0, out_v[:, :6].copy()
+    traj.momentum = out_mom
+    traj.method = "free head, Lie-group " + traj.method
+    return traj
 
 
 def _record(grid, tendons, t, out_q, out_v, R, p, kinetic, gravity, F, tensions, stats, steps,

@@ -1,0 +1,161 @@
+"""Dynamics of a free soft rod (no clamp): a head pose on SE(3) and GVS strain coordinates.
+
+The configuration is (g₀, q), g₀ = (R₀, p₀) the X = 0 section (the head) in the world, with
+velocities v = (η₀, q̇), η₀ the head's twist in its own frame. The equations are those of
+:mod:`~locodyn.cosserat.dynamics` with the Jacobians' head columns (:class:`GVSGrid` with
+``base="free"``): their first six rows are the Newton–Euler equations of the whole rod about the
+head, M₀₀ η̇₀ + M₀q q̈ + b₀ = Q₀. They are integrated by the Lie-group generalised-α method
+(Brüls & Cardona 2010; Arnold, Brüls & Cardona 2015): with the pseudo-acceleration a,
+
+    Δ = h v_n + h² (1/2 − β) a_n + h² β a_{n+1},   g₀ ← g₀ exp(Δ̂₀),  q ← q + Δ_q,
+    v_{n+1} = v_n + h (1 − γ) a_n + h γ a_{n+1},
+    (1 − α_m) a_{n+1} + α_m a_n = (1 − α_f) v̇_{n+1} + α_f v̇_n,
+
+the residual holding exactly at t_{n+1}; Newton on v̇_{n+1} with the iteration matrix by central
+differences of that exact residual (composed with the update maps) every
+:data:`~locodyn.cosserat.dynamics.TANGENT_EVERY` steps and Broyden's update in between. Gravity
+and dead tip loads enter in the head frame, R₀ᵀ g.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from locodyn.cosserat.dynamics import NEWTON_REFRESH, _terms
+from locodyn.lie import se3
+
+
+@njit(cache=True)
+def _advance(R0, p0, q, v, a, acc, acc_new, dt, am, af, gamma, beta):
+    """(R₀, p₀, q, v, a) at t_{n+1} from v̇_{n+1} = acc_new (Lie-group generalised-α), given the
+    state, pseudo-acceleration a and v̇ = acc at t_n. q, v, a, acc: (6 + n,), q[:6] = 0."""
+    # (1 − α_m) a₊ + α_m a = (1 − α_f) v̇₊ + α_f v̇
+    a_new = (af * acc - am * a + (1.0 - af) * acc_new) / (1.0 - am)
+    # Δ = h v + h² ((1/2 − β) a + β a₊),  v₊ = v + h ((1 − γ) a + γ a₊)
+    delta = dt * v + dt * dt * ((0.5 - beta) * a + beta * a_new)
+    v_new = v + dt * ((1.0 - gamma) * a + gamma * a_new)
+    # g₀₊ = g₀ exp(Δ̂₀), q₊ = q + Δ_q
+    Rs, ps = se3.exp(delta[:6].copy())
+    R_new = R0 @ Rs
+    p_new = p0 + R0 @ ps
+    q_new = q.copy()
+    q_new[6:] += delta[6:]
+    return R_new, p_new, q_new, v_new, a_new
+
+
+@njit(cache=True)
+def _residual(R0, q, v, acc_new, tensions, h, Phi_m, xi0_m, Mw, K, D, gravity, tip_world,
+              tip_body, xi0_q, Phi_q, PwT_q, offsets, work, f_act, J_act):
+    """(r = M v̇ + b + K q + D v + A − Q, its scale, V_rel) at a head attitude R₀ (world loads
+    turned into the head frame)."""
+    gh = R0.T @ gravity
+    tw = np.empty(6)
+    tw[:3] = R0.T @ tip_world[:3]
+    tw[3:] = R0.T @ tip_world[3:]
+    f, scale, V = _terms(q, v, tensions, h, Phi_m, xi0_m, Mw, K, D, gh, tw, tip_body, xi0_q,
+                         Phi_q, PwT_q, offsets, work, f_act, J_act, True)
+    Ma = work[5] @ acc_new
+    return Ma + f, scale + np.sqrt(Ma @ Ma), V
+
+
+@njit(cache=True)
+def integrate_free(R0, p0, q0, v0, steps, dt, every, am, af, gamma, beta, tensions, h, Phi_m,
+                   xi0_m, Mw, K, D, gravity, tip_world, tip_body, xi0_q, Phi_q, PwT_q, offsets,
+                   work, tol, max_iter, tangent_step, tangent_every, out_q, out_v, out_R0, out_p0,
+                   out_R, out_p, out_kin, out_V, out_mom, stats):
+    """Lie-group generalised-α steps of a free rod; records every ``every`` steps the
+    coordinates, the head pose, the sections' poses in the head frame, ½vᵀMv, V_g (world) and
+    the momentum (P, H) in the world frame about its origin; stats as in
+    :func:`locodyn.cosserat.dynamics._integrate`."""
+    n = q0.shape[0]
+    f_act = np.zeros(n)
+    J_act = np.zeros((n, n))
+    mass = 0.0
+    for k in range(Mw.shape[0]):
+        mass += Mw[k, 0, 0]
+    q, v, R, p = q0.copy(), v0.copy(), R0.copy(), p0.copy()
+    zero = np.zeros(n)
+    r, _, V = _residual(R, q, v, zero, tensions[0], h, Phi_m, xi0_m, Mw, K, D, gravity,
+                        tip_world, tip_body, xi0_q, Phi_q, PwT_q, offsets, work, f_act, J_act)
+    M = work[5]
+    acc = np.linalg.solve(M, -r)
+    a = acc.copy()
+    acc_old = acc.copy()
+    Sm = np.empty((n, n))
+    refresh = True
+    evals, iters, worst = 1, 0, 0
+    c = (1.0 - af) / (1.0 - am)
+    for step in range(steps + 1):
+        if step % every == 0:
+            k = step // every
+            # record the state of t_step: the work arrays hold its (converged) evaluation
+            Mv = work[5] @ v
+            out_q[k] = q
+            out_v[k] = v
+            out_R0[k] = R
+            out_p0[k] = p
+            out_R[k] = work[0]
+            out_p[k] = work[1]
+            out_kin[k] = 0.5 * v @ Mv
+            out_V[k] = V - mass * (gravity @ p)
+            # μ_world = Ad_{g₀⁻¹}ᵀ μ_head: P = R₀ P_h, H = R₀ H_h + p₀ × R₀ P_h
+            P = R @ Mv[:3]
+            out_mom[k, :3] = P
+            out_mom[k, 3:] = R @ Mv[3:6] + np.cross(p, P)
+        if step == steps:
+            break
+        T = tensions[step + 1]
+        acc_new = 2.0 * acc - acc_old if step > 0 else acc.copy()
+        converged = False
+        broyden = False
+        delta = np.zeros(n)
+        for it in range(max_iter + 1):
+            Rn, pn, qn, vn, an = _advance(R, p, q, v, a, acc, acc_new, dt, am, af, gamma, beta)
+            r, scale, V = _residual(Rn, qn, vn, acc_new, T, h, Phi_m, xi0_m, Mw, K, D, gravity,
+                                    tip_world, tip_body, xi0_q, Phi_q, PwT_q, offsets, work,
+                                    f_act, J_act)
+            evals += 1
+            if np.sqrt(r @ r) <= tol * scale:
+                converged = True
+                break
+            if it == max_iter:
+                break
+            if it > 0 and broyden:
+                # Broyden: S += r δᵀ/(δᵀδ)
+                Sm += np.outer(r, delta) / (delta @ delta)
+            if refresh or it == NEWTON_REFRESH:
+                refresh = False
+                # S = ∂r/∂v̇₊ by central differences of the exact residual through _advance
+                for i in range(n):
+                    e = tangent_step * max(1.0, abs(acc_new[i])) / (c * dt * dt)
+                    d = np.zeros(n)
+                    d[i] = e
+                    Rp_, pp_, qp_, vp_, _ = _advance(R, p, q, v, a, acc, acc_new + d, dt, am, af,
+                                                     gamma, beta)
+                    rp, _, _ = _residual(Rp_, qp_, vp_, acc_new + d, T, h, Phi_m, xi0_m, Mw, K,
+                                         D, gravity, tip_world, tip_body, xi0_q, Phi_q, PwT_q,
+                                         offsets, work, f_act, J_act)
+                    Rm_, pm_, qm_, vm_, _ = _advance(R, p, q, v, a, acc, acc_new - d, dt, am, af,
+                                                     gamma, beta)
+                    rm, _, _ = _residual(Rm_, qm_, vm_, acc_new - d, T, h, Phi_m, xi0_m, Mw, K,
+                                         D, gravity, tip_world, tip_body, xi0_q, Phi_q, PwT_q,
+                                         offsets, work, f_act, J_act)
+                    Sm[:, i] = (rp - rm) / (2.0 * e)
+                    evals += 2
+            delta = np.linalg.solve(Sm, -r)
+            acc_new = acc_new + delta
+            broyden = True
+            iters += 1
+            worst = max(worst, it + 1)
+        if not converged:
+            stats[0], stats[1], stats[2], stats[3] = iters, evals, worst, step + 1
+            return
+        acc_old = acc
+        R, p, q, v, a, acc = Rn, pn, qn, vn, an, acc_new
+        if (step + 1) % tangent_every == 0:
+            refresh = True
+    stats[0], stats[1], stats[2], stats[3] = iters, evals, worst, 0
+
+
+__all__ = ["integrate_free"]
