@@ -5,7 +5,7 @@
 The problem: a soft cantilever (L = 1 m, r = 2.5 cm, ρ = 1000 kg/m³, E = 10 MPa, ν = 0.5,
 PyElastica's shear factor 27/28) clamped horizontally and released from straight under gravity,
 a large swing (w L³/EI = 6.3) over ``DURATION`` s. Accuracy is the largest tip-position error
-along the trajectory (sampled every 1 ms) against a converged reference: locodyn with 20 GVS
+along the trajectory (sampled every 1 ms) against a converged reference: locodyn with 21 GVS
 coordinates, 16 intervals and dt = 0.25 ms — checked against PyElastica's Richardson
 extrapolation 2·tip₁₀₀ − tip₅₀ (first order in the element size), the distance is printed.
 
@@ -153,8 +153,9 @@ def print_table(results) -> None:
               f"{p['speedup']:>8.1f}x {'PASS' if p['speedup'] >= SPEEDUP_TARGET else 'MISS'}")
     c = results.get("compile", {})
     if "cold_cache" in c:
-        print(f"\nlocodyn jit compile (empty Numba cache): {c['cold_cache']['jit_compile_s']:.1f} s; "
-              f"first call with the cache: {c.get('warm_cache', {}).get('first_call_s', float('nan')):.2f} s")
+        warm = c.get("warm_cache", {}).get("first_call_s", float("nan"))
+        print(f"\nlocodyn jit compile (empty Numba cache): "
+              f"{c['cold_cache']['jit_compile_s']:.1f} s; first call with the cache: {warm:.2f} s")
 
 
 def main(argv=None) -> int:

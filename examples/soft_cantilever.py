@@ -1,13 +1,13 @@
 """A soft cantilever sagging and oscillating under its own weight (Geometric Variable Strain).
 
-A silicone-like rod (1 m, radius 2.5 cm, ρ = 1000 kg/m³, E = 10 MPa, ν = 0.5, a light
-Kelvin–Voigt viscosity μ = 0.3 MPa s,
-damping ratio ≈ 3μω₁/2E ≈ 0.2) is clamped horizontally at X = 0 and released from straight: its weight
-(w L³/EI = 6.3) makes it swing down far beyond the small-deflection regime, overshoot its static
-sag and oscillate about it while the viscosity damps the motion. ``locodyn.cosserat.equilibrium``
-gives the static shape it settles to; ``simulate_soft`` integrates the GVS dynamics (13
-coordinates: stretch, shear and bending on Legendre polynomials) by the implicit generalised-α
-method at a step 100 times the explicit limit of a 50-element rod.
+A silicone-like rod (1 m, radius 2.5 cm, ρ = 1000 kg/m³, E = 10 MPa, ν = 0.5, a Kelvin–Voigt
+viscosity μ = 0.3 MPa s: damping ratio ≈ 3μω₁/2E ≈ 0.2) is clamped horizontally at X = 0 and
+released from straight: its weight (w L³/EI = 6.3) makes it swing down far beyond the
+small-deflection regime, overshoot its static sag and oscillate about it while the viscosity
+damps the motion. ``locodyn.cosserat.equilibrium`` gives the static shape it settles to;
+``simulate_soft`` integrates the GVS dynamics (15 coordinates: stretch, shear and bending on
+Legendre polynomials) by the implicit generalised-α method at dt = 2 ms, 100 times the step
+PyElastica's explicit scheme takes on a 50-element rod of this material (2e-5 s).
 
 Run ``python examples/soft_cantilever.py``; ``main()`` returns the numbers it prints.
 """

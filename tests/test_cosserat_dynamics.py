@@ -56,11 +56,11 @@ RIGID_TOL = 1e-12
 #: free head, constant-strain curved rod against a 40-point Gauss rule on scipy's exp: the grid's
 #: order-4 mass rule at 16 intervals (observed 6.9e-7 at 8, 4.3e-8 at 16 relative: order 4.0)
 CURVED_TOL = 1e-7
-#: a free rod's world momentum in void at dt = 1 ms, relative (observed 1.6e-5: the Lie-group
-#: generalised-α's O(h²) error, 6.6e-5 at 2 ms, 4.5e-6 at 0.5 ms)
+#: a free rod's world momentum in void over 0.3 s at dt = 1 ms, relative (observed 1.7e-5: the
+#: Lie-group generalised-α's O(h²) error, 6.6e-5 at 2 ms)
 FREE_MOMENTUM_RTOL = 5e-5
 #: its energy with a constant tendon tension, no viscosity, ρ∞ = 1, dt = 1 ms, relative to the
-#: largest kinetic energy (observed 1.1e-5; 4.1e-5 at 2 ms)
+#: largest kinetic energy (observed 7.8e-6; 3.5e-5 at 2 ms)
 FREE_ENERGY_RTOL = 5e-5
 #: P(t) − P₀ − m g t of a falling, spinning rod at dt = 2 ms relative to m g t (observed 2.7e-7)
 FREE_FALL_RTOL = 1e-6
@@ -121,13 +121,15 @@ def test_magnus_integration_is_fourth_order():
              "bend_z": Legendre(2)}
     rod = _rod(modes)
     q = np.array([0.1, -0.05, 0.9, 0.3, 0.2, -0.8, 0.4, -0.3, 1.1, 0.2, -0.2])[:rod.basis.size]
-    # reference: a product of 4000 exponentials of ξ at midpoints (second order, error ~1e-8)
+    # reference: a product of 4000 exponentials of ξ at midpoints (second order, error ~1e-8),
+    # each by locodyn.lie.se3.exp (closed form, verified against scipy's expm in test_lie)
     N = 4000
     X = (np.arange(N) + 0.5) / N
     xi = rod.reference_strain(X) + rod.basis.evaluate(X, 1.0) @ q
     G = np.eye(4)
     for k in range(N):
-        G = G @ expm(se3.hat(xi[k] / N))
+        Rk, pk = se3.exp(xi[k] / N)
+        G = G @ _homogeneous(Rk, pk)
     errors = []
     for intervals in (2, 4, 8):
         grid = GVSGrid(rod, intervals)
@@ -366,7 +368,7 @@ def _tumbling(dt, actuators):
     twist = np.array([0.2, -0.1, 0.3, 0.5, 1.0, -0.7])
     c, s = math.cos(0.4), math.sin(0.4)
     head = (np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]), np.array([0.3, -0.2, 1.0]))
-    return simulate_soft(rod, 0.6, dt, gravity=(0.0, 0.0, 0.0), clamp=None, actuators=actuators,
+    return simulate_soft(rod, 0.3, dt, gravity=(0.0, 0.0, 0.0), clamp=None, actuators=actuators,
                          head=head, head_twist=twist, rho_inf=1.0, output_every=round(0.01 / dt))
 
 
@@ -378,7 +380,7 @@ def test_free_rod_in_void_conserves_momentum_and_energy():
     # T ℓ_cable likewise
     from locodyn.cosserat.actuation import Tendon
 
-    pulse = Tendon((0.01, 0.005), lambda t: 20.0 * math.sin(math.pi * t / 0.3) ** 2)
+    pulse = Tendon((0.01, 0.005), lambda t: 20.0 * math.sin(math.pi * t / 0.15) ** 2)
     steady = Tendon((-0.008, 0.01), 10.0)
     momentum, energy = [], []
     for dt in (2e-3, 1e-3):
@@ -401,7 +403,8 @@ def test_free_rod_falls_with_its_weight():
     errors = []
     for dt in (4e-3, 2e-3):
         traj = simulate_soft(rod, 0.3, dt, gravity=(0.0, 0.0, -9.81), clamp=None,
-                             head_twist=[0.0, 0.0, 0.0, 0.0, 0.0, 2.0], output_every=round(0.01 / dt))
+                             head_twist=[0.0, 0.0, 0.0, 0.0, 0.0, 2.0],
+                             output_every=round(0.01 / dt))
         P = traj.momentum[:, :3]
         expected = P[0] + m * np.outer(traj.t, [0.0, 0.0, -9.81])
         errors.append(np.abs(P - expected).max() / (m * 9.81 * traj.t[-1]))

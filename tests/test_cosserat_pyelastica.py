@@ -4,7 +4,7 @@ PyElastica (explicit PositionVerlet) is run at three resolutions, 25, 50 and 100
 dt = 4e-5, 2e-5, 1e-5 s (the steps its explicit scheme needs): its tip error is
 first order in the element size (the observed ratio of successive differences is ≈ 2, checked
 below), so Richardson's extrapolation 2·tip₁₀₀ − tip₅₀ estimates the converged tip, and
-|tip₁₀₀ − tip₅₀| bounds the error of that estimate's ingredients. locodyn (13 GVS coordinates,
+|tip₁₀₀ − tip₅₀| bounds the error of that estimate's ingredients. locodyn (15 GVS coordinates,
 generalised-α at dt = 1 ms, 50× PyElastica's step) must lie within that bound of the
 extrapolated tip along the whole 0.5 s trajectory: a large-deflection swing (w L³/EI = 6.3, the
 tip falls by 0.8 L).

@@ -28,7 +28,8 @@ TIMOSHENKO_RTOL = 1e-4
 #: the shear term's share of δ must exceed this, or the test would not see shear (observed 0.019)
 SHEAR_SHARE = 1e-2
 #: tip position / L against the exact elastica with bend_y on Legendre(6), 16 intervals (observed
-#: ≤ 6.4e-8 over α = 1, 2, 3, 5, 10: the mode truncation of a curvature that is not a polynomial in X)
+#: ≤ 6.4e-8 over α = 1, 2, 3, 5, 10: the mode truncation of a curvature that is not a
+#: polynomial in X)
 ELASTICA_TOL = 5e-7
 #: Bisshopp & Drucker's table is printed to 4 digits: half a unit of the last digit, and the model
 #: (observed ≤ 4.7e-5, the table's rounding)

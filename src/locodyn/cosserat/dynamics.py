@@ -34,8 +34,7 @@ import numpy as np
 from numba import njit
 
 from locodyn.cosserat import gvs
-from locodyn.cosserat.actuation import (actuation_stress, check_tendons, tendon_arrays,
-                                        tendon_force)
+from locodyn.cosserat.actuation import check_tendons, tendon_arrays, tendon_force
 from locodyn.cosserat.grid import TANGENT_STEP, GVSGrid, TipBody
 from locodyn.cosserat.rod import Rod
 from locodyn.cosserat.trajectory import RodTrajectory

@@ -57,7 +57,8 @@ class TipBody:
         self.mass, self.inertia, self.offset = m, I, c
 
     def spatial_inertia(self):
-        """(6, 6) [[m I, −m c^], [m c^, I_c − m c^ c^]] about the tip section's origin, tip frame."""
+        """(6, 6) [[m I, −m c^], [m c^, I_c − m c^ c^]] about the tip section's origin, in the
+        tip frame (kg, kg m, kg m²)."""
         C = so3.hat(self.offset)
         out = np.zeros((6, 6))
         out[:3, :3] = self.mass * np.eye(3)

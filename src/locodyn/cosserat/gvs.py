@@ -53,11 +53,9 @@ from locodyn.lie import so3
 #: the dexp-derivative series f(B) = Σ B^k/(k+1)! is summed to the first k with
 #: ‖B‖^k/k! below this (relative to 1): its truncation is then below round-off
 SERIES_TOL = 1e-18
-#: at most this many terms (‖B‖ ≤ 4 needs 35; a step turning by more than 4 rad is refused by
-#: :class:`GVSGrid` users through :data:`MAX_STEP_ANGLE`)
+#: at most this many terms: enough for ‖Ω‖ ≤ 10 (a Magnus step turning by 10 rad is far outside
+#: the range where the 4th-order step is accurate anyway; steps turn by ≲ 0.5 rad in practice)
 SERIES_MAX_TERMS = 60
-#: the largest rotation (rad) of one Magnus step for which the 4th-order step is trusted
-MAX_STEP_ANGLE = 2.0
 
 SQRT3 = math.sqrt(3.0)
 
@@ -399,4 +397,4 @@ def assemble(q, qdot, h, Phi_m, xi0_m, Mw, gravity, tip_world, tip_body, R, p, J
     return V
 
 
-__all__ = ["MAX_STEP_ANGLE", "SERIES_TOL", "assemble", "dexp_rate", "forward"]
+__all__ = ["SERIES_TOL", "assemble", "dexp_rate", "forward"]
