@@ -30,8 +30,9 @@ weights h/2), so the kinematic nodes are 0 = Y₀ < … < Y_S = L with, in each 
     Ω = (h/2)(ξ₁ + ξ₂) + (√3 h²/12) ad_{ξ₁} ξ₂ ,   g(Y + h) = g(Y) exp(Ω̂)
 
 (the sign of the commutator is that of the right-invariant equation g′ = g ξ̂). Its derivatives:
-with S = ∂Ω/∂q (6, n), T = dexp_{−Ω} (the body-frame tangent map, :func:`locodyn.lie.se3.dexp`)
-and ν = T Ω̇ the relative twist of the step,
+with S = ∂Ω/∂q (6, n), T = dexp_{−Ω} = Σ (−ad_Ω)^k/(k+1)! (the body-frame tangent map,
+:func:`locodyn.lie.se3.dexp` at −Ω, applied here by its series) and ν = T Ω̇ the relative twist
+of the step,
 
     J₊ = Ad_{exp(−Ω)} J + T S ,   η₊ = Ad_{exp(−Ω)} η + ν ,
     η̇₊ = Ad_{exp(−Ω)} η̇ − ad_ν η₊ + (dT/dt) Ω̇ + T Ω̈ ,   Ω̈ = (√3 h²/6) ad_{ξ̇₁} ξ̇₂ (q̈ = 0)
@@ -39,6 +40,10 @@ and ν = T Ω̇ the relative twist of the step,
 where (dT/dt) Ω̇ is the upper block of f(B) [0; Ω̇], f(Z) = Σ Z^k/(k+1)!, B = [[Z, Ż], [0, Z]],
 Z = −ad_Ω: the Fréchet derivative of the dexp series, summed (Horner) until its terms fall
 below round-off (:data:`SERIES_TOL`).
+
+A free head (``free=True``, :mod:`~locodyn.cosserat.free`): the coordinates are (0₆, q) with
+rates (η₀, q̇), Φ carries six zero head columns first, J starts at [I₆, 0] and η at η₀ (the
+head's twist); poses, gravity and tip loads are then in the head frame.
 """
 
 from __future__ import annotations
