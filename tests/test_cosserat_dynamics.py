@@ -50,6 +50,8 @@ STABLE_TIP_TOL = 5e-2
 #: a damped rod's tip after 6 s against equilibrium()'s (m) (damping ratio ζ = 3μω₁/2E ≈ 0.66 on
 #: the first mode: e^{−ζω₁t} ≈ 4e-8 of the 0.6 m release offset; observed 4.4e-8 m)
 SETTLE_TOL = 1e-6
+#: its kinetic energy then, relative to |V_g| (observed 1.4e-15)
+SETTLED_KINETIC = 1e-9
 #: free head, straight rod: the analytic cylinder inertia, Euler's equations and the weight
 #: (the 2-point Gauss rule integrates X² exactly: round-off, observed 2e-16)
 RIGID_TOL = 1e-12
@@ -239,7 +241,7 @@ def test_tip_body_adds_its_inertia():
     M0 = bare.evaluate(q, v, np.zeros(3), np.zeros(6), np.zeros(6))[0].copy()
     J = _kinematics(bare, q, v)[2][-1]
     assert np.abs(M - M0 - J.T @ TipBody(m, np.diag([1e-4, 2e-4, 3e-4]), (0.02, 0, 0))
-                  .spatial_inertia() @ J).max() < 1e-12 * np.abs(M).max()
+                  .spatial_inertia() @ J).max() < RIGID_TOL * np.abs(M).max()
 
 
 def test_bad_inputs_name_the_argument():
@@ -254,6 +256,9 @@ def test_bad_inputs_name_the_argument():
         (dict(output_every=0), "output_every"),
         (dict(clamp="free"), "clamp"),
         (dict(actuators=[1.0]), "actuators"),
+        (dict(clamp=None, head=(np.eye(2), np.zeros(3))), "head"),
+        (dict(clamp=None, head=(2.0 * np.eye(3), np.zeros(3))), "head"),
+        (dict(clamp=None, head_twist=[1.0, 2.0]), "head_twist"),
     ]
     for kwargs, word in cases:
         args = dict(duration=0.01, dt=1e-3)
@@ -275,7 +280,7 @@ def test_damped_rod_settles_on_the_static_shape():
     traj = simulate_soft(rod, 6.0, 5e-3, gravity=(0.0, 0.0, -9.81), output_every=100, **loads)
     assert np.linalg.norm(traj.tip_position[-1] - static.tip_position) < SETTLE_TOL
     assert np.linalg.norm(traj.tip_position[0] - static.tip_position) > 0.1
-    assert traj.energy["kinetic"][-1] < 1e-9 * np.abs(traj.energy["gravity"]).max()
+    assert traj.energy["kinetic"][-1] < SETTLED_KINETIC * np.abs(traj.energy["gravity"]).max()
 
 
 def _spatial_inertia(m, c, Ic):
@@ -409,5 +414,5 @@ def test_free_rod_falls_with_its_weight():
         expected = P[0] + m * np.outer(traj.t, [0.0, 0.0, -9.81])
         errors.append(np.abs(P - expected).max() / (m * 9.81 * traj.t[-1]))
     assert errors[1] < FREE_FALL_RTOL and errors[0] / errors[1] > 2**FREE_ORDER
-    assert np.abs(traj.p[:, 0] - traj.head_p).max() < 1e-15
-    assert np.abs(traj.R[:, 0] - traj.head_R).max() < 1e-15
+    assert np.abs(traj.p[:, 0] - traj.head_p).max() == 0.0  # the same numbers
+    assert np.abs(traj.R[:, 0] - traj.head_R).max() == 0.0

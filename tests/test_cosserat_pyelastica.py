@@ -46,4 +46,4 @@ def test_cantilever_under_gravity_matches_pyelastica():
     tip = traj.tip_position
     assert np.abs(tip - extrapolated).max() < DISCRETISATION_SHARE * d2
     assert np.abs(tip - tip100).max() < 2.0 * d2
-    assert np.abs(tip[:, 1]).max() < 1e-12 and tip[:, 2].min() < -0.5 * L  # planar, large swing
+    assert np.abs(tip[:, 1]).max() == 0.0 and tip[:, 2].min() < -0.5 * L  # planar, large swing

@@ -22,6 +22,15 @@ from locodyn.cosserat.grid import GVSGrid, TipBody
 from locodyn.cosserat.statics import equilibrium
 from numdiff import central_difference
 
+#: the shear stress at the first node against the tip load P: Γ_z is constant in X and the
+#: section there barely turns (the load's tilt ~θ²/2 ≈ 1e-9; observed 3.3e-10)
+CLAMP_SHEAR_RTOL = 1e-7
+#: the elliptic-integral elastica against Bisshopp & Drucker's 4 printed digits (observed 4.7e-5)
+TABLE_ROUNDING = 5e-5
+#: a load in the x–z plane keeps the rod in it (exactly: y stays round-off, observed 0)
+PLANAR_TOL = 1e-14
+#: Newton's converged residual ‖K q − Q(q)‖ (N m per unit q; observed ≤ 2e-17)
+RESIDUAL_BOUND = 1e-10
 #: Timoshenko's tip deflection (observed 9.3e-8 relative, the geometric nonlinearity at δ/L = 3e-4
 #: being ~1e-7); the brief's bound
 TIMOSHENKO_RTOL = 1e-4
@@ -83,13 +92,13 @@ def test_timoshenko_cantilever_with_shear():
     assert abs(delta / bending - 1.0) > 10 * TIMOSHENKO_RTOL  # Euler–Bernoulli alone is off
     # the clamp carries the whole load: shear force P and moment P L at X = 0 (sections at Gauss
     # nodes: the stress is linear in X for this load, so extrapolate from the first two nodes)
-    assert abs(eq.stress[1, 2] / P + 1.0) < 1e-3
+    assert abs(eq.stress[1, 2] / P + 1.0) < CLAMP_SHEAR_RTOL
 
 
 def test_elliptic_elastica_matches_table():
     for alpha, (x, y) in BISSHOPP_DRUCKER.items():
         xe, ye = elastica(alpha)
-        assert abs(xe - x) < 5e-5 + 1e-12 and abs(ye - y) < 5e-5 + 1e-12
+        assert abs(xe - x) < TABLE_ROUNDING and abs(ye - y) < TABLE_ROUNDING
 
 
 @pytest.mark.parametrize("alpha", sorted(BISSHOPP_DRUCKER))
@@ -101,10 +110,10 @@ def test_large_tip_load_elastica(alpha):
     x, y = elastica(alpha)
     tip = eq.tip_position / L
     assert abs(tip[0] - x) < ELASTICA_TOL and abs(-tip[2] - y) < ELASTICA_TOL
-    assert abs(tip[1]) < 1e-14
+    assert abs(tip[1]) < PLANAR_TOL
     xt, yt = BISSHOPP_DRUCKER[alpha]
     assert abs(tip[0] - xt) < ELASTICA_TABLE_TOL and abs(-tip[2] - yt) < ELASTICA_TABLE_TOL
-    assert eq.residual < 1e-10
+    assert eq.residual < RESIDUAL_BOUND
 
 
 @pytest.mark.parametrize("follower", [False, True])
