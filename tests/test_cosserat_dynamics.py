@@ -15,6 +15,8 @@ import numpy as np
 import pytest
 from scipy.linalg import eigh, expm
 
+import locodyn as ld
+import locodyn.cosserat as cs
 from locodyn.cosserat import COMPONENTS, Legendre, Rod
 from locodyn.cosserat import gvs
 from locodyn.cosserat.dynamics import alpha_parameters, simulate_soft
@@ -416,3 +418,16 @@ def test_free_rod_falls_with_its_weight():
     assert errors[1] < FREE_FALL_RTOL and errors[0] / errors[1] > 2**FREE_ORDER
     assert np.abs(traj.p[:, 0] - traj.head_p).max() == 0.0  # the same numbers
     assert np.abs(traj.R[:, 0] - traj.head_R).max() == 0.0
+
+
+def test_simulate_dispatches_on_the_gait():
+    """ld.cosserat.simulate: without a gait the soft-rod integrator (equal to simulate_soft), with
+    one the imposed-strain locomotion (equal to simulate_imposed); anything else is refused."""
+    rod = cs.Rod(0.5, radius=0.01, density=1000.0, young=1e6, poisson=0.5, modes={"bend_z": 2})
+    soft = cs.simulate(rod, 0.02, 1e-3, gravity=(0.0, -9.81, 0.0))
+    np.testing.assert_array_equal(soft.p, cs.simulate_soft(rod, 0.02, 1e-3, gravity=(0.0, -9.81, 0.0)).p)
+    gait = cs.TravellingWave("bend_z", 2.0, 0.5, 1.0)
+    imposed = cs.simulate(rod, 0.02, 1e-3, gait=gait, intervals=8)
+    np.testing.assert_array_equal(imposed.p, cs.simulate_imposed(rod, gait, 0.02, 1e-3, intervals=8).p)
+    with pytest.raises(ValueError, match="gait must be a locodyn.cosserat strain gait"):
+        cs.simulate(rod, 0.02, 1e-3, gait=ld.gaits.sinusoid(0.1, 1.0))

@@ -6,10 +6,15 @@ the stress field Λ(X). :class:`Rod` holds the geometry, material and strain mod
 With an imposed strain (a gait of :mod:`~locodyn.cosserat.gaits`), :func:`imposed_dynamics` is
 the macro-continuous algorithm at one instant and :func:`simulate_imposed` the head's motion in
 time, in the environment of :mod:`~locodyn.cosserat.loads` and with the kinematic contacts of
-:mod:`~locodyn.cosserat.anchorage`. docs/cosserat.md describes both models and their checks.
+:mod:`~locodyn.cosserat.anchorage`. A soft rod (a stress–strain law, Geometric Variable Strain)
+has its static shape from :func:`equilibrium` and its motion from :func:`simulate_soft`
+(tendons: :class:`Tendon`; a rigid body at the tip: :class:`TipBody`); :func:`simulate` takes
+either model. docs/cosserat.md describes both models and their checks.
 """
 
+from locodyn.cosserat.actuation import Tendon
 from locodyn.cosserat.anchorage import Alternating, Anchorage, Fixed, MostContracted
+from locodyn.cosserat.dynamics import simulate_soft
 from locodyn.cosserat.gaits import (
     ConstantStrain,
     Ramp,
@@ -20,6 +25,7 @@ from locodyn.cosserat.gaits import (
     UserStrain,
     peristaltic_wave,
 )
+from locodyn.cosserat.grid import GVSGrid, TipBody
 from locodyn.cosserat.imposed import ImposedProgram, ImposedResult, imposed_dynamics
 from locodyn.cosserat.loads import (
     AddedMass,
@@ -34,6 +40,8 @@ from locodyn.cosserat.loads import (
 )
 from locodyn.cosserat.locomotion import simulate_imposed
 from locodyn.cosserat.rod import STRAIGHT, Rod
+from locodyn.cosserat.simulate import simulate
+from locodyn.cosserat.statics import Equilibrium, equilibrium
 from locodyn.cosserat.sections import Circular, Elliptic, Rectangular, Section
 from locodyn.cosserat.strain import (
     COMPONENTS,
@@ -50,10 +58,10 @@ from locodyn.cosserat.trajectory import RodTrajectory
 
 __all__ = [
     "COMPONENTS", "LOCOMOTION_MODES", "STRAIGHT", "AddedMass", "Alternating", "Anchorage", "Basis",
-    "Circular", "ConstantStrain", "DistributedLoad", "Elliptic", "Fixed", "Functions", "Gravity",
-    "GroundContact", "ImposedProgram", "ImposedResult", "Legendre", "LighthillTail", "Load",
+    "Circular", "ConstantStrain", "DistributedLoad", "Elliptic", "Equilibrium", "Fixed", "Functions",
+    "GVSGrid", "Gravity", "GroundContact", "ImposedProgram", "ImposedResult", "Legendre", "LighthillTail", "Load",
     "MostContracted", "PiecewiseConstant", "PiecewiseLinear", "QuadraticDrag", "Ramp", "Rectangular",
     "ResistiveDrag", "Rod", "RodTrajectory", "Section", "StandingWave", "StrainBasis", "StrainGait",
-    "SumOfGaits", "TravellingWave", "UserStrain", "gauss_legendre", "imposed_dynamics",
-    "peristaltic_wave", "semi_axes", "simulate_imposed",
+    "SumOfGaits", "Tendon", "TipBody", "TravellingWave", "UserStrain", "equilibrium", "gauss_legendre",
+    "imposed_dynamics", "peristaltic_wave", "semi_axes", "simulate", "simulate_imposed", "simulate_soft",
 ]
