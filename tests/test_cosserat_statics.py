@@ -10,6 +10,7 @@ a tip mass and the rod's weight, δ = m g L³/(3EI) + ρ A g L⁴/(8EI) in the s
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -124,10 +125,16 @@ def test_pure_tip_moment_is_a_circular_arc(modes, follower):
     EI = E * math.pi * r**4 / 4.0
     rod = Rod(L, radius=r, density=1000.0, young=E, poisson=0.5, modes=modes)
     k = 1.5 * math.pi / L  # three quarters of a turn
-    if follower:  # a couple about the tip frame's z: the same as the dead couple about world z
-        eq = equilibrium(rod, tip_wrench=(0.0, 0.0, 0.0, 0.0, 0.0, k * EI), intervals=4)
-    else:
-        eq = equilibrium(rod, tip_torque=(0.0, 0.0, k * EI), intervals=4)
+    planar = len(modes) == 1
+    # in 3D the arc loses stability past M L / EI = π (the check finds it, warns, goes on): the
+    # arc is still the equilibrium reached, flagged unstable; planar it stays stable
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        if follower:  # a couple about the tip frame's z: the same as the dead couple about world z
+            eq = equilibrium(rod, tip_wrench=(0.0, 0.0, 0.0, 0.0, 0.0, k * EI), intervals=4)
+        else:
+            eq = equilibrium(rod, tip_torque=(0.0, 0.0, k * EI), intervals=4)
+    assert eq.stable == planar and bool(caught) != planar, [str(w.message) for w in caught]
     X = eq.X
     arc = np.stack([np.sin(k * X) / k, (1.0 - np.cos(k * X)) / k, 0.0 * X], axis=1)
     assert np.abs(eq.positions - arc).max() < ARC_TOL
@@ -210,3 +217,19 @@ def test_bad_inputs_name_the_argument():
         Tendon((0.01, 0.0), -1.0)
     with pytest.raises(ValueError, match="mass"):
         TipBody(0.0)
+
+
+def test_a_large_load_in_one_increment_finds_the_stable_shape():
+    """A soft arm under its weight and a tip load (w L³/EI ≈ 4.9): Newton from the straight rod
+    in one increment reaches a folded shape (a saddle of the energy, tip curled back above the
+    clamp); the stability check rejects it and load stepping finds the hanging shape — the same
+    as twenty increments, and the shape a damped simulation settles on."""
+    from locodyn.cosserat import Rod, equilibrium
+
+    arm = Rod(0.5, radius=0.01, density=1000.0, young=1e6, poisson=0.5, modes={"bend_y": 3, "bend_z": 3})
+    loads = dict(tip_force=(0, 0, -0.05), gravity=(0, 0, -9.81))
+    one = equilibrium(arm, increments=1, **loads)
+    many = equilibrium(arm, increments=20, **loads)
+    np.testing.assert_allclose(one.positions, many.positions, rtol=0, atol=1e-10)
+    assert one.tip_position[2] < -0.4 and one.tip_position[0] > 0.0, one.tip_position
+    assert one.increments > 1, "the single increment should have been rejected"

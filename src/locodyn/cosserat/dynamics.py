@@ -227,10 +227,12 @@ def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *,
         gravity: (3,) world gravity (m/s²).
         clamp: "base": the X = 0 section fixed at the world frame, reference centreline along +x;
             None: a free rod (:mod:`~locodyn.cosserat.free`), its head at ``head``.
-        q0, qdot0: (n,) initial GVS coordinates and rates (0: the reference shape at rest).
+        q0: (n,) initial GVS coordinates (0: the reference shape).
+        qdot0: (n,) initial rates (0: at rest).
         head: (R (3, 3), p (3,)) the free head's initial pose in the world (identity, 0).
         head_twist: (6,) the free head's initial twist η₀ = (V, Ω), head frame (m/s, rad/s).
-        tip_force, tip_torque: (3,) dead tip load in the world frame (N, N m).
+        tip_force: (3,) dead tip force in the world frame (N).
+        tip_torque: (3,) dead tip torque in the world frame (N m).
         tip_wrench: (6,) a follower wrench (F, τ) in the tip frame (N, N m).
         actuators: :class:`~locodyn.cosserat.actuation.Tendon` objects (tension schedules).
         tip_body: a :class:`~locodyn.cosserat.grid.TipBody` fixed to the tip.
@@ -247,7 +249,8 @@ def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *,
         the world frame about its origin.
 
     Raises:
-        ValueError on bad input; RuntimeError if Newton fails in a step (reduce dt).
+        ValueError: bad input (the message names the argument).
+        RuntimeError: Newton failed in a step (reduce dt).
     """
     if not isinstance(rod, Rod):
         raise ValueError(f"simulate_soft: rod must be a locodyn.cosserat.Rod, found {rod!r}")

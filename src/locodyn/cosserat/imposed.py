@@ -419,8 +419,9 @@ class ImposedProgram:
     Args:
         rod: the :class:`~locodyn.cosserat.rod.Rod` (its 𝓜(X) and ξ₀(X)).
         intervals: N ≥ 1 equal intervals of length h = L/N along X.
-        head_inertia, tip_inertia: optional 6×6 spatial inertias (head frame at X = 0, tip
-            section frame at X = L; (linear, angular) order, kg, kg m, kg m²) of rigid end bodies.
+        head_inertia: optional 6×6 spatial inertia of a rigid head body (head frame at X = 0;
+            (linear, angular) order, kg, kg m, kg m²).
+        tip_inertia: the same for a rigid tip body (tip section frame at X = L).
         loads: a sequence of :mod:`locodyn.cosserat.loads` models (added inertia densities are
             tabulated here, distributed forces evaluated at each call).
     """
@@ -663,10 +664,10 @@ def imposed_dynamics(rod, gait, t=0.0, head_pose=None, head_twist=None, *, head_
         t: time (s).
         head_pose: (R (3, 3), p (3,)) of the X = 0 section in the world (identity by default).
         head_twist: η₀ (6,) in the head frame (m/s, rad/s), zero by default.
-        head_inertia, tip_inertia: optional rigid end bodies (6×6 spatial inertias, head frame /
-            tip section frame).
-        head_wrench, tip_wrench: external wrenches (6,) (N, N m) on the head (head frame) and the
-            tip (tip section frame).
+        head_inertia: optional rigid head body (6×6 spatial inertia, head frame).
+        tip_inertia: optional rigid tip body (6×6 spatial inertia, tip section frame).
+        head_wrench: external wrench (6,) (N, N m) on the head (head frame).
+        tip_wrench: external wrench (6,) (N, N m) on the tip (tip section frame).
         loads: environment models of :mod:`locodyn.cosserat.loads` (gravity, drag, added mass,
             Lighthill, ground friction).
         anchor: X_a (m), a grid node held fixed (kinematic contact): η₀ and η̇₀ then follow from

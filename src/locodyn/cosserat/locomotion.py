@@ -44,11 +44,13 @@ def simulate_imposed(rod, gait, duration, dt, *, head_pose=None, head_twist=None
         rod: the :class:`~locodyn.cosserat.rod.Rod`; gait: a :mod:`locodyn.cosserat.gaits` law.
         duration: simulated time (s), > 0; dt: time step (s), > 0 (a whole number of steps is
             taken: ceil(duration / dt), the last one shortened).
-        head_pose: (R, p) initial world pose of the head (X = 0) section; head_twist: initial η₀
-            (6,) head frame (m/s, rad/s); zero by default.
-        head_inertia, tip_inertia: optional rigid end bodies (6×6 spatial inertias).
-        head_wrench, tip_wrench: (6,) constant external wrenches (head frame / tip frame), or
-            functions t ↦ (6,).
+        head_pose: (R, p) initial world pose of the head (X = 0) section (identity by default).
+        head_twist: initial η₀ (6,), head frame (m/s, rad/s); zero by default.
+        head_inertia: optional rigid head body (6×6 spatial inertia, head frame).
+        tip_inertia: optional rigid tip body (6×6 spatial inertia, tip section frame).
+        head_wrench: (6,) constant external wrench on the head (head frame), or a function
+            t ↦ (6,).
+        tip_wrench: the same on the tip (tip section frame).
         environment: loads of :mod:`locodyn.cosserat.loads` (gravity, drag, added mass,
             Lighthill, ground).
         anchorages: an :class:`~locodyn.cosserat.anchorage.Anchorage` schedule, or None. The

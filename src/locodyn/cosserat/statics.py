@@ -9,11 +9,15 @@ of :func:`locodyn.cosserat.gvs.assemble`). Newton's iteration matrix is K + ∂(
 (analytic) − ∂Q/∂q, the last term by central differences of the exact Q
 (:meth:`~locodyn.cosserat.grid.GVSGrid.external_tangent`): an iteration matrix only — the
 converged q zeroes the exact residual to :data:`RESIDUAL_TOL`. Large loads are applied in
-increments λ ∈ (0, 1] (load stepping), halved when Newton fails to converge.
+increments λ ∈ (0, 1] (load stepping), halved when Newton fails to converge or converges to an
+unstable equilibrium (a negative eigenvalue of the tangent stiffness: under a large load, Newton
+started from the straight rod can land on a folded shape that is a saddle of the energy); where
+the load path itself loses stability (buckling) the result says so (``stable``, a warning).
 """
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -27,6 +31,12 @@ from locodyn.cosserat.rod import Rod
 RESIDUAL_TOL = 1e-12
 #: Newton iterations per load increment before the increment is halved
 MAX_ITERATIONS = 30
+#: an equilibrium is stable when no eigenvalue of its tangent stiffness has a real part below
+#: −STABILITY_TOL × the largest modulus (the tangent's ∂Q/∂q is a central difference: ~1e-8)
+STABILITY_TOL = 1e-7
+#: an unstable increment is retried in halves down to this load step; below it, the path itself
+#: is taken to lose stability there (buckling) and the rest is solved without the check
+STABILITY_MIN_STEP = 1.0 / 64.0
 #: the smallest load increment before giving up
 MIN_INCREMENT = 1e-4
 
@@ -48,6 +58,8 @@ class Equilibrium:
             stress balances it, stress + actuation = 0.
         iterations: Newton iterations, all increments together.
         increments: load increments taken.
+        stable: whether the shape is a stable equilibrium (its tangent stiffness has no negative
+            eigenvalue); False after a RuntimeWarning that the load path lost stability.
         residual: ‖r(q)‖ at the solution (N m per unit q).
     """
 
@@ -61,6 +73,7 @@ class Equilibrium:
     iterations: int
     increments: int
     residual: float
+    stable: bool = True
 
     @property
     def tip_position(self):
@@ -98,6 +111,16 @@ def _solve(grid, tendons, q, lam, gravity, tip_world, tip_body, t):
     return q, MAX_ITERATIONS, norm, False
 
 
+def _stable(grid, tendons, q, lam, gravity, tip_world, tip_body):
+    """Whether q is a stable equilibrium at load factor lam: every eigenvalue of the tangent
+    K + λ ∂A/∂q − ∂Q/∂q has a real part above −STABILITY_TOL × the largest modulus (a folded
+    shape that Newton can reach from far away is a saddle of the potential energy)."""
+    _, dA = actuation_force(grid, tendons, q, 0.0, jacobian=True)
+    H = grid.K + lam * dA - grid.external_tangent(q, lam * gravity, lam * tip_world, lam * tip_body)
+    eig = np.linalg.eigvals(H)
+    return float(eig.real.min()) > -STABILITY_TOL * float(np.abs(eig).max())
+
+
 def equilibrium(rod, tip_force=None, tip_torque=None, gravity=None, clamp="base", *,
                 tip_wrench=None, actuators=(), tip_body=None, intervals=8, q0=None,
                 increments=1):
@@ -116,7 +139,8 @@ def equilibrium(rod, tip_force=None, tip_torque=None, gravity=None, clamp="base"
         tip_body: a :class:`~locodyn.cosserat.grid.TipBody` (its weight).
         intervals: pieces of the quadrature / Magnus grid (:class:`GVSGrid`).
         q0: (n,) initial guess (0: the reference shape).
-        increments: initial number of equal load increments (halved adaptively on failure).
+        increments: initial number of equal load increments (halved adaptively when Newton fails
+            or lands on an unstable equilibrium).
 
     Returns:
         :class:`Equilibrium`.
@@ -138,12 +162,23 @@ def equilibrium(rod, tip_force=None, tip_torque=None, gravity=None, clamp="base"
         raise ValueError(f"equilibrium: increments must be an integer ≥ 1, found {increments!r}")
     tip_world = np.concatenate([F, tau])
     lam, step = 0.0, 1.0 / increments
-    total, taken = 0, 0
+    total, taken, stable = 0, 0, True
     norm = 0.0
     while lam < 1.0:
         target = min(1.0, lam + step)
         q_new, it, norm, ok = _solve(grid, tendons, q.copy(), target, g, tip_world, wb, 0.0)
         total += it
+        if ok and stable and not _stable(grid, tendons, q_new, target, g, tip_world, wb):
+            if step > STABILITY_MIN_STEP:
+                # an increment that lands on an unstable equilibrium is retried in smaller steps
+                ok = False
+            else:
+                # a small increment from a stable shape: the path itself loses stability here
+                stable = False
+                warnings.warn(f"equilibrium: the equilibrium path becomes unstable at load factor "
+                              f"{target:.4g} (a negative eigenvalue of the tangent stiffness: "
+                              f"buckling); the shape returned is an unstable equilibrium",
+                              RuntimeWarning, stacklevel=2)
         if ok:
             q, lam = q_new, target
             taken += 1
@@ -159,7 +194,7 @@ def equilibrium(rod, tip_force=None, tip_torque=None, gravity=None, clamp="base"
     stress = np.einsum("kij,kj->ki", grid.Sigma, xi - grid.xi0)
     return Equilibrium(X=grid.X.copy(), positions=p, rotations=R, q=q, strain=xi, stress=stress,
                        actuation=actuation_stress(grid, tendons, xi, 0.0), iterations=total,
-                       increments=taken, residual=float(norm))
+                       increments=taken, residual=float(norm), stable=stable)
 
 
-__all__ = ["MAX_ITERATIONS", "RESIDUAL_TOL", "Equilibrium", "equilibrium"]
+__all__ = ["MAX_ITERATIONS", "RESIDUAL_TOL", "STABILITY_TOL", "Equilibrium", "equilibrium"]
