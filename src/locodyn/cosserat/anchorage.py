@@ -25,19 +25,9 @@ segment of a peristaltic wave, each by its node of least stretch).
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
-
-def _number(label, value, positive=False):
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{label} must be a number, found {value!r}") from None
-    if not math.isfinite(x) or (positive and x <= 0.0):
-        raise ValueError(f"{label} must be finite{' and > 0' if positive else ''}, found {value!r}")
-    return x
+from locodyn.cosserat._checks import finite_number
 
 
 class Anchorage:
@@ -54,9 +44,9 @@ class Fixed(Anchorage):
 
     def __init__(self, X):
         if np.ndim(X) == 0:
-            self.X = _number("Fixed: X", X)
+            self.X = finite_number("Fixed: X", X)
         else:
-            self.X = tuple(_number("Fixed: X", x) for x in X)
+            self.X = tuple(finite_number("Fixed: X", x) for x in X)
             if not self.X:
                 raise ValueError("Fixed: X must be a section (m) or a non-empty sequence of "
                                  "them, found an empty sequence")
@@ -73,10 +63,10 @@ class Alternating(Anchorage):
     ``second`` during the second half: the inchworm's head and tail."""
 
     def __init__(self, first, second, period, start=0.0):
-        self.first = _number("Alternating: first", first)
-        self.second = _number("Alternating: second", second)
-        self.period = _number("Alternating: period", period, positive=True)
-        self.start = _number("Alternating: start", start)
+        self.first = finite_number("Alternating: first", first)
+        self.second = finite_number("Alternating: second", second)
+        self.period = finite_number("Alternating: period", period, positive=True)
+        self.start = finite_number("Alternating: start", start)
 
     def section(self, t, X, strain):
         phase = ((t - self.start) / self.period) % 1.0
@@ -117,7 +107,7 @@ class ContractedSegments(Anchorage):
     the same length over each wavelength)."""
 
     def __init__(self, threshold=1.0):
-        self.threshold = _number("ContractedSegments: threshold", threshold)
+        self.threshold = finite_number("ContractedSegments: threshold", threshold)
 
     def section(self, t, X, strain):
         stretch = strain[:, 0]

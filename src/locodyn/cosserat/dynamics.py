@@ -1,0 +1,384 @@
+"""Dynamics of a soft rod clamped at its base: GVS equations, implicit generalised-α integrator.
+
+The GVS equations of motion (Renda et al. 2018; Boyer et al. 2021) on the coordinates q (n,):
+
+    M(q) q̈ + b(q, q̇) + K q + D q̇ + ∫ Φᵀ Λ_a(ξ, t) dX = Q_g(q) + Q_tip(q)
+
+(M, b, Q by the recursive kernels of :mod:`~locodyn.cosserat.gvs`, K, D, tendons by Gauss
+quadrature) are integrated by the generalised-α method of Chung & Hulbert in the form of Arnold
+& Brüls (2007): the equations hold exactly at every t_{n+1}, with a pseudo-acceleration a,
+
+    (1 − α_m) a_{n+1} + α_m a_n = (1 − α_f) q̈_{n+1} + α_f q̈_n
+    q_{n+1} = q_n + h q̇_n + h² (1/2 − β) a_n + h² β a_{n+1}
+    q̇_{n+1} = q̇_n + h (1 − γ) a_n + h γ a_{n+1}
+
+α_m = (2ρ∞ − 1)/(ρ∞ + 1), α_f = ρ∞/(ρ∞ + 1), γ = 1/2 + α_f − α_m, β = (γ + 1/2)²/4: second
+order, unconditionally stable on linear problems, ρ∞ ∈ [0, 1] the spectral radius at h → ∞
+(ρ∞ = 1: no numerical dissipation, the trapezoidal rule). Each step solves the exact residual
+for q̈_{n+1} by Newton with the iteration matrix
+
+    S = M + γ' ∂r/∂q̇ + β' ∂r/∂q,  β' = β h² c, γ' = γ h c,  c = (1 − α_f)/(1 − α_m)
+
+(∂r/∂q holds K, the tendons' stiffness, the geometric stiffness of gravity and of the tip load
+and ∂(M q̈ + b)/∂q; ∂r/∂q̇ holds D and ∂b/∂q̇), formed by central differences of the exact
+residual at the predictor every :data:`TANGENT_EVERY` steps and improved by Broyden's rank-one
+update after every iteration: an iteration matrix only — the converged step zeroes the exact
+residual to :data:`NEWTON_TOL`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from locodyn.cosserat import gvs
+from locodyn.cosserat.actuation import check_tendons, tendon_arrays, tendon_force
+from locodyn.cosserat.grid import TANGENT_STEP, GVSGrid, TipBody
+from locodyn.cosserat.rod import Rod
+from locodyn.cosserat.trajectory import RodTrajectory
+
+#: Newton stops when ‖r‖ ≤ NEWTON_TOL · (‖M q̈‖ + ‖b‖ + ‖K q‖ + ‖D q̇‖ + ‖A‖ + ‖Q‖), the scale of
+#: the terms that cancel in r (each is exact to round-off, so ‖r‖ cannot go far below 1e-15 of it)
+NEWTON_TOL = 1e-10
+#: Newton iterations per step before the step is declared failed
+NEWTON_MAX_ITERATIONS = 25
+#: the iteration matrix S is formed again every TANGENT_EVERY steps, and within a step that has
+#: taken NEWTON_REFRESH iterations (S only sets the convergence rate, never the solution)
+TANGENT_EVERY = 20
+NEWTON_REFRESH = 8
+
+
+def alpha_parameters(rho_inf):
+    """(α_m, α_f, γ, β) of the generalised-α method for the spectral radius ρ∞ ∈ [0, 1]."""
+    r = float(rho_inf)
+    if not (0.0 <= r <= 1.0):
+        raise ValueError(f"rho_inf must be in [0, 1], found {rho_inf!r}")
+    am = (2.0 * r - 1.0) / (r + 1.0)
+    af = r / (r + 1.0)
+    gamma = 0.5 + af - am
+    beta = 0.25 * (gamma + 0.5) ** 2
+    return am, af, gamma, beta
+
+
+@njit(cache=True)
+def _terms(q, v, tensions, h, Phi_m, xi0_m, Mw, K, D, gravity, tip_world, tip_body, xi0_q,
+           Phi_q, PwT_q, offsets, work, f_act, J_act, free=False):
+    """M (work), the force f = b + K q + D q̇ + A − Q (n,), its scale (see NEWTON_TOL) and the
+    gravity potential (J); ``free``: a free head (:func:`gvs.assemble`)."""
+    R, p, J, eta, etadot, M, b, Q = work
+    V = gvs.assemble(q, v, h, Phi_m, xi0_m, Mw, gravity, tip_world, tip_body, R, p, J, eta, etadot,
+                     M, b, Q, free)
+    tendon_force(q, xi0_q, Phi_q, PwT_q, offsets, tensions, f_act, J_act)
+    Kq = K @ q
+    Dv = D @ v
+    f = b + Kq + Dv + f_act - Q
+    scale = (np.sqrt(b @ b) + np.sqrt(Kq @ Kq) + np.sqrt(Dv @ Dv) + np.sqrt(f_act @ f_act)
+             + np.sqrt(Q @ Q))
+    return f, scale, V
+
+
+@njit(cache=True)
+def _integrate(q0, v0, steps, dt, every, am, af, gamma, beta, tensions, h, Phi_m, xi0_m, Mw, K,
+               D, gravity, tip_world, tip_body, xi0_q, Phi_q, PwT_q, offsets, work, tol,
+               max_iter, tangent_step, tangent_every, out_q, out_v, out_acc, out_R, out_p,
+               out_kin, out_V, stats):
+    """Generalised-α steps; writes q, q̇, q̈, the section poses, ½q̇ᵀMq̇ and V_g every ``every``
+    steps into out_* and
+    stats = (Newton iterations, kernel evaluations, largest iterations in a step, failed step
+    index + 1 or 0)."""
+    n = q0.shape[0]
+    R, p, J, eta, etadot, M, b, Q = work
+    f_act = np.zeros(n)
+    J_act = np.zeros((n, n))
+    q = q0.copy()
+    v = v0.copy()
+    # q̈₀ from M q̈₀ = −f(q₀, q̇₀)
+    f, _, V = _terms(q, v, tensions[0], h, Phi_m, xi0_m, Mw, K, D, gravity, tip_world, tip_body,
+                  xi0_q, Phi_q, PwT_q, offsets, work, f_act, J_act)
+    acc = np.linalg.solve(M, -f)
+    a = acc.copy()
+    acc_old = acc.copy()
+    out_q[0] = q
+    out_v[0] = v
+    out_acc[0] = acc
+    out_R[0] = R
+    out_p[0] = p
+    out_kin[0] = 0.5 * v @ (M @ v)
+    out_V[0] = V
+    c = (1.0 - af) / (1.0 - am)
+    bp = beta * dt * dt * c
+    gp = gamma * dt * c
+    evals = 1
+    iters = 0
+    worst = 0
+    zero = np.zeros(n)
+    Sm = np.empty((n, n))
+    refresh = True
+    for step in range(steps):
+        T = tensions[step + 1]
+        # predictor: q̈_{n+1} = 2 q̈_n − q̈_{n−1} (q̈_n after the first step)
+        acc_new = 2.0 * acc - acc_old if step > 0 else acc.copy()
+        a_new = (af * acc - am * a + (1.0 - af) * acc_new) / (1.0 - am)
+        q_new = q + dt * v + dt * dt * ((0.5 - beta) * a + beta * a_new)
+        v_new = v + dt * ((1.0 - gamma) * a + gamma * a_new)
+        converged = False
+        broyden = False
+        delta = np.zeros(n)
+        for it in range(max_iter + 1):
+            f, scale, V = _terms(q_new, v_new, T, h, Phi_m, xi0_m, Mw, K, D, gravity, tip_world,
+                              tip_body, xi0_q, Phi_q, PwT_q, offsets, work, f_act, J_act)
+            evals += 1
+            Ma = M @ acc_new
+            # r = M q̈ + b + K q + D q̇ + A − Q
+            r = Ma + f
+            if np.sqrt(r @ r) <= tol * (scale + np.sqrt(Ma @ Ma)):
+                converged = True
+                break
+            if it == max_iter:
+                break
+            if it > 0 and broyden:
+                # Broyden's update from the last step δ: S += r δᵀ/(δᵀδ) (as S δ = −r_prev)
+                Sm += np.outer(r, delta) / (delta @ delta)
+            if refresh or it == NEWTON_REFRESH:
+                refresh = False
+                # S = M + γ' ∂r/∂q̇ + β' ∂r/∂q at fixed q̈ (differences of the exact residual)
+                Sm[:, :] = M
+                for i in range(n):
+                    e = tangent_step * max(1.0, abs(q_new[i]))
+                    dq = np.zeros(n)
+                    dq[i] = e
+                    rp, _, _ = _terms(q_new + dq, v_new, T, h, Phi_m, xi0_m, Mw, K, D, gravity,
+                                   tip_world, tip_body, xi0_q, Phi_q, PwT_q, offsets, work,
+                                   f_act, J_act)
+                    rp += M @ acc_new
+                    rm, _, _ = _terms(q_new - dq, v_new, T, h, Phi_m, xi0_m, Mw, K, D, gravity,
+                                   tip_world, tip_body, xi0_q, Phi_q, PwT_q, offsets, work,
+                                   f_act, J_act)
+                    rm += M @ acc_new
+                    Sm[:, i] += bp * (rp - rm) / (2.0 * e)
+                    ev = tangent_step * max(1.0, abs(v_new[i]))
+                    dv = np.zeros(n)
+                    dv[i] = ev
+                    rp, _, _ = _terms(q_new, v_new + dv, T, h, Phi_m, xi0_m, Mw, K, D, gravity,
+                                   tip_world, tip_body, xi0_q, Phi_q, PwT_q, offsets, work,
+                                   f_act, J_act)
+                    rm, _, _ = _terms(q_new, v_new - dv, T, h, Phi_m, xi0_m, Mw, K, D, gravity,
+                                   tip_world, tip_body, xi0_q, Phi_q, PwT_q, offsets, work,
+                                   f_act, J_act)
+                    Sm[:, i] += gp * (rp - rm) / (2.0 * ev)
+                    evals += 4
+            delta = np.linalg.solve(Sm, -r)
+            broyden = True
+            acc_new += delta
+            a_new += c * delta
+            q_new += bp * delta
+            v_new += gp * delta
+            iters += 1
+            worst = max(worst, it + 1)
+        if not converged:
+            stats[0], stats[1], stats[2], stats[3] = iters, evals, worst, step + 1
+            return
+        acc_old = acc
+        q, v, acc, a = q_new, v_new, acc_new, a_new
+        if (step + 1) % tangent_every == 0:
+            refresh = True
+        if (step + 1) % every == 0:
+            k = (step + 1) // every
+            out_q[k] = q
+            out_v[k] = v
+            out_acc[k] = acc
+            # the last evaluation was at the accepted state
+            out_R[k] = R
+            out_p[k] = p
+            out_kin[k] = 0.5 * v @ (M @ v)
+            out_V[k] = V
+    stats[0], stats[1], stats[2], stats[3] = iters, evals, worst, 0
+
+
+def _tensions(tendons, times):
+    """(N, m) tendon tensions at the step times (N)."""
+    if not tendons:
+        return np.zeros((times.shape[0], 0))
+    return np.array([[t.tension_at(s) for t in tendons] for s in times])
+
+
+def _positive_number(label, value):
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"simulate_soft: {label} must be a number, found {value!r}") from None
+    if not (math.isfinite(x) and x > 0.0):
+        raise ValueError(f"simulate_soft: {label} must be finite and > 0, found {value!r}")
+    return x
+
+
+def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *, q0=None,
+                  qdot0=None, tip_force=None, tip_torque=None, tip_wrench=None, actuators=(),
+                  tip_body=None, intervals=8, rho_inf=0.9, output_every=1, head=None,
+                  head_twist=None):
+    """Simulate a soft rod clamped at X = 0, or free (generalised-α on the GVS equations).
+
+    Args:
+        rod: a :class:`~locodyn.cosserat.rod.Rod` (free components and bases: the coordinates).
+        duration: simulated time (s), > 0; the number of steps is round(duration / dt).
+        dt: time step h (s), > 0.
+        gravity: (3,) world gravity (m/s²).
+        clamp: "base": the X = 0 section fixed at the world frame, reference centreline along +x;
+            None: a free rod (:mod:`~locodyn.cosserat.free`), its head at ``head``.
+        q0: (n,) initial GVS coordinates (0: the reference shape).
+        qdot0: (n,) initial rates (0: at rest).
+        head: (R (3, 3), p (3,)) the free head's initial pose in the world (identity, 0).
+        head_twist: (6,) the free head's initial twist η₀ = (V, Ω), head frame (m/s, rad/s).
+        tip_force: (3,) dead tip force in the world frame (N).
+        tip_torque: (3,) dead tip torque in the world frame (N m).
+        tip_wrench: (6,) a follower wrench (F, τ) in the tip frame (N, N m).
+        actuators: :class:`~locodyn.cosserat.actuation.Tendon` objects (tension schedules).
+        tip_body: a :class:`~locodyn.cosserat.grid.TipBody` fixed to the tip.
+        intervals: pieces of the quadrature / Magnus grid (:class:`GVSGrid`).
+        rho_inf: the generalised-α spectral radius at infinity, in [0, 1] (1: no numerical
+            dissipation).
+        output_every: record every this many steps (and the initial state).
+
+    Returns:
+        :class:`~locodyn.cosserat.trajectory.RodTrajectory` at the recorded times, sections at
+        the grid nodes X (world frame); energies kinetic ½ vᵀMv, elastic ½ qᵀKq, gravity
+        −Σ m gᵀp, load −Fᵀp_L (a dead tip force, clamped rods), tendon Σ T ℓ_cable (a potential
+        for constant T); a free rod also has head_R, head_p, head_twist and momentum (P, H) in
+        the world frame about its origin.
+
+    Raises:
+        ValueError: bad input (the message names the argument).
+        RuntimeError: Newton failed in a step (reduce dt).
+    """
+    if not isinstance(rod, Rod):
+        raise ValueError(f"simulate_soft: rod must be a locodyn.cosserat.Rod, found {rod!r}")
+    if clamp not in ("base", None):
+        raise ValueError(f"simulate_soft: clamp must be 'base' (the base section fixed at the "
+                         f"world frame) or None (a free rod), found {clamp!r}")
+    duration = _positive_number("duration (s)", duration)
+    dt = _positive_number("dt (s)", dt)
+    if isinstance(output_every, bool) or not isinstance(output_every, (int, np.integer)) \
+            or output_every < 1:
+        raise ValueError(f"simulate_soft: output_every must be an integer ≥ 1, found "
+                         f"{output_every!r}")
+    tendons = check_tendons(actuators)
+    if tip_body is not None and not isinstance(tip_body, TipBody):
+        raise ValueError(f"simulate_soft: tip_body must be a TipBody or None, found {tip_body!r}")
+    am, af, gamma, beta = alpha_parameters(rho_inf)
+    grid = GVSGrid(rod, intervals, tip_body, base="clamped" if clamp == "base" else "free")
+    g = grid.vector("gravity (m/s²)", gravity)
+    F = grid.vector("tip_force (N)", tip_force)
+    tau = grid.vector("tip_torque (N m)", tip_torque)
+    wb = grid.vector("tip_wrench (N, N m)", tip_wrench, 6)
+    ns = rod.basis.size
+    q = grid.vector("q0", q0, ns)
+    v = grid.vector("qdot0", qdot0, ns)
+    steps = max(1, int(round(duration / dt)))
+    times = np.arange(steps + 1) * dt
+    tensions = _tensions(tendons, times)
+    offsets = tendon_arrays(tendons)
+    outputs = steps // output_every + 1
+    if clamp is None:
+        return _simulate_free(grid, tendons, q, v, head, head_twist, steps, dt, output_every,
+                              outputs, (am, af, gamma, beta), tensions, offsets, g, F, tau, wb,
+                              times, rho_inf)
+    n = grid.n
+    out_q, out_v, out_acc = (np.zeros((outputs, n)) for _ in range(3))
+    k = grid.X.shape[0]
+    out_R, out_p = np.zeros((outputs, k, 3, 3)), np.zeros((outputs, k, 3))
+    out_kin, out_V = np.zeros(outputs), np.zeros(outputs)
+    stats = np.zeros(4, dtype=np.int64)
+    tip_world = np.concatenate([F, tau])
+    _integrate(q, v, steps, dt, output_every, am, af, gamma, beta, tensions, grid.h, grid.Phi_m,
+               grid.xi0_m, grid.Mw, grid.K, grid.D, g, tip_world, wb, grid.xi0_q, grid.Phi_q,
+               grid.PwT_q, offsets, grid.work(), NEWTON_TOL, NEWTON_MAX_ITERATIONS,
+               TANGENT_STEP, TANGENT_EVERY, out_q, out_v, out_acc, out_R, out_p, out_kin, out_V,
+               stats)
+    if stats[3]:
+        raise RuntimeError(f"simulate_soft: Newton did not converge in step {int(stats[3])} "
+                           f"(t = {stats[3] * dt:.6g} s) within {NEWTON_MAX_ITERATIONS} "
+                           f"iterations; reduce dt or use more modes / intervals")
+    return _record(grid, tendons, times[::output_every][:outputs], out_q, out_v, out_R, out_p,
+                   out_kin, out_V, F, tensions[::output_every][:outputs], stats, steps, rho_inf,
+                   dt)
+
+
+def _simulate_free(grid, tendons, q, v, head, head_twist, steps, dt, every, outputs, alpha,
+                   tensions, offsets, g, F, tau, wb, times, rho_inf):
+    """The free-rod branch of :func:`simulate_soft` (Lie-group generalised-α)."""
+    from locodyn.cosserat.free import integrate_free
+
+    if head is None:
+        R0, p0 = np.eye(3), np.zeros(3)
+    else:
+        try:
+            R0, p0 = (np.asarray(x, dtype=np.float64) for x in head)
+        except (TypeError, ValueError):
+            raise ValueError(f"simulate_soft: head must be (R (3, 3), p (3,)), found "
+                             f"{head!r}") from None
+        if R0.shape != (3, 3) or p0.shape != (3,) or not np.all(np.isfinite(R0)) \
+                or np.abs(R0.T @ R0 - np.eye(3)).max() > 1e-9 or np.linalg.det(R0) < 0.0:
+            raise ValueError(f"simulate_soft: head must be (R (3, 3) a rotation, p (3,)), found "
+                             f"{head!r}")
+    eta0 = grid.vector("head_twist", head_twist, 6)
+    n, k = grid.n, grid.X.shape[0]
+    q_ext, v_ext = np.r_[np.zeros(6), q], np.r_[eta0, v]
+    out_q, out_v = np.zeros((outputs, n)), np.zeros((outputs, n))
+    out_R0, out_p0 = np.zeros((outputs, 3, 3)), np.zeros((outputs, 3))
+    out_R, out_p = np.zeros((outputs, k, 3, 3)), np.zeros((outputs, k, 3))
+    out_kin, out_V, out_mom = np.zeros(outputs), np.zeros(outputs), np.zeros((outputs, 6))
+    stats = np.zeros(4, dtype=np.int64)
+    am, af, gamma, beta = alpha
+    integrate_free(R0.copy(), p0.copy(), q_ext, v_ext, steps, dt, every, am, af, gamma, beta,
+                   tensions, grid.h, grid.Phi_m, grid.xi0_m, grid.Mw, grid.K, grid.D, g,
+                   np.concatenate([F, tau]), wb, grid.xi0_q, grid.Phi_q, grid.PwT_q, offsets,
+                   grid.work(), NEWTON_TOL, NEWTON_MAX_ITERATIONS, TANGENT_STEP, TANGENT_EVERY,
+                   out_q, out_v, out_R0, out_p0, out_R, out_p, out_kin, out_V, out_mom, stats)
+    if stats[3]:
+        raise RuntimeError(f"simulate_soft: Newton did not converge in step {int(stats[3])} "
+                           f"(t = {stats[3] * dt:.6g} s); reduce dt")
+    # world poses: R = R₀ R_rel, p = p₀ + R₀ p_rel
+    R = np.einsum("tij,tkjl->tkil", out_R0, out_R)
+    p = out_p0[:, None, :] + np.einsum("tij,tkj->tki", out_R0, out_p)
+    traj = _record(grid, tendons, times[::every][:outputs], out_q, out_v, R, p, out_kin, out_V,
+                   np.zeros(3), tensions[::every][:outputs], stats, steps, rho_inf, dt)
+    traj.q, traj.qdot = out_q[:, 6:].copy(), out_v[:, 6:].copy()
+    traj.head_R, traj.head_p, traj.head_twist = out_R0, out_p0, out_v[:, :6].copy()
+    traj.momentum = out_mom
+    traj.method = "free head, Lie-group " + traj.method
+    return traj
+
+
+def _record(grid, tendons, t, out_q, out_v, R, p, kinetic, gravity, F, tensions, stats, steps,
+            rho_inf, dt):
+    """The RodTrajectory of recorded states: strains, stresses, energies."""
+    N = t.shape[0]
+    # ξ = ξ₀ + Φ q;  Λ = Σ (ξ − ξ₀) + Υ Φ q̇ (material stress; the tendons' Λ_a is apart)
+    strain = grid.xi0[None] + np.einsum("kin,tn->tki", grid.Phi, out_q)
+    stress = (np.einsum("kij,tkj->tki", grid.Sigma, strain - grid.xi0[None])
+              + np.einsum("kij,kjn,tn->tki", grid.Upsilon, grid.Phi, out_v))
+    elastic = 0.5 * np.einsum("ti,ij,tj->t", out_q, grid.K, out_q)
+    load = -p[:, -1] @ F
+    tendon = np.zeros(N)
+    for i in range(N if tendons else 0):
+        xi_q = grid.xi0_q + grid.Phi_q @ out_q[i]
+        tendon[i] = sum(T * td.length(xi_q, grid.wq) for T, td in zip(tensions[i], tendons))
+    energy = {"kinetic": kinetic, "elastic": elastic, "gravity": gravity}
+    if np.any(F):
+        energy["load"] = load
+    if tendons:
+        energy["tendon"] = tendon
+    return RodTrajectory(
+        t=t, X=grid.X.copy(), R=R, p=p, strain=strain, stress=stress, q=out_q.copy(),
+        qdot=out_v.copy(), head_R=np.broadcast_to(np.eye(3), (N, 3, 3)).copy(),
+        head_p=np.zeros((N, 3)), head_twist=np.zeros((N, 6)), energy=energy,
+        stats={"steps": int(steps), "newton_iterations": int(stats[0]),
+               "evaluations": int(stats[1]), "max_iterations": int(stats[2])},
+        method=f"GVS ({grid.n} coordinates, {grid.intervals} intervals, Magnus-4), "
+               f"generalised-alpha rho_inf={rho_inf:g}, dt={dt:g} s",
+    )
+
+
+__all__ = ["NEWTON_MAX_ITERATIONS", "NEWTON_TOL", "alpha_parameters", "simulate_soft"]
