@@ -49,8 +49,9 @@ JUMP_TOL = 1e-4
 #: power integrated piecewise between the jumps at X_b with Λ's one-sided limits: observed
 #: 1.4e-3 (N = 20), 2.4e-5 (N = 40), 6.8e-6 (N = 60: pieces of 15, 15 and 30 intervals, the
 #: odd ones closed by Simpson's 3/8 rule) and 1.8e-6 (N = 80) relative to max |P|; one Simpson
-#: rule across the jumps gave 6.4e-3 (N = 40) and 3.2e-3 (N = 80), first order
-ENERGY_BALANCE_TOL = 1e-5
+#: rule across the jumps gave 6.4e-3 (N = 40) and 3.2e-3 (N = 80), first order; the bound
+#: leaves a factor 4 over N = 60 and is 200 times below the single rule's error
+ENERGY_BALANCE_TOL = 3e-5
 #: the result's body_wrenches against the balance computed here: observed ≤ 2.1e-15 relative
 EXACT_TOL = 1e-12
 #: a clamped rod with a body under gravity: integrands of degree ≤ 2 in X, RK4 (Simpson) exact;
