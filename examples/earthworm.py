@@ -74,9 +74,9 @@ def main(strain=0.2, cycles=2, intervals=64, **kw):
     out = {"step_per_cycle": per_cycle, "continuous": continuous, "nodal": nodal,
            "lateral_drift": float(np.max(np.abs(tr.head_p[:, 1:]))),
            # the anchored segments together carry the weight (records with an anchor)
-           "contact_vertical": float(max(abs(c[:, 2].sum() - weight) for c in tr.contacts
-                                         if len(c))) / weight,
-           "anchors": [len(a) for a in tr.anchors],
+           "contact_vertical": float(max(abs(c[a >= 0, 2].sum() - weight)
+                                         for a, c in zip(tr.anchors, tr.contacts) if (a >= 0).any())) / weight,
+           "anchors": [int((a >= 0).sum()) for a in tr.anchors],
            "weight": weight}
     print(f"earthworm: {per_cycle * 1e3:.4f} mm per cycle head-first "
           f"(analytic ελ = {continuous * 1e3:.4f} mm, with a node anchorage "

@@ -152,7 +152,7 @@ def test_sum_of_contacts_is_the_momentum_rate_minus_the_weight(with_body):
         for k in range(2, tr.t.size - 2):
             # the contacts and the weight (at the centre of mass) as world wrenches about O
             contact = sum(se3.force_to_parent(tr.R[k, n], tr.p[k, n], F)
-                          for n, F in zip(tr.anchors[k], tr.contacts[k]))
+                          for n, F in zip(tr.anchors[k], tr.contacts[k]) if n >= 0)
             com = simpson(tr.p[k], x=tr.X, axis=0)
             weight = w * L * np.concatenate([G, np.cross(com / L, G)])
             if with_body:
@@ -160,7 +160,7 @@ def test_sum_of_contacts_is_the_momentum_rate_minus_the_weight(with_body):
                 weight = weight + mb * np.concatenate([G, np.cross(where, G)])
             total.append(contact + weight)
         total = np.array(total)
-        assert all(a == (24, 40) for a in tr.anchors)
+        assert all(tuple(a[a >= 0]) == (24, 40) for a in tr.anchors)
         err = np.max(np.abs(total - rate)) / np.max(np.abs(rate))
         assert err <= RATE_TOL, err
         totals.append((total, tr.contacts[5]))

@@ -13,7 +13,13 @@ either model. docs/cosserat.md describes both models and their checks.
 """
 
 from locodyn.cosserat.actuation import Tendon
-from locodyn.cosserat.anchorage import Alternating, Anchorage, Fixed, MostContracted
+from locodyn.cosserat.anchorage import (
+    Alternating,
+    Anchorage,
+    ContractedSegments,
+    Fixed,
+    MostContracted,
+)
 from locodyn.cosserat.dynamics import simulate_soft
 from locodyn.cosserat.gaits import (
     ConstantStrain,
@@ -26,7 +32,13 @@ from locodyn.cosserat.gaits import (
     peristaltic_wave,
 )
 from locodyn.cosserat.grid import GVSGrid, TipBody
-from locodyn.cosserat.imposed import ImposedProgram, ImposedResult, imposed_dynamics
+from locodyn.cosserat.imposed import (
+    AttachedBody,
+    ImposedProgram,
+    ImposedResult,
+    distribute_contacts,
+    imposed_dynamics,
+)
 from locodyn.cosserat.loads import (
     AddedMass,
     DistributedLoad,
@@ -57,11 +69,11 @@ from locodyn.cosserat.strain import (
 from locodyn.cosserat.trajectory import RodTrajectory
 
 __all__ = [
-    "COMPONENTS", "LOCOMOTION_MODES", "STRAIGHT", "AddedMass", "Alternating", "Anchorage", "Basis",
-    "Circular", "ConstantStrain", "DistributedLoad", "Elliptic", "Equilibrium", "Fixed", "Functions",
+    "COMPONENTS", "LOCOMOTION_MODES", "STRAIGHT", "AddedMass", "Alternating", "Anchorage",
+    "AttachedBody", "Basis", "Circular", "ConstantStrain", "ContractedSegments", "DistributedLoad", "Elliptic", "Equilibrium", "Fixed", "Functions",
     "GVSGrid", "Gravity", "GroundContact", "ImposedProgram", "ImposedResult", "Legendre", "LighthillTail", "Load",
     "MostContracted", "PiecewiseConstant", "PiecewiseLinear", "QuadraticDrag", "Ramp", "Rectangular",
     "ResistiveDrag", "Rod", "RodTrajectory", "Section", "StandingWave", "StrainBasis", "StrainGait",
-    "SumOfGaits", "Tendon", "TipBody", "TravellingWave", "UserStrain", "equilibrium", "gauss_legendre",
+    "SumOfGaits", "Tendon", "TipBody", "TravellingWave", "UserStrain", "distribute_contacts", "equilibrium", "gauss_legendre",
     "imposed_dynamics", "peristaltic_wave", "semi_axes", "simulate", "simulate_imposed", "simulate_soft",
 ]

@@ -82,9 +82,9 @@ def simulate_imposed(rod, gait, duration, dt, *, head_pose=None, head_twist=None
         intervals); two extra attributes:
         ``contact`` (N, 6), the anchorage wrench on the rod (anchored section frame, N, N m;
         NaN where nothing is anchored) and ``anchor`` (N,), the anchored node (−1: none) — with
-        several anchors, the first (least X) one's; and two plain attributes (not saved by
-        ``RodTrajectory.save``): ``anchors``, a list (one per record) of tuples of anchored
-        nodes, and ``contacts``, a list of (k, 6) arrays, their contact wrenches.
+        several anchors, the first (least X) one's; ``anchors`` (N, m) every anchored node of
+        each record (m the most held at once, −1 beyond) and ``contacts`` (N, m, 6) their
+        contact wrenches (NaN beyond).
     """
     duration = float(duration)
     dt = float(dt)
@@ -191,8 +191,14 @@ def _trajectory(program, records, steps, evaluations, method):
                f"RKMK {method} in t",
         contact=np.stack([r.contact if r.contact is not None else np.full(6, np.nan) for r in res]),
         anchor=np.array([-1 if r.anchor is None else r.anchor for r in res]))
-    traj.anchors = [r.anchors for r in res]
-    traj.contacts = [r.contacts for r in res]
+    # every anchor of each record, padded to the most held at once (−1, NaN beyond)
+    width = max([len(r.anchors) for r in res] + [1])
+    traj.anchors = np.full((len(res), width), -1, dtype=np.int64)
+    traj.contacts = np.full((len(res), width, 6), np.nan)
+    for k, r in enumerate(res):
+        traj.anchors[k, :len(r.anchors)] = r.anchors
+        if len(r.anchors):
+            traj.contacts[k, :len(r.anchors)] = r.contacts
     return traj
 
 

@@ -29,7 +29,8 @@ class RodTrajectory:
             (kg m/s, kg m²/s), or None.
         contact: (N, 6) the anchorage's wrench on the rod (anchored section frame, N, N m; NaN
             where nothing is anchored), or None. anchor: (N,) the anchored grid node (−1: none),
-            or None.
+            or None — with several anchors the first's; anchors (N, m), contacts (N, m, 6): every
+            anchored node of each record and its contact wrench (padded with −1 and NaN).
         stats: {name: int} steps, iterations, evaluations.
         method: a short description of the model and the integrator.
     """
@@ -50,6 +51,8 @@ class RodTrajectory:
     momentum: np.ndarray | None = None
     contact: np.ndarray | None = None
     anchor: np.ndarray | None = None
+    anchors: np.ndarray | None = None
+    contacts: np.ndarray | None = None
     stats: dict = field(default_factory=dict)
     method: str = ""
 
