@@ -8,7 +8,6 @@ import math
 import numpy as np
 
 from locodyn.algorithms.singular import is_division_by_zero, singular_error
-from locodyn.constraints.forces import contact_force_history
 from locodyn.constraints.program import N_CINTS, N_CREALS
 from locodyn.forces.base import CONTACT_WIDTH, ForceModel, as_nonnegative, as_positive
 from locodyn.forces.bound import BoundForces, bind_forces
@@ -196,7 +195,7 @@ def simulate(model, q0, v0, *, duration, dt, gait=None, imposed=None, tau=None, 
                       external_potential=out[9], contacts=contacts,
                       force_state=out[11] if compiled.nstate else None,
                       multipliers=out[12] if labels else None, constraint_rows=tuple(labels),
-                      constraint_forces=contact_force_history(model, constraints, Q, out[12]) if labels else ())
+                      _constraint_source=(model, constraints) if labels else None)
 
 
 def _contact_names(model, bound):

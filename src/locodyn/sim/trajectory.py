@@ -121,10 +121,27 @@ class Trajectory:
     force_state: np.ndarray | None = None
     multipliers: np.ndarray | None = None
     constraint_rows: tuple = ()
-    constraint_forces: tuple = ()
+    # the constraint forces: given (a loaded trajectory), or computed on first use from the run's
+    # (model, constraints) — a batched kinematics pass over the outputs that most runs never need
+    _constraint_forces: tuple | None = field(default=None, repr=False)
+    _constraint_source: tuple | None = field(default=None, repr=False)
 
     def __len__(self):
         return self.t.shape[0]
+
+    @property
+    def constraint_forces(self) -> tuple:
+        """The :class:`locodyn.constraints.ContactForce` of each wheel, ring, anchor and loop
+        along the run (attribute list above), computed on first use."""
+        if self._constraint_forces is None:
+            forces = ()
+            if self._constraint_source is not None and self.multipliers is not None:
+                from locodyn.constraints.forces import contact_force_history
+
+                model, constraints = self._constraint_source
+                forces = contact_force_history(model, constraints, self.q, self.multipliers)
+            object.__setattr__(self, "_constraint_forces", forces)
+        return self._constraint_forces
 
     @property
     def energy(self) -> np.ndarray:
@@ -201,7 +218,7 @@ class Trajectory:
             if "constraint_force_labels" in f.files:
                 from locodyn.constraints.forces import ContactForce
 
-                kw["constraint_forces"] = tuple(
+                kw["_constraint_forces"] = tuple(
                     ContactForce(str(label), str(body), *(f[f"constraint_force_{k}_{part}"] for part in _FORCE_PARTS))
                     for k, (label, body) in enumerate(zip(f["constraint_force_labels"], f["constraint_force_bodies"])))
             if "contact_names" in f.files:
