@@ -53,6 +53,7 @@ import math
 import numpy as np
 from numba import njit
 
+from locodyn.algorithms._spatial import motion_to_child
 from locodyn.lie import so3
 
 #: the dexp-derivative series f(B) = Σ B^k/(k+1)! is summed to the first k with
@@ -136,17 +137,6 @@ def _exp_into(om, R, p):
     p[0] = v0 + s2 * c0 + s3 * (w1 * c2 - w2 * c1)
     p[1] = v1 + s2 * c1 + s3 * (w2 * c0 - w0 * c2)
     p[2] = v2 + s2 * c2 + s3 * (w0 * c1 - w1 * c0)
-
-
-@njit(cache=True)
-def _to_child(R, p, x, out):
-    """out = Ad_{g⁻¹} x = (Rᵀ (v − p × ω), Rᵀ ω) for g = (R, p) and a twist x (6,)."""
-    l0 = x[0] - (p[1] * x[5] - p[2] * x[4])
-    l1 = x[1] - (p[2] * x[3] - p[0] * x[5])
-    l2 = x[2] - (p[0] * x[4] - p[1] * x[3])
-    for i in range(3):
-        out[i] = R[0, i] * l0 + R[1, i] * l1 + R[2, i] * l2
-        out[i + 3] = R[0, i] * x[3] + R[1, i] * x[4] + R[2, i] * x[5]
 
 
 @njit(cache=True)
@@ -298,13 +288,13 @@ def forward(q, qdot, h, Phi_m, xi0_m, R, p, J, eta, etadot, free=False):
         for j in range(n):
             for i in range(6):
                 col1[i] = J[s, i, j]
-            _to_child(Rs, ps, col1, col2)
+            motion_to_child(Rs, ps, col1, col2)
             for i in range(6):
                 J[s + 1, i, j] = col2[i] + TS[i, j]
-        _to_child(Rs, ps, eta[s], tmp)
+        motion_to_child(Rs, ps, eta[s], tmp)
         for i in range(6):
             eta[s + 1, i] = tmp[i] + nu[i]
-        _to_child(Rs, ps, etadot[s], tmp)
+        motion_to_child(Rs, ps, etadot[s], tmp)
         tdot += tmp
         _ad_add(nu, eta[s + 1], -1.0, tdot)
         for i in range(6):

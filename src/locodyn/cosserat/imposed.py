@@ -46,6 +46,7 @@ from functools import lru_cache
 import numpy as np
 from numba import njit
 
+from locodyn.algorithms._spatial import motion_to_child, motion_to_parent
 from locodyn.cosserat._checks import finite_number
 from locodyn.lie import se3
 
@@ -129,29 +130,6 @@ def _compose_into(Rn, pn, Re, pe, R, p):
                 v += Rn[r, m] * Re[m, k]
             R[r, k] = v
         p[r] = acc
-
-
-@njit(cache=True)
-def _to_child(R, p, nu, out):
-    """out = Ad_{g⁻¹} ν = (Rᵀ(v − p × ω), Rᵀ ω)."""
-    l0 = nu[0] - (p[1] * nu[5] - p[2] * nu[4])
-    l1 = nu[1] - (p[2] * nu[3] - p[0] * nu[5])
-    l2 = nu[2] - (p[0] * nu[4] - p[1] * nu[3])
-    for r in range(3):
-        out[r] = R[0, r] * l0 + R[1, r] * l1 + R[2, r] * l2
-        out[3 + r] = R[0, r] * nu[3] + R[1, r] * nu[4] + R[2, r] * nu[5]
-
-
-@njit(cache=True)
-def _to_parent(R, p, nu, out):
-    """out = Ad_g ν = (R v + p × R ω, R ω)."""
-    for r in range(3):
-        out[3 + r] = R[r, 0] * nu[3] + R[r, 1] * nu[4] + R[r, 2] * nu[5]
-    for r in range(3):
-        out[r] = R[r, 0] * nu[0] + R[r, 1] * nu[1] + R[r, 2] * nu[2]
-    out[0] += p[1] * out[5] - p[2] * out[4]
-    out[1] += p[2] * out[3] - p[0] * out[5]
-    out[2] += p[0] * out[4] - p[1] * out[3]
 
 
 @njit(cache=True)
@@ -271,7 +249,7 @@ def forward_sweep(h, xi, xid, xidd, M, eta0, R, p, a, b, Mc, Bc, Pc, Ec, sR, sp,
             # η = Ad_{g⁻¹}(η₀ + a)
             for k in range(6):
                 u[k] = eta0[k] + ai[k]
-            _to_child(Ri, pi, u, eta)
+            motion_to_child(Ri, pi, u, eta)
             seta[n, i] = eta
             # Θ′ = dexp⁻¹_{−Θ} ξ ≈ ξ + ½ [Θ, ξ] + (1/12) [Θ, [Θ, ξ]]  (g′ = g ξ̂ with
             # g = g_n exp Θ̂; the Bernoulli series truncated after degree p − 2 = 2 keeps order 4)
@@ -280,16 +258,16 @@ def forward_sweep(h, xi, xid, xidd, M, eta0, R, p, a, b, Mc, Bc, Pc, Ec, sR, sp,
             for k in range(6):
                 KT[i, k] = xi[j, k] + 0.5 * c1[k] + c2[k] / 12.0
             # a′ = Ad_g ξ̇,   b′ = Ad_g (ξ̈ − ad_ξ̇ η)
-            _to_parent(Ri, pi, xid[j], Ka[i])
+            motion_to_parent(Ri, pi, xid[j], Ka[i])
             _cross_motion(xid[j], eta, c1)
             for k in range(6):
                 u[k] = xidd[j, k] - c1[k]
-            _to_parent(Ri, pi, u, Kb[i])
+            motion_to_parent(Ri, pi, u, Kb[i])
             # 𝕄′ = Ad_{g⁻¹}ᵀ 𝓜 Ad_{g⁻¹},  𝔹′ = Ad_{g⁻¹}ᵀ(𝓜 Ad_{g⁻¹} b − ad_ηᵀ 𝓜 η),  ℙ′ = Ad_{g⁻¹}ᵀ 𝓜 η
             _adjoint_inverse_into(Ri, pi, Ai)
             _congruence(Ai, M[j], tmp, KM[i])
             _matvec6(M[j], eta, Meta)
-            _to_child(Ri, pi, bi, u)
+            motion_to_child(Ri, pi, bi, u)
             _matvec6(M[j], u, Mb)
             # ad_ηᵀ 𝓜η = −ad*_η 𝓜η
             _cross_force(eta, Meta, c1)
@@ -353,10 +331,10 @@ def node_motion(R, p, eta0, a, head_acc, b, twist, acc):
     for n in range(R.shape[0]):
         for k in range(6):
             u[k] = eta0[k] + a[n, k]
-        _to_child(R[n], p[n], u, twist[n])
+        motion_to_child(R[n], p[n], u, twist[n])
         for k in range(6):
             u[k] = head_acc[k] + b[n, k]
-        _to_child(R[n], p[n], u, acc[n])
+        motion_to_child(R[n], p[n], u, acc[n])
 
 
 @njit(cache=True)
@@ -406,14 +384,14 @@ def point_bodies(R, p, eta0, a, b, nodes, Mb, Mh, Bh, Ph, Eb, twist):
         # η_b = Ad_{g_b⁻¹}(η₀ + a(X_b))
         for k in range(6):
             u[k] = eta0[k] + a[n, k]
-        _to_child(R[n], p[n], u, eta)
+        motion_to_child(R[n], p[n], u, eta)
         twist[i] = eta
         # the point inertia in the head frame: A_bᵀ M_b A_b
         _adjoint_inverse_into(R[n], p[n], A)
         _congruence(A, Mb[i], tmp, Mh[i])
         # bias: A_bᵀ (M_b A_b b − ad_ηᵀ M_b η), ad_ηᵀ M η = −ad*_η M η
         _matvec6(Mb[i], eta, Meta)
-        _to_child(R[n], p[n], b[n], u)
+        motion_to_child(R[n], p[n], b[n], u)
         _matvec6(Mb[i], u, Mbb)
         _cross_force(eta, Meta, c1)
         for k in range(6):
