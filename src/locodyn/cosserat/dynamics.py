@@ -36,6 +36,7 @@ from numba import njit
 from locodyn.cosserat import gvs
 from locodyn.cosserat.actuation import check_tendons, tendon_arrays, tendon_force
 from locodyn.cosserat.grid import TANGENT_STEP, GVSGrid, TipBody
+from locodyn.cosserat.muscles import check_muscles
 from locodyn.cosserat.rod import Rod
 from locodyn.cosserat.trajectory import RodTrajectory
 
@@ -217,7 +218,7 @@ def _positive_number(label, value):
 def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *, q0=None,
                   qdot0=None, tip_force=None, tip_torque=None, tip_wrench=None, actuators=(),
                   tip_body=None, intervals=8, rho_inf=0.9, output_every=1, head=None,
-                  head_twist=None):
+                  head_twist=None, muscles=None, ground=None):
     """Simulate a soft rod clamped at X = 0, or free (generalised-α on the GVS equations).
 
     Args:
@@ -238,6 +239,10 @@ def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *,
         rho_inf: the generalised-α spectral radius at infinity, in [0, 1] (1: no numerical
             dissipation).
         output_every: record every this many steps (and the initial state).
+        muscles: :class:`~locodyn.cosserat.muscles.MuscleTorques` (one or several): an active
+            internal couple Λ_a(X, t) (free rods only).
+        ground: a :class:`~locodyn.cosserat.contact.GroundContact`: the plane z = 0 with
+            anisotropic friction and the optional velocity damping (free rods only).
 
     Returns:
         :class:`~locodyn.cosserat.trajectory.RodTrajectory` at the recorded times, sections at
@@ -261,6 +266,11 @@ def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *,
         raise ValueError(f"simulate_soft: output_every must be an integer ≥ 1, found "
                          f"{output_every!r}")
     tendons = check_tendons(actuators)
+    muscles = check_muscles(muscles)
+    if clamp is not None and (muscles or ground is not None):
+        raise ValueError(f"simulate_soft: muscles and ground are implemented for a free rod "
+                         f"(clamp=None), found clamp={clamp!r} with muscles={muscles!r}, "
+                         f"ground={ground!r}")
     if tip_body is not None and not isinstance(tip_body, TipBody):
         raise ValueError(f"simulate_soft: tip_body must be a TipBody or None, found {tip_body!r}")
     am, af, gamma, beta = alpha_parameters(rho_inf)
@@ -280,7 +290,7 @@ def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *,
     if clamp is None:
         return _simulate_free(grid, tendons, q, v, head, head_twist, steps, dt, output_every,
                               outputs, (am, af, gamma, beta), tensions, offsets, g, F, tau, wb,
-                              times, rho_inf)
+                              times, rho_inf, muscles, ground)
     n = grid.n
     out_q, out_v, out_acc = (np.zeros((outputs, n)) for _ in range(3))
     k = grid.X.shape[0]
@@ -303,9 +313,15 @@ def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *,
 
 
 def _simulate_free(grid, tendons, q, v, head, head_twist, steps, dt, every, outputs, alpha,
-                   tensions, offsets, g, F, tau, wb, times, rho_inf):
+                   tensions, offsets, g, F, tau, wb, times, rho_inf, muscles=(), ground=None):
     """The free-rod branch of :func:`simulate_soft` (Lie-group generalised-α)."""
+    from locodyn.cosserat.contact import ground_arrays
     from locodyn.cosserat.free import integrate_free
+    from locodyn.cosserat.muscles import muscle_forces
+
+    internal = muscle_forces(grid, muscles, times)
+    params, line, radius = ground_arrays(grid, ground)
+    ground_args = (params, grid.w.copy(), line, radius)
 
     if head is None:
         R0, p0 = np.eye(3), np.zeros(3)
@@ -329,9 +345,9 @@ def _simulate_free(grid, tendons, q, v, head, head_twist, steps, dt, every, outp
     stats = np.zeros(4, dtype=np.int64)
     am, af, gamma, beta = alpha
     integrate_free(R0.copy(), p0.copy(), q_ext, v_ext, steps, dt, every, am, af, gamma, beta,
-                   tensions, grid.h, grid.Phi_m, grid.xi0_m, grid.Mw, grid.K, grid.D, g,
-                   np.concatenate([F, tau]), wb, grid.xi0_q, grid.Phi_q, grid.PwT_q, offsets,
-                   grid.work(), NEWTON_TOL, NEWTON_MAX_ITERATIONS, TANGENT_STEP, TANGENT_EVERY,
+                   tensions, internal, grid.h, grid.Phi_m, grid.xi0_m, grid.Mw, grid.K, grid.D,
+                   g, np.concatenate([F, tau]), wb, grid.xi0_q, grid.Phi_q, grid.PwT_q, offsets,
+                   ground_args, grid.work(), NEWTON_TOL, NEWTON_MAX_ITERATIONS, TANGENT_STEP, TANGENT_EVERY,
                    out_q, out_v, out_R0, out_p0, out_R, out_p, out_kin, out_V, out_mom, stats)
     if stats[3]:
         raise RuntimeError(f"simulate_soft: Newton did not converge in step {int(stats[3])} "

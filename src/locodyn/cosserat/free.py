@@ -22,8 +22,13 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from locodyn.cosserat.contact import ground_wrench
 from locodyn.cosserat.dynamics import NEWTON_REFRESH, _terms
 from locodyn.lie import se3
+
+#: at most this many halvings of a Newton step whose residual norm does not decrease (a
+#: backtracking line search: the smoothed friction law's slope μN/v_tol is steep)
+LINE_SEARCH_HALVINGS = 8
 
 
 @njit(cache=True)
@@ -45,29 +50,38 @@ def _advance(R0, p0, q, v, a, acc, acc_new, dt, am, af, gamma, beta):
 
 
 @njit(cache=True)
-def _residual(R0, q, v, acc_new, tensions, h, Phi_m, xi0_m, Mw, K, D, gravity, tip_world,
-              tip_body, xi0_q, Phi_q, PwT_q, offsets, work, f_act, J_act):
-    """(r = M v̇ + b + K q + D v + A − Q, its scale, V_rel) at a head attitude R₀ (world loads
-    turned into the head frame)."""
+def _residual(R0, p0, q, v, acc_new, tensions, internal, h, Phi_m, xi0_m, Mw, K, D, gravity,
+              tip_world, tip_body, xi0_q, Phi_q, PwT_q, offsets, ground, work, f_act, J_act):
+    """(r = M v̇ + b + K q + D v + A + A_m − Q − Q_ground, its scale, V_rel) at a head pose
+    (R₀, p₀) (world loads turned into the head frame); ``internal`` (n,) the muscles'
+    ∫ Φᵀ Λ_a dX, ``ground`` = (params, w, ρA, r) of :func:`contact.ground_wrench`."""
     gh = R0.T @ gravity
     tw = np.empty(6)
     tw[:3] = R0.T @ tip_world[:3]
     tw[3:] = R0.T @ tip_world[3:]
     f, scale, V = _terms(q, v, tensions, h, Phi_m, xi0_m, Mw, K, D, gh, tw, tip_body, xi0_q,
                          Phi_q, PwT_q, offsets, work, f_act, J_act, True)
+    R, p, J, eta = work[0], work[1], work[2], work[3]
+    params, w, line, radius = ground
+    Qg = np.empty(q.shape[0])
+    ground_wrench(R0, p0, R, p, J, eta, w, line, radius, params, Qg)
     Ma = work[5] @ acc_new
-    return Ma + f, scale + np.sqrt(Ma @ Ma), V
+    # r = M v̇ + (b + K q + D v + A − Q) + A_m − Q_ground
+    r = Ma + f + internal - Qg
+    return r, scale + np.sqrt(Ma @ Ma) + np.sqrt(internal @ internal) + np.sqrt(Qg @ Qg), V
 
 
 @njit(cache=True)
-def integrate_free(R0, p0, q0, v0, steps, dt, every, am, af, gamma, beta, tensions, h, Phi_m,
-                   xi0_m, Mw, K, D, gravity, tip_world, tip_body, xi0_q, Phi_q, PwT_q, offsets,
-                   work, tol, max_iter, tangent_step, tangent_every, out_q, out_v, out_R0, out_p0,
+def integrate_free(R0, p0, q0, v0, steps, dt, every, am, af, gamma, beta, tensions, internal,
+                   h, Phi_m, xi0_m, Mw, K, D, gravity, tip_world, tip_body, xi0_q, Phi_q, PwT_q,
+                   offsets, ground, work, tol, max_iter, tangent_step, tangent_every, out_q, out_v, out_R0, out_p0,
                    out_R, out_p, out_kin, out_V, out_mom, stats):
     """Lie-group generalised-α steps of a free rod; records every ``every`` steps the
     coordinates, the head pose, the sections' poses in the head frame, ½vᵀMv, V_g (world) and
     the momentum (P, H) in the world frame about its origin; stats as in
-    :func:`locodyn.cosserat.dynamics._integrate`."""
+    :func:`locodyn.cosserat.dynamics._integrate`. internal: (steps+1, n) the muscles'
+    generalised forces at the step times; ground: (params, w, ρA, r) of
+    :func:`locodyn.cosserat.contact.ground_wrench`."""
     n = q0.shape[0]
     f_act = np.zeros(n)
     J_act = np.zeros((n, n))
@@ -76,8 +90,9 @@ def integrate_free(R0, p0, q0, v0, steps, dt, every, am, af, gamma, beta, tensio
         mass += Mw[k, 0, 0]
     q, v, R, p = q0.copy(), v0.copy(), R0.copy(), p0.copy()
     zero = np.zeros(n)
-    r, _, V = _residual(R, q, v, zero, tensions[0], h, Phi_m, xi0_m, Mw, K, D, gravity,
-                        tip_world, tip_body, xi0_q, Phi_q, PwT_q, offsets, work, f_act, J_act)
+    r, _, V = _residual(R, p, q, v, zero, tensions[0], internal[0], h, Phi_m, xi0_m, Mw, K, D,
+                        gravity, tip_world, tip_body, xi0_q, Phi_q, PwT_q, offsets, ground, work,
+                        f_act, J_act)
     M = work[5]
     acc = np.linalg.solve(M, -r)
     a = acc.copy()
@@ -106,45 +121,66 @@ def integrate_free(R0, p0, q0, v0, steps, dt, every, am, af, gamma, beta, tensio
         if step == steps:
             break
         T = tensions[step + 1]
+        A_m = internal[step + 1]
         acc_new = 2.0 * acc - acc_old if step > 0 else acc.copy()
         converged = False
         broyden = False
         delta = np.zeros(n)
+        r_prev = np.zeros(n)
+        lam = 1.0
+        Rn, pn, qn, vn, an = _advance(R, p, q, v, a, acc, acc_new, dt, am, af, gamma, beta)
+        r, scale, V = _residual(Rn, pn, qn, vn, acc_new, T, A_m, h, Phi_m, xi0_m, Mw, K, D,
+                                gravity, tip_world, tip_body, xi0_q, Phi_q, PwT_q, offsets,
+                                ground, work, f_act, J_act)
+        evals += 1
         for it in range(max_iter + 1):
-            Rn, pn, qn, vn, an = _advance(R, p, q, v, a, acc, acc_new, dt, am, af, gamma, beta)
-            r, scale, V = _residual(Rn, qn, vn, acc_new, T, h, Phi_m, xi0_m, Mw, K, D, gravity,
-                                    tip_world, tip_body, xi0_q, Phi_q, PwT_q, offsets, work,
-                                    f_act, J_act)
-            evals += 1
             if np.sqrt(r @ r) <= tol * scale:
                 converged = True
                 break
             if it == max_iter:
                 break
             if it > 0 and broyden:
-                # Broyden: S += r δᵀ/(δᵀδ)
-                Sm += np.outer(r, delta) / (delta @ delta)
+                # Broyden: S += (r − r_prev − S δ) δᵀ/(δᵀδ), with S δ = −λ r_prev
+                Sm += np.outer(r - (1.0 - lam) * r_prev, delta) / (delta @ delta)
             if refresh or it == NEWTON_REFRESH:
                 refresh = False
                 # S = ∂r/∂v̇₊ by central differences of the exact residual through _advance
+                # (the step moves v̇ by ~tangent_step/dt: velocities by ~tangent_step m/s, below
+                # the friction laws' slip scales)
                 for i in range(n):
-                    e = tangent_step * max(1.0, abs(acc_new[i])) / (c * dt * dt)
+                    e = tangent_step * max(1.0, abs(acc_new[i])) / (c * dt)
                     d = np.zeros(n)
                     d[i] = e
                     Rp_, pp_, qp_, vp_, _ = _advance(R, p, q, v, a, acc, acc_new + d, dt, am, af,
                                                      gamma, beta)
-                    rp, _, _ = _residual(Rp_, qp_, vp_, acc_new + d, T, h, Phi_m, xi0_m, Mw, K,
-                                         D, gravity, tip_world, tip_body, xi0_q, Phi_q, PwT_q,
-                                         offsets, work, f_act, J_act)
+                    rp, _, _ = _residual(Rp_, pp_, qp_, vp_, acc_new + d, T, A_m, h, Phi_m,
+                                         xi0_m, Mw, K, D, gravity, tip_world, tip_body, xi0_q,
+                                         Phi_q, PwT_q, offsets, ground, work, f_act, J_act)
                     Rm_, pm_, qm_, vm_, _ = _advance(R, p, q, v, a, acc, acc_new - d, dt, am, af,
                                                      gamma, beta)
-                    rm, _, _ = _residual(Rm_, qm_, vm_, acc_new - d, T, h, Phi_m, xi0_m, Mw, K,
-                                         D, gravity, tip_world, tip_body, xi0_q, Phi_q, PwT_q,
-                                         offsets, work, f_act, J_act)
+                    rm, _, _ = _residual(Rm_, pm_, qm_, vm_, acc_new - d, T, A_m, h, Phi_m,
+                                         xi0_m, Mw, K, D, gravity, tip_world, tip_body, xi0_q,
+                                         Phi_q, PwT_q, offsets, ground, work, f_act, J_act)
                     Sm[:, i] = (rp - rm) / (2.0 * e)
                     evals += 2
-            delta = np.linalg.solve(Sm, -r)
-            acc_new = acc_new + delta
+            full = np.linalg.solve(Sm, -r)
+            # backtracking: halve the step while ‖r‖ does not decrease (friction's sharp slope)
+            norm0 = np.sqrt(r @ r)
+            lam = 1.0
+            for ls in range(LINE_SEARCH_HALVINGS + 1):
+                trial = acc_new + lam * full
+                Rn, pn, qn, vn, an = _advance(R, p, q, v, a, acc, trial, dt, am, af, gamma, beta)
+                rt, st, Vt = _residual(Rn, pn, qn, vn, trial, T, A_m, h, Phi_m, xi0_m, Mw, K, D,
+                                       gravity, tip_world, tip_body, xi0_q, Phi_q, PwT_q, offsets,
+                                       ground, work, f_act, J_act)
+                evals += 1
+                if np.sqrt(rt @ rt) < norm0 or ls == LINE_SEARCH_HALVINGS:
+                    break
+                lam *= 0.5
+            delta = lam * full
+            acc_new = trial
+            r_prev = r
+            r, scale, V = rt, st, Vt
             broyden = True
             iters += 1
             worst = max(worst, it + 1)

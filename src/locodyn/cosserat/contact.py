@@ -1,0 +1,241 @@
+"""State-dependent distributed wrenches along a free GVS rod: ground contact with anisotropic
+friction (PyElastica's ``AnisotropicFrictionalPlane`` law) and a linear velocity damping
+(PyElastica's ``ExponentialDamper`` as a force density).
+
+Each section X_k of the kinematic grid (:class:`~locodyn.cosserat.grid.GVSGrid`, quadrature
+weight w_k, line density ρA(X_k)) at world pose (R, x) with world velocity v = R V and angular
+velocity ω = R Ω (η = (V, Ω), section frame) receives the world force density F(X_k) (N/m),
+and the generalised force is the quadrature of the virtual power,
+
+    Q_ext = Σ_k w_k J_kᵀ f̄_k,   f̄_k = (Rᵀ F_k, 0) + f̄_damp,k     (section frame, N/m, N m/m)
+
+(the same rule as the mass quadrature, exact for the discrete kinematics).
+
+Ground (the plane z = 0, normal n = e_z, contact radius r): the penetration δ = r − x_z; where
+δ > 0 the normal force density is N = max(0, k δ − c v_z) along +e_z (a penalty spring-damper,
+k in N/m², c in N s/m²). Friction acts in the plane, PyElastica's anisotropic kinetic law: with
+a = the tangent R e_x projected on the plane and normalised, the lateral direction b = a × n, the
+slip components v_a = v·a, v_b = v·b and the unit slip direction u,
+
+    F_a = −μ_a N (u·a) a,   μ_a = μ_f if v_a > 0, μ_b if v_a < 0 (their mean at 0)
+    F_b = −μ_l N (u·b) b,   u = (v_a a + v_b b)/√(v_a² + v_b² + v_tol²)
+
+"forward" is the +X tangent (the direction from X = 0 to X = L). Differences from PyElastica
+(stated, deliberate):
+
+* the regularisation near zero slip: PyElastica's u is the exact unit vector w/|w| and its
+  "slip function" switches kinetic friction off below v_tol (with a linear ramp up to 2 v_tol,
+  static friction taking over); here u is smoothed over v_tol (a C¹ law: Newton on the implicit
+  step converges, where the kink and the dead zone of the slip function stall it at steps far
+  above the explicit one). Both are the anisotropic Coulomb kinetic law for |v| ≫ v_tol, the
+  relative difference (v_tol/|v|)²/2; the snake's speed is converged in v_tol (the benchmark);
+* the friction acts at the centreline, not at the contact point r below it (no rolling torque;
+  the rolling slip ω × (−r n), zero for rotations about the vertical, is left out);
+* static friction is not modelled (PyElastica's snake case sets its coefficients to 0);
+* N is the penalty force instead of PyElastica's cancellation of the total normal force (the
+  same at rest, N = ρ A g).
+
+Damping: f̄_damp = −ν ρA (V, Ω) (N/m, N m/m, ν in 1/s) — PyElastica's ExponentialDamper
+multiplies every node velocity by exp(−ν Δt) (a force −ν m v) and every element's angular
+velocity by exp(−ν Δt m_e/J_e) (a torque −ν m_e Ω): per unit length −ν ρA (v, Ω).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from locodyn.cosserat._checks import finite_number
+
+#: layout of the parameter vector of :func:`ground_wrench` (index names)
+P_ON, P_K, P_C, P_MUF, P_MUB, P_MUL, P_VTOL, P_NU = range(8)
+PARAMS = 8
+
+
+class GroundContact:
+    """The plane z = 0 under a free soft rod: penalty contact and PyElastica's kinetic friction.
+
+    Args:
+        stiffness: k (N/m², > 0): normal force per unit length per metre of penetration.
+        damping: c (N s/m², ≥ 0): normal damping per unit length.
+        mu_forward, mu_backward, mu_lateral: kinetic friction coefficients (≥ 0) for slip along
+            +tangent, −tangent and across it.
+        slip_tol: v_tol (m/s, > 0): the slip speed over which the unit slip direction is
+            smoothed (see the module docstring).
+        radius: contact radius r (m, > 0); the rod's circular section radius r(X) when None
+            (required for a non-circular section).
+        velocity_damping: ν (1/s, ≥ 0) of the linear damping −ν ρA (V, Ω) of every section
+            (PyElastica's ExponentialDamper); 0 by default.
+    """
+
+    def __init__(self, stiffness, damping=0.0, *, mu_forward, mu_backward, mu_lateral,
+                 slip_tol=1e-4, radius=None, velocity_damping=0.0):
+        def nonneg(label, value):
+            x = finite_number(f"GroundContact: {label}", value)
+            if x < 0.0:
+                raise ValueError(f"GroundContact: {label} must be ≥ 0, found {value!r}")
+            return x
+        self.stiffness = finite_number("GroundContact: stiffness (N/m²)", stiffness, True)
+        self.damping = nonneg("damping (N s/m²)", damping)
+        self.mu_forward = nonneg("mu_forward", mu_forward)
+        self.mu_backward = nonneg("mu_backward", mu_backward)
+        self.mu_lateral = nonneg("mu_lateral", mu_lateral)
+        self.slip_tol = finite_number("GroundContact: slip_tol (m/s)", slip_tol, True)
+        self.radius = None if radius is None else finite_number("GroundContact: radius (m)",
+                                                                 radius, True)
+        self.velocity_damping = nonneg("velocity_damping (1/s)", velocity_damping)
+
+    def contact_radius(self, rod, X):
+        """r (m) at the arc lengths X (k,): the given radius, or the rod's circular section
+        radius there."""
+        from locodyn.cosserat.sections import Circular
+
+        X = np.asarray(X, dtype=np.float64)
+        if self.radius is not None:
+            return np.full(X.shape, self.radius)
+        if not isinstance(rod.section, Circular):
+            raise ValueError(f"GroundContact: radius (m) is needed for a non-circular section, "
+                             f"found radius=None with {rod.section!r}")
+        return np.broadcast_to(np.asarray(rod.section._r(X), dtype=np.float64), X.shape).copy()
+
+    def params(self):
+        """(PARAMS,) parameter vector of :func:`ground_wrench`."""
+        out = np.zeros(PARAMS)
+        out[P_ON] = 1.0
+        out[P_K], out[P_C] = self.stiffness, self.damping
+        out[P_MUF], out[P_MUB], out[P_MUL] = self.mu_forward, self.mu_backward, self.mu_lateral
+        out[P_VTOL], out[P_NU] = self.slip_tol, self.velocity_damping
+        return out
+
+    def __repr__(self):
+        return (f"GroundContact(stiffness={self.stiffness!r}, damping={self.damping!r}, "
+                f"mu_forward={self.mu_forward!r}, mu_backward={self.mu_backward!r}, "
+                f"mu_lateral={self.mu_lateral!r}, slip_tol={self.slip_tol!r}, "
+                f"radius={self.radius!r}, velocity_damping={self.velocity_damping!r})")
+
+
+@njit(cache=True)
+def ground_force(x, Rw, v, radius, params, out):
+    """World force density F (3,) (N/m) of the ground on a section at world position x (3,),
+    world rotation Rw (3, 3) (its x column the tangent) and world velocity v (3,) (m/s); out
+    (3,). Returns N (N/m)."""
+    out[:] = 0.0
+    delta = radius - x[2]
+    if delta <= 0.0:
+        return 0.0
+    # N = max(0, k δ − c v_z) along +e_z
+    N = params[P_K] * delta - params[P_C] * v[2]
+    if N <= 0.0:
+        return 0.0
+    out[2] = N
+    # a = tangent projected on the plane, b = a × e_z
+    tn = math.sqrt(Rw[0, 0] * Rw[0, 0] + Rw[1, 0] * Rw[1, 0]) + 1e-14
+    ax, ay = Rw[0, 0] / tn, Rw[1, 0] / tn
+    bx, by = ay, -ax
+    va = v[0] * ax + v[1] * ay
+    vb = v[0] * bx + v[1] * by
+    # u = (v_a a + v_b b)/√(v_a² + v_b² + v_tol²)
+    wn = math.sqrt(va * va + vb * vb + params[P_VTOL] * params[P_VTOL])
+    # F_a = −μ_a N (u·a) a,  F_b = −μ_l N (u·b) b
+    sg = 1.0 if va > 0.0 else (-1.0 if va < 0.0 else 0.0)
+    mu_a = 0.5 * (params[P_MUF] * (1.0 + sg) + params[P_MUB] * (1.0 - sg))
+    fa = -mu_a * N * va / wn
+    fb = -params[P_MUL] * N * vb / wn
+    out[0] = fa * ax + fb * bx
+    out[1] = fa * ay + fb * by
+    return N
+
+
+@njit(cache=True)
+def ground_wrench(R0, p0, R, p, J, eta, w, line_density, radius, params, Q):
+    """Q (n,) = Σ_k w_k J_kᵀ f̄_k: the generalised force of the ground and the velocity damping
+    on a free rod (its head at world pose (R0, p0)).
+
+    Args:
+        R0, p0: (3, 3), (3,) the head's world pose.
+        R, p, J, eta: the filled work arrays of :func:`locodyn.cosserat.gvs.forward` (poses in
+            the head frame, body Jacobians (S+1, 6, n), twists (S+1, 6) in the section frames).
+        w: (S+1,) quadrature weights (m); line_density: (S+1,) ρA (kg/m); radius: (S+1,) r (m).
+        params: (PARAMS,) of :meth:`GroundContact.params`.
+        Q: (n,) out.
+    """
+    Q[:] = 0.0
+    if params[P_ON] == 0.0:
+        return
+    n = Q.shape[0]
+    nu = params[P_NU]
+    Rw = np.empty((3, 3))
+    x = np.empty(3)
+    v = np.empty(3)
+    F = np.empty(3)
+    f = np.empty(6)
+    for k in range(R.shape[0]):
+        if w[k] == 0.0:
+            continue
+        # world pose Rw = R₀ R_k, x = p₀ + R₀ p_k; world velocity v = Rw V_k
+        for i in range(3):
+            x[i] = p0[i]
+            for j in range(3):
+                x[i] += R0[i, j] * p[k, j]
+                acc = 0.0
+                for l in range(3):
+                    acc += R0[i, l] * R[k, l, j]
+                Rw[i, j] = acc
+        for i in range(3):
+            v[i] = Rw[i, 0] * eta[k, 0] + Rw[i, 1] * eta[k, 1] + Rw[i, 2] * eta[k, 2]
+        ground_force(x, Rw, v, radius[k], params, F)
+        # f̄ = (Rwᵀ F, 0) − ν ρA η
+        for i in range(3):
+            f[i] = Rw[0, i] * F[0] + Rw[1, i] * F[1] + Rw[2, i] * F[2]
+            f[i + 3] = 0.0
+        for i in range(6):
+            f[i] -= nu * line_density[k] * eta[k, i]
+        # Q += w_k J_kᵀ f̄_k
+        for c in range(n):
+            acc = 0.0
+            for i in range(6):
+                acc += J[k, i, c] * f[i]
+            Q[c] += w[k] * acc
+
+
+def ground_arrays(grid, ground):
+    """(params (PARAMS,), line density ρA (S+1,) (kg/m), radius (S+1,) (m)) of a
+    :class:`GroundContact` on a :class:`~locodyn.cosserat.grid.GVSGrid` (params all 0 for
+    None: no ground)."""
+    k = grid.X.shape[0]
+    if ground is None:
+        return np.zeros(PARAMS), np.zeros(k), np.zeros(k)
+    if not isinstance(ground, GroundContact):
+        raise ValueError(f"ground must be a GroundContact or None, found {ground!r}")
+    line = grid.rod.mass_density(grid.X)[:, 0, 0].copy()
+    return ground.params(), line, ground.contact_radius(grid.rod, grid.X)
+
+
+def ground_resultant(grid, ground, head_R, head_p, q, qdot, head_twist):
+    """The world resultant of the ground and damping force densities, ∫ F dX ≈ Σ_k w_k F_k
+    (3,) (N), at one state of a free rod (q, q̇ its strain coordinates, head pose and twist):
+    the term of the momentum balance dP/dt = m g + ∫ F dX."""
+    from locodyn.cosserat import gvs
+
+    params, line, radius = ground_arrays(grid, ground)
+    R, p, J, eta, etadot = grid.work()[:5]
+    q_ext = np.r_[np.zeros(6), q]
+    v_ext = np.r_[head_twist, qdot]
+    gvs.forward(q_ext, v_ext, grid.h, grid.Phi_m, grid.xi0_m, R, p, J, eta, etadot, True)
+    out = np.zeros(3)
+    F = np.empty(3)
+    for k in range(R.shape[0]):
+        if grid.w[k] == 0.0:
+            continue
+        Rw = head_R @ R[k]
+        x = head_p + head_R @ p[k]
+        v = Rw @ eta[k, :3]
+        ground_force(x, Rw, v, radius[k], params, F)
+        out += grid.w[k] * (F - params[P_NU] * line[k] * v)
+    return out
+
+
+__all__ = ["GroundContact", "ground_arrays", "ground_force", "ground_resultant",
+           "ground_wrench"]
