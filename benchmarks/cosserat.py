@@ -14,8 +14,17 @@ PyElastica (explicit PositionVerlet) runs at 25, 50, 100 elements at the step it
 counts and steps. For each PyElastica run the table pairs the cheapest locodyn run whose error is
 no larger, and prints the wall time per simulated second of both and their ratio (goal: locodyn
 ≥ 30× faster). locodyn's jit compile time is measured in a fresh interpreter on an empty
-NUMBA_CACHE_DIR. Results go to benchmarks/results/cosserat.json. The continuum snake is not
-benchmarked (the free-base GVS rod is not implemented yet).
+NUMBA_CACHE_DIR. Results go to benchmarks/results/cosserat.json.
+
+The continuum snake (``examples/soft_snake.py``: PyElastica's ContinuumSnakeCase — muscle-torque
+travelling wave, anisotropic kinetic friction, gravity, damping — on a free GVS rod): the mean
+forward speed of the centre of mass over the last two of ``SNAKE_PERIODS`` periods. PyElastica
+runs at 50 elements (dt = 1e-4 s, its case) and 100 (dt = 5e-5 s); its accuracy is the change
+between the two (its own discretisation error). locodyn runs a ladder of yaw modes, intervals,
+steps and slip regularisations; its accuracy is against its converged run (SNAKE_REFERENCE).
+The row pairs PyElastica's 50-element run with the cheapest locodyn run at least as accurate,
+prints the wall time per simulated second of both and their ratio, and the distance between the
+two converged speeds (the models differ in their contact law: see locodyn.cosserat.contact).
 """
 
 from __future__ import annotations
@@ -35,6 +44,9 @@ sys.path.insert(0, HERE)
 sys.path.insert(0, os.path.join(os.path.dirname(HERE), "tests"))
 from elastica_rods import ELASTICA_SHEAR_FACTOR, elastica_cantilever  # noqa: E402
 from rigid import write_results  # noqa: E402
+
+sys.path.insert(0, os.path.join(os.path.dirname(HERE), "examples"))
+import soft_snake  # noqa: E402
 
 from locodyn.cosserat import Legendre, Rod  # noqa: E402
 from locodyn.cosserat.dynamics import simulate_soft  # noqa: E402
@@ -61,6 +73,12 @@ LOCODYN_RUNS = [
     ("s3 sh3 b6", {"stretch": 3, "shear_z": 3, "bend_y": 6}, 8, 1e-3),
 ]
 REFERENCE = ("s4 sh4 b10", {"stretch": 4, "shear_z": 4, "bend_y": 10}, 16, 2.5e-4)
+
+SNAKE_PERIODS = 4
+SNAKE_ELASTICA = ((50, 1e-4), (100, 5e-5))
+# (yaw Legendre degree, intervals, dt s, slip_tol m/s)
+SNAKE_RUNS = [(4, 4, 2e-2, 1e-3), (4, 4, 1e-2, 1e-3), (6, 6, 1e-2, 1e-3), (6, 8, 5e-3, 1e-4)]
+SNAKE_REFERENCE = (8, 12, 2.5e-3, 1e-4)
 
 
 def make_rod(modes):
@@ -92,6 +110,138 @@ def error(tips, ref, t=None):
     if t is not None:
         ref = ref[np.rint(np.asarray(t) / SAMPLE).astype(int)]
     return float(np.abs(tips - ref).max())
+
+
+def elastica_snake(n_elements, dt, periods, every=None):
+    """PyElastica's ContinuumSnakeCase on the plane z = 0 (its rod along +x, normal +z):
+    (times (N,) s, centre of mass (N, 3) m), recorded every 10 ms."""
+    import elastica as ea
+
+    class Snake(ea.BaseSystemCollection, ea.Forcing, ea.Damping, ea.Contact):
+        pass
+
+    g, L, r, T = soft_snake.GRAVITY, soft_snake.LENGTH, soft_snake.RADIUS, soft_snake.PERIOD
+    sim = Snake()
+    rod = ea.CosseratRod.straight_rod(n_elements, np.zeros(3), np.array([1.0, 0.0, 0.0]),
+                                      np.array([0.0, 0.0, 1.0]), L, r, soft_snake.DENSITY,
+                                      youngs_modulus=soft_snake.YOUNG,
+                                      shear_modulus=soft_snake.YOUNG / 1.5)
+    sim.append(rod)
+    sim.add_forcing_to(rod).using(ea.GravityForces, acc_gravity=np.array([0.0, 0.0, -g]))
+    sim.add_forcing_to(rod).using(
+        ea.MuscleTorques, base_length=L, b_coeff=np.asarray(soft_snake.B_COEFF), period=T,
+        wave_number=2.0 * np.pi / soft_snake.WAVE_LENGTH, phase_shift=0.0,
+        rest_lengths=rod.rest_lengths, ramp_up_time=T, direction=np.array([0.0, 0.0, 1.0]),
+        with_spline=True)
+    mu = L / (T * T * g * soft_snake.FROUDE)
+    plane = ea.Plane(plane_origin=np.array([0.0, 0.0, -r]),
+                     plane_normal=np.array([0.0, 0.0, 1.0]))
+    sim.append(plane)
+    sim.detect_contact_between(rod, plane).using(
+        ea.RodPlaneContactWithAnisotropicFriction, k=1.0, nu=1e-6, slip_velocity_tol=1e-8,
+        static_mu_array=np.zeros(3), kinetic_mu_array=np.array([mu, 1.5 * mu, 2.0 * mu]))
+    sim.dampen(rod).using(ea.AnalyticalLinearDamper, damping_constant=soft_snake.DAMPING,
+                          time_step=dt)
+    sim.finalize()
+    stepper = ea.PositionVerlet()
+    steps = int(round(periods * T / dt))
+    every = every or max(1, int(round(0.01 / dt)))
+    m = rod.mass
+
+    def com():
+        return (rod.position_collection * m).sum(axis=1) / m.sum()
+    t, c = [0.0], [com()]
+    time_ = np.float64(0.0)
+    for k in range(1, steps + 1):
+        time_ = stepper.step(sim, time_, np.float64(dt))
+        if k % every == 0:
+            t.append(k * dt)
+            c.append(com())
+    return np.array(t), np.array(c)
+
+
+def snake_speed(t, com, periods):
+    """Mean forward (x) speed of the centre of mass over the last two periods (m/s)."""
+    T = soft_snake.PERIOD
+    i1 = int(np.argmin(np.abs(t - periods * T)))
+    i0 = int(np.argmin(np.abs(t - (periods - 2) * T)))
+    return float((com[i1, 0] - com[i0, 0]) / (t[i1] - t[i0]))
+
+
+def run_snake_locodyn(degree, intervals, dt, slip_tol, periods):
+    """(speed m/s, wall s, stats) of the GVS snake."""
+    out = soft_snake.main(periods, dt, degree, intervals, slip_tol, verbose=False)
+    return snake_speed(out["t"], out["com"], periods), out["wall_s"], out["stats"]
+
+
+def snake_rows(periods) -> dict:
+    """The continuum-snake row: PyElastica at two resolutions, locodyn's ladder, the pair."""
+    duration = periods * soft_snake.PERIOD
+    out = {"periods": periods, "duration_s": duration, "elastica": [], "locodyn": []}
+    for n, dt in SNAKE_ELASTICA:
+        print(f"snake: PyElastica {n} elements ...", file=sys.stderr, flush=True)
+        t0 = time.perf_counter()
+        t, com = elastica_snake(n, dt, periods)
+        wall = time.perf_counter() - t0
+        out["elastica"].append({"elements": n, "dt": dt, "speed_m_s": snake_speed(t, com, periods),
+                                "wall_s": wall, "wall_per_sim_s": wall / duration})
+    fine = out["elastica"][-1]["speed_m_s"]
+    for e in out["elastica"]:
+        e["error_vs_finer"] = abs(e["speed_m_s"] - fine) / abs(fine)
+    print("snake: locodyn reference ...", file=sys.stderr, flush=True)
+    ref, ref_wall, _ = run_snake_locodyn(*SNAKE_REFERENCE, periods)
+    out["locodyn_reference"] = {"settings": SNAKE_REFERENCE, "speed_m_s": ref, "wall_s": ref_wall}
+    out["converged_speeds_relative_gap"] = abs(ref - fine) / abs(fine)
+    for degree, intervals, dt, tol in SNAKE_RUNS:
+        print(f"snake: locodyn degree {degree}, {intervals} intervals, dt {dt:g} ...",
+              file=sys.stderr, flush=True)
+        best, speed, stats = None, None, None
+        for _ in range(2):  # best of two: the cores are shared
+            speed, wall, stats = run_snake_locodyn(degree, intervals, dt, tol, periods)
+            best = wall if best is None else min(best, wall)
+        out["locodyn"].append({"degree": degree, "intervals": intervals, "dt": dt,
+                               "slip_tol": tol, "speed_m_s": speed,
+                               "error_vs_reference": abs(speed - ref) / abs(ref),
+                               "wall_s": best, "wall_per_sim_s": best / duration,
+                               "newton_per_step": stats["newton_iterations"] / stats["steps"]})
+    e = out["elastica"][0]
+    ok = [r for r in out["locodyn"] if r["error_vs_reference"] <= e["error_vs_finer"]]
+    if ok:
+        r = min(ok, key=lambda r: r["wall_s"])
+        out["pair"] = {"elastica_elements": e["elements"], "elastica_error": e["error_vs_finer"],
+                       "elastica_wall_per_sim_s": e["wall_per_sim_s"],
+                       "locodyn": f"degree {r['degree']}, {r['intervals']} intervals, "
+                                  f"dt {r['dt']:g}, slip_tol {r['slip_tol']:g}",
+                       "locodyn_error": r["error_vs_reference"],
+                       "locodyn_wall_per_sim_s": r["wall_per_sim_s"],
+                       "speedup": e["wall_per_sim_s"] / r["wall_per_sim_s"]}
+    else:
+        out["pair"] = None
+    return out
+
+
+def print_snake(s) -> None:
+    print(f"\ncontinuum snake, {s['periods']} periods; mean forward speed over the last two")
+    print(f"{'run':<44} {'speed mm/s':>10} {'wall s/sim s':>13} {'rel err':>9}")
+    for e in s["elastica"]:
+        print(f"{'PyElastica ' + str(e['elements']) + ' elements dt ' + format(e['dt'], 'g'):<44} "
+              f"{e['speed_m_s'] * 1e3:>10.3f} {e['wall_per_sim_s']:>13.4f} "
+              f"{e['error_vs_finer']:>9.1e}")
+    r = s["locodyn_reference"]
+    print(f"{'locodyn reference ' + str(r['settings']):<44} {r['speed_m_s'] * 1e3:>10.3f}")
+    for r in s["locodyn"]:
+        label = f"locodyn deg {r['degree']}, {r['intervals']} iv, dt {r['dt']:g}, tol {r['slip_tol']:g}"
+        print(f"{label:<44} {r['speed_m_s'] * 1e3:>10.3f} {r['wall_per_sim_s']:>13.4f} "
+              f"{r['error_vs_reference']:>9.1e}")
+    print(f"converged speeds, locodyn vs PyElastica 100: {s['converged_speeds_relative_gap']:.1e}")
+    p = s["pair"]
+    if p is None:
+        print("no locodyn run as accurate as PyElastica's 50-element run")
+    else:
+        print(f"at equal accuracy: PyElastica {p['elastica_elements']} el ({p['elastica_error']:.1e}) "
+              f"{p['elastica_wall_per_sim_s']:.3f} s/s vs locodyn {p['locodyn']} "
+              f"({p['locodyn_error']:.1e}) {p['locodyn_wall_per_sim_s']:.3f} s/s: "
+              f"{p['speedup']:.1f}x {'PASS' if p['speedup'] >= SPEEDUP_TARGET else 'MISS'}")
 
 
 _COLD_SCRIPT = textwrap.dedent("""
@@ -156,6 +306,8 @@ def print_table(results) -> None:
         warm = c.get("warm_cache", {}).get("first_call_s", float("nan"))
         print(f"\nlocodyn jit compile (empty Numba cache): "
               f"{c['cold_cache']['jit_compile_s']:.1f} s; first call with the cache: {warm:.2f} s")
+    if "snake" in results:
+        print_snake(results["snake"])
 
 
 def main(argv=None) -> int:
@@ -220,6 +372,7 @@ def main(argv=None) -> int:
             "locodyn": f"{r['label']} dt={r['dt']:g}", "locodyn_error_m": r["error_m"],
             "locodyn_wall_per_sim_s": r["wall_per_sim_s"],
             "speedup": e["wall_s"] / r["wall_s"], "target": SPEEDUP_TARGET})
+    results["snake"] = snake_rows(2 if args.quick else SNAKE_PERIODS)
     print("compile times ...", file=sys.stderr, flush=True)
     results["compile"] = compile_times()
     from importlib.metadata import version

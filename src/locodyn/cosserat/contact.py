@@ -17,18 +17,19 @@ k in N/m², c in N s/m²). Friction acts in the plane, PyElastica's anisotropic 
 a = the tangent R e_x projected on the plane and normalised, the lateral direction b = a × n, the
 slip components v_a = v·a, v_b = v·b and the unit slip direction u,
 
-    F_a = −μ_a N (u·a) a,   μ_a = μ_f if v_a > 0, μ_b if v_a < 0 (their mean at 0)
+    F_a = −μ_a N (u·a) a,   μ_a = ½(μ_f + μ_b) + ½(μ_f − μ_b) tanh(v_a/v_tol)
     F_b = −μ_l N (u·b) b,   u = (v_a a + v_b b)/√(v_a² + v_b² + v_tol²)
 
 "forward" is the +X tangent (the direction from X = 0 to X = L). Differences from PyElastica
 (stated, deliberate):
 
-* the regularisation near zero slip: PyElastica's u is the exact unit vector w/|w| and its
-  "slip function" switches kinetic friction off below v_tol (with a linear ramp up to 2 v_tol,
-  static friction taking over); here u is smoothed over v_tol (a C¹ law: Newton on the implicit
-  step converges, where the kink and the dead zone of the slip function stall it at steps far
-  above the explicit one). Both are the anisotropic Coulomb kinetic law for |v| ≫ v_tol, the
-  relative difference (v_tol/|v|)²/2; the snake's speed is converged in v_tol (the benchmark);
+* the regularisation near zero slip: PyElastica's u is the exact unit vector w/|w|, μ_a jumps
+  from μ_b to μ_f at v_a = 0 and its "slip function" switches kinetic friction off below v_tol
+  (with a linear ramp up to 2 v_tol, static friction taking over); here u and μ_a are smoothed
+  over v_tol (a smooth law: Newton on the implicit step converges, where the kinks and the dead
+  zone stall it at steps far above the explicit one). Both are the anisotropic Coulomb kinetic
+  law for |v| ≫ v_tol (relative difference (v_tol/|v|)²/2 + 2 e^(−2|v_a|/v_tol)); the snake's
+  speed is converged in v_tol (the benchmark);
 * the friction acts at the centreline, not at the contact point r below it (no rolling torque;
   the rolling slip ω × (−r n), zero for rotations about the vertical, is left out);
 * static friction is not modelled (PyElastica's snake case sets its coefficients to 0);
@@ -139,7 +140,8 @@ def ground_force(x, Rw, v, radius, params, out):
     # u = (v_a a + v_b b)/√(v_a² + v_b² + v_tol²)
     wn = math.sqrt(va * va + vb * vb + params[P_VTOL] * params[P_VTOL])
     # F_a = −μ_a N (u·a) a,  F_b = −μ_l N (u·b) b
-    sg = 1.0 if va > 0.0 else (-1.0 if va < 0.0 else 0.0)
+    # μ_a = ½(μ_f + μ_b) + ½(μ_f − μ_b) tanh(v_a/v_tol)
+    sg = math.tanh(va / params[P_VTOL])
     mu_a = 0.5 * (params[P_MUF] * (1.0 + sg) + params[P_MUB] * (1.0 - sg))
     fa = -mu_a * N * va / wn
     fb = -params[P_MUL] * N * vb / wn

@@ -45,6 +45,10 @@ from locodyn.cosserat.trajectory import RodTrajectory
 NEWTON_TOL = 1e-10
 #: Newton iterations per step before the step is declared failed
 NEWTON_MAX_ITERATIONS = 25
+#: the same for a free rod: on a ground whose friction slope μN/v_tol is far steeper than M/dt
+#: a few steps need many damped iterations (observed ≤ 176 in the soft-snake case at
+#: dt = 5e-3 s, v_tol = 1e-4 m/s; 6 on average)
+FREE_NEWTON_MAX_ITERATIONS = 400
 #: the iteration matrix S is formed again every TANGENT_EVERY steps, and within a step that has
 #: taken NEWTON_REFRESH iterations (S only sets the convergence rate, never the solution)
 TANGENT_EVERY = 20
@@ -347,11 +351,13 @@ def _simulate_free(grid, tendons, q, v, head, head_twist, steps, dt, every, outp
     integrate_free(R0.copy(), p0.copy(), q_ext, v_ext, steps, dt, every, am, af, gamma, beta,
                    tensions, internal, grid.h, grid.Phi_m, grid.xi0_m, grid.Mw, grid.K, grid.D,
                    g, np.concatenate([F, tau]), wb, grid.xi0_q, grid.Phi_q, grid.PwT_q, offsets,
-                   ground_args, grid.work(), NEWTON_TOL, NEWTON_MAX_ITERATIONS, TANGENT_STEP, TANGENT_EVERY,
+                   ground_args, grid.work(), NEWTON_TOL, FREE_NEWTON_MAX_ITERATIONS,
+                   TANGENT_STEP, TANGENT_EVERY,
                    out_q, out_v, out_R0, out_p0, out_R, out_p, out_kin, out_V, out_mom, stats)
     if stats[3]:
         raise RuntimeError(f"simulate_soft: Newton did not converge in step {int(stats[3])} "
-                           f"(t = {stats[3] * dt:.6g} s); reduce dt")
+                           f"(t = {stats[3] * dt:.6g} s) within {FREE_NEWTON_MAX_ITERATIONS} "
+                           f"iterations; reduce dt (or raise the ground's slip_tol)")
     # world poses: R = R₀ R_rel, p = p₀ + R₀ p_rel
     R = np.einsum("tij,tkjl->tkil", out_R0, out_R)
     p = out_p0[:, None, :] + np.einsum("tij,tkj->tki", out_R0, out_p)
@@ -394,4 +400,5 @@ def _record(grid, tendons, t, out_q, out_v, R, p, kinetic, gravity, F, tensions,
     )
 
 
-__all__ = ["NEWTON_MAX_ITERATIONS", "NEWTON_TOL", "alpha_parameters", "simulate_soft"]
+__all__ = ["FREE_NEWTON_MAX_ITERATIONS", "NEWTON_MAX_ITERATIONS", "NEWTON_TOL", "alpha_parameters",
+           "simulate_soft"]

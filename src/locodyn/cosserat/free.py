@@ -142,7 +142,10 @@ def integrate_free(R0, p0, q0, v0, steps, dt, every, am, af, gamma, beta, tensio
             if it > 0 and broyden:
                 # Broyden: S += (r − r_prev − S δ) δᵀ/(δᵀδ), with S δ = −λ r_prev
                 Sm += np.outer(r - (1.0 - lam) * r_prev, delta) / (delta @ delta)
-            if refresh or it == NEWTON_REFRESH:
+            # a fresh S when asked, after NEWTON_REFRESH iterations, or when the last
+            # iteration did not halve ‖r‖ (Broyden's S gone stale on a sharp friction slope)
+            slow = it > 0 and np.sqrt(r @ r) > 0.5 * np.sqrt(r_prev @ r_prev)
+            if refresh or it == NEWTON_REFRESH or slow:
                 refresh = False
                 # S = ∂r/∂v̇₊ by central differences of the exact residual through _advance
                 # (the step moves v̇ by ~tangent_step/dt: velocities by ~tangent_step m/s, below
