@@ -77,7 +77,8 @@ REFERENCE = ("s4 sh4 b10", {"stretch": 4, "shear_z": 4, "bend_y": 10}, 16, 2.5e-
 SNAKE_PERIODS = 4
 SNAKE_ELASTICA = ((50, 1e-4), (100, 5e-5))
 # (yaw Legendre degree, intervals, dt s, slip_tol m/s)
-SNAKE_RUNS = [(4, 4, 2e-2, 1e-3), (4, 4, 1e-2, 1e-3), (6, 6, 1e-2, 1e-3), (6, 8, 5e-3, 1e-4)]
+SNAKE_RUNS = [(4, 4, 2e-2, 1e-3), (4, 4, 1e-2, 1e-3), (6, 4, 1e-2, 1e-3), (6, 6, 1e-2, 1e-3),
+              (6, 8, 5e-3, 1e-4)]
 SNAKE_REFERENCE = (8, 12, 2.5e-3, 1e-4)
 
 

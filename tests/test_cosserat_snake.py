@@ -252,3 +252,26 @@ def test_soft_snake_crawls_forward_and_balances_momentum():
     dP = tr.momentum[:, :3] - tr.momentum[0, :3]
     scale = np.abs(force[:, :2]).sum(axis=0).max() * dt
     assert np.abs(dP[:, :2] - impulse[:, :2]).max() <= MOMENTUM_RTOL * scale
+
+
+@pytest.mark.parametrize("make, word", [
+    (lambda: GroundContact(-1.0, mu_forward=0.1, mu_backward=0.1, mu_lateral=0.1), "stiffness"),
+    (lambda: GroundContact(1e3, mu_forward=-0.1, mu_backward=0.1, mu_lateral=0.1), "mu_forward"),
+    (lambda: GroundContact(1e3, mu_forward=0.1, mu_backward=0.1, mu_lateral=0.1, slip_tol=0.0),
+     "slip_tol"),
+    (lambda: MuscleTorques(0.0, 1.0, 1e-3), "period"),
+    (lambda: MuscleTorques(1.0, 1.0), "amplitude"),
+    (lambda: MuscleTorques(1.0, 1.0, 1e-3, component="stretch"), "component"),
+    (lambda: MuscleTorques(1.0, 1.0, b_coeff=[1.0, 2.0]), "b_coeff"),
+])
+def test_bad_snake_inputs_name_the_argument(make, word):
+    with pytest.raises(ValueError, match=word):
+        make()
+
+
+def test_muscles_and_ground_need_a_free_rod():
+    rod = Rod(0.3, radius=0.005, density=1000.0, young=1e6, poisson=0.5, modes={"bend_z": 1})
+    with pytest.raises(ValueError, match="clamp"):
+        simulate_soft(rod, 0.01, 1e-3, muscles=MuscleTorques(1.0, 1.0, 1e-3))
+    with pytest.raises(ValueError, match="ground"):
+        simulate_soft(rod, 0.01, 1e-3, clamp=None, ground="plane")

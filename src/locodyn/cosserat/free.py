@@ -13,8 +13,11 @@ head, M₀₀ η̇₀ + M₀q q̈ + b₀ = Q₀. They are integrated by the Lie-
 
 the residual holding exactly at t_{n+1}; Newton on v̇_{n+1} with the iteration matrix by central
 differences of that exact residual (composed with the update maps) every
-:data:`~locodyn.cosserat.dynamics.TANGENT_EVERY` steps and Broyden's update in between. Gravity
-and dead tip loads enter in the head frame, R₀ᵀ g.
+:data:`~locodyn.cosserat.dynamics.TANGENT_EVERY` steps, again whenever an iteration fails to
+halve ‖r‖, and Broyden's update in between, each step backtracked (halved while ‖r‖ does not
+decrease, :data:`LINE_SEARCH_HALVINGS`): the ground's friction (:mod:`~locodyn.cosserat.contact`)
+has slopes μN/v_tol far steeper than M/h. Gravity and dead tip loads enter in the head frame,
+R₀ᵀ g; muscle stresses (:mod:`~locodyn.cosserat.muscles`) as a generalised force per step.
 """
 
 from __future__ import annotations
@@ -197,4 +200,4 @@ def integrate_free(R0, p0, q0, v0, steps, dt, every, am, af, gamma, beta, tensio
     stats[0], stats[1], stats[2], stats[3] = iters, evals, worst, 0
 
 
-__all__ = ["integrate_free"]
+__all__ = ["LINE_SEARCH_HALVINGS", "integrate_free"]
