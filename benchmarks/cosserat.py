@@ -231,7 +231,8 @@ def print_snake(s) -> None:
     r = s["locodyn_reference"]
     print(f"{'locodyn reference ' + str(r['settings']):<44} {r['speed_m_s'] * 1e3:>10.3f}")
     for r in s["locodyn"]:
-        label = f"locodyn deg {r['degree']}, {r['intervals']} iv, dt {r['dt']:g}, tol {r['slip_tol']:g}"
+        label = (f"locodyn deg {r['degree']}, {r['intervals']} iv, dt {r['dt']:g}, "
+                 f"tol {r['slip_tol']:g}")
         print(f"{label:<44} {r['speed_m_s'] * 1e3:>10.3f} {r['wall_per_sim_s']:>13.4f} "
               f"{r['error_vs_reference']:>9.1e}")
     print(f"converged speeds, locodyn vs PyElastica 100: {s['converged_speeds_relative_gap']:.1e}")
@@ -239,7 +240,8 @@ def print_snake(s) -> None:
     if p is None:
         print("no locodyn run as accurate as PyElastica's 50-element run")
     else:
-        print(f"at equal accuracy: PyElastica {p['elastica_elements']} el ({p['elastica_error']:.1e}) "
+        print(f"at equal accuracy: PyElastica {p['elastica_elements']} el "
+              f"({p['elastica_error']:.1e}) "
               f"{p['elastica_wall_per_sim_s']:.3f} s/s vs locodyn {p['locodyn']} "
               f"({p['locodyn_error']:.1e}) {p['locodyn_wall_per_sim_s']:.3f} s/s: "
               f"{p['speedup']:.1f}x {'PASS' if p['speedup'] >= SPEEDUP_TARGET else 'MISS'}")

@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from locodyn.cosserat import Legendre, Rod, gvs
+from locodyn.cosserat import Rod, gvs
 from locodyn.cosserat.contact import (GroundContact, ground_arrays, ground_force,
                                       ground_resultant, ground_wrench)
 from locodyn.cosserat.dynamics import simulate_soft

@@ -1,6 +1,8 @@
 """State-dependent distributed wrenches along a free GVS rod: ground contact with anisotropic
-friction (PyElastica's ``AnisotropicFrictionalPlane`` law) and a linear velocity damping
-(PyElastica's ``ExponentialDamper`` as a force density).
+friction (PyElastica's ``AnisotropicFrictionalPlane`` law, named
+``RodPlaneContactWithAnisotropicFriction`` in the installed PyElastica) and a linear velocity
+damping (PyElastica's ``ExponentialDamper``, now ``AnalyticalLinearDamper(damping_constant=…)``)
+as a force density.
 
 Each section X_k of the kinematic grid (:class:`~locodyn.cosserat.grid.GVSGrid`, quadrature
 weight w_k, line density ρA(X_k)) at world pose (R, x) with world velocity v = R V and angular
@@ -29,7 +31,7 @@ slip components v_a = v·a, v_b = v·b and the unit slip direction u,
   over v_tol (a smooth law: Newton on the implicit step converges, where the kinks and the dead
   zone stall it at steps far above the explicit one). Both are the anisotropic Coulomb kinetic
   law for |v| ≫ v_tol (relative difference (v_tol/|v|)²/2 + 2 e^(−2|v_a|/v_tol)); the snake's
-  speed is converged in v_tol (the benchmark);
+  mean speed changes by < 0.1 % from v_tol = 1e-3 to 1e-4 m/s (benchmarks/cosserat.py);
 * the friction acts at the centreline, not at the contact point r below it (no rolling torque;
   the rolling slip ω × (−r n), zero for rotations about the vertical, is left out);
 * static friction is not modelled (PyElastica's snake case sets its coefficients to 0);
@@ -38,7 +40,8 @@ slip components v_a = v·a, v_b = v·b and the unit slip direction u,
 
 Damping: f̄_damp = −ν ρA (V, Ω) (N/m, N m/m, ν in 1/s) — PyElastica's ExponentialDamper
 multiplies every node velocity by exp(−ν Δt) (a force −ν m v) and every element's angular
-velocity by exp(−ν Δt m_e/J_e) (a torque −ν m_e Ω): per unit length −ν ρA (v, Ω).
+velocity by exp(−ν Δt m_e/J_e) (a torque −ν m_e Ω): per unit length −ν ρA (v, Ω) (the
+rotational part is PyElastica's law as it stands, the coefficient ν ρA in N s per unit length).
 """
 
 from __future__ import annotations

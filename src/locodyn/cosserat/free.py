@@ -77,8 +77,8 @@ def _residual(R0, p0, q, v, acc_new, tensions, internal, h, Phi_m, xi0_m, Mw, K,
 @njit(cache=True)
 def integrate_free(R0, p0, q0, v0, steps, dt, every, am, af, gamma, beta, tensions, internal,
                    h, Phi_m, xi0_m, Mw, K, D, gravity, tip_world, tip_body, xi0_q, Phi_q, PwT_q,
-                   offsets, ground, work, tol, max_iter, tangent_step, tangent_every, out_q, out_v, out_R0, out_p0,
-                   out_R, out_p, out_kin, out_V, out_mom, stats):
+                   offsets, ground, work, tol, max_iter, tangent_step, tangent_every, out_q,
+                   out_v, out_R0, out_p0, out_R, out_p, out_kin, out_V, out_mom, stats):
     """Lie-group generalised-α steps of a free rod; records every ``every`` steps the
     coordinates, the head pose, the sections' poses in the head frame, ½vᵀMv, V_g (world) and
     the momentum (P, H) in the world frame about its origin; stats as in
