@@ -22,7 +22,7 @@ import math
 import numpy as np
 
 from locodyn.cosserat import Legendre, Rod
-from locodyn.cosserat.contact import GroundContact
+from locodyn.cosserat.contact import AnisotropicGround
 from locodyn.cosserat.dynamics import simulate_soft
 from locodyn.cosserat.muscles import MuscleTorques
 
@@ -46,7 +46,7 @@ def snake_case(degree=6, slip_tol=1e-4, stiffness=GROUND_STIFFNESS):
               modes={"bend_z": Legendre(degree)})
     line = DENSITY * math.pi * RADIUS**2
     mu = LENGTH / (PERIOD**2 * GRAVITY * FROUDE)
-    ground = GroundContact(stiffness, 2.0 * math.sqrt(stiffness * line), mu_forward=mu,
+    ground = AnisotropicGround(stiffness, 2.0 * math.sqrt(stiffness * line), mu_forward=mu,
                            mu_backward=1.5 * mu, mu_lateral=2.0 * mu, slip_tol=slip_tol,
                            velocity_damping=DAMPING)
     muscles = MuscleTorques(PERIOD, WAVE_LENGTH, b_coeff=B_COEFF)

@@ -27,7 +27,7 @@ import numpy as np
 import pytest
 
 from locodyn.cosserat import Rod, gvs
-from locodyn.cosserat.contact import (GroundContact, ground_arrays, ground_force,
+from locodyn.cosserat.contact import (AnisotropicGround, ground_arrays, ground_force,
                                       ground_resultant, ground_wrench)
 from locodyn.cosserat.dynamics import simulate_soft
 from locodyn.cosserat.grid import GVSGrid
@@ -86,7 +86,7 @@ K_N, C_N, MU_F, MU_B, MU_L, V_TOL = 2e3, 3.0, 0.3, 0.45, 0.6, 1e-4
 
 
 def _ground(tol=V_TOL, nu=0.0):
-    return GroundContact(K_N, C_N, mu_forward=MU_F, mu_backward=MU_B, mu_lateral=MU_L,
+    return AnisotropicGround(K_N, C_N, mu_forward=MU_F, mu_backward=MU_B, mu_lateral=MU_L,
                          slip_tol=tol, velocity_damping=nu)
 
 
@@ -255,9 +255,10 @@ def test_soft_snake_crawls_forward_and_balances_momentum():
 
 
 @pytest.mark.parametrize("make, word", [
-    (lambda: GroundContact(-1.0, mu_forward=0.1, mu_backward=0.1, mu_lateral=0.1), "stiffness"),
-    (lambda: GroundContact(1e3, mu_forward=-0.1, mu_backward=0.1, mu_lateral=0.1), "mu_forward"),
-    (lambda: GroundContact(1e3, mu_forward=0.1, mu_backward=0.1, mu_lateral=0.1, slip_tol=0.0),
+    (lambda: AnisotropicGround(-1.0, mu_forward=0.1, mu_backward=0.1, mu_lateral=0.1), "stiffness"),
+    (lambda: AnisotropicGround(1e3, mu_forward=-0.1, mu_backward=0.1, mu_lateral=0.1),
+     "mu_forward"),
+    (lambda: AnisotropicGround(1e3, mu_forward=0.1, mu_backward=0.1, mu_lateral=0.1, slip_tol=0.0),
      "slip_tol"),
     (lambda: MuscleTorques(0.0, 1.0, 1e-3), "period"),
     (lambda: MuscleTorques(1.0, 1.0), "amplitude"),

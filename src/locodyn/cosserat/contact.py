@@ -58,7 +58,7 @@ P_ON, P_K, P_C, P_MUF, P_MUB, P_MUL, P_VTOL, P_NU = range(8)
 PARAMS = 8
 
 
-class GroundContact:
+class AnisotropicGround:
     """The plane z = 0 under a free soft rod: penalty contact and PyElastica's kinetic friction.
 
     Args:
@@ -77,17 +77,17 @@ class GroundContact:
     def __init__(self, stiffness, damping=0.0, *, mu_forward, mu_backward, mu_lateral,
                  slip_tol=1e-4, radius=None, velocity_damping=0.0):
         def nonneg(label, value):
-            x = finite_number(f"GroundContact: {label}", value)
+            x = finite_number(f"AnisotropicGround: {label}", value)
             if x < 0.0:
-                raise ValueError(f"GroundContact: {label} must be ≥ 0, found {value!r}")
+                raise ValueError(f"AnisotropicGround: {label} must be ≥ 0, found {value!r}")
             return x
-        self.stiffness = finite_number("GroundContact: stiffness (N/m²)", stiffness, True)
+        self.stiffness = finite_number("AnisotropicGround: stiffness (N/m²)", stiffness, True)
         self.damping = nonneg("damping (N s/m²)", damping)
         self.mu_forward = nonneg("mu_forward", mu_forward)
         self.mu_backward = nonneg("mu_backward", mu_backward)
         self.mu_lateral = nonneg("mu_lateral", mu_lateral)
-        self.slip_tol = finite_number("GroundContact: slip_tol (m/s)", slip_tol, True)
-        self.radius = None if radius is None else finite_number("GroundContact: radius (m)",
+        self.slip_tol = finite_number("AnisotropicGround: slip_tol (m/s)", slip_tol, True)
+        self.radius = None if radius is None else finite_number("AnisotropicGround: radius (m)",
                                                                  radius, True)
         self.velocity_damping = nonneg("velocity_damping (1/s)", velocity_damping)
 
@@ -100,7 +100,7 @@ class GroundContact:
         if self.radius is not None:
             return np.full(X.shape, self.radius)
         if not isinstance(rod.section, Circular):
-            raise ValueError(f"GroundContact: radius (m) is needed for a non-circular section, "
+            raise ValueError(f"AnisotropicGround: radius (m) is needed for a non-circular section, "
                              f"found radius=None with {rod.section!r}")
         return np.broadcast_to(np.asarray(rod.section._r(X), dtype=np.float64), X.shape).copy()
 
@@ -114,7 +114,7 @@ class GroundContact:
         return out
 
     def __repr__(self):
-        return (f"GroundContact(stiffness={self.stiffness!r}, damping={self.damping!r}, "
+        return (f"AnisotropicGround(stiffness={self.stiffness!r}, damping={self.damping!r}, "
                 f"mu_forward={self.mu_forward!r}, mu_backward={self.mu_backward!r}, "
                 f"mu_lateral={self.mu_lateral!r}, slip_tol={self.slip_tol!r}, "
                 f"radius={self.radius!r}, velocity_damping={self.velocity_damping!r})")
@@ -163,7 +163,7 @@ def ground_wrench(R0, p0, R, p, J, eta, w, line_density, radius, params, Q):
         R, p, J, eta: the filled work arrays of :func:`locodyn.cosserat.gvs.forward` (poses in
             the head frame, body Jacobians (S+1, 6, n), twists (S+1, 6) in the section frames).
         w: (S+1,) quadrature weights (m); line_density: (S+1,) ρA (kg/m); radius: (S+1,) r (m).
-        params: (PARAMS,) of :meth:`GroundContact.params`.
+        params: (PARAMS,) of :meth:`AnisotropicGround.params`.
         Q: (n,) out.
     """
     Q[:] = 0.0
@@ -207,13 +207,13 @@ def ground_wrench(R0, p0, R, p, J, eta, w, line_density, radius, params, Q):
 
 def ground_arrays(grid, ground):
     """(params (PARAMS,), line density ρA (S+1,) (kg/m), radius (S+1,) (m)) of a
-    :class:`GroundContact` on a :class:`~locodyn.cosserat.grid.GVSGrid` (params all 0 for
+    :class:`AnisotropicGround` on a :class:`~locodyn.cosserat.grid.GVSGrid` (params all 0 for
     None: no ground)."""
     k = grid.X.shape[0]
     if ground is None:
         return np.zeros(PARAMS), np.zeros(k), np.zeros(k)
-    if not isinstance(ground, GroundContact):
-        raise ValueError(f"ground must be a GroundContact or None, found {ground!r}")
+    if not isinstance(ground, AnisotropicGround):
+        raise ValueError(f"ground must be a AnisotropicGround or None, found {ground!r}")
     line = grid.rod.mass_density(grid.X)[:, 0, 0].copy()
     return ground.params(), line, ground.contact_radius(grid.rod, grid.X)
 
@@ -242,5 +242,5 @@ def ground_resultant(grid, ground, head_R, head_p, q, qdot, head_twist):
     return out
 
 
-__all__ = ["GroundContact", "ground_arrays", "ground_force", "ground_resultant",
+__all__ = ["AnisotropicGround", "ground_arrays", "ground_force", "ground_resultant",
            "ground_wrench"]

@@ -245,7 +245,7 @@ def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *,
         output_every: record every this many steps (and the initial state).
         muscles: :class:`~locodyn.cosserat.muscles.MuscleTorques` (one or several): an active
             internal couple Λ_a(X, t) (free rods only).
-        ground: a :class:`~locodyn.cosserat.contact.GroundContact`: the plane z = 0 with
+        ground: a :class:`~locodyn.cosserat.contact.AnisotropicGround`: the plane z = 0 with
             anisotropic friction and the optional velocity damping (free rods only).
 
     Returns:
