@@ -8,7 +8,8 @@ the macro-continuous algorithm at one instant and :func:`simulate_imposed` the h
 time, in the environment of :mod:`~locodyn.cosserat.loads` and with the kinematic contacts of
 :mod:`~locodyn.cosserat.anchorage`. A soft rod (a stress–strain law, Geometric Variable Strain)
 has its static shape from :func:`equilibrium` and its motion from :func:`simulate_soft`
-(tendons: :class:`Tendon`; a rigid body at the tip: :class:`TipBody`); :func:`simulate` takes
+(tendons: :class:`Tendon`; muscles: :class:`MuscleTorques`; a free rod on the ground:
+:class:`AnisotropicGround`; a rigid body at the tip: :class:`TipBody`); :func:`simulate` takes
 either model. docs/cosserat.md describes both models and their checks.
 """
 
@@ -20,6 +21,7 @@ from locodyn.cosserat.anchorage import (
     Fixed,
     MostContracted,
 )
+from locodyn.cosserat.contact import AnisotropicGround
 from locodyn.cosserat.dynamics import simulate_soft
 from locodyn.cosserat.gaits import (
     ConstantStrain,
@@ -51,6 +53,7 @@ from locodyn.cosserat.loads import (
     semi_axes,
 )
 from locodyn.cosserat.locomotion import simulate_imposed
+from locodyn.cosserat.muscles import MuscleTorques
 from locodyn.cosserat.rod import STRAIGHT, Rod
 from locodyn.cosserat.simulate import simulate
 from locodyn.cosserat.statics import Equilibrium, equilibrium
@@ -70,10 +73,13 @@ from locodyn.cosserat.trajectory import RodTrajectory
 
 __all__ = [
     "COMPONENTS", "LOCOMOTION_MODES", "STRAIGHT", "AddedMass", "Alternating", "Anchorage",
-    "AttachedBody", "Basis", "Circular", "ConstantStrain", "ContractedSegments", "DistributedLoad", "Elliptic", "Equilibrium", "Fixed", "Functions",
-    "GVSGrid", "Gravity", "GroundContact", "ImposedProgram", "ImposedResult", "Legendre", "LighthillTail", "Load",
-    "MostContracted", "PiecewiseConstant", "PiecewiseLinear", "QuadraticDrag", "Ramp", "Rectangular",
-    "ResistiveDrag", "Rod", "RodTrajectory", "Section", "StandingWave", "StrainBasis", "StrainGait",
-    "SumOfGaits", "Tendon", "TipBody", "TravellingWave", "UserStrain", "distribute_contacts", "equilibrium", "gauss_legendre",
-    "imposed_dynamics", "peristaltic_wave", "semi_axes", "simulate", "simulate_imposed", "simulate_soft",
+    "AnisotropicGround", "AttachedBody", "Basis", "Circular", "ConstantStrain",
+    "ContractedSegments", "DistributedLoad", "Elliptic", "Equilibrium", "Fixed", "Functions",
+    "GVSGrid", "Gravity", "GroundContact", "ImposedProgram", "ImposedResult", "Legendre",
+    "LighthillTail", "Load", "MostContracted", "MuscleTorques", "PiecewiseConstant",
+    "PiecewiseLinear", "QuadraticDrag", "Ramp", "Rectangular", "ResistiveDrag", "Rod",
+    "RodTrajectory", "Section", "StandingWave", "StrainBasis", "StrainGait", "SumOfGaits",
+    "Tendon", "TipBody", "TravellingWave", "UserStrain", "distribute_contacts", "equilibrium",
+    "gauss_legendre", "imposed_dynamics", "peristaltic_wave", "semi_axes", "simulate",
+    "simulate_imposed", "simulate_soft",
 ]

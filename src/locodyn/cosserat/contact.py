@@ -64,8 +64,9 @@ class AnisotropicGround:
     Args:
         stiffness: k (N/m², > 0): normal force per unit length per metre of penetration.
         damping: c (N s/m², ≥ 0): normal damping per unit length.
-        mu_forward, mu_backward, mu_lateral: kinetic friction coefficients (≥ 0) for slip along
-            +tangent, −tangent and across it.
+        mu_forward: kinetic friction coefficient (≥ 0) for slip along +tangent.
+        mu_backward: the same for slip along −tangent.
+        mu_lateral: the same for slip across the tangent.
         slip_tol: v_tol (m/s, > 0): the slip speed over which the unit slip direction is
             smoothed (see the module docstring).
         radius: contact radius r (m, > 0); the rod's circular section radius r(X) when None
