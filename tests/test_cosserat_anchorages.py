@@ -22,7 +22,7 @@ from scipy.integrate import simpson
 
 from locodyn.cosserat.anchorage import ContractedSegments, Fixed
 from locodyn.cosserat.gaits import ConstantStrain, TravellingWave, peristaltic_wave
-from locodyn.cosserat.imposed import AttachedBody, imposed_dynamics
+from locodyn.cosserat.macro import AttachedBody, imposed_dynamics
 from locodyn.cosserat.loads import Gravity
 from locodyn.cosserat.locomotion import simulate_imposed
 from locodyn.cosserat.rod import Rod

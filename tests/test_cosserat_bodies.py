@@ -19,7 +19,7 @@ from scipy import integrate
 
 import locodyn as ld
 from locodyn.cosserat.gaits import ConstantStrain, TravellingWave
-from locodyn.cosserat.imposed import AttachedBody, imposed_dynamics
+from locodyn.cosserat.macro import AttachedBody, imposed_dynamics
 from locodyn.cosserat.loads import Gravity
 from locodyn.cosserat.locomotion import simulate_imposed
 from locodyn.cosserat.rod import Rod

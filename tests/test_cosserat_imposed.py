@@ -17,7 +17,7 @@ from scipy import integrate
 
 import locodyn as ld
 from locodyn.cosserat.gaits import ConstantStrain, TravellingWave
-from locodyn.cosserat.imposed import imposed_dynamics
+from locodyn.cosserat.macro import imposed_dynamics
 from locodyn.cosserat.loads import Gravity
 from locodyn.cosserat.rod import Rod
 

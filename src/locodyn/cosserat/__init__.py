@@ -34,7 +34,7 @@ from locodyn.cosserat.gaits import (
     peristaltic_wave,
 )
 from locodyn.cosserat.grid import GVSGrid, TipBody
-from locodyn.cosserat.imposed import (
+from locodyn.cosserat.macro import (
     AttachedBody,
     ImposedProgram,
     ImposedResult,

@@ -12,7 +12,7 @@ and the inverse dynamics gives the contact wrench and the stress. Several sectio
 anchored at once (an earthworm's contracted segments): they must then imply the same η₀ and
 η̇₀ — the strain moves them rigidly relative to each other, e.g. a travelling stretching wave
 with the anchors one wavelength apart — and their contact wrenches, statically indeterminate,
-are the (weighted) minimum-norm distribution of the total (:func:`locodyn.cosserat.imposed.
+are the (weighted) minimum-norm distribution of the total (:func:`locodyn.cosserat.macro.
 evaluate`). Between contact phases nothing is anchored and the head moves by its dynamics.
 Anchored sections are grid nodes j L/N of the algorithm.
 

@@ -1,7 +1,7 @@
 """Locomotion in time of a rod with an imposed strain: the head's motion on SE(3) × R⁶.
 
 The state is the head pose g₀ = (R, p) (world) and its twist η₀ (head frame), with ġ₀ = g₀ η̂₀
-and η̇₀ from the macro-continuous algorithm (:func:`locodyn.cosserat.imposed.evaluate`) at each
+and η̇₀ from the macro-continuous algorithm (:func:`locodyn.cosserat.macro.evaluate`) at each
 stage. A step of the Runge–Kutta–Munthe-Kaas method (the tableau of
 :func:`locodyn.sim.integrators.tableau`, ``"rk4"`` by default) writes g₀(t) = g_n exp(Θ̂(t)) and
 integrates the flat system
@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from locodyn.cosserat.anchorage import Anchorage
-from locodyn.cosserat.imposed import ImposedProgram, _pose, _vector6, evaluate
+from locodyn.cosserat.macro import ImposedProgram, _pose, _vector6, evaluate
 from locodyn.cosserat.trajectory import RodTrajectory
 from locodyn.lie import se3
 from locodyn.sim.integrators import tableau
@@ -68,17 +68,17 @@ def simulate_imposed(rod, gait, duration, dt, *, head_pose=None, head_twist=None
         record_every: keep one state every this many steps (the first and last always kept).
         method: the RKMK tableau, ``"rk4"`` (order 4) or ``"euler"``.
         t0: the initial time (s) of the gait.
-        bodies: :class:`~locodyn.cosserat.imposed.AttachedBody` rigid bodies at interior nodes.
+        bodies: :class:`~locodyn.cosserat.macro.AttachedBody` rigid bodies at interior nodes.
         body_wrenches: (len(bodies), 6) constant external wrenches on them (body frame, N, N m),
             or a function t ↦ (len(bodies), 6).
         anchor_weights: None, (k,) or (k, 6) weights of the minimum-norm contact distribution
-            (see :func:`~locodyn.cosserat.imposed.imposed_dynamics`), or a function
+            (see :func:`~locodyn.cosserat.macro.imposed_dynamics`), or a function
             (t, anchored nodes) ↦ such weights when the number of anchors varies.
     Returns:
         :class:`~locodyn.cosserat.trajectory.RodTrajectory` with t, X (nodes), R, p (section
         poses), strain, stress, head_R, head_p, head_twist, head_acceleration, momentum (world,
         about the origin), ``energy`` {"kinetic" (J), "actuation_power" (W): see
-        :class:`~locodyn.cosserat.imposed.ImposedResult`} and ``stats`` (steps, evaluations,
+        :class:`~locodyn.cosserat.macro.ImposedResult`} and ``stats`` (steps, evaluations,
         intervals); two extra attributes:
         ``contact`` (N, 6), the anchorage wrench on the rod (anchored section frame, N, N m;
         NaN where nothing is anchored) and ``anchor`` (N,), the anchored node (−1: none) — with
