@@ -135,9 +135,9 @@ def muscle_forces(grid, muscles, times):
     out = np.zeros((times.shape[0], grid.n))
     L = grid.rod.length
     for m in muscles:
-        # ∫ Φᵀ Λ_a dX = Σ_k w_k Φ_kᵀ Λ_a(X_k) = −Σ_k w_k Φ_k[c]ᵀ τ(X_k, t)
-        tau = np.array([m.torque(grid.Xq, L, t) for t in times]).reshape(times.shape[0], -1)
-        out -= tau @ grid.PwT_q[:, :, m.index]
+        # ∫ Φᵀ Λ_a dX = Σ_k w_k Φ_kᵀ Λ_a(X_k), Λ_a the muscles' stress (one law: MuscleTorques.stress)
+        for i, t in enumerate(times):
+            out[i] += np.einsum("knc,kc->n", grid.PwT_q, m.stress(grid.Xq, L, t))
     return out
 
 
