@@ -25,6 +25,7 @@ from locodyn.cosserat.locomotion import simulate_imposed
 from locodyn.cosserat.rod import Rod
 from locodyn.lie import se3, so3
 from locodyn.model.model import spatial_inertia
+from cosserat_waves import wave_joint_angles
 
 #: the rigid limit with two offset interior bodies, with and without gravity: a straight rod's
 #: integrands are polynomials (RK4 exact), observed 2e-16 relative; on an arc (κ = 2.5 /m,
@@ -203,19 +204,6 @@ def _wave():
     return TravellingWave("bend_z", amplitude=3.0, wavelength=0.6, frequency=1.3, phase=0.4)
 
 
-def _wave_joint_angles(n, t, A=3.0, lam=0.6, f=1.3, phi=0.4):
-    """q_j = ∫ K_z over [X_j − ℓ/2, X_j + ℓ/2] ∩ [0, L] (X_j = j ℓ), in closed form, and rates."""
-    ell = L / n
-    Xj = ell * np.arange(n)
-    k, w = 2 * math.pi / lam, 2 * math.pi * f
-    lo = k * np.maximum(Xj - ell / 2, 0.0) - w * t + phi
-    hi = k * (Xj + ell / 2) - w * t + phi
-    q = -(A / k) * (np.cos(hi) - np.cos(lo))
-    qd = -(A / k) * w * (np.sin(hi) - np.sin(lo))
-    qdd = (A / k) * w * w * (np.cos(hi) - np.cos(lo))
-    return Xj, q, qd, qdd
-
-
 def _to_inertial(M):
     """(mass, CoM, inertia about the CoM) of a 6×6 spatial inertia."""
     m = M[0, 0]
@@ -262,7 +250,7 @@ def test_discrete_chain_with_bodies_converges_to_rod():
     acc_err, tau_err = [], []
     for n in (8, 16, 32, 64):
         model, fext = _chain_with_bodies(n, body_w)
-        Xj, qj, qd, qdd = _wave_joint_angles(n, t)
+        Xj, qj, qd, qdd = wave_joint_angles(n, t, L)
         q = model.neutral()
         q[7:] = qj
         res = ld.locomotion_dynamics(model, q, np.concatenate([eta0, qd]), qdd, fext=fext)

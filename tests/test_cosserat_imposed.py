@@ -20,6 +20,7 @@ from locodyn.cosserat.gaits import ConstantStrain, TravellingWave
 from locodyn.cosserat.macro import imposed_dynamics
 from locodyn.cosserat.loads import Gravity
 from locodyn.cosserat.rod import Rod
+from cosserat_waves import wave_joint_angles
 
 #: the rigid limit: observed < 1e-13 (straight, with and without end bodies: exact quadrature)
 #: and 5.9e-13 (arc, N = 1024: the RK4 quadrature error of the trigonometric integrands,
@@ -178,21 +179,6 @@ def _chain(n):
     return b.build()
 
 
-def _wave_joint_angles(n, t, A=3.0, lam=0.6, f=1.3, phi=0.4):
-    """q_j = ∫ K_z over [X_j − ℓ/2, X_j + ℓ/2] ∩ [0, L] (X_j = j ℓ, j = 0 … n−1), in closed
-    form, and its exact rates."""
-    ell = L / n
-    Xj = ell * np.arange(n)
-    k, w = 2 * math.pi / lam, 2 * math.pi * f
-    # ∫ A sin(kX − ωt + φ) dX = −(A/k) cos(kX − ωt + φ)
-    lo = k * np.maximum(Xj - ell / 2, 0.0) - w * t + phi
-    hi = k * (Xj + ell / 2) - w * t + phi
-    q = -(A / k) * (np.cos(hi) - np.cos(lo))
-    qd = -(A / k) * w * (np.sin(hi) - np.sin(lo))
-    qdd = (A / k) * w * w * (np.cos(hi) - np.cos(lo))
-    return Xj, q, qd, qdd
-
-
 def test_discrete_chain_converges_to_rod():
     t = 0.21
     eta0 = np.array([0.3, -0.1, 0.0, 0.0, 0.0, 0.4])
@@ -201,7 +187,7 @@ def test_discrete_chain_converges_to_rod():
     acc_err, tau_err = [], []
     for n in (8, 16, 32, 64):
         model = _chain(n)
-        Xj, qj, qd, qdd = _wave_joint_angles(n, t)
+        Xj, qj, qd, qdd = wave_joint_angles(n, t, L)
         q = model.neutral()
         q[7:] = qj
         v = np.concatenate([eta0, qd])

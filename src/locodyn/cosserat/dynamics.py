@@ -28,12 +28,11 @@ residual to :data:`NEWTON_TOL`.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from numba import njit
 
 from locodyn.cosserat import gvs
+from locodyn.cosserat._checks import finite_number
 from locodyn.cosserat.actuation import check_tendons, tendon_arrays, tendon_force
 from locodyn.cosserat.grid import TANGENT_STEP, GVSGrid, TipBody
 from locodyn.cosserat.muscles import check_muscles
@@ -209,16 +208,6 @@ def _tensions(tendons, times):
     return np.array([[t.tension_at(s) for t in tendons] for s in times])
 
 
-def _positive_number(label, value):
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"simulate_soft: {label} must be a number, found {value!r}") from None
-    if not (math.isfinite(x) and x > 0.0):
-        raise ValueError(f"simulate_soft: {label} must be finite and > 0, found {value!r}")
-    return x
-
-
 def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *, q0=None,
                   qdot0=None, tip_force=None, tip_torque=None, tip_wrench=None, actuators=(),
                   tip_body=None, intervals=8, rho_inf=0.9, output_every=1, head=None,
@@ -266,8 +255,8 @@ def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *,
     if clamp not in ("base", None):
         raise ValueError(f"simulate_soft: clamp must be 'base' (the base section fixed at the "
                          f"world frame) or None (a free rod), found {clamp!r}")
-    duration = _positive_number("duration (s)", duration)
-    dt = _positive_number("dt (s)", dt)
+    duration = finite_number("simulate_soft: duration (s)", duration, positive=True)
+    dt = finite_number("simulate_soft: dt (s)", dt, positive=True)
     if isinstance(output_every, bool) or not isinstance(output_every, (int, np.integer)) \
             or output_every < 1:
         raise ValueError(f"simulate_soft: output_every must be an integer ≥ 1, found "
