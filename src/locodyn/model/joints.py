@@ -54,16 +54,26 @@ def motion_subspace(jtype, axis):
 
 
 @njit(cache=True, inline="always")
+def _copy_rotation(A, R):
+    """R (3, 3) ← A (3, 3)."""
+    for r in range(3):
+        for c in range(3):
+            R[r, c] = A[r, c]
+
+
+@njit(cache=True, inline="always")
 def joint_transform(jtype, axis, q, iq, R, p):
     """Write g_joint(q) = (R (3, 3), p (3,)), the body frame in its joint frame, into R and p.
 
     FREE reads q[iq:iq+7] = (p, quaternion w x y z, normalised here); PLANAR q[iq:iq+3] =
     (x, y, θ); REVOLUTE / PRISMATIC q[iq] (rad / m) along the unit ``axis`` (3,).
     """
+    # element by element, never R[:, :] = …: an array assignment compiles Numba's shape-mismatch
+    # error message (about 4 s of first-run compile time for the kernels that inline this one)
     p[0] = p[1] = p[2] = 0.0
     if jtype == REVOLUTE:
         # Rodrigues (the kinematics kernels write this case out in scalars themselves)
-        R[:, :] = so3.axis_angle(axis, q[iq])
+        _copy_rotation(so3.axis_angle(axis, q[iq]), R)
         return
     for r in range(3):
         for c in range(3):
@@ -72,7 +82,7 @@ def joint_transform(jtype, axis, q, iq, R, p):
         for r in range(3):
             p[r] = axis[r] * q[iq]
     elif jtype == FREE:
-        R[:, :] = so3.quat_to_matrix(q[iq + 3 : iq + 7])
+        _copy_rotation(so3.quat_to_matrix(q[iq + 3 : iq + 7]), R)
         for r in range(3):
             p[r] = q[iq + r]
     elif jtype == PLANAR:

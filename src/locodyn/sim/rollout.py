@@ -43,7 +43,7 @@ from locodyn.sim.stage import (
 OK, TOO_MANY_STEPS, STEP_UNDERFLOW = 0, 1, 2
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _advance(sys, w, q_n, Y1, Y0):
     """g_n ← g_n exp(Θ₁), Y0 ← (0, r₁, v₁, W₁): the new step start."""
     q_old = w.q_old
@@ -81,56 +81,86 @@ def rollout_kernel(sys, A, b, c, e, order, adaptive, rtol, atol, h0, times, q0, 
         Y0[sys.nvb + sys.nj + k] = v0[k]
     h = h0
     span = times[times.shape[0] - 1] - times[0]
-    for k in range(times.shape[0]):
-        t = times[k]
-        # the dynamics at the output state: recorded, and the first stage of the next step
-        stage(sys, t, q_n, Y0, w, K[0], forces, constraints)
+    last = times.shape[0] - 1
+    # One call of the stage in the source (Numba inlines it here once): i is the stage to
+    # evaluate next, of the step from tc; its stage 0 at an output time (``at_output``) is the
+    # dynamics recorded in row k, and the first stage of the next step. (k and i start as
+    # np.int64: a literal 0 would make Numba compile the callees once more for Literal[int](0).)
+    k = np.int64(0)
+    tc = times[0]
+    t_next = tc
+    at_output = True
+    attempts = 0
+    i = np.int64(0)
+    hh = h
+    clipped = True
+    while True:
+        if i == 0:
+            ts = tc
+            Yi = Y0
+        else:
+            # stage i at t + c_i h, Y0 + h Σ_j a_ij K_j
+            ts = tc + c[i] * hh
+            stage_point(Y0, K, A, i, hh, Ys)
+            Yi = Ys
+        stage(sys, ts, q_n, Yi, w, K[i], forces, constraints)
         stats[2] += 1
-        record(sys, k, w, Y0, Q, V, BASE_ACC, TAU, WRENCHES, KE, PE, WORK, POWER, EXT_PE, CONTACTS, FSTATE, MULT)
-        restart(sys, w, Y0)
-        if k == times.shape[0] - 1:
-            break
-        t_next = times[k + 1]
-        tc = t
-        fresh = True
-        attempts = 0
-        while tc < t_next:
+        if i == 0:
+            if at_output:
+                record(sys, k, w, Y0, Q, V, BASE_ACC, TAU, WRENCHES, KE, PE, WORK, POWER, EXT_PE, CONTACTS, FSTATE,
+                       MULT)
+            restart(sys, w, Y0)
+            if at_output:
+                if k == last:
+                    break
+                t_next = times[k + 1]
+                attempts = 0
+                at_output = False
+                if tc >= t_next:
+                    # an empty output interval: the next row at once
+                    k += 1
+                    tc = times[k]
+                    at_output = True
+                    continue
+            # a new step from (tc, Y0), clipped to land on the next output
             rem = t_next - tc
             clipped = (not adaptive) or h >= rem
             hh = rem if clipped else h
-            if not fresh:
-                stage(sys, tc, q_n, Y0, w, K[0], forces, constraints)
-                stats[2] += 1
-                restart(sys, w, Y0)
-                fresh = True
-            # stages i = 1 … s−1 at t + c_i h, Y0 + h Σ_j a_ij K_j
-            for i in range(1, s):
-                stage_point(Y0, K, A, i, hh, Ys)
-                stage(sys, tc + c[i] * hh, q_n, Ys, w, K[i], forces, constraints)
-            stats[2] += s - 1
-            err = combine(Y0, K, b, e, hh, sys.integrated, rtol, atol, Y1)
-            attempts += 1
-            if not adaptive or err <= 1.0:
-                tc = t_next if clipped else tc + hh
-                _advance(sys, w, q_n, Y1, Y0)
-                if constraints is not None:
-                    # back onto φ(q) = 0, J_c v = 0 (compiled only for runs with constraints)
-                    if sys.projection:
-                        project_step(sys, w, q_n, Y0)
-                fresh = False
-                stats[0] += 1
-                if adaptive:
-                    hn = next_step(hh, err, order)
-                    h = max(hn, h) if clipped else hn
-            else:
-                stats[1] += 1
-                h = next_step(hh, err, order)
-                if h < MIN_STEP_FRACTION * span:
-                    stats[3] = k
-                    return STEP_UNDERFLOW
-            if attempts > MAX_ATTEMPTS:
+        if i < s - 1:
+            i += 1
+            continue
+        err = combine(Y0, K, b, e, hh, sys.integrated, rtol, atol, Y1)
+        attempts += 1
+        if not adaptive or err <= 1.0:
+            tc = t_next if clipped else tc + hh
+            _advance(sys, w, q_n, Y1, Y0)
+            if constraints is not None:
+                # back onto φ(q) = 0, J_c v = 0 (compiled only for runs with constraints)
+                if sys.projection:
+                    project_step(sys, w, q_n, Y0)
+            stats[0] += 1
+            if adaptive:
+                hn = next_step(hh, err, order)
+                h = max(hn, h) if clipped else hn
+            if tc >= t_next:
+                k += 1
+                tc = times[k]
+                at_output = True
+            i = np.int64(0)
+        else:
+            stats[1] += 1
+            h = next_step(hh, err, order)
+            if h < MIN_STEP_FRACTION * span:
                 stats[3] = k
-                return TOO_MANY_STEPS
+                return STEP_UNDERFLOW
+            # retry from the same (tc, Y0): its stage 0 stands
+            rem = t_next - tc
+            clipped = (not adaptive) or h >= rem
+            hh = rem if clipped else h
+            i = np.int64(1) if s > 1 else np.int64(0)
+        if attempts > MAX_ATTEMPTS:
+            stats[3] = k
+            return TOO_MANY_STEPS
     return OK
 
 

@@ -373,7 +373,7 @@ def force_stage(sys, t, w):
     return False
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def stage(sys, t, q_n, Y, w, dY, forces, constraints):
     """dY at stage time t (s) and state Y relative to q_n (steps 1–7). ``forces``: None for a
     system without force models, ``constraints`` None for one without constraints — Numba then
@@ -406,6 +406,14 @@ def rebind(kernel, name, **functions):
     return types.FunctionType(py.__code__, scope, name, py.__defaults__, py.__closure__)
 
 
+@njit(cache=True, inline="always")
+def _copy_row_2d(src, dst):
+    """dst (n, m) ← src (n, m)."""
+    for i in range(src.shape[0]):
+        for r in range(src.shape[1]):
+            dst[i, r] = src[i, r]
+
+
 @njit(cache=True)
 def record(sys, k, w, Y, Q, V, BASE_ACC, TAU, WRENCHES, KE, PE, WORK, POWER, EXT_PE, CONTACTS, FSTATE, MULT):
     """Row k of the outputs from the stage just evaluated at an output time, at the state Y."""
@@ -415,16 +423,22 @@ def record(sys, k, w, Y, Q, V, BASE_ACC, TAU, WRENCHES, KE, PE, WORK, POWER, EXT
         WORK[k, r] = Y[off + r]
         POWER[k, r] = w.power[r]
     EXT_PE[k] = w.energy[0]
-    CONTACTS[k] = w.contacts
-    FSTATE[k] = w.z
-    MULT[k] = w.c_lam
-    Q[k] = w.q
-    V[k] = w.v
+    # row copies element by element (an array assignment would compile Numba's shape-mismatch
+    # error message: about 4 s of first-run compile time)
+    _copy_row_2d(w.contacts, CONTACTS[k])
+    _copy_row_2d(w.wrenches, WRENCHES[k])
+    for r in range(w.z.shape[0]):
+        FSTATE[k, r] = w.z[r]
+    for r in range(w.c_lam.shape[0]):
+        MULT[k, r] = w.c_lam[r]
+    for r in range(w.q.shape[0]):
+        Q[k, r] = w.q[r]
+    for r in range(w.v.shape[0]):
+        V[k, r] = w.v[r]
     for r in range(nvb):
         BASE_ACC[k, r] = w.qdd[r]
     for j in range(sys.nj):
         TAU[k, j] = w.tau[nvb + j]
-    WRENCHES[k] = w.wrenches
     # T = ½ Σ νᵀ I ν and U = −Σ m g · c from the stage's kinematics of (w.q, w.v) (the world
     # poses and twists too when no force model asked for them)
     if sys.force_ops[0] == 0:
@@ -433,7 +447,7 @@ def record(sys, k, w, Y, Q, V, BASE_ACC, TAU, WRENCHES, KE, PE, WORK, POWER, EXT
     PE[k] = potential_energy_of_poses(sys.ints, sys.reals, sys.gravity, w.W_R_B, w.W_p_B)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def restart(sys, w, Y):
     """Y = (0, r, v) from the assembled stage state w (imposed entries exact): the start of a
     step, whose base pose is w.q's."""
