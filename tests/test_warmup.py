@@ -107,20 +107,57 @@ def test_timings_print_the_note_and_hand_the_heaviest_kernels_to_a_worker(monkey
     assert set(summary["timings"]) == set(cli.RUN_ALGORITHMS)
 
 
+#: the rollout's separately compiled callees that a first simulate compiles ahead of it, in this
+#: process (sim/simulate.py: _first_pieces) or in the worker (hybrid_into): (module, kernel)
+PIECES = (("locodyn.sim.stage", "record"), ("locodyn.sim.integrators", "combine"),
+          ("locodyn.sim.integrators", "stage_point"), ("locodyn.sim.integrators", "next_step"),
+          ("locodyn.sim.integrators", "base_exp"), ("locodyn.sim.integrators", "dexp_inverse_apply"),
+          ("locodyn.gaits.program", "evaluate_program"), ("locodyn.algorithms.kinematics", "local_transforms_into"),
+          ("locodyn.algorithms.locomotion", "hybrid_into"))
+
+
 @pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="the worker needs a second core")
 def test_simulator_worker_fills_the_cache_with_the_articulated_stage(tmp_path):
-    """A first simulate hands the articulated stage to a worker (prepare_rollout) and loads it
-    from the cache: the stage's kernel is cached afterwards, and the rollout agrees with a
-    second, warm run bit for bit."""
-    code = """
+    """A first simulate hands the articulated solve to a worker (prepare_rollout) and loads it
+    from the cache: its kernel is cached afterwards, and the rollout agrees with a second, warm
+    run bit for bit. Every piece compiled ahead of the rollout was compiled for the very argument
+    types the rollout passes: each has one signature in the cache (a second one would mean the
+    rollout compiled it again)."""
+    code = f"""
+import importlib
 import numpy as np, locodyn as ld
 from locodyn import _warmup
 model = ld.load("snake3d", n_links=3, gravity=(0, 0, 0))
-assert _warmup.missing(["dynamics"]) == ["dynamics"]
-tr = ld.simulate(model, model.neutral(), np.full(model.nv, 0.1), duration=0.01, dt=1e-3)
-assert _warmup.missing(["dynamics"]) == []
+gait = ld.gaits.serpenoid(positions=np.arange(model.nv - 6) * 0.1, wavelength=1.0, frequency=1.0, amplitude=0.3)
+assert _warmup.missing(["hybrid"]) == ["hybrid"]
+tr = ld.simulate(model, model.neutral(), np.full(model.nv, 0.1), duration=0.01, dt=1e-3, gait=gait)
+assert _warmup.missing(["hybrid"]) == []
+for module, name in {PIECES!r}:
+    kernel = getattr(importlib.import_module(module), name)
+    print(name, len(kernel._cache._cache_file._load_index()))
 print(repr(tr.q[-1].tolist()))
 """
-    first = _python(code, tmp_path)
-    second = _python(code.replace('assert _warmup.missing(["dynamics"]) == ["dynamics"]', ""), tmp_path)
-    assert first == second
+    first = _python(code, tmp_path).strip().split("\n")
+    second = _python(code.replace('assert _warmup.missing(["hybrid"]) == ["hybrid"]', ""), tmp_path).strip().split("\n")
+    assert first[-1] == second[-1]
+    assert first[:-1] == [f"{name} 1" for _, name in PIECES]
+
+
+def test_a_scenario_starts_the_worker_before_its_gait_and_the_rollout_waits_for_it(monkeypatch):
+    """start_early (called by the scenario runner once the model is built) starts the worker of
+    the first rollout; prepare_rollout then waits for that worker instead of starting one."""
+    monkeypatch.setattr(_warmup, "_rollout_job", lambda added: "hybrid_added" if added else "hybrid")
+    monkeypatch.setattr(_warmup, "Worker", _FakeWorker)
+    monkeypatch.setattr(_warmup, "_early", {})
+    _FakeWorker.started = []
+    _warmup.start_early(False)
+    _warmup.start_early(False)  # once per job
+    (worker,) = _FakeWorker.started
+    assert worker.jobs == ["hybrid"] and worker.waits == 0
+    compiled = []
+    _warmup.prepare_rollout(None, None, False, [lambda: compiled.append(1)])
+    assert _FakeWorker.started == [worker] and worker.waits == 1 and compiled == [1]
+    assert _warmup._early == {}
+    # without an early worker, prepare_rollout starts its own
+    _warmup.prepare_rollout(None, None, True, [])
+    assert [w.jobs for w in _FakeWorker.started] == [["hybrid"], ["hybrid_added"]]

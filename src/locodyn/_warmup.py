@@ -17,6 +17,7 @@ fails, every job counts as cached and nothing is started.
 
 from __future__ import annotations
 
+import atexit
 import importlib
 import os
 import subprocess
@@ -29,9 +30,10 @@ JOBS = {
     "crba": ("locodyn.algorithms.crba", "crba_kernel", 9.0),
     "rnea": ("locodyn.algorithms.rnea", "rnea_kernel", 6.0),
     "forward_kinematics": ("locodyn.algorithms.kinematics", "_fk", 4.0),
-    # the simulator's articulated stage, for models without / with added inertia
-    "dynamics": ("locodyn.sim.stage", "dynamics", 19.0),
-    "dynamics_added": ("locodyn.sim.stage", "dynamics", 19.0),
+    # the simulator's articulated solve (the stage's heaviest callee), for models without / with
+    # added inertia
+    "hybrid": ("locodyn.algorithms.locomotion", "hybrid_into", 13.0),
+    "hybrid_added": ("locodyn.algorithms.locomotion", "hybrid_into", 13.0),
 }
 
 
@@ -110,16 +112,19 @@ def compile_jobs(jobs) -> None:
     q, v = model.neutral(), np.zeros(model.nv)
     calls = {"aba": lambda: ld.aba(model, q, v, v), "crba": lambda: ld.crba(model, q),
              "rnea": lambda: ld.rnea(model, q, v, v), "forward_kinematics": lambda: ld.forward_kinematics(model, q),
-             "dynamics": lambda: _stage_dynamics(model), "dynamics_added": lambda: _stage_dynamics(
+             "hybrid": lambda: _hybrid(model), "hybrid_added": lambda: _hybrid(
                  model.with_added_inertia({"link_0": np.eye(6)}))}
     for job in jobs:
         calls[job]()
 
 
-def _stage_dynamics(model) -> None:
-    """One call of the simulator's articulated stage on ``model`` (no gait, no forces)."""
+def _hybrid(model) -> None:
+    """One call of the simulator's articulated solve on ``model`` at q = 0, v = 0, with the
+    argument types of :func:`locodyn.sim.stage.articulated_stage` (no gait, no forces)."""
     import numpy as np
 
+    from locodyn.algorithms.kinematics import local_transforms_into
+    from locodyn.algorithms.locomotion import hybrid_into
     from locodyn.sim import stage
     from locodyn.sim.simulate import _forces, _system
 
@@ -128,27 +133,24 @@ def _stage_dynamics(model) -> None:
     bound, _ = _forces(model, ())
     sys = _system(model, None, (), np.zeros(nj, dtype=np.bool_), bound, zeros, zeros, zeros, zeros)
     w = stage.make_work(model.nq, model.nv, model.nbodies, 0, 0, model.kernel_added is not None)
-    w.q[:] = model.neutral()
-    w.v[:] = 0.0
-    Y = np.zeros(model.nv_base + nj + model.nv + stage.NZ)
-    stage.kinematics_stage(sys, w)
-    stage.dynamics(sys, Y, w, False, np.zeros_like(Y))
+    # the local transforms by the kernel's pure-Python code (compiling nothing but the solve here)
+    local_transforms_into.py_func(sys.ints, sys.reals, model.neutral(), w.P_R_B, w.P_p_B)
+    hybrid_into(sys.ints, sys.reals, sys.gravity, w.P_R_B, w.P_p_B, w.v, w.qdd_in, w.tau_in, sys.imposed, w.no_fext,
+                w.qdd, w.tau, w.wrenches, w.scratch, sys.added)
 
 
-def prepare_rollout(sys, w, added: bool, first_pieces) -> None:
-    """Before the first compiled rollout of this process: when its kernel is not in the cache,
-    compile the articulated stage in a worker process while this one compiles ``first_pieces``
-    (callables that compile the other heavy parts: the gait and force stages), then wait for the
-    worker so that the rollout's compilation loads that stage from the cache. Measured on the
-    project's 2-core machine (load about 1.4): the pieces compile in 23 s here (the force stage
-    14 s of it) while the worker compiles the articulated stage (26 s with its start-up), then the
-    rollout loop and the stage that inlines them take 11 s: a first simulate in 34-36 s against
-    71 s one after the other."""
+#: workers started ahead of their rollout by :func:`start_early`, by job
+_early: dict = {}
+
+
+def _rollout_job(added: bool):
+    """The worker job a first compiled rollout needs ("hybrid" or "hybrid_added"), or None when
+    no worker helps: the rollout is cached already, the job's kernel too, or one core only."""
     from locodyn.sim.rollout import rollout_kernel
 
     if rollout_kernel.signatures or (os.cpu_count() or 1) < 2:
-        return
-    job = "dynamics_added" if added else "dynamics"
+        return None
+    job = "hybrid_added" if added else "hybrid"
     try:
         index = rollout_kernel._cache._cache_file._load_index()
         magic = rollout_kernel.targetctx.codegen().magic_tuple()
@@ -156,12 +158,51 @@ def prepare_rollout(sys, w, added: bool, first_pieces) -> None:
     except Exception:  # noqa: BLE001 — a private API: if it changes, compile as usual
         cached = True
     if cached or not missing([job]):
-        return
-    with Worker([job]) as worker:
+        return None
+    return job
+
+
+def start_early(added: bool) -> None:
+    """Start the worker of a coming first rollout now (a model ``added`` inertia or not), so that
+    it compiles while the caller builds its gait and forces; :func:`prepare_rollout` then waits
+    for this one instead of starting its own. Does nothing when no worker is needed."""
+    job = _rollout_job(added)
+    if job is not None and job not in _early:
+        _early[job] = Worker([job])
+
+
+@atexit.register
+def _end_early_workers() -> None:
+    """End the early workers whose rollout never came (an error before simulate)."""
+    for worker in _early.values():
+        worker.__exit__(None, None, None)
+    _early.clear()
+
+
+def prepare_rollout(sys, w, added: bool, first_pieces) -> None:
+    """Before the first compiled rollout of this process: when its kernel is not in the cache,
+    compile the articulated solve (``hybrid_into``, the stage's heaviest callee) in a worker
+    process (or wait for the one :func:`start_early` started) while this one compiles
+    ``first_pieces`` (callables that compile the rollout's other separately compiled callees:
+    the group step, the gait program, the kinematics, the force program, the record and the step
+    helpers), then wait for the worker so that the rollout's compilation loads all of them from
+    the cache and compiles only the stage and the loop.
+
+    The stage's sub-stages are inlined into it at Numba's IR level, so their own compiled forms
+    would be of no use to it: the pieces call the kernels the sub-stages call. Measured on the
+    project's 2-core machine (load about 1): the worker's solve takes 14 s with its start-up,
+    the pieces about as long here, the stage and the loop then 9 s."""
+    job = "hybrid_added" if added else "hybrid"
+    worker = _early.pop(job, None)
+    if worker is None:
+        job = _rollout_job(added)
+        if job is None:
+            return
+        worker = Worker([job])
+    with worker:
         for piece in first_pieces:
             piece()
         worker.wait()
-
 
 if __name__ == "__main__":
     unknown = [job for job in sys.argv[1:] if job not in JOBS]

@@ -414,3 +414,11 @@ def articulated_solve(ints, reals, gravity, P_R_B, P_p_B, v, qdd_in, tau_in, imp
         for r in range(3):
             wrenches[i, r] = R[0, r] * fb[0] + R[1, r] * fb[1] + R[2, r] * fb[2]
             wrenches[i, 3 + r] = R[0, r] * t0 + R[1, r] * t1 + R[2, r] * t2
+
+
+#: :func:`articulated_solve` as a function of its own, called rather than inlined: the
+#: simulator's stage reaches it through :func:`locodyn.algorithms.locomotion.hybrid_into`.
+#: Inlined there at Numba's IR level it made a first simulate compile 3.4 s longer (its
+#: heaviest kernel: 12.9 s against 9.5 s on the project's 2-core machine) for a rollout 5 %
+#: faster; ABA's kernels keep the inlined form.
+articulated_solve_called = njit(cache=True)(articulated_solve.py_func)

@@ -30,7 +30,7 @@ from locodyn.algorithms._inputs import ARTICULATED_DATA_SIGNATURE, FastCall, as_
 from locodyn.algorithms.articulated import (
     articulated_data_kernel,
     articulated_kernel,
-    articulated_solve,
+    articulated_solve_called,
     articulated_workspace,
 )
 from locodyn.algorithms.singular import is_division_by_zero, singular_error
@@ -58,7 +58,7 @@ def hybrid_into(ints, reals, gravity, P_R_B, P_p_B, v, qdd_in, tau_in, imposed, 
     of the state, computed once by the caller (the stage's kinematics), on preallocated scratch
     (``scratch`` = :func:`hybrid_scratch`'s arrays): no allocation, for the simulator's stages."""
     R_all, rows, IA, rigid = scratch
-    articulated_solve(ints, reals, gravity, P_R_B, P_p_B, v, qdd_in, tau_in, imposed, fext, qdd, tau, wrenches, True,
+    articulated_solve_called(ints, reals, gravity, P_R_B, P_p_B, v, qdd_in, tau_in, imposed, fext, qdd, tau, wrenches, True,
                       R_all, rows, IA, rigid, added)
 
 

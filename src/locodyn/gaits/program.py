@@ -219,6 +219,9 @@ class Gait:
             object.__setattr__(self, "ops", _frozen(self.ops, np.int64))
             object.__setattr__(self, "params", _frozen(self.params, np.float64))
             check_program(self.n, self.ops, self.params)
+            # writable copies for the kernel calls: the simulator's stage evaluates writable
+            # arrays, and a read-only argument would compile the kernel a second time (1 s)
+            object.__setattr__(self, "_kernel_program", (self.ops.copy(), self.params.copy()))
         if self.joint_names is not None and len(self.joint_names) != self.n:
             raise GaitError(f"{len(self.joint_names)} joint names for a gait of {self.n} joints")
 
@@ -266,7 +269,7 @@ class Gait:
         t = float(t)
         if self.ops is not None:
             r, rd, rdd = np.empty(self.n), np.empty(self.n), np.empty(self.n)
-            evaluate_program(self.ops, self.params, t, r, rd, rdd)
+            evaluate_program(*self._kernel_program, t, r, rd, rdd)
             return r, rd, rdd
         return _call(self.function, self.n, t)
 
@@ -277,7 +280,7 @@ class Gait:
         times = np.ascontiguousarray(times, dtype=np.float64).reshape(-1)
         out = [np.empty((times.shape[0], self.n)) for _ in range(3)]
         if self.ops is not None:
-            sample_program(self.ops, self.params, times, *out)
+            sample_program(*self._kernel_program, times, *out)
         else:
             for k, t in enumerate(times):
                 for arr, val in zip(out, _call(self.function, self.n, float(t))):

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 import locodyn as ld
+from locodyn import _warmup
 from locodyn.algorithms.kinematics import forward_kinematics
 from locodyn.scenarios.build import (
     build_constraints,
@@ -129,6 +130,8 @@ def simulate_scenario(spec: ScenarioSpec, model=None, progress=None, segment_ste
     ``progress`` an object with ``update(t, steps)`` or None; ``segment_steps`` steps per segment
     (None: about :data:`SEGMENTS` segments; ≥ the number of steps: one simulate call)."""
     model = build_model(spec) if model is None else model
+    # a first run: the rollout's articulated solve compiles in a worker from now on
+    _warmup.start_early(model.kernel_added is not None)
     gait, names, period = build_gait(spec, model)
     forces = build_forces(spec, model)
     q, v = initial_state(spec, model, gait, names)

@@ -7,11 +7,13 @@ import math
 
 import numpy as np
 
+from locodyn.algorithms.kinematics import local_transforms_into
 from locodyn.algorithms.singular import is_division_by_zero, singular_error
 from locodyn.constraints.program import N_CINTS, N_CREALS
 from locodyn.forces.base import CONTACT_WIDTH, ForceModel, as_nonnegative, as_positive
 from locodyn.forces.bound import BoundForces, bind_forces
-from locodyn.gaits.program import Gait, as_gait
+from locodyn.forces.evaluate import evaluate_forces
+from locodyn.gaits.program import Gait, as_gait, evaluate_program
 from locodyn.model.model import Model
 from locodyn import _warmup
 from locodyn.sim.integrators import (
@@ -19,22 +21,14 @@ from locodyn.sim.integrators import (
     MAX_ATTEMPTS,
     MIN_STEP_FRACTION,
     base_exp,
+    combine,
     dexp_inverse_apply,
+    next_step,
+    stage_point,
     tableau,
 )
 from locodyn.sim.rollout import OK, STEP_UNDERFLOW, rollout_kernel, rollout_python
-from locodyn.sim.stage import (
-    NZ,
-    Z_EXTERNAL,
-    Z_JOINTS,
-    System,
-    force_stage,
-    gait_stage,
-    kinematics_stage,
-    make_work,
-    record,
-    torque_stage,
-)
+from locodyn.sim.stage import NZ, Z_EXTERNAL, Z_JOINTS, System, make_work, record
 from locodyn.sim.trajectory import Contacts, Trajectory
 
 #: how far the starting state may be from the constraints (J_c v in m/s or rad/s, φ(q) in m or rad)
@@ -155,7 +149,7 @@ def simulate(model, q0, v0, *, duration, dt, gait=None, imposed=None, tau=None, 
             A, b, cc, e, order = tab
             program = sys.force_ops if compiled.models else None
             _warmup.prepare_rollout(sys, w, model.kernel_added is not None,
-                                    _first_pieces(sys, w, q0, v0, times, out, program is not None))
+                                    _first_pieces(sys, w, q0, v0, times, out, tab, program is not None))
             status = rollout_kernel(sys, A, b, cc, e, order, adaptive, rtol, atol, h0, times, q0, v0, w, *out,
                                     stats, program, rows)
     except (ZeroDivisionError, SystemError) as err:
@@ -207,32 +201,42 @@ def _contact_names(model, bound):
     return tuple(names)
 
 
-def _first_pieces(sys, w, q0, v0, times, out, with_forces):
-    """Calls that compile the rollout's pieces other than its articulated stage (the group step,
-    the gait stage, the force stage ``with_forces``, the record), for
-    :func:`locodyn._warmup.prepare_rollout`; each writes only into the Work and the first output
-    row, which the rollout then overwrites."""
+def _first_pieces(sys, w, q0, v0, times, out, tab, with_forces):
+    """Calls that compile the rollout's separately compiled callees other than the articulated
+    solve (the group step, the gait program, the kinematics, the force program ``with_forces``,
+    the record, the integrator's helpers), for :func:`locodyn._warmup.prepare_rollout`; each
+    writes only into the Work, scratch arrays and the first output row, which the rollout then
+    overwrites. The stage's sub-stages are inlined into it, so these are the kernels they call."""
     nY = sys.nvb + sys.nj + v0.shape[0] + NZ + w.z.shape[0]
-    Y, dY = np.zeros(nY), np.zeros(nY)
+    Y, dY, Y1 = np.zeros(nY), np.zeros(nY), np.zeros(nY)
+    A, b, c, e, order = tab
+    K = np.zeros((b.shape[0], nY))
 
     def group_step():
         base_exp(sys.base_type, q0, Y[: sys.nvb], w.q)
         dexp_inverse_apply(sys.base_type, Y[: sys.nvb], v0, dY)
 
-    def gait_and_torques():
+    def gait_and_kinematics():
         w.q[:], w.v[:] = q0, v0
-        gait_stage(sys, times[0], w)
-        torque_stage(sys, times[0], w)
-        kinematics_stage(sys, w)
+        if sys.gait_q.shape[0] > 0:
+            evaluate_program(sys.gait_ops, sys.gait_params, times[0], w.r, w.rd, w.rdd)
+        local_transforms_into(sys.ints, sys.reals, w.q, w.P_R_B, w.P_p_B)
 
     def forces():
-        force_stage(sys, times[0], w)
+        evaluate_forces(sys.force_ops, sys.force_params, times[0], w.W_R_B, w.W_p_B, w.B_v_B, w.fext, w.contacts,
+                        w.energy, w.z, w.dz)
 
     def first_record():
         record(sys, 0, w, Y, *out)
 
-    return (group_step, gait_and_torques, forces, first_record) if with_forces else (group_step, gait_and_torques,
-                                                                                      first_record)
+    def integrator_steps():
+        if b.shape[0] > 1:
+            stage_point(Y, K, A, 1, 0.0, Y1)
+        err = combine(Y, K, b, e, 0.0, sys.integrated, 1e-6, 1e-9, Y1)
+        next_step(1.0, err, order)
+
+    pieces = (group_step, gait_and_kinematics, first_record, integrator_steps)
+    return (forces,) + pieces if with_forces else pieces
 
 
 # --- argument checks ---------------------------------------------------------------------
