@@ -1,8 +1,8 @@
 """State-dependent distributed wrenches along a free GVS rod: ground contact with anisotropic
 friction (PyElastica's ``AnisotropicFrictionalPlane`` law, named
-``RodPlaneContactWithAnisotropicFriction`` in the installed PyElastica) and a linear velocity
+``RodPlaneContactWithAnisotropicFriction`` in the installed PyElastica), a linear velocity
 damping (PyElastica's ``ExponentialDamper``, now ``AnalyticalLinearDamper(damping_constant=…)``)
-as a force density.
+and the viscous drag of resistive force theory, each as a force density.
 
 Each section X_k of the kinematic grid (:class:`~locodyn.cosserat.grid.GVSGrid`, quadrature
 weight w_k, line density ρA(X_k)) at world pose (R, x) with world velocity v = R V and angular
@@ -42,6 +42,19 @@ Damping: f̄_damp = −ν ρA (V, Ω) (N/m, N m/m, ν in 1/s) — PyElastica's E
 multiplies every node velocity by exp(−ν Δt) (a force −ν m v) and every element's angular
 velocity by exp(−ν Δt m_e/J_e) (a torque −ν m_e Ω): per unit length −ν ρA (v, Ω) (the
 rotational part is PyElastica's law as it stands, the coefficient ν ρA in N s per unit length).
+
+Viscous drag (resistive force theory, Gray & Hancock 1955; the user's spec is
+:class:`locodyn.forces.ResistiveForceTheory`, its c_t, c_n in N s/m²): a fluid at rest in the
+world acts on every section with
+
+    F = −c_t (v·t) t − c_n (v − (v·t) t)      (world, N/m),   t = R e_x,
+
+t the unit normal of the section (its x axis: the centreline tangent when the shear strains are
+zero, else tilted from it by the shear angle). In the section frame t = e_x and Rᵀ v = V, so
+Rᵀ F = (−c_t V_x, −c_n V_y, −c_n V_z): no pose enters. It is linear in η, its power
+P = ∫ F·v dX = −Σ_k w_k (c_t V_x² + c_n (V_y² + V_z²)) ≤ 0 (:func:`drag_power`). No torque
+density (a section's spin is not resisted: local RFT of a thin filament), no added mass, no
+hydrodynamic interaction between sections.
 """
 
 from __future__ import annotations
@@ -53,9 +66,10 @@ from numba import njit
 
 from locodyn.cosserat._checks import finite_number
 
-#: layout of the parameter vector of :func:`ground_wrench` (index names)
-P_ON, P_K, P_C, P_MUF, P_MUB, P_MUL, P_VTOL, P_NU = range(8)
-PARAMS = 8
+#: layout of the parameter vector of :func:`ground_wrench` (index names): the ground's switch
+#: and law, then the drag's switch and its c_t, c_n (N s/m²)
+P_ON, P_K, P_C, P_MUF, P_MUB, P_MUL, P_VTOL, P_NU, P_RFT, P_CT, P_CN = range(11)
+PARAMS = 11
 
 
 class AnisotropicGround:
@@ -156,22 +170,26 @@ def ground_force(x, Rw, v, radius, params, out):
 
 @njit(cache=True)
 def ground_wrench(R0, p0, R, p, J, eta, w, line_density, radius, params, Q):
-    """Q (n,) = Σ_k w_k J_kᵀ f̄_k: the generalised force of the ground and the velocity damping
-    on a free rod (its head at world pose (R0, p0)).
+    """Q (n,) = Σ_k w_k J_kᵀ f̄_k: the generalised force of the ground, the velocity damping and
+    the viscous drag on a free rod (its head at world pose (R0, p0)).
 
     Args:
         R0, p0: (3, 3), (3,) the head's world pose.
         R, p, J, eta: the filled work arrays of :func:`locodyn.cosserat.gvs.forward` (poses in
             the head frame, body Jacobians (S+1, 6, n), twists (S+1, 6) in the section frames).
         w: (S+1,) quadrature weights (m); line_density: (S+1,) ρA (kg/m); radius: (S+1,) r (m).
-        params: (PARAMS,) of :meth:`AnisotropicGround.params`.
+        params: (PARAMS,) of :func:`ground_arrays` (:meth:`AnisotropicGround.params` and the
+            drag's c_t, c_n).
         Q: (n,) out.
     """
     Q[:] = 0.0
-    if params[P_ON] == 0.0:
+    on = params[P_ON] != 0.0
+    rft = params[P_RFT] != 0.0
+    if not on and not rft:
         return
     n = Q.shape[0]
     nu = params[P_NU]
+    ct, cn = params[P_CT], params[P_CN]
     Rw = np.empty((3, 3))
     x = np.empty(3)
     v = np.empty(3)
@@ -180,24 +198,32 @@ def ground_wrench(R0, p0, R, p, J, eta, w, line_density, radius, params, Q):
     for k in range(R.shape[0]):
         if w[k] == 0.0:
             continue
-        # world pose Rw = R₀ R_k, x = p₀ + R₀ p_k; world velocity v = Rw V_k
-        for i in range(3):
-            x[i] = p0[i]
-            for j in range(3):
-                x[i] += R0[i, j] * p[k, j]
-                acc = 0.0
-                for l in range(3):
-                    acc += R0[i, l] * R[k, l, j]
-                Rw[i, j] = acc
-        for i in range(3):
-            v[i] = Rw[i, 0] * eta[k, 0] + Rw[i, 1] * eta[k, 1] + Rw[i, 2] * eta[k, 2]
-        ground_force(x, Rw, v, radius[k], params, F)
-        # f̄ = (Rwᵀ F, 0) − ν ρA η
-        for i in range(3):
-            f[i] = Rw[0, i] * F[0] + Rw[1, i] * F[1] + Rw[2, i] * F[2]
-            f[i + 3] = 0.0
-        for i in range(6):
-            f[i] -= nu * line_density[k] * eta[k, i]
+        if on:
+            # world pose Rw = R₀ R_k, x = p₀ + R₀ p_k; world velocity v = Rw V_k
+            for i in range(3):
+                x[i] = p0[i]
+                for j in range(3):
+                    x[i] += R0[i, j] * p[k, j]
+                    acc = 0.0
+                    for l in range(3):
+                        acc += R0[i, l] * R[k, l, j]
+                    Rw[i, j] = acc
+            for i in range(3):
+                v[i] = Rw[i, 0] * eta[k, 0] + Rw[i, 1] * eta[k, 1] + Rw[i, 2] * eta[k, 2]
+            ground_force(x, Rw, v, radius[k], params, F)
+            # f̄ = (Rwᵀ F, 0) − ν ρA η
+            for i in range(3):
+                f[i] = Rw[0, i] * F[0] + Rw[1, i] * F[1] + Rw[2, i] * F[2]
+                f[i + 3] = 0.0
+            for i in range(6):
+                f[i] -= nu * line_density[k] * eta[k, i]
+        else:
+            f[:] = 0.0
+        if rft:
+            # RFT: Rᵀ F = −c_t (V·e_x) e_x − c_n (V − (V·e_x) e_x), t = e_x in the section frame
+            f[0] -= ct * eta[k, 0]
+            f[1] -= cn * eta[k, 1]
+            f[2] -= cn * eta[k, 2]
         # Q += w_k J_kᵀ f̄_k
         for c in range(n):
             acc = 0.0
@@ -206,26 +232,58 @@ def ground_wrench(R0, p0, R, p, J, eta, w, line_density, radius, params, Q):
             Q[c] += w[k] * acc
 
 
-def ground_arrays(grid, ground):
+@njit(cache=True)
+def drag_power(eta, w, params):
+    """P = ∫ F·v dX (W, ≤ 0) of the viscous drag at one state: eta (S+1, 6) the sections'
+    twists (section frame, the work array of :func:`locodyn.cosserat.gvs.forward`), w (S+1,)
+    the quadrature weights (m), params (PARAMS,) of :func:`ground_arrays`; 0 without drag."""
+    if params[P_RFT] == 0.0:
+        return 0.0
+    ct, cn = params[P_CT], params[P_CN]
+    P = 0.0
+    for k in range(eta.shape[0]):
+        # F·v = Rᵀ F · V = −c_t V_x² − c_n (V_y² + V_z²)
+        P -= w[k] * (ct * eta[k, 0] * eta[k, 0]
+                     + cn * (eta[k, 1] * eta[k, 1] + eta[k, 2] * eta[k, 2]))
+    return P
+
+
+def check_drag(drag, where="simulate_soft"):
+    """``drag`` itself when it is a :class:`locodyn.forces.ResistiveForceTheory` or None, else a
+    ValueError naming the argument."""
+    from locodyn.forces.resistive import ResistiveForceTheory
+
+    if drag is not None and not isinstance(drag, ResistiveForceTheory):
+        raise ValueError(f"{where}: drag must be a locodyn.forces.ResistiveForceTheory(c_t, c_n) "
+                         f"(resistive force theory, N s/m²) or None, found {drag!r}")
+    return drag
+
+
+def ground_arrays(grid, ground, drag=None):
     """(params (PARAMS,), line density ρA (S+1,) (kg/m), radius (S+1,) (m)) of a
-    :class:`AnisotropicGround` on a :class:`~locodyn.cosserat.grid.GVSGrid` (params all 0 for
-    None: no ground)."""
+    :class:`AnisotropicGround` and a :class:`locodyn.forces.ResistiveForceTheory` drag on a
+    :class:`~locodyn.cosserat.grid.GVSGrid` (each part of params 0 where it is None)."""
     k = grid.X.shape[0]
+    drag = check_drag(drag, "ground_arrays")
     if ground is None:
-        return np.zeros(PARAMS), np.zeros(k), np.zeros(k)
-    if not isinstance(ground, AnisotropicGround):
+        params, line, radius = np.zeros(PARAMS), np.zeros(k), np.zeros(k)
+    elif not isinstance(ground, AnisotropicGround):
         raise ValueError(f"ground must be a AnisotropicGround or None, found {ground!r}")
-    line = grid.rod.mass_density(grid.X)[:, 0, 0].copy()
-    return ground.params(), line, ground.contact_radius(grid.rod, grid.X)
+    else:
+        line = grid.rod.mass_density(grid.X)[:, 0, 0].copy()
+        params, radius = ground.params(), ground.contact_radius(grid.rod, grid.X)
+    if drag is not None:
+        params[P_RFT], params[P_CT], params[P_CN] = 1.0, drag.c_t, drag.c_n
+    return params, line, radius
 
 
-def ground_resultant(grid, ground, head_R, head_p, q, qdot, head_twist):
-    """The world resultant of the ground and damping force densities, ∫ F dX ≈ Σ_k w_k F_k
-    (3,) (N), at one state of a free rod (q, q̇ its strain coordinates, head pose and twist):
-    the term of the momentum balance dP/dt = m g + ∫ F dX."""
+def ground_resultant(grid, ground, head_R, head_p, q, qdot, head_twist, drag=None):
+    """The world resultant of the ground, damping and drag force densities,
+    ∫ F dX ≈ Σ_k w_k F_k (3,) (N), at one state of a free rod (q, q̇ its strain coordinates,
+    head pose and twist): the term of the momentum balance dP/dt = m g + ∫ F dX."""
     from locodyn.cosserat import gvs
 
-    params, line, radius = ground_arrays(grid, ground)
+    params, line, radius = ground_arrays(grid, ground, drag)
     R, p, J, eta, etadot = grid.work()[:5]
     q_ext = np.r_[np.zeros(6), q]
     v_ext = np.r_[head_twist, qdot]
@@ -238,10 +296,16 @@ def ground_resultant(grid, ground, head_R, head_p, q, qdot, head_twist):
         Rw = head_R @ R[k]
         x = head_p + head_R @ p[k]
         v = Rw @ eta[k, :3]
-        ground_force(x, Rw, v, radius[k], params, F)
-        out += grid.w[k] * (F - params[P_NU] * line[k] * v)
+        if params[P_ON] != 0.0:
+            ground_force(x, Rw, v, radius[k], params, F)
+            out += grid.w[k] * (F - params[P_NU] * line[k] * v)
+        if params[P_RFT] != 0.0:
+            # F = −c_t (v·t) t − c_n (v − (v·t) t), t = Rw e_x
+            t = Rw[:, 0]
+            vt = (v @ t) * t
+            out += grid.w[k] * (-params[P_CT] * vt - params[P_CN] * (v - vt))
     return out
 
 
-__all__ = ["AnisotropicGround", "ground_arrays", "ground_force", "ground_resultant",
-           "ground_wrench"]
+__all__ = ["AnisotropicGround", "check_drag", "drag_power", "ground_arrays", "ground_force",
+           "ground_resultant", "ground_wrench"]

@@ -34,6 +34,7 @@ from numba import njit
 from locodyn.cosserat import gvs
 from locodyn.cosserat._checks import finite_number
 from locodyn.cosserat.actuation import check_tendons, tendon_arrays, tendon_force
+from locodyn.cosserat.contact import check_drag
 from locodyn.cosserat.grid import TANGENT_STEP, GVSGrid, TipBody
 from locodyn.cosserat.muscles import check_muscles
 from locodyn.cosserat.rod import Rod
@@ -211,7 +212,7 @@ def _tensions(tendons, times):
 def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *, q0=None,
                   qdot0=None, tip_force=None, tip_torque=None, tip_wrench=None, actuators=(),
                   tip_body=None, intervals=8, rho_inf=0.9, output_every=1, head=None,
-                  head_twist=None, muscles=None, ground=None):
+                  head_twist=None, muscles=None, ground=None, drag=None):
     """Simulate a soft rod clamped at X = 0, or free (generalised-α on the GVS equations).
 
     Args:
@@ -238,13 +239,20 @@ def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *,
             internal couple Λ_a(X, t) (free rods only).
         ground: a :class:`~locodyn.cosserat.contact.AnisotropicGround`: the plane z = 0 with
             anisotropic friction and the optional velocity damping (free rods only).
+        drag: a :class:`locodyn.forces.ResistiveForceTheory` (c_t, c_n N s/m²): the viscous
+            drag F = −c_t (v·t) t − c_n (v − (v·t) t) (N/m, world) of a fluid at rest on every
+            section, t = R e_x (:mod:`~locodyn.cosserat.contact`); free rods only (a
+            ValueError with clamp="base").
 
     Returns:
         :class:`~locodyn.cosserat.trajectory.RodTrajectory` at the recorded times, sections at
         the grid nodes X (world frame); energies kinetic ½ vᵀMv, elastic ½ qᵀKq, gravity
         −Σ m gᵀp, load −Fᵀp_L (a dead tip force, clamped rods), tendon Σ T ℓ_cable (a potential
         for constant T); a free rod also has head_R, head_p, head_twist and momentum (P, H) in
-        the world frame about its origin.
+        the world frame about its origin; with ``drag``, energy["drag_work"] (J, ≤ 0) the
+        drag's work ∫₀ᵗ ∫ F·v dX dt (trapezoidal rule on its power at every step), so that
+        kinetic + elastic + gravity − drag_work is conserved to the integrator's accuracy
+        (without muscles, ground or viscosity, whose work is not recorded).
 
     Raises:
         ValueError: bad input (the message names the argument).
@@ -263,6 +271,10 @@ def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *,
                          f"{output_every!r}")
     tendons = check_tendons(actuators)
     muscles = check_muscles(muscles)
+    drag = check_drag(drag)
+    if clamp is not None and drag is not None:
+        raise ValueError(f"simulate_soft: drag (resistive force theory) is implemented for a free "
+                         f"rod (clamp=None) only, found clamp={clamp!r} with drag={drag!r}")
     if clamp is not None and (muscles or ground is not None):
         raise ValueError(f"simulate_soft: muscles and ground are implemented for a free rod "
                          f"(clamp=None), found clamp={clamp!r} with muscles={muscles!r}, "
@@ -286,7 +298,7 @@ def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *,
     if clamp is None:
         return _simulate_free(grid, tendons, q, v, head, head_twist, steps, dt, output_every,
                               outputs, (am, af, gamma, beta), tensions, offsets, g, F, tau, wb,
-                              times, rho_inf, muscles, ground)
+                              times, rho_inf, muscles, ground, drag)
     n = grid.n
     out_q, out_v, out_acc = (np.zeros((outputs, n)) for _ in range(3))
     k = grid.X.shape[0]
@@ -309,14 +321,15 @@ def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *,
 
 
 def _simulate_free(grid, tendons, q, v, head, head_twist, steps, dt, every, outputs, alpha,
-                   tensions, offsets, g, F, tau, wb, times, rho_inf, muscles=(), ground=None):
+                   tensions, offsets, g, F, tau, wb, times, rho_inf, muscles=(), ground=None,
+                   drag=None):
     """The free-rod branch of :func:`simulate_soft` (Lie-group generalised-α)."""
     from locodyn.cosserat.contact import ground_arrays
     from locodyn.cosserat.free import integrate_free
     from locodyn.cosserat.muscles import muscle_forces
 
     internal = muscle_forces(grid, muscles, times)
-    params, line, radius = ground_arrays(grid, ground)
+    params, line, radius = ground_arrays(grid, ground, drag)
     ground_args = (params, grid.w.copy(), line, radius)
 
     if head is None:
@@ -338,6 +351,7 @@ def _simulate_free(grid, tendons, q, v, head, head_twist, steps, dt, every, outp
     out_R0, out_p0 = np.zeros((outputs, 3, 3)), np.zeros((outputs, 3))
     out_R, out_p = np.zeros((outputs, k, 3, 3)), np.zeros((outputs, k, 3))
     out_kin, out_V, out_mom = np.zeros(outputs), np.zeros(outputs), np.zeros((outputs, 6))
+    out_W = np.zeros(outputs)
     stats = np.zeros(4, dtype=np.int64)
     am, af, gamma, beta = alpha
     integrate_free(R0.copy(), p0.copy(), q_ext, v_ext, steps, dt, every, am, af, gamma, beta,
@@ -345,7 +359,7 @@ def _simulate_free(grid, tendons, q, v, head, head_twist, steps, dt, every, outp
                    g, np.concatenate([F, tau]), wb, grid.xi0_q, grid.Phi_q, grid.PwT_q, offsets,
                    ground_args, grid.work(), NEWTON_TOL, FREE_NEWTON_MAX_ITERATIONS,
                    TANGENT_STEP, TANGENT_EVERY,
-                   out_q, out_v, out_R0, out_p0, out_R, out_p, out_kin, out_V, out_mom, stats)
+                   out_q, out_v, out_R0, out_p0, out_R, out_p, out_kin, out_V, out_mom, out_W, stats)
     if stats[3]:
         raise RuntimeError(f"simulate_soft: Newton did not converge in step {int(stats[3])} "
                            f"(t = {stats[3] * dt:.6g} s) within {FREE_NEWTON_MAX_ITERATIONS} "
@@ -358,6 +372,8 @@ def _simulate_free(grid, tendons, q, v, head, head_twist, steps, dt, every, outp
     traj.q, traj.qdot = out_q[:, 6:].copy(), out_v[:, 6:].copy()
     traj.head_R, traj.head_p, traj.head_twist = out_R0, out_p0, out_v[:, :6].copy()
     traj.momentum = out_mom
+    if drag is not None:
+        traj.energy["drag_work"] = out_W
     traj.method = "free head, Lie-group " + traj.method
     return traj
 

@@ -17,7 +17,9 @@ differences of that exact residual (composed with the update maps) every
 halve ‖r‖, and Broyden's update in between, each step backtracked (halved while ‖r‖ does not
 decrease, :data:`LINE_SEARCH_HALVINGS`): the ground's friction (:mod:`~locodyn.cosserat.contact`)
 has slopes μN/v_tol far steeper than M/h. Gravity and dead tip loads enter in the head frame,
-R₀ᵀ g; muscle stresses (:mod:`~locodyn.cosserat.muscles`) as a generalised force per step.
+R₀ᵀ g; muscle stresses (:mod:`~locodyn.cosserat.muscles`) as a generalised force per step; the
+viscous drag of resistive force theory with the ground (:func:`contact.ground_wrench`), its
+work W = ∫ P dt accumulated by the trapezoidal rule on the power at every step.
 """
 
 from __future__ import annotations
@@ -25,7 +27,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from locodyn.cosserat.contact import ground_wrench
+from locodyn.cosserat.contact import drag_power, ground_wrench
 from locodyn.cosserat.dynamics import NEWTON_REFRESH, _terms
 from locodyn.lie import se3
 
@@ -78,10 +80,11 @@ def _residual(R0, p0, q, v, acc_new, tensions, internal, h, Phi_m, xi0_m, Mw, K,
 def integrate_free(R0, p0, q0, v0, steps, dt, every, am, af, gamma, beta, tensions, internal,
                    h, Phi_m, xi0_m, Mw, K, D, gravity, tip_world, tip_body, xi0_q, Phi_q, PwT_q,
                    offsets, ground, work, tol, max_iter, tangent_step, tangent_every, out_q,
-                   out_v, out_R0, out_p0, out_R, out_p, out_kin, out_V, out_mom, stats):
+                   out_v, out_R0, out_p0, out_R, out_p, out_kin, out_V, out_mom, out_W, stats):
     """Lie-group generalised-α steps of a free rod; records every ``every`` steps the
-    coordinates, the head pose, the sections' poses in the head frame, ½vᵀMv, V_g (world) and
-    the momentum (P, H) in the world frame about its origin; stats as in
+    coordinates, the head pose, the sections' poses in the head frame, ½vᵀMv, V_g (world), the
+    momentum (P, H) in the world frame about its origin and the drag's work W (J, ≤ 0, the
+    trapezoidal rule on its power at every step; 0 without drag); stats as in
     :func:`locodyn.cosserat.dynamics._integrate`. internal: (steps+1, n) the muscles'
     generalised forces at the step times; ground: (params, w, ρA, r) of
     :func:`locodyn.cosserat.contact.ground_wrench`."""
@@ -97,6 +100,9 @@ def integrate_free(R0, p0, q0, v0, steps, dt, every, am, af, gamma, beta, tensio
                         gravity, tip_world, tip_body, xi0_q, Phi_q, PwT_q, offsets, ground, work,
                         f_act, J_act)
     M = work[5]
+    # the drag's power at t_0 (the work arrays hold that state)
+    power = drag_power(work[3], ground[1], ground[0])
+    W = 0.0
     acc = np.linalg.solve(M, -r)
     a = acc.copy()
     acc_old = acc.copy()
@@ -121,6 +127,7 @@ def integrate_free(R0, p0, q0, v0, steps, dt, every, am, af, gamma, beta, tensio
             P = R @ Mv[:3]
             out_mom[k, :3] = P
             out_mom[k, 3:] = R @ Mv[3:6] + np.cross(p, P)
+            out_W[k] = W
         if step == steps:
             break
         T = tensions[step + 1]
@@ -195,6 +202,10 @@ def integrate_free(R0, p0, q0, v0, steps, dt, every, am, af, gamma, beta, tensio
             return
         acc_old = acc
         R, p, q, v, a, acc = Rn, pn, qn, vn, an, acc_new
+        # W₊ = W + h (P + P₊)/2, P₊ at the accepted state (the last evaluation)
+        power_new = drag_power(work[3], ground[1], ground[0])
+        W += 0.5 * dt * (power + power_new)
+        power = power_new
         if (step + 1) % tangent_every == 0:
             refresh = True
     stats[0], stats[1], stats[2], stats[3] = iters, evals, worst, 0

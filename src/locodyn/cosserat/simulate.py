@@ -25,7 +25,8 @@ def simulate(rod, duration, dt, *, gait=None, **options):
             anchorages, intervals, record_every, method), or None (a soft rod: the options of
             :func:`~locodyn.cosserat.dynamics.simulate_soft` — gravity, clamp, q0, qdot0,
             tip_force, tip_torque, tip_wrench, actuators, tip_body, intervals, rho_inf,
-            output_every, head, head_twist).
+            output_every, head, head_twist, muscles, ground, drag — a
+            :class:`locodyn.forces.ResistiveForceTheory` on a free rod).
 
     Returns:
         :class:`~locodyn.cosserat.trajectory.RodTrajectory`: the sections' poses along X at each
