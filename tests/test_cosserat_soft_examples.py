@@ -5,6 +5,8 @@ never increases and never falls below the total potential of the static shape (t
 is that potential's minimum), and it settles on the static shape of ``equilibrium``.
 tendon_arm: each pulled tendon bends the tip towards its own side (azimuth), and with one tendon
 held the arm settles on the analytic constant-curvature arc κ = T d/EI, Γ_x = 1 − T/EA.
+soft_swimmer: the filament in a viscous fluid (resistive force theory) swims against the muscles'
+wave, straight, in a periodic regime, and its energy balances the muscles' and the fluid's work.
 """
 
 from __future__ import annotations
@@ -29,6 +31,11 @@ AZIMUTH_TOL_DEG = 3.0
 ARC_SETTLE_TOL = 1e-4
 #: equilibrium() under that tendon against the arc (observed 1.7e-16 m)
 ARC_STATIC_TOL = 1e-9
+#: the swimmer's E − E(0) − muscle work − drag work over |drag work| at dt = 10 ms (observed
+#: 7.2e-4; 1.8e-4 at 5 ms: the generalised-α's second order)
+SWIM_ENERGY_RTOL = 2e-3
+#: its speed in period 4 against period 3 (observed 0 to the printed digits, < 1e-4)
+SWIM_PERIODIC_RTOL = 1e-3
 
 
 def _load(name):
@@ -61,3 +68,17 @@ def test_tendon_arm(capsys):
         assert gap < AZIMUTH_TOL_DEG
     assert np.linalg.norm(out["final_tip"] - out["arc_tip"]) < ARC_SETTLE_TOL
     assert np.linalg.norm(out["static_tip"] - out["arc_tip"]) < ARC_STATIC_TOL
+
+
+def test_soft_swimmer(capsys):
+    out = _load("soft_swimmer").main()
+    assert "body lengths per period" in capsys.readouterr().out
+    assert out["reynolds"] < 0.1 and out["inertial_time"] < 1e-3  # low Reynolds number
+    v = out["velocities"]
+    # against the wave (it runs towards −x), straight, periodic
+    assert v[-1, 0] > 0.0 and abs(v[-1, 1]) < 1e-2 * v[-1, 0]
+    assert abs(v[-1, 0] - v[-2, 0]) <= SWIM_PERIODIC_RTOL * v[-1, 0]
+    assert out["speed_per_period"] > 1e-3
+    W, W_m, E = out["drag_work"], out["muscle_work"], out["energy"]
+    assert np.all(np.diff(W) < 0.0)
+    assert np.abs(E - E[0] - W_m - W).max() <= SWIM_ENERGY_RTOL * abs(W[-1])
