@@ -3,14 +3,15 @@
 Checks, each against an independent oracle or an invariant:
 
 * the drag's generalised force Q = Σ w Jᵀ (Rᵀ F, 0) is the virtual power of its force density:
-  Q·v equals ∫ F·v dX (:func:`contact.drag_power`) at a random state;
+  Q·v equals ∫ F·v dX (:func:`contact.drag_power`) at a random state; with the ground in the
+  same kernel the two generalised forces add;
 * a straight rod translating decays as V₀ exp(−c t/ρA), c = c_n across and c_t along its axis,
   with the generalised-α's second order in dt;
 * a straight rod spinning about the vertical through its midpoint decays as
   ω₀ exp(−t c_n L³/12 / I), I = ρA L³/12 + ρ I_z L, its midpoint at rest;
 * a soft rod flapping: E(t) − E(0) = the recorded drag work (to the integrator's accuracy, which
-  falls with dt), the work never increases, and dP/dt = ∫ F dX (the resultant
-  :func:`contact.ground_resultant` with the drag);
+  falls with dt), the work never increases (and does not depend on ``output_every``), and
+  dP/dt = ∫ F dX (the resultant :func:`contact.ground_resultant` with the drag);
 * muscles (a travelling wave) make the rod swim against the wave at low Reynolds number; the
   reversed wave reverses the speed; the net displacement per period scales with the amplitude²;
 * drag=None is the run without the keyword, bit for bit; bad ``drag`` is a clear ValueError.
@@ -25,7 +26,8 @@ import pytest
 
 import locodyn as ld
 from locodyn.cosserat import Legendre, Rod, gvs
-from locodyn.cosserat.contact import drag_power, ground_arrays, ground_resultant, ground_wrench
+from locodyn.cosserat.contact import (AnisotropicGround, drag_power, ground_arrays,
+                                      ground_resultant, ground_wrench)
 from locodyn.cosserat.dynamics import simulate_soft
 from locodyn.cosserat.grid import GVSGrid
 from locodyn.cosserat.muscles import MuscleTorques
@@ -91,6 +93,29 @@ def test_generalised_force_is_the_virtual_power_of_the_density():
     assert abs(Q @ v - P) <= POWER_RTOL * abs(P)
 
 
+def test_drag_and_ground_superpose_in_the_kernel():
+    # one kernel, two laws: ground + drag = ground alone + drag alone (to round-off)
+    rod = Rod(L, radius=RADIUS, density=DENSITY, young=1e7, shear=4e6,
+              modes={"bend_z": Legendre(2), "bend_y": Legendre(1)})
+    grid = GVSGrid(rod, 4, base="free")
+    ground = AnisotropicGround(2e3, 1.0, mu_forward=0.3, mu_backward=0.5, mu_lateral=0.7,
+                               slip_tol=1e-3, velocity_damping=0.1)
+    rng = np.random.default_rng(5)
+    q = np.r_[np.zeros(6), 0.2 * rng.standard_normal(grid.n - 6)]
+    v = 0.1 * rng.standard_normal(grid.n)
+    R, p, J, eta, etadot = grid.work()[:5]
+    gvs.forward(q, v, grid.h, grid.Phi_m, grid.xi0_m, R, p, J, eta, etadot, True)
+    R0, p0 = np.eye(3), np.array([0.0, 0.0, RADIUS - 1e-3 - 0.02])  # partly pressed in
+    Qs = []
+    for g, d in ((ground, _drag()), (ground, None), (None, _drag())):
+        params, line, radius = ground_arrays(grid, g, d)
+        Q = np.empty(grid.n)
+        ground_wrench(R0, p0, R, p, J, eta, grid.w, line, radius, params, Q)
+        Qs.append(Q)
+    assert np.abs(Qs[1]).max() > 0.0 and np.abs(Qs[2]).max() > 0.0
+    assert np.abs(Qs[0] - Qs[1] - Qs[2]).max() <= POWER_RTOL * np.abs(Qs[0]).max()
+
+
 def _translate(dt, rho_inf):
     rod = _stiff_rod({"bend_z": Legendre(1)})
     tr = simulate_soft(rod, 1.0, dt, gravity=NO_GRAVITY, clamp=None, intervals=2, rho_inf=rho_inf,
@@ -132,11 +157,12 @@ def test_rigid_spin_about_the_midpoint_decays_with_the_rft_torque():
     assert ORDER_LOW <= order <= ORDER_HIGH, order
 
 
-def _flap(dt):
+def _flap(dt, every=1):
     rod = Rod(L, radius=RADIUS, density=DENSITY, young=1e7, shear=4e6,
               modes={"bend_z": Legendre(3)})
     return rod, simulate_soft(rod, 1.0, dt, gravity=NO_GRAVITY, clamp=None, intervals=4,
-                              rho_inf=1.0, qdot0=[0.0, 2.0, 0.0, 1.0], drag=_drag(0.15, 0.3))
+                              rho_inf=1.0, qdot0=[0.0, 2.0, 0.0, 1.0], drag=_drag(0.15, 0.3),
+                              output_every=every)
 
 
 def test_flapping_rod_energy_balances_the_drag_work():
@@ -158,6 +184,10 @@ def test_flapping_rod_energy_balances_the_drag_work():
                       for i in range(tr.t.shape[0])])
     dP = (tr.momentum[2:, :3] - tr.momentum[:-2, :3]) / (2.0 * dt)
     assert np.abs(dP - force[1:-1]).max() <= MOMENTUM_RTOL * np.abs(force).max()
+
+    # the work is accumulated at every step, whatever is recorded
+    _, sparse = _flap(dt, every=4)
+    np.testing.assert_array_equal(sparse.energy["drag_work"], W[::4])
 
 
 SWIM_PERIOD = 1.0

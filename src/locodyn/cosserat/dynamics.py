@@ -359,7 +359,8 @@ def _simulate_free(grid, tendons, q, v, head, head_twist, steps, dt, every, outp
                    g, np.concatenate([F, tau]), wb, grid.xi0_q, grid.Phi_q, grid.PwT_q, offsets,
                    ground_args, grid.work(), NEWTON_TOL, FREE_NEWTON_MAX_ITERATIONS,
                    TANGENT_STEP, TANGENT_EVERY,
-                   out_q, out_v, out_R0, out_p0, out_R, out_p, out_kin, out_V, out_mom, out_W, stats)
+                   out_q, out_v, out_R0, out_p0, out_R, out_p, out_kin, out_V, out_mom, out_W,
+                   stats)
     if stats[3]:
         raise RuntimeError(f"simulate_soft: Newton did not converge in step {int(stats[3])} "
                            f"(t = {stats[3] * dt:.6g} s) within {FREE_NEWTON_MAX_ITERATIONS} "

@@ -59,7 +59,8 @@ def _residual(R0, p0, q, v, acc_new, tensions, internal, h, Phi_m, xi0_m, Mw, K,
               tip_world, tip_body, xi0_q, Phi_q, PwT_q, offsets, ground, work, f_act, J_act):
     """(r = M v̇ + b + K q + D v + A + A_m − Q − Q_ground, its scale, V_rel) at a head pose
     (R₀, p₀) (world loads turned into the head frame); ``internal`` (n,) the muscles'
-    ∫ Φᵀ Λ_a dX, ``ground`` = (params, w, ρA, r) of :func:`contact.ground_wrench`."""
+    ∫ Φᵀ Λ_a dX, ``ground`` = (params, w, ρA, r) of :func:`contact.ground_wrench` (the ground,
+    the velocity damping and the RFT drag)."""
     gh = R0.T @ gravity
     tw = np.empty(6)
     tw[:3] = R0.T @ tip_world[:3]
