@@ -196,7 +196,7 @@ SWIM_PERIODS = 4
 
 
 def _swim(amplitude, reverse=False):
-    # sperm number (c_n L⁴/(EI T))^(1/4) ≈ 1, ρA/c_n = 3 ms ≪ T: low Reynolds number
+    # sperm number (c_n L⁴/(EI T))^(1/4) ≈ 1, ρA/c_n = 31 ms ≪ T: low Reynolds number
     rod = Rod(L, radius=RADIUS, density=DENSITY, young=1.3e9, shear=5e8,
               modes={"bend_z": Legendre(4)})
     k = 2.0 * math.pi
