@@ -204,6 +204,7 @@ def prepare_rollout(sys, w, added: bool, first_pieces) -> None:
             piece()
         worker.wait()
 
+
 if __name__ == "__main__":
     unknown = [job for job in sys.argv[1:] if job not in JOBS]
     if unknown:
