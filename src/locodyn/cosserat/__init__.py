@@ -9,11 +9,12 @@ time, in the environment of :mod:`~locodyn.cosserat.loads` and with the kinemati
 :mod:`~locodyn.cosserat.anchorage`. A soft rod (a stress–strain law, Geometric Variable Strain)
 has its static shape from :func:`equilibrium` and its motion from :func:`simulate_soft`
 (tendons: :class:`Tendon`; muscles: :class:`MuscleTorques`; a free rod on the ground:
-:class:`AnisotropicGround`; a rigid body at the tip: :class:`TipBody`); :func:`simulate` takes
-either model. docs/cosserat.md describes both models and their checks.
+:class:`AnisotropicGround`; a rigid body at the tip: :class:`TipBody`; the added mass of an
+ideal fluid: :func:`section_added_mass`); :func:`simulate` takes either model. docs/cosserat.md describes both models and their checks.
 """
 
 from locodyn.cosserat.actuation import Tendon
+from locodyn.cosserat.added_mass import section_added_mass
 from locodyn.cosserat.anchorage import (
     Alternating,
     Anchorage,
@@ -80,6 +81,6 @@ __all__ = [
     "PiecewiseLinear", "QuadraticDrag", "Ramp", "Rectangular", "ResistiveDrag", "Rod",
     "RodTrajectory", "Section", "StandingWave", "StrainBasis", "StrainGait", "SumOfGaits",
     "Tendon", "TipBody", "TravellingWave", "UserStrain", "distribute_contacts", "equilibrium",
-    "gauss_legendre", "imposed_dynamics", "peristaltic_wave", "semi_axes", "simulate",
-    "simulate_imposed", "simulate_soft",
+    "gauss_legendre", "imposed_dynamics", "peristaltic_wave", "section_added_mass", "semi_axes",
+    "simulate", "simulate_imposed", "simulate_soft",
 ]

@@ -33,6 +33,7 @@ from numba import njit
 
 from locodyn.cosserat import gvs
 from locodyn.cosserat._checks import finite_number
+from locodyn.cosserat.added_mass import added_mass_density
 from locodyn.cosserat.actuation import check_tendons, tendon_arrays, tendon_force
 from locodyn.cosserat.contact import check_drag
 from locodyn.cosserat.grid import TANGENT_STEP, GVSGrid, TipBody
@@ -68,13 +69,14 @@ def alpha_parameters(rho_inf):
 
 
 @njit(cache=True)
-def _terms(q, v, tensions, h, Phi_m, xi0_m, Mw, K, D, gravity, tip_world, tip_body, xi0_q,
-           Phi_q, PwT_q, offsets, work, f_act, J_act, free=False):
+def _terms(q, v, tensions, h, Phi_m, xi0_m, Mw, Mg, K, D, gravity, tip_world, tip_body,
+           xi0_q, Phi_q, PwT_q, offsets, work, f_act, J_act, free=False):
     """M (work), the force f = b + K q + D q̇ + A − Q (n,), its scale (see NEWTON_TOL) and the
-    gravity potential (J); ``free``: a free head (:func:`gvs.assemble`)."""
+    gravity potential (J); ``free``: a free head; Mw the inertia (with an added mass), Mg the
+    rigid one (the weight) (:func:`gvs.assemble`)."""
     R, p, J, eta, etadot, M, b, Q = work
-    V = gvs.assemble(q, v, h, Phi_m, xi0_m, Mw, gravity, tip_world, tip_body, R, p, J, eta, etadot,
-                     M, b, Q, free)
+    V = gvs.assemble(q, v, h, Phi_m, xi0_m, Mw, Mg, gravity, tip_world, tip_body, R, p, J, eta,
+                     etadot, M, b, Q, free)
     tendon_force(q, xi0_q, Phi_q, PwT_q, offsets, tensions, f_act, J_act)
     Kq = K @ q
     Dv = D @ v
@@ -85,8 +87,8 @@ def _terms(q, v, tensions, h, Phi_m, xi0_m, Mw, K, D, gravity, tip_world, tip_bo
 
 
 @njit(cache=True)
-def _integrate(q0, v0, steps, dt, every, am, af, gamma, beta, tensions, h, Phi_m, xi0_m, Mw, K,
-               D, gravity, tip_world, tip_body, xi0_q, Phi_q, PwT_q, offsets, work, tol,
+def _integrate(q0, v0, steps, dt, every, am, af, gamma, beta, tensions, h, Phi_m, xi0_m, Mw,
+               Mg, K, D, gravity, tip_world, tip_body, xi0_q, Phi_q, PwT_q, offsets, work, tol,
                max_iter, tangent_step, tangent_every, out_q, out_v, out_acc, out_R, out_p,
                out_kin, out_V, stats):
     """Generalised-α steps; writes q, q̇, q̈, the section poses, ½q̇ᵀMq̇ and V_g every ``every``
@@ -100,8 +102,8 @@ def _integrate(q0, v0, steps, dt, every, am, af, gamma, beta, tensions, h, Phi_m
     q = q0.copy()
     v = v0.copy()
     # q̈₀ from M q̈₀ = −f(q₀, q̇₀)
-    f, _, V = _terms(q, v, tensions[0], h, Phi_m, xi0_m, Mw, K, D, gravity, tip_world, tip_body,
-                  xi0_q, Phi_q, PwT_q, offsets, work, f_act, J_act)
+    f, _, V = _terms(q, v, tensions[0], h, Phi_m, xi0_m, Mw, Mg, K, D, gravity, tip_world,
+                     tip_body, xi0_q, Phi_q, PwT_q, offsets, work, f_act, J_act)
     acc = np.linalg.solve(M, -f)
     a = acc.copy()
     acc_old = acc.copy()
@@ -132,8 +134,9 @@ def _integrate(q0, v0, steps, dt, every, am, af, gamma, beta, tensions, h, Phi_m
         broyden = False
         delta = np.zeros(n)
         for it in range(max_iter + 1):
-            f, scale, V = _terms(q_new, v_new, T, h, Phi_m, xi0_m, Mw, K, D, gravity, tip_world,
-                              tip_body, xi0_q, Phi_q, PwT_q, offsets, work, f_act, J_act)
+            f, scale, V = _terms(q_new, v_new, T, h, Phi_m, xi0_m, Mw, Mg, K, D, gravity,
+                                 tip_world, tip_body, xi0_q, Phi_q, PwT_q, offsets, work,
+                                 f_act, J_act)
             evals += 1
             Ma = M @ acc_new
             # r = M q̈ + b + K q + D q̇ + A − Q
@@ -154,24 +157,24 @@ def _integrate(q0, v0, steps, dt, every, am, af, gamma, beta, tensions, h, Phi_m
                     e = tangent_step * max(1.0, abs(q_new[i]))
                     dq = np.zeros(n)
                     dq[i] = e
-                    rp, _, _ = _terms(q_new + dq, v_new, T, h, Phi_m, xi0_m, Mw, K, D, gravity,
-                                   tip_world, tip_body, xi0_q, Phi_q, PwT_q, offsets, work,
-                                   f_act, J_act)
+                    rp, _, _ = _terms(q_new + dq, v_new, T, h, Phi_m, xi0_m, Mw, Mg, K, D,
+                                      gravity, tip_world, tip_body, xi0_q, Phi_q, PwT_q,
+                                      offsets, work, f_act, J_act)
                     rp += M @ acc_new
-                    rm, _, _ = _terms(q_new - dq, v_new, T, h, Phi_m, xi0_m, Mw, K, D, gravity,
-                                   tip_world, tip_body, xi0_q, Phi_q, PwT_q, offsets, work,
-                                   f_act, J_act)
+                    rm, _, _ = _terms(q_new - dq, v_new, T, h, Phi_m, xi0_m, Mw, Mg, K, D,
+                                      gravity, tip_world, tip_body, xi0_q, Phi_q, PwT_q,
+                                      offsets, work, f_act, J_act)
                     rm += M @ acc_new
                     Sm[:, i] += bp * (rp - rm) / (2.0 * e)
                     ev = tangent_step * max(1.0, abs(v_new[i]))
                     dv = np.zeros(n)
                     dv[i] = ev
-                    rp, _, _ = _terms(q_new, v_new + dv, T, h, Phi_m, xi0_m, Mw, K, D, gravity,
-                                   tip_world, tip_body, xi0_q, Phi_q, PwT_q, offsets, work,
-                                   f_act, J_act)
-                    rm, _, _ = _terms(q_new, v_new - dv, T, h, Phi_m, xi0_m, Mw, K, D, gravity,
-                                   tip_world, tip_body, xi0_q, Phi_q, PwT_q, offsets, work,
-                                   f_act, J_act)
+                    rp, _, _ = _terms(q_new, v_new + dv, T, h, Phi_m, xi0_m, Mw, Mg, K, D,
+                                      gravity, tip_world, tip_body, xi0_q, Phi_q, PwT_q,
+                                      offsets, work, f_act, J_act)
+                    rm, _, _ = _terms(q_new, v_new - dv, T, h, Phi_m, xi0_m, Mw, Mg, K, D,
+                                      gravity, tip_world, tip_body, xi0_q, Phi_q, PwT_q,
+                                      offsets, work, f_act, J_act)
                     Sm[:, i] += gp * (rp - rm) / (2.0 * ev)
                     evals += 4
             delta = np.linalg.solve(Sm, -r)
@@ -212,7 +215,7 @@ def _tensions(tendons, times):
 def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *, q0=None,
                   qdot0=None, tip_force=None, tip_torque=None, tip_wrench=None, actuators=(),
                   tip_body=None, intervals=8, rho_inf=0.9, output_every=1, head=None,
-                  head_twist=None, muscles=None, ground=None, drag=None):
+                  head_twist=None, muscles=None, ground=None, drag=None, added_mass=None):
     """Simulate a soft rod clamped at X = 0, or free (generalised-α on the GVS equations).
 
     Args:
@@ -243,13 +246,23 @@ def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *,
             drag F = −c_t (v·t) t − c_n (v − (v·t) t) (N/m, world) of a fluid at rest on every
             section, t = R e_x (:mod:`~locodyn.cosserat.contact`); free rods only (a
             ValueError with clamp="base").
+        added_mass: the added (virtual) mass per unit length 𝓐 of an ideal fluid at rest
+            (:mod:`~locodyn.cosserat.added_mass`): a symmetric positive semi-definite (6, 6)
+            matrix in the section frame, (linear, angular) order (kg/m, kg m/m, kg m²/m),
+            constant along X, or a callable X (k,) -> (k, 6, 6), e.g.
+            :func:`~locodyn.cosserat.added_mass.section_added_mass`; None: none. It enters the
+            inertia only (M and the bias with 𝓜 + 𝓐); the weight, the gravity potential and the
+            mass records use the rigid 𝓜 (no weight, no buoyancy). Clamped and free rods.
 
     Returns:
         :class:`~locodyn.cosserat.trajectory.RodTrajectory` at the recorded times, sections at
-        the grid nodes X (world frame); energies kinetic ½ vᵀMv, elastic ½ qᵀKq, gravity
-        −Σ m gᵀp, load −Fᵀp_L (a dead tip force, clamped rods), tendon Σ T ℓ_cable (a potential
-        for constant T); a free rod also has head_R, head_p, head_twist and momentum (P, H) in
-        the world frame about its origin; with ``drag``, energy["drag_work"] (J, ≤ 0) the
+        the grid nodes X (world frame); energies kinetic ½ vᵀMv (with ``added_mass``, M holds
+        𝓜 + 𝓐: the kinetic energy of body + fluid, the one an ideal fluid conserves), elastic
+        ½ qᵀKq, gravity −Σ m gᵀp, load −Fᵀp_L (a dead tip force, clamped rods), tendon
+        Σ T ℓ_cable (a potential for constant T); a free rod also has head_R, head_p,
+        head_twist and momentum (P, H) in the world frame about its origin (with
+        ``added_mass``, the total impulse of body + fluid, the head rows of M v, which no
+        internal force changes); with ``drag``, energy["drag_work"] (J, ≤ 0) the
         drag's work ∫₀ᵗ ∫ F·v dX dt (trapezoidal rule on its power at every step), so that
         kinetic + elastic + gravity − drag_work is conserved to the integrator's accuracy
         (without muscles, ground or viscosity, whose work is not recorded).
@@ -283,6 +296,11 @@ def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *,
         raise ValueError(f"simulate_soft: tip_body must be a TipBody or None, found {tip_body!r}")
     am, af, gamma, beta = alpha_parameters(rho_inf)
     grid = GVSGrid(rod, intervals, tip_body, base="clamped" if clamp == "base" else "free")
+    # the inertia of the equations: w_k (𝓜 + 𝓐)(X_k); the rigid grid.Mw keeps the weight
+    if added_mass is None:
+        inertia = grid.Mw
+    else:
+        inertia = grid.Mw + grid.w[:, None, None] * added_mass_density(added_mass, grid.X)
     g = grid.vector("gravity (m/s²)", gravity)
     F = grid.vector("tip_force (N)", tip_force)
     tau = grid.vector("tip_torque (N m)", tip_torque)
@@ -298,7 +316,7 @@ def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *,
     if clamp is None:
         return _simulate_free(grid, tendons, q, v, head, head_twist, steps, dt, output_every,
                               outputs, (am, af, gamma, beta), tensions, offsets, g, F, tau, wb,
-                              times, rho_inf, muscles, ground, drag)
+                              times, rho_inf, muscles, ground, drag, inertia)
     n = grid.n
     out_q, out_v, out_acc = (np.zeros((outputs, n)) for _ in range(3))
     k = grid.X.shape[0]
@@ -307,8 +325,8 @@ def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *,
     stats = np.zeros(4, dtype=np.int64)
     tip_world = np.concatenate([F, tau])
     _integrate(q, v, steps, dt, output_every, am, af, gamma, beta, tensions, grid.h, grid.Phi_m,
-               grid.xi0_m, grid.Mw, grid.K, grid.D, g, tip_world, wb, grid.xi0_q, grid.Phi_q,
-               grid.PwT_q, offsets, grid.work(), NEWTON_TOL, NEWTON_MAX_ITERATIONS,
+               grid.xi0_m, inertia, grid.Mw, grid.K, grid.D, g, tip_world, wb, grid.xi0_q,
+               grid.Phi_q, grid.PwT_q, offsets, grid.work(), NEWTON_TOL, NEWTON_MAX_ITERATIONS,
                TANGENT_STEP, TANGENT_EVERY, out_q, out_v, out_acc, out_R, out_p, out_kin, out_V,
                stats)
     if stats[3]:
@@ -322,11 +340,13 @@ def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *,
 
 def _simulate_free(grid, tendons, q, v, head, head_twist, steps, dt, every, outputs, alpha,
                    tensions, offsets, g, F, tau, wb, times, rho_inf, muscles=(), ground=None,
-                   drag=None):
+                   drag=None, inertia=None):
     """The free-rod branch of :func:`simulate_soft` (Lie-group generalised-α)."""
     from locodyn.cosserat.contact import ground_arrays
     from locodyn.cosserat.free import integrate_free
     from locodyn.cosserat.muscles import muscle_forces
+
+    inertia = grid.Mw if inertia is None else inertia
 
     internal = muscle_forces(grid, muscles, times)
     params, line, radius = ground_arrays(grid, ground, drag)
@@ -355,8 +375,9 @@ def _simulate_free(grid, tendons, q, v, head, head_twist, steps, dt, every, outp
     stats = np.zeros(4, dtype=np.int64)
     am, af, gamma, beta = alpha
     integrate_free(R0.copy(), p0.copy(), q_ext, v_ext, steps, dt, every, am, af, gamma, beta,
-                   tensions, internal, grid.h, grid.Phi_m, grid.xi0_m, grid.Mw, grid.K, grid.D,
-                   g, np.concatenate([F, tau]), wb, grid.xi0_q, grid.Phi_q, grid.PwT_q, offsets,
+                   tensions, internal, grid.h, grid.Phi_m, grid.xi0_m, inertia, grid.Mw, grid.K,
+                   grid.D, g, np.concatenate([F, tau]), wb, grid.xi0_q, grid.Phi_q, grid.PwT_q,
+                   offsets,
                    ground_args, grid.work(), NEWTON_TOL, FREE_NEWTON_MAX_ITERATIONS,
                    TANGENT_STEP, TANGENT_EVERY,
                    out_q, out_v, out_R0, out_p0, out_R, out_p, out_kin, out_V, out_mom, out_W,

@@ -55,8 +55,9 @@ def _advance(R0, p0, q, v, a, acc, acc_new, dt, am, af, gamma, beta):
 
 
 @njit(cache=True)
-def _residual(R0, p0, q, v, acc_new, tensions, internal, h, Phi_m, xi0_m, Mw, K, D, gravity,
-              tip_world, tip_body, xi0_q, Phi_q, PwT_q, offsets, ground, work, f_act, J_act):
+def _residual(R0, p0, q, v, acc_new, tensions, internal, h, Phi_m, xi0_m, Mw, Mg, K, D,
+              gravity, tip_world, tip_body, xi0_q, Phi_q, PwT_q, offsets, ground, work, f_act,
+              J_act):
     """(r = M v̇ + b + K q + D v + A + A_m − Q − Q_ground, its scale, V_rel) at a head pose
     (R₀, p₀) (world loads turned into the head frame); ``internal`` (n,) the muscles'
     ∫ Φᵀ Λ_a dX, ``ground`` = (params, w, ρA, r) of :func:`contact.ground_wrench` (the ground,
@@ -65,7 +66,7 @@ def _residual(R0, p0, q, v, acc_new, tensions, internal, h, Phi_m, xi0_m, Mw, K,
     tw = np.empty(6)
     tw[:3] = R0.T @ tip_world[:3]
     tw[3:] = R0.T @ tip_world[3:]
-    f, scale, V = _terms(q, v, tensions, h, Phi_m, xi0_m, Mw, K, D, gh, tw, tip_body, xi0_q,
+    f, scale, V = _terms(q, v, tensions, h, Phi_m, xi0_m, Mw, Mg, K, D, gh, tw, tip_body, xi0_q,
                          Phi_q, PwT_q, offsets, work, f_act, J_act, True)
     R, p, J, eta = work[0], work[1], work[2], work[3]
     params, w, line, radius = ground
@@ -79,7 +80,7 @@ def _residual(R0, p0, q, v, acc_new, tensions, internal, h, Phi_m, xi0_m, Mw, K,
 
 @njit(cache=True)
 def integrate_free(R0, p0, q0, v0, steps, dt, every, am, af, gamma, beta, tensions, internal,
-                   h, Phi_m, xi0_m, Mw, K, D, gravity, tip_world, tip_body, xi0_q, Phi_q, PwT_q,
+                   h, Phi_m, xi0_m, Mw, Mg, K, D, gravity, tip_world, tip_body, xi0_q, Phi_q, PwT_q,
                    offsets, ground, work, tol, max_iter, tangent_step, tangent_every, out_q,
                    out_v, out_R0, out_p0, out_R, out_p, out_kin, out_V, out_mom, out_W, stats):
     """Lie-group generalised-α steps of a free rod; records every ``every`` steps the
@@ -93,12 +94,13 @@ def integrate_free(R0, p0, q0, v0, steps, dt, every, am, af, gamma, beta, tensio
     f_act = np.zeros(n)
     J_act = np.zeros((n, n))
     mass = 0.0
-    for k in range(Mw.shape[0]):
-        mass += Mw[k, 0, 0]
+    # the rigid mass (Mg): an added mass moves no centre of mass and has no weight
+    for k in range(Mg.shape[0]):
+        mass += Mg[k, 0, 0]
     q, v, R, p = q0.copy(), v0.copy(), R0.copy(), p0.copy()
     zero = np.zeros(n)
-    r, _, V = _residual(R, p, q, v, zero, tensions[0], internal[0], h, Phi_m, xi0_m, Mw, K, D,
-                        gravity, tip_world, tip_body, xi0_q, Phi_q, PwT_q, offsets, ground, work,
+    r, _, V = _residual(R, p, q, v, zero, tensions[0], internal[0], h, Phi_m, xi0_m, Mw, Mg, K,
+                        D, gravity, tip_world, tip_body, xi0_q, Phi_q, PwT_q, offsets, ground, work,
                         f_act, J_act)
     M = work[5]
     # the drag's power at t_0 (the work arrays hold that state)
@@ -140,7 +142,7 @@ def integrate_free(R0, p0, q0, v0, steps, dt, every, am, af, gamma, beta, tensio
         r_prev = np.zeros(n)
         lam = 1.0
         Rn, pn, qn, vn, an = _advance(R, p, q, v, a, acc, acc_new, dt, am, af, gamma, beta)
-        r, scale, V = _residual(Rn, pn, qn, vn, acc_new, T, A_m, h, Phi_m, xi0_m, Mw, K, D,
+        r, scale, V = _residual(Rn, pn, qn, vn, acc_new, T, A_m, h, Phi_m, xi0_m, Mw, Mg, K, D,
                                 gravity, tip_world, tip_body, xi0_q, Phi_q, PwT_q, offsets,
                                 ground, work, f_act, J_act)
         evals += 1
@@ -168,12 +170,12 @@ def integrate_free(R0, p0, q0, v0, steps, dt, every, am, af, gamma, beta, tensio
                     Rp_, pp_, qp_, vp_, _ = _advance(R, p, q, v, a, acc, acc_new + d, dt, am, af,
                                                      gamma, beta)
                     rp, _, _ = _residual(Rp_, pp_, qp_, vp_, acc_new + d, T, A_m, h, Phi_m,
-                                         xi0_m, Mw, K, D, gravity, tip_world, tip_body, xi0_q,
+                                         xi0_m, Mw, Mg, K, D, gravity, tip_world, tip_body, xi0_q,
                                          Phi_q, PwT_q, offsets, ground, work, f_act, J_act)
                     Rm_, pm_, qm_, vm_, _ = _advance(R, p, q, v, a, acc, acc_new - d, dt, am, af,
                                                      gamma, beta)
                     rm, _, _ = _residual(Rm_, pm_, qm_, vm_, acc_new - d, T, A_m, h, Phi_m,
-                                         xi0_m, Mw, K, D, gravity, tip_world, tip_body, xi0_q,
+                                         xi0_m, Mw, Mg, K, D, gravity, tip_world, tip_body, xi0_q,
                                          Phi_q, PwT_q, offsets, ground, work, f_act, J_act)
                     Sm[:, i] = (rp - rm) / (2.0 * e)
                     evals += 2
@@ -184,9 +186,9 @@ def integrate_free(R0, p0, q0, v0, steps, dt, every, am, af, gamma, beta, tensio
             for ls in range(LINE_SEARCH_HALVINGS + 1):
                 trial = acc_new + lam * full
                 Rn, pn, qn, vn, an = _advance(R, p, q, v, a, acc, trial, dt, am, af, gamma, beta)
-                rt, st, Vt = _residual(Rn, pn, qn, vn, trial, T, A_m, h, Phi_m, xi0_m, Mw, K, D,
-                                       gravity, tip_world, tip_body, xi0_q, Phi_q, PwT_q, offsets,
-                                       ground, work, f_act, J_act)
+                rt, st, Vt = _residual(Rn, pn, qn, vn, trial, T, A_m, h, Phi_m, xi0_m, Mw, Mg,
+                                       K, D, gravity, tip_world, tip_body, xi0_q, Phi_q,
+                                       PwT_q, offsets, ground, work, f_act, J_act)
                 evals += 1
                 if np.sqrt(rt @ rt) < norm0 or ls == LINE_SEARCH_HALVINGS:
                     break

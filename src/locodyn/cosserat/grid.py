@@ -151,8 +151,8 @@ class GVSGrid:
         """(M (n, n), b (n,), Q (n,), V (J)) of :func:`gvs.assemble` (views of the work arrays:
         copy what must outlive the next call)."""
         R, p, J, eta, etadot, M, b, Q = self.work()
-        V = gvs.assemble(q, qdot, self.h, self.Phi_m, self.xi0_m, self.Mw, gravity, tip_world,
-                         tip_body, R, p, J, eta, etadot, M, b, Q, self.free)
+        V = gvs.assemble(q, qdot, self.h, self.Phi_m, self.xi0_m, self.Mw, self.Mw, gravity,
+                         tip_world, tip_body, R, p, J, eta, etadot, M, b, Q, self.free)
         return M, b, Q, V
 
     def external_tangent(self, q, gravity, tip_world, tip_body):

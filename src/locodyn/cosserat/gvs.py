@@ -12,7 +12,7 @@ recursively along X, never by finite differences:
 each as the *exact* derivative of the discrete pose map (the Magnus step below), so that the
 generalised forces are the exact gradients of the discrete energies, and then
 
-    M(q)      = ∫ Jᵀ 𝓜 J dX                         (n, n) mass matrix
+    M(q)      = ∫ Jᵀ 𝓜 J dX                         (n, n) mass matrix (𝓜 + 𝓐 in a fluid)
     b(q, q̇)   = ∫ Jᵀ (𝓜 η̇ − ad_ηᵀ 𝓜 η) dX           (n,) Coriolis / centrifugal bias
     Q_g(q)    = ∫ Jᵀ 𝓜 (Rᵀ g, 0) dX                  (n,) gravity
     Q_tip(q)  = J(L)ᵀ [(R_Lᵀ F, R_Lᵀ τ) + W_tip]      (n,) a dead tip load (F, τ) given in the
@@ -302,14 +302,18 @@ def forward(q, qdot, h, Phi_m, xi0_m, R, p, J, eta, etadot, free=False):
 
 
 @njit(cache=True)
-def assemble(q, qdot, h, Phi_m, xi0_m, Mw, gravity, tip_world, tip_body, R, p, J, eta, etadot,
-             M, b, Q, free=False):
+def assemble(q, qdot, h, Phi_m, xi0_m, Mw, Mg, gravity, tip_world, tip_body, R, p, J, eta,
+             etadot, M, b, Q, free=False):
     """M(q), b(q, q̇) and the external generalised force Q(q) (gravity + tip loads).
 
     Args:
         q, qdot, h, Phi_m, xi0_m: as :func:`forward`.
         Mw: (S+1, 6, 6) quadrature-weighted inertia at the nodes: w_k 𝓜(Y_k) (kg, kg m²), plus
-            a tip body's spatial inertia (about the tip section's origin, tip frame) at node S.
+            a tip body's spatial inertia (about the tip section's origin, tip frame) at node S;
+            with an added mass 𝓐 (an ideal fluid), w_k (𝓜 + 𝓐)(Y_k): it enters M and b only.
+        Mg: (S+1, 6, 6) the same for the rigid inertia w_k 𝓜(Y_k) alone (+ the tip body): the
+            weight (gravity Q and V; an added mass has no weight). ``Mw`` itself when there is
+            no added mass.
         gravity: (3,) world gravity (m/s²).
         tip_world: (6,) dead tip load (F, τ) in the world frame (N, N m), τ about the tip point.
         tip_body: (6,) tip wrench in the tip section frame (N, N m).
@@ -333,18 +337,20 @@ def assemble(q, qdot, h, Phi_m, xi0_m, Mw, gravity, tip_world, tip_body, R, p, J
     a = np.empty(6)
     for k in range(R.shape[0]):
         Mk = Mw[k]
+        Gk = Mg[k]
         if Mk[0, 0] == 0.0 and Mk[3, 3] == 0.0:
             continue
         Jk = J[k]
         _mm(Mk, Jk, MJ)
-        # M += Jᵀ 𝓜 J
+        # M += Jᵀ (𝓜 + 𝓐) J  (𝓐 = 0 without an added mass)
         for i in range(n):
             for j in range(i, n):
                 acc = 0.0
                 for l in range(6):
                     acc += Jk[l, i] * MJ[l, j]
                 M[i, j] += acc
-        # f = 𝓜 η̇ − ad_ηᵀ 𝓜 η + 𝓜 (Rᵀ g, 0)  (−ad_ηᵀ h = ad*_η h = (ω × h_v, ω × h_ω + v × h_v))
+        # f = 𝓜' η̇ − ad_ηᵀ 𝓜' η, 𝓜' = 𝓜 + 𝓐 (Kirchhoff's, for any symmetric 𝓜')
+        # (−ad_ηᵀ h = ad*_η h = (ω × h_v, ω × h_ω + v × h_v))
         _mv(Mk, eta[k], hk)
         _mv(Mk, etadot[k], f)
         e = eta[k]
@@ -358,8 +364,9 @@ def assemble(q, qdot, h, Phi_m, xi0_m, Mw, gravity, tip_world, tip_body, R, p, J
         for i in range(3):
             a[i] = Rk[0, i] * gravity[0] + Rk[1, i] * gravity[1] + Rk[2, i] * gravity[2]
             a[i + 3] = 0.0
-        _mv(Mk, a, hk)
-        # b += Jᵀ (𝓜 η̇ − ad_ηᵀ 𝓜 η),  Q += Jᵀ 𝓜 (Rᵀ g, 0)
+        # the weight of the rigid inertia only (Mg): an added mass has none
+        _mv(Gk, a, hk)
+        # b += Jᵀ ((𝓜+𝓐) η̇ − ad_ηᵀ (𝓜+𝓐) η),  Q += Jᵀ 𝓜 (Rᵀ g, 0)
         for i in range(n):
             accb = 0.0
             accq = 0.0
@@ -369,9 +376,9 @@ def assemble(q, qdot, h, Phi_m, xi0_m, Mw, gravity, tip_world, tip_body, R, p, J
             b[i] += accb
             Q[i] += accq
         # V −= gᵀ (m p + R m c), m c = vee of the block m c^
-        mc0, mc1, mc2 = Mk[5, 1], Mk[3, 2], Mk[4, 0]
+        mc0, mc1, mc2 = Gk[5, 1], Gk[3, 2], Gk[4, 0]
         for i in range(3):
-            V -= gravity[i] * (Mk[0, 0] * p[k, i] + Rk[i, 0] * mc0 + Rk[i, 1] * mc1
+            V -= gravity[i] * (Gk[0, 0] * p[k, i] + Rk[i, 0] * mc0 + Rk[i, 1] * mc1
                                + Rk[i, 2] * mc2)
     for i in range(n):
         for j in range(i):
