@@ -14,7 +14,11 @@ Checks, each against an independent oracle or an invariant:
   dP/dt = ∫ F dX (the resultant :func:`contact.ground_resultant` with the drag);
 * muscles (a travelling wave) make the rod swim against the wave at low Reynolds number; the
   reversed wave reverses the speed; the net displacement per period scales with the amplitude²;
-* drag=None is the run without the keyword, bit for bit; bad ``drag`` is a clear ValueError.
+* drag=None is the run without the keyword, bit for bit; bad ``drag`` is a clear ValueError;
+* a clamped cantilever vibrating in the viscous fluid: E(t) − E(0) = drag work, and its tip
+  follows the first mode's damped oscillator (uniform lateral drag c_n is mass-proportional
+  damping of Euler–Bernoulli: every mode decays at γ = c_n/2ρA), under- and overdamped, in void
+  and with an added mass (γ = c_n/2(ρA + m_a)).
 """
 
 from __future__ import annotations
@@ -263,7 +267,81 @@ def test_bad_drag_is_a_clear_error(bad):
         ld.cosserat.simulate(rod, 0.1, 0.01, clamp=None, drag=bad)
 
 
-def test_drag_on_a_clamped_rod_is_refused():
-    rod = _stiff_rod({"bend_z": Legendre(1)})
-    with pytest.raises(ValueError, match=r"drag .*free rod \(clamp=None\).*clamp='base'"):
-        simulate_soft(rod, 0.1, 0.01, drag=_drag())
+#: the clamped cantilever in drag, 3 periods at dt = T₁/200, ρ∞ = 1: |E − E(0) − W| / |W(T)|
+#: (observed 2.5e-4; 9.9e-4 at T₁/100: order 2.0)
+CLAMPED_BALANCE_TOL = 5e-4
+CLAMPED_BALANCE_RATIO = 3.5
+#: its tip against the first mode's damped oscillator, relative to the initial deflection:
+#: underdamped ζ = 0.1 (observed 3.0e-4; 1.2e-3 at T₁/100: the integrator's O(dt²) phase),
+#: overdamped ζ = 3 (observed 3.1e-5), with an added mass m_a = ρA, ζ = 0.1 (observed 3.0e-4)
+UNDERDAMPED_TOL = 1e-3
+OVERDAMPED_TOL = 1e-4
+
+
+def _cantilever_in_drag(zeta, dt_per_period=200, added_mass=None):
+    # the slender cantilever of test_cosserat_dynamics (Legendre(5) bending), released from its
+    # first mode (tip 1e-4 m: linear), no gravity; c_n = 2 ζ ω₁ (ρA + m_a), c_t = c_n/2
+    from scipy.linalg import eigh
+
+    r = 0.005
+    rod = Rod(L, radius=r, density=DENSITY, young=1e7, poisson=0.5,
+              modes={"bend_z": Legendre(5)})
+    line = DENSITY * math.pi * r * r
+    grid = GVSGrid(rod, 8)
+    zero = np.zeros(grid.n)
+    M = grid.evaluate(zero, zero, np.zeros(3), np.zeros(6), np.zeros(6))[0].copy()
+    w2, vectors = eigh(grid.K, M)
+    mass = line
+    if added_mass is not None:
+        mass += added_mass(np.array([0.5]))[0, 1, 1]
+    omega = math.sqrt(w2[0] * line / mass)  # the added mass is lateral: ω₁ √(ρA/(ρA + m_a))
+    gamma = zeta * omega
+    cn = 2.0 * gamma * mass
+    T1 = 2.0 * math.pi / omega
+    q0 = vectors[:, 0] / np.abs(vectors[:, 0]).max() * 1e-4
+    tr = simulate_soft(rod, 3.0 * T1, T1 / dt_per_period, gravity=NO_GRAVITY, q0=q0,
+                       rho_inf=1.0, drag=_drag(0.5 * cn, cn), added_mass=added_mass)
+    y, t = tr.tip_position[:, 1], tr.t
+    if zeta < 1.0:
+        wd = math.sqrt(omega**2 - gamma**2)
+        model = y[0] * np.exp(-gamma * t) * (np.cos(wd * t) + gamma / wd * np.sin(wd * t))
+    else:
+        root = math.sqrt(gamma**2 - omega**2)
+        s1, s2 = -gamma + root, -gamma - root
+        model = y[0] * (s2 * np.exp(s1 * t) - s1 * np.exp(s2 * t)) / (s2 - s1)
+    return tr, np.abs(y - model).max() / abs(y[0])
+
+
+def test_clamped_cantilever_in_drag_balances_energy_and_follows_its_first_mode():
+    errors = []
+    for steps in (100, 200):
+        tr, mode = _cantilever_in_drag(0.1, steps)
+        e = tr.energy
+        E = e["kinetic"] + e["elastic"]
+        W = e["drag_work"]
+        errors.append(np.abs(E - E[0] - W).max() / abs(W[-1]))
+        assert np.diff(W).max() <= 0.0 and W[-1] < -0.9 * E[0]  # it decays (98 %)
+    assert errors[1] < CLAMPED_BALANCE_TOL
+    assert errors[0] / errors[1] > CLAMPED_BALANCE_RATIO
+    assert mode < UNDERDAMPED_TOL
+    y = tr.tip_position[:, 1]
+    assert np.count_nonzero(np.diff(np.sign(y))) >= 5  # underdamped: it oscillates
+    over, mode = _cantilever_in_drag(3.0)
+    assert mode < OVERDAMPED_TOL
+    y = over.tip_position[:, 1]
+    assert np.all(y > 0.0) and np.all(np.diff(y) <= 0.0)  # overdamped: a monotone creep back
+    fluid, mode = _cantilever_in_drag(0.1, added_mass=ld.cosserat.section_added_mass(
+        Rod(L, radius=0.005, density=DENSITY, young=1e7, poisson=0.5,
+            modes={"bend_z": Legendre(5)}), 1000.0))
+    assert mode < UNDERDAMPED_TOL
+
+
+def test_clamped_drag_none_is_bit_identical():
+    rod = _stiff_rod({"bend_z": Legendre(2), "bend_y": Legendre(1)})
+    base = simulate_soft(rod, 0.1, 0.01, qdot0=[0.5, 1.0, 0.0, 0.3, 0.2])
+    none = simulate_soft(rod, 0.1, 0.01, qdot0=[0.5, 1.0, 0.0, 0.3, 0.2], drag=None)
+    for name in ("p", "R", "q", "qdot", "strain", "stress"):
+        np.testing.assert_array_equal(getattr(none, name), getattr(base, name))
+    assert set(none.energy) == set(base.energy) and "drag_work" not in none.energy
+    moving = simulate_soft(rod, 0.1, 0.01, qdot0=[0.5, 1.0, 0.0, 0.3, 0.2], drag=_drag())
+    assert np.abs(moving.p - base.p).max() > 1e-6 and "drag_work" in moving.energy

@@ -2,7 +2,8 @@
 friction (PyElastica's ``AnisotropicFrictionalPlane`` law, named
 ``RodPlaneContactWithAnisotropicFriction`` in the installed PyElastica), a linear velocity
 damping (PyElastica's ``ExponentialDamper``, now ``AnalyticalLinearDamper(damping_constant=…)``)
-and the viscous drag of resistive force theory, each as a force density.
+and the viscous drag of resistive force theory (also on a clamped rod: its block alone, the
+ground off), each as a force density.
 
 Each section X_k of the kinematic grid (:class:`~locodyn.cosserat.grid.GVSGrid`, quadrature
 weight w_k, line density ρA(X_k)) at world pose (R, x) with world velocity v = R V and angular

@@ -35,7 +35,7 @@ from locodyn.cosserat import gvs
 from locodyn.cosserat._checks import finite_number
 from locodyn.cosserat.added_mass import added_mass_density
 from locodyn.cosserat.actuation import check_tendons, tendon_arrays, tendon_force
-from locodyn.cosserat.contact import check_drag
+from locodyn.cosserat.contact import P_RFT, check_drag, drag_power, ground_arrays, ground_wrench
 from locodyn.cosserat.grid import TANGENT_STEP, GVSGrid, TipBody
 from locodyn.cosserat.muscles import check_muscles
 from locodyn.cosserat.rod import Rod
@@ -87,12 +87,34 @@ def _terms(q, v, tensions, h, Phi_m, xi0_m, Mw, Mg, K, D, gravity, tip_world, ti
 
 
 @njit(cache=True)
+def _clamped_terms(q, v, tensions, h, Phi_m, xi0_m, Mw, Mg, K, D, gravity, tip_world, tip_body,
+                   xi0_q, Phi_q, PwT_q, offsets, work, f_act, J_act, drag):
+    """:func:`_terms` of a clamped rod with the viscous drag of resistive force theory:
+    f − Q_drag, Q_drag = Σ_k w_k J_kᵀ (−c_t V_x, −c_n V_y, −c_n V_z, 0, 0, 0) (the drag block of
+    :func:`contact.ground_wrench`, the ground off); ``drag`` = (params, w, ρA, r, Q_drag work)
+    of :func:`contact.ground_arrays`, its P_RFT entry 0 without drag (f untouched)."""
+    f, scale, V = _terms(q, v, tensions, h, Phi_m, xi0_m, Mw, Mg, K, D, gravity, tip_world,
+                         tip_body, xi0_q, Phi_q, PwT_q, offsets, work, f_act, J_act)
+    params, w, line, radius, Qd = drag
+    if params[P_RFT] != 0.0:
+        R, p, J, eta = work[0], work[1], work[2], work[3]
+        # Q_drag = Σ w_k J_kᵀ (Rᵀ F_k, 0); the head pose (only the ground uses it) is the clamp's,
+        # R[0] = I, p[0] = 0
+        ground_wrench(R[0], p[0], R, p, J, eta, w, line, radius, params, Qd)
+        # r = M q̈ + b + K q + D q̇ + A − Q − Q_drag
+        f -= Qd
+        scale += np.sqrt(Qd @ Qd)
+    return f, scale, V
+
+
+@njit(cache=True)
 def _integrate(q0, v0, steps, dt, every, am, af, gamma, beta, tensions, h, Phi_m, xi0_m, Mw,
-               Mg, K, D, gravity, tip_world, tip_body, xi0_q, Phi_q, PwT_q, offsets, work, tol,
-               max_iter, tangent_step, tangent_every, out_q, out_v, out_acc, out_R, out_p,
-               out_kin, out_V, stats):
-    """Generalised-α steps; writes q, q̇, q̈, the section poses, ½q̇ᵀMq̇ and V_g every ``every``
-    steps into out_* and
+               Mg, K, D, gravity, tip_world, tip_body, xi0_q, Phi_q, PwT_q, offsets, drag, work,
+               tol, max_iter, tangent_step, tangent_every, out_q, out_v, out_acc, out_R, out_p,
+               out_kin, out_V, out_W, stats):
+    """Generalised-α steps; writes q, q̇, q̈, the section poses, ½q̇ᵀMq̇, V_g and the drag's
+    work W (J, ≤ 0: the trapezoidal rule on its power at every step; 0 without drag) every
+    ``every`` steps into out_*; ``drag`` as in :func:`_clamped_terms`;
     stats = (Newton iterations, kernel evaluations, largest iterations in a step, failed step
     index + 1 or 0)."""
     n = q0.shape[0]
@@ -102,8 +124,9 @@ def _integrate(q0, v0, steps, dt, every, am, af, gamma, beta, tensions, h, Phi_m
     q = q0.copy()
     v = v0.copy()
     # q̈₀ from M q̈₀ = −f(q₀, q̇₀)
-    f, _, V = _terms(q, v, tensions[0], h, Phi_m, xi0_m, Mw, Mg, K, D, gravity, tip_world,
-                     tip_body, xi0_q, Phi_q, PwT_q, offsets, work, f_act, J_act)
+    f, _, V = _clamped_terms(q, v, tensions[0], h, Phi_m, xi0_m, Mw, Mg, K, D, gravity,
+                             tip_world, tip_body, xi0_q, Phi_q, PwT_q, offsets, work, f_act,
+                             J_act, drag)
     acc = np.linalg.solve(M, -f)
     a = acc.copy()
     acc_old = acc.copy()
@@ -114,6 +137,10 @@ def _integrate(q0, v0, steps, dt, every, am, af, gamma, beta, tensions, h, Phi_m
     out_p[0] = p
     out_kin[0] = 0.5 * v @ (M @ v)
     out_V[0] = V
+    # the drag's power at t_0 (the work arrays hold that state)
+    power = drag_power(eta, drag[1], drag[0])
+    W = 0.0
+    out_W[0] = W
     c = (1.0 - af) / (1.0 - am)
     bp = beta * dt * dt * c
     gp = gamma * dt * c
@@ -134,9 +161,9 @@ def _integrate(q0, v0, steps, dt, every, am, af, gamma, beta, tensions, h, Phi_m
         broyden = False
         delta = np.zeros(n)
         for it in range(max_iter + 1):
-            f, scale, V = _terms(q_new, v_new, T, h, Phi_m, xi0_m, Mw, Mg, K, D, gravity,
-                                 tip_world, tip_body, xi0_q, Phi_q, PwT_q, offsets, work,
-                                 f_act, J_act)
+            f, scale, V = _clamped_terms(q_new, v_new, T, h, Phi_m, xi0_m, Mw, Mg, K, D,
+                                         gravity, tip_world, tip_body, xi0_q, Phi_q, PwT_q,
+                                         offsets, work, f_act, J_act, drag)
             evals += 1
             Ma = M @ acc_new
             # r = M q̈ + b + K q + D q̇ + A − Q
@@ -157,24 +184,28 @@ def _integrate(q0, v0, steps, dt, every, am, af, gamma, beta, tensions, h, Phi_m
                     e = tangent_step * max(1.0, abs(q_new[i]))
                     dq = np.zeros(n)
                     dq[i] = e
-                    rp, _, _ = _terms(q_new + dq, v_new, T, h, Phi_m, xi0_m, Mw, Mg, K, D,
-                                      gravity, tip_world, tip_body, xi0_q, Phi_q, PwT_q,
-                                      offsets, work, f_act, J_act)
+                    rp, _, _ = _clamped_terms(q_new + dq, v_new, T, h, Phi_m, xi0_m, Mw, Mg,
+                                              K, D, gravity, tip_world, tip_body, xi0_q,
+                                              Phi_q, PwT_q, offsets, work, f_act, J_act,
+                                              drag)
                     rp += M @ acc_new
-                    rm, _, _ = _terms(q_new - dq, v_new, T, h, Phi_m, xi0_m, Mw, Mg, K, D,
-                                      gravity, tip_world, tip_body, xi0_q, Phi_q, PwT_q,
-                                      offsets, work, f_act, J_act)
+                    rm, _, _ = _clamped_terms(q_new - dq, v_new, T, h, Phi_m, xi0_m, Mw, Mg,
+                                              K, D, gravity, tip_world, tip_body, xi0_q,
+                                              Phi_q, PwT_q, offsets, work, f_act, J_act,
+                                              drag)
                     rm += M @ acc_new
                     Sm[:, i] += bp * (rp - rm) / (2.0 * e)
                     ev = tangent_step * max(1.0, abs(v_new[i]))
                     dv = np.zeros(n)
                     dv[i] = ev
-                    rp, _, _ = _terms(q_new, v_new + dv, T, h, Phi_m, xi0_m, Mw, Mg, K, D,
-                                      gravity, tip_world, tip_body, xi0_q, Phi_q, PwT_q,
-                                      offsets, work, f_act, J_act)
-                    rm, _, _ = _terms(q_new, v_new - dv, T, h, Phi_m, xi0_m, Mw, Mg, K, D,
-                                      gravity, tip_world, tip_body, xi0_q, Phi_q, PwT_q,
-                                      offsets, work, f_act, J_act)
+                    rp, _, _ = _clamped_terms(q_new, v_new + dv, T, h, Phi_m, xi0_m, Mw, Mg,
+                                              K, D, gravity, tip_world, tip_body, xi0_q,
+                                              Phi_q, PwT_q, offsets, work, f_act, J_act,
+                                              drag)
+                    rm, _, _ = _clamped_terms(q_new, v_new - dv, T, h, Phi_m, xi0_m, Mw, Mg,
+                                              K, D, gravity, tip_world, tip_body, xi0_q,
+                                              Phi_q, PwT_q, offsets, work, f_act, J_act,
+                                              drag)
                     Sm[:, i] += gp * (rp - rm) / (2.0 * ev)
                     evals += 4
             delta = np.linalg.solve(Sm, -r)
@@ -190,6 +221,10 @@ def _integrate(q0, v0, steps, dt, every, am, af, gamma, beta, tensions, h, Phi_m
             return
         acc_old = acc
         q, v, acc, a = q_new, v_new, acc_new, a_new
+        # W₊ = W + h (P + P₊)/2, P₊ at the accepted state (the last evaluation)
+        power_new = drag_power(eta, drag[1], drag[0])
+        W += 0.5 * dt * (power + power_new)
+        power = power_new
         if (step + 1) % tangent_every == 0:
             refresh = True
         if (step + 1) % every == 0:
@@ -202,6 +237,7 @@ def _integrate(q0, v0, steps, dt, every, am, af, gamma, beta, tensions, h, Phi_m
             out_p[k] = p
             out_kin[k] = 0.5 * v @ (M @ v)
             out_V[k] = V
+            out_W[k] = W
     stats[0], stats[1], stats[2], stats[3] = iters, evals, worst, 0
 
 
@@ -244,8 +280,7 @@ def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *,
             anisotropic friction and the optional velocity damping (free rods only).
         drag: a :class:`locodyn.forces.ResistiveForceTheory` (c_t, c_n N s/m²): the viscous
             drag F = −c_t (v·t) t − c_n (v − (v·t) t) (N/m, world) of a fluid at rest on every
-            section, t = R e_x (:mod:`~locodyn.cosserat.contact`); free rods only (a
-            ValueError with clamp="base").
+            section, t = R e_x (:mod:`~locodyn.cosserat.contact`); clamped and free rods.
         added_mass: the added (virtual) mass per unit length 𝓐 of an ideal fluid at rest
             (:mod:`~locodyn.cosserat.added_mass`): a symmetric positive semi-definite (6, 6)
             matrix in the section frame, (linear, angular) order (kg/m, kg m/m, kg m²/m),
@@ -285,9 +320,6 @@ def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *,
     tendons = check_tendons(actuators)
     muscles = check_muscles(muscles)
     drag = check_drag(drag)
-    if clamp is not None and drag is not None:
-        raise ValueError(f"simulate_soft: drag (resistive force theory) is implemented for a free "
-                         f"rod (clamp=None) only, found clamp={clamp!r} with drag={drag!r}")
     if clamp is not None and (muscles or ground is not None):
         raise ValueError(f"simulate_soft: muscles and ground are implemented for a free rod "
                          f"(clamp=None), found clamp={clamp!r} with muscles={muscles!r}, "
@@ -321,21 +353,26 @@ def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *,
     out_q, out_v, out_acc = (np.zeros((outputs, n)) for _ in range(3))
     k = grid.X.shape[0]
     out_R, out_p = np.zeros((outputs, k, 3, 3)), np.zeros((outputs, k, 3))
-    out_kin, out_V = np.zeros(outputs), np.zeros(outputs)
+    out_kin, out_V, out_W = np.zeros(outputs), np.zeros(outputs), np.zeros(outputs)
     stats = np.zeros(4, dtype=np.int64)
     tip_world = np.concatenate([F, tau])
+    params, line, radius = ground_arrays(grid, None, drag)
+    drag_args = (params, grid.w.copy(), line, radius, np.zeros(n))
     _integrate(q, v, steps, dt, output_every, am, af, gamma, beta, tensions, grid.h, grid.Phi_m,
                grid.xi0_m, inertia, grid.Mw, grid.K, grid.D, g, tip_world, wb, grid.xi0_q,
-               grid.Phi_q, grid.PwT_q, offsets, grid.work(), NEWTON_TOL, NEWTON_MAX_ITERATIONS,
-               TANGENT_STEP, TANGENT_EVERY, out_q, out_v, out_acc, out_R, out_p, out_kin, out_V,
-               stats)
+               grid.Phi_q, grid.PwT_q, offsets, drag_args, grid.work(), NEWTON_TOL,
+               NEWTON_MAX_ITERATIONS, TANGENT_STEP, TANGENT_EVERY, out_q, out_v, out_acc, out_R,
+               out_p, out_kin, out_V, out_W, stats)
     if stats[3]:
         raise RuntimeError(f"simulate_soft: Newton did not converge in step {int(stats[3])} "
                            f"(t = {stats[3] * dt:.6g} s) within {NEWTON_MAX_ITERATIONS} "
                            f"iterations; reduce dt or use more modes / intervals")
-    return _record(grid, tendons, times[::output_every][:outputs], out_q, out_v, out_R, out_p,
+    traj = _record(grid, tendons, times[::output_every][:outputs], out_q, out_v, out_R, out_p,
                    out_kin, out_V, F, tensions[::output_every][:outputs], stats, steps, rho_inf,
                    dt)
+    if drag is not None:
+        traj.energy["drag_work"] = out_W
+    return traj
 
 
 def _simulate_free(grid, tendons, q, v, head, head_twist, steps, dt, every, outputs, alpha,
