@@ -24,9 +24,10 @@ class RodTrajectory:
         head_R, head_p: (N, 3, 3), (N, 3) the head / base frame in the world (the X = 0 section).
         head_twist: (N, 6) the head's twist η₀ = (V, Ω) in the head frame (m/s, rad/s).
         head_acceleration: (N, 6) η̇₀ in the head frame (m/s², rad/s²), or None.
-        energy: {name: (N,)} kinetic, elastic, gravity, … (J) where the model computes them.
+        energy: {name: (N,)} kinetic, elastic, gravity, … (J) where the model computes them
+            (a soft rod with an added mass: the kinetic energy of body + fluid).
         momentum: (N, 6) the total momentum (P, H) in the world frame about its origin
-            (kg m/s, kg m²/s), or None.
+            (kg m/s, kg m²/s; with an added mass the total impulse of body + fluid), or None.
         contact: (N, 6) the anchorage's wrench on the rod (anchored section frame, N, N m; NaN
             where nothing is anchored), or None. anchor: (N,) the anchored grid node (−1: none),
             or None — with several anchors the first's; anchors (N, m), contacts (N, m, 6): every
