@@ -218,8 +218,8 @@ def _first_pieces(sys, w, q0, v0, times, out, tab, with_forces):
 
     def gait_and_kinematics():
         w.q[:], w.v[:] = q0, v0
-        if sys.gait_q.shape[0] > 0:
-            evaluate_program(sys.gait_ops, sys.gait_params, times[0], w.r, w.rd, w.rdd)
+        # compiled into the stage with or without a gait (an empty program writes nothing)
+        evaluate_program(sys.gait_ops, sys.gait_params, times[0], w.r, w.rd, w.rdd)
         local_transforms_into(sys.ints, sys.reals, w.q, w.P_R_B, w.P_p_B)
 
     def forces():
