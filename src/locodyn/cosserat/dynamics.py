@@ -111,12 +111,14 @@ def _clamped_terms(q, v, tensions, h, Phi_m, xi0_m, Mw, Mg, K, D, gravity, tip_w
 def _integrate(q0, v0, steps, dt, every, am, af, gamma, beta, tensions, h, Phi_m, xi0_m, Mw,
                Mg, K, D, gravity, tip_world, tip_body, xi0_q, Phi_q, PwT_q, offsets, drag, work,
                tol, max_iter, tangent_step, tangent_every, out_q, out_v, out_acc, out_R, out_p,
-               out_kin, out_V, out_W, stats):
-    """Generalised-α steps; writes q, q̇, q̈, the section poses, ½q̇ᵀMq̇, V_g and the drag's
-    work W (J, ≤ 0: the trapezoidal rule on its power at every step; 0 without drag) every
-    ``every`` steps into out_*; ``drag`` as in :func:`_clamped_terms`;
-    stats = (Newton iterations, kernel evaluations, largest iterations in a step, failed step
-    index + 1 or 0)."""
+               out_kin, out_V, out_W, stats, internal, out_Wm):
+    """Generalised-α steps; writes q, q̇, q̈, the section poses, ½q̇ᵀMq̇, V_g, the drag's
+    work W (J, ≤ 0: the trapezoidal rule on its power at every step; 0 without drag) and the
+    muscles' work W_m = −∫ A_m·q̇ dt (J, the same rule) every ``every`` steps into out_*;
+    ``drag`` as in :func:`_clamped_terms`; ``internal``: (steps + 1, n) the muscles'
+    generalised forces A_m = ∫ Φᵀ Λ_a dX at the step times (internal-force side of r, as
+    K q), or (0, n) without muscles (r untouched); stats = (Newton iterations, kernel
+    evaluations, largest iterations in a step, failed step index + 1 or 0)."""
     n = q0.shape[0]
     R, p, J, eta, etadot, M, b, Q = work
     f_act = np.zeros(n)
@@ -127,6 +129,10 @@ def _integrate(q0, v0, steps, dt, every, am, af, gamma, beta, tensions, h, Phi_m
     f, _, V = _clamped_terms(q, v, tensions[0], h, Phi_m, xi0_m, Mw, Mg, K, D, gravity,
                              tip_world, tip_body, xi0_q, Phi_q, PwT_q, offsets, work, f_act,
                              J_act, drag)
+    muscles = internal.shape[0] > 0
+    if muscles:
+        # r = M q̈ + f + A_m: the muscles' stress on the internal-force side (as K q)
+        f = f + internal[0]
     acc = np.linalg.solve(M, -f)
     a = acc.copy()
     acc_old = acc.copy()
@@ -141,6 +147,10 @@ def _integrate(q0, v0, steps, dt, every, am, af, gamma, beta, tensions, h, Phi_m
     power = drag_power(eta, drag[1], drag[0])
     W = 0.0
     out_W[0] = W
+    # the muscles' power P_m = −A_m·q̇ at t_0 (their generalised force is −A_m)
+    power_m = -(internal[0] @ v) if muscles else 0.0
+    Wm = 0.0
+    out_Wm[0] = Wm
     c = (1.0 - af) / (1.0 - am)
     bp = beta * dt * dt * c
     gp = gamma * dt * c
@@ -166,8 +176,11 @@ def _integrate(q0, v0, steps, dt, every, am, af, gamma, beta, tensions, h, Phi_m
                                          offsets, work, f_act, J_act, drag)
             evals += 1
             Ma = M @ acc_new
-            # r = M q̈ + b + K q + D q̇ + A − Q
+            # r = M q̈ + b + K q + D q̇ + A − Q (+ A_m, the muscles: a function of t only)
             r = Ma + f
+            if muscles:
+                r += internal[step + 1]
+                scale += np.sqrt(internal[step + 1] @ internal[step + 1])
             if np.sqrt(r @ r) <= tol * (scale + np.sqrt(Ma @ Ma)):
                 converged = True
                 break
@@ -178,7 +191,8 @@ def _integrate(q0, v0, steps, dt, every, am, af, gamma, beta, tensions, h, Phi_m
                 Sm += np.outer(r, delta) / (delta @ delta)
             if refresh or it == NEWTON_REFRESH:
                 refresh = False
-                # S = M + γ' ∂r/∂q̇ + β' ∂r/∂q at fixed q̈ (differences of the exact residual)
+                # S = M + γ' ∂r/∂q̇ + β' ∂r/∂q at fixed q̈ (differences of the exact residual;
+                # A_m(t) depends on neither q nor q̇: no term)
                 Sm[:, :] = M
                 for i in range(n):
                     e = tangent_step * max(1.0, abs(q_new[i]))
@@ -225,6 +239,11 @@ def _integrate(q0, v0, steps, dt, every, am, af, gamma, beta, tensions, h, Phi_m
         power_new = drag_power(eta, drag[1], drag[0])
         W += 0.5 * dt * (power + power_new)
         power = power_new
+        # W_m₊ = W_m + h (P_m + P_m₊)/2, P_m = −A_m·q̇
+        if muscles:
+            power_m_new = -(internal[step + 1] @ v)
+            Wm += 0.5 * dt * (power_m + power_m_new)
+            power_m = power_m_new
         if (step + 1) % tangent_every == 0:
             refresh = True
         if (step + 1) % every == 0:
@@ -238,6 +257,7 @@ def _integrate(q0, v0, steps, dt, every, am, af, gamma, beta, tensions, h, Phi_m
             out_kin[k] = 0.5 * v @ (M @ v)
             out_V[k] = V
             out_W[k] = W
+            out_Wm[k] = Wm
     stats[0], stats[1], stats[2], stats[3] = iters, evals, worst, 0
 
 
@@ -275,7 +295,8 @@ def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *,
             dissipation).
         output_every: record every this many steps (and the initial state).
         muscles: :class:`~locodyn.cosserat.muscles.MuscleTorques` (one or several): an active
-            internal couple Λ_a(X, t) (free rods only).
+            internal couple Λ_a(X, t) (section frame, N m), its generalised force
+            ∫ Φᵀ Λ_a dX (n,) on the internal-force side of the equations; clamped and free rods.
         ground: a :class:`~locodyn.cosserat.contact.AnisotropicGround`: the plane z = 0 with
             anisotropic friction and the optional velocity damping (free rods only).
         drag: a :class:`locodyn.forces.ResistiveForceTheory` (c_t, c_n N s/m²): the viscous
@@ -298,9 +319,11 @@ def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *,
         head_twist and momentum (P, H) in the world frame about its origin (with
         ``added_mass``, the total impulse of body + fluid, the head rows of M v, which no
         internal force changes); with ``drag``, energy["drag_work"] (J, ≤ 0) the
-        drag's work ∫₀ᵗ ∫ F·v dX dt (trapezoidal rule on its power at every step), so that
-        kinetic + elastic + gravity − drag_work is conserved to the integrator's accuracy
-        (without muscles, ground or viscosity, whose work is not recorded).
+        drag's work ∫₀ᵗ ∫ F·v dX dt (trapezoidal rule on its power at every step); with
+        ``muscles``, energy["muscle_work"] (J) the muscles' work −∫₀ᵗ (∫ Φᵀ Λ_a dX)·q̇ dt (the
+        same rule; a free rod's q̇ with the head twist), so that kinetic + elastic + gravity
+        − drag_work − muscle_work is conserved to the integrator's accuracy (without ground
+        or viscosity, whose work is not recorded).
 
     Raises:
         ValueError: bad input (the message names the argument).
@@ -320,10 +343,9 @@ def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *,
     tendons = check_tendons(actuators)
     muscles = check_muscles(muscles)
     drag = check_drag(drag)
-    if clamp is not None and (muscles or ground is not None):
-        raise ValueError(f"simulate_soft: muscles and ground are implemented for a free rod "
-                         f"(clamp=None), found clamp={clamp!r} with muscles={muscles!r}, "
-                         f"ground={ground!r}")
+    if clamp is not None and ground is not None:
+        raise ValueError(f"simulate_soft: the ground is implemented for a free rod "
+                         f"(clamp=None) only, found clamp={clamp!r} with ground={ground!r}")
     if tip_body is not None and not isinstance(tip_body, TipBody):
         raise ValueError(f"simulate_soft: tip_body must be a TipBody or None, found {tip_body!r}")
     am, af, gamma, beta = alpha_parameters(rho_inf)
@@ -358,11 +380,16 @@ def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *,
     tip_world = np.concatenate([F, tau])
     params, line, radius = ground_arrays(grid, None, drag)
     drag_args = (params, grid.w.copy(), line, radius, np.zeros(n))
+    from locodyn.cosserat.muscles import muscle_forces
+
+    # (steps + 1, n) the muscles' ∫ Φᵀ Λ_a dX at the step times; (0, n) without muscles
+    internal = muscle_forces(grid, muscles, times) if muscles else np.zeros((0, n))
+    out_Wm = np.zeros(outputs)
     _integrate(q, v, steps, dt, output_every, am, af, gamma, beta, tensions, grid.h, grid.Phi_m,
                grid.xi0_m, inertia, grid.Mw, grid.K, grid.D, g, tip_world, wb, grid.xi0_q,
                grid.Phi_q, grid.PwT_q, offsets, drag_args, grid.work(), NEWTON_TOL,
                NEWTON_MAX_ITERATIONS, TANGENT_STEP, TANGENT_EVERY, out_q, out_v, out_acc, out_R,
-               out_p, out_kin, out_V, out_W, stats)
+               out_p, out_kin, out_V, out_W, stats, internal, out_Wm)
     if stats[3]:
         raise RuntimeError(f"simulate_soft: Newton did not converge in step {int(stats[3])} "
                            f"(t = {stats[3] * dt:.6g} s) within {NEWTON_MAX_ITERATIONS} "
@@ -372,6 +399,8 @@ def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *,
                    dt)
     if drag is not None:
         traj.energy["drag_work"] = out_W
+    if muscles:
+        traj.energy["muscle_work"] = out_Wm
     return traj
 
 
@@ -408,7 +437,7 @@ def _simulate_free(grid, tendons, q, v, head, head_twist, steps, dt, every, outp
     out_R0, out_p0 = np.zeros((outputs, 3, 3)), np.zeros((outputs, 3))
     out_R, out_p = np.zeros((outputs, k, 3, 3)), np.zeros((outputs, k, 3))
     out_kin, out_V, out_mom = np.zeros(outputs), np.zeros(outputs), np.zeros((outputs, 6))
-    out_W = np.zeros(outputs)
+    out_W, out_Wm = np.zeros(outputs), np.zeros(outputs)
     stats = np.zeros(4, dtype=np.int64)
     am, af, gamma, beta = alpha
     integrate_free(R0.copy(), p0.copy(), q_ext, v_ext, steps, dt, every, am, af, gamma, beta,
@@ -418,7 +447,7 @@ def _simulate_free(grid, tendons, q, v, head, head_twist, steps, dt, every, outp
                    ground_args, grid.work(), NEWTON_TOL, FREE_NEWTON_MAX_ITERATIONS,
                    TANGENT_STEP, TANGENT_EVERY,
                    out_q, out_v, out_R0, out_p0, out_R, out_p, out_kin, out_V, out_mom, out_W,
-                   stats)
+                   stats, out_Wm)
     if stats[3]:
         raise RuntimeError(f"simulate_soft: Newton did not converge in step {int(stats[3])} "
                            f"(t = {stats[3] * dt:.6g} s) within {FREE_NEWTON_MAX_ITERATIONS} "
@@ -433,6 +462,8 @@ def _simulate_free(grid, tendons, q, v, head, head_twist, steps, dt, every, outp
     traj.momentum = out_mom
     if drag is not None:
         traj.energy["drag_work"] = out_W
+    if muscles:
+        traj.energy["muscle_work"] = out_Wm
     traj.method = "free head, Lie-group " + traj.method
     return traj
 

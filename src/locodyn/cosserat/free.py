@@ -82,11 +82,13 @@ def _residual(R0, p0, q, v, acc_new, tensions, internal, h, Phi_m, xi0_m, Mw, Mg
 def integrate_free(R0, p0, q0, v0, steps, dt, every, am, af, gamma, beta, tensions, internal,
                    h, Phi_m, xi0_m, Mw, Mg, K, D, gravity, tip_world, tip_body, xi0_q, Phi_q, PwT_q,
                    offsets, ground, work, tol, max_iter, tangent_step, tangent_every, out_q,
-                   out_v, out_R0, out_p0, out_R, out_p, out_kin, out_V, out_mom, out_W, stats):
+                   out_v, out_R0, out_p0, out_R, out_p, out_kin, out_V, out_mom, out_W, stats,
+                   out_Wm):
     """Lie-group generalised-α steps of a free rod; records every ``every`` steps the
     coordinates, the head pose, the sections' poses in the head frame, ½vᵀMv, V_g (world), the
     momentum (P, H) in the world frame about its origin and the drag's work W (J, ≤ 0, the
-    trapezoidal rule on its power at every step; 0 without drag); stats as in
+    trapezoidal rule on its power at every step; 0 without drag) and the muscles' work
+    W_m = −∫ A_m·v dt (J, the same rule; A_m = internal); stats as in
     :func:`locodyn.cosserat.dynamics._integrate`. internal: (steps+1, n) the muscles'
     generalised forces at the step times; ground: (params, w, ρA, r) of
     :func:`locodyn.cosserat.contact.ground_wrench`."""
@@ -106,6 +108,9 @@ def integrate_free(R0, p0, q0, v0, steps, dt, every, am, af, gamma, beta, tensio
     # the drag's power at t_0 (the work arrays hold that state)
     power = drag_power(work[3], ground[1], ground[0])
     W = 0.0
+    # the muscles' power P_m = −A_m·v at t_0 (their generalised force is −A_m)
+    power_m = -(internal[0] @ v)
+    Wm = 0.0
     acc = np.linalg.solve(M, -r)
     a = acc.copy()
     acc_old = acc.copy()
@@ -131,6 +136,7 @@ def integrate_free(R0, p0, q0, v0, steps, dt, every, am, af, gamma, beta, tensio
             out_mom[k, :3] = P
             out_mom[k, 3:] = R @ Mv[3:6] + np.cross(p, P)
             out_W[k] = W
+            out_Wm[k] = Wm
         if step == steps:
             break
         T = tensions[step + 1]
@@ -209,6 +215,10 @@ def integrate_free(R0, p0, q0, v0, steps, dt, every, am, af, gamma, beta, tensio
         power_new = drag_power(work[3], ground[1], ground[0])
         W += 0.5 * dt * (power + power_new)
         power = power_new
+        # W_m₊ = W_m + h (P_m + P_m₊)/2
+        power_m_new = -(internal[step + 1] @ v)
+        Wm += 0.5 * dt * (power_m + power_m_new)
+        power_m = power_m_new
         if (step + 1) % tangent_every == 0:
             refresh = True
     stats[0], stats[1], stats[2], stats[3] = iters, evals, worst, 0
