@@ -270,9 +270,11 @@ def test_bad_snake_inputs_name_the_argument(make, word):
         make()
 
 
-def test_muscles_and_ground_need_a_free_rod():
+def test_the_ground_needs_a_free_rod():
+    # muscles act on clamped rods too (tests/test_cosserat_clamped_muscles.py); the ground not
     rod = Rod(0.3, radius=0.005, density=1000.0, young=1e6, poisson=0.5, modes={"bend_z": 1})
+    simulate_soft(rod, 0.01, 1e-3, muscles=MuscleTorques(1.0, 1.0, 1e-3))
     with pytest.raises(ValueError, match="clamp"):
-        simulate_soft(rod, 0.01, 1e-3, muscles=MuscleTorques(1.0, 1.0, 1e-3))
+        simulate_soft(rod, 0.01, 1e-3, ground=_ground())
     with pytest.raises(ValueError, match="ground"):
         simulate_soft(rod, 0.01, 1e-3, clamp=None, ground="plane")
