@@ -11,7 +11,17 @@ from numba import njit
 
 import locodyn as ld
 from locodyn.model import layout
-from locodyn.model.joints import JOINT_TYPES, KINDS, joint_transform, kind, motion_subspace
+from locodyn.model.joints import (
+    JOINT_TYPES,
+    KINDS,
+    base_dexp_inverse,
+    base_exp,
+    joint_difference,
+    joint_integrate,
+    joint_transform,
+    kind,
+    motion_subspace,
+)
 from locodyn.model.model import spatial_inertia
 
 #: exact identities (copies of the same floats)
@@ -21,6 +31,8 @@ FD_TOL = 1e-8
 H = 1e-6
 #: the compiled transform against its CasADi twin (the same formulas, different rounding)
 TWIN_TOL = 1e-14
+#: a kind's integrate ∘ difference round trip, and its chart's exp against scipy's expm
+RULE_TOL = 1e-13
 
 
 @pytest.fixture(params=[("free", "branched", 9, 1), ("planar", "chain", 7, 2), ("fixed", "branched", 8, 3)],
@@ -181,3 +193,70 @@ def test_models_built_with_every_kind_load(rng):
         assert [KINDS[int(t)].name for t in m.joint_types] == [{"free": "free", "planar": "planar",
                                                                 "fixed": "fixed_base"}[base], "revolute", "prismatic"]
         assert m.arrays["joint_nv"].sum() == m.nv
+
+
+def _pose(code, q):
+    """The 4×4 homogeneous matrix of a base kind's coordinates (FREE: p, quaternion; PLANAR: x, y, θ)."""
+    T = np.eye(4)
+    R, p = _transform(code, np.zeros(3), q)
+    T[:3, :3], T[:3, 3] = R, p
+    return T
+
+
+def _twist_matrix(code, theta):
+    """θ^ (4, 4) of a base kind's twist: (v, ω) on SE(3), (vx, vy, ω) on SE(2) in the x–y plane."""
+    xi = np.zeros(6)
+    if KINDS[code].name == "free":
+        xi[:] = theta
+    else:
+        xi[0], xi[1], xi[5] = theta
+    v, w = xi[:3], xi[3:]
+    X = np.zeros((4, 4))
+    X[:3, :3] = [[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]]
+    X[:3, 3] = v
+    return X
+
+
+@pytest.mark.parametrize("code", sorted(KINDS))
+def test_each_kind_carries_a_consistent_integration_rule(code, rng):
+    """Each kind's neutral and random configurations have its nq coordinates (a joint's random one
+    inside its limits); its integrate then difference gives back v dt; integrate with v = 0 is
+    the identity, bit for bit."""
+    k = KINDS[code]
+    lower, upper = -0.4, 0.9
+    q_neutral = k.neutral()
+    assert q_neutral.shape == (k.nq,)
+    q = k.random(rng, lower, upper)
+    assert q.shape == (k.nq,)
+    if not k.base:
+        assert np.all((lower <= q) & (q <= upper))
+    v, dt = rng.normal(size=k.nv), 0.37
+    q1, back = np.empty(k.nq), np.empty(k.nv)
+    joint_integrate(code, q, 0, v, 0, dt, q1)
+    joint_difference(code, q, q1, 0, 0, back)
+    np.testing.assert_allclose(back, v * dt, rtol=0, atol=RULE_TOL)
+    same = np.empty(k.nq)
+    joint_integrate(code, q_neutral, 0, np.zeros(k.nv), 0, dt, same)
+    np.testing.assert_array_equal(same, q_neutral)
+
+
+@pytest.mark.parametrize("name", ["free", "planar"])
+def test_base_chart_is_the_group_exponential(name, rng):
+    """A base kind's chart: exp_step(q_n, Θ) is g_n · expm(Θ^) (scipy's matrix exponential, an
+    independent oracle), equal to its own integrate at dt = 1; its dexp⁻¹ at Θ = 0 is the
+    identity."""
+    from scipy.linalg import expm
+
+    code = JOINT_TYPES[name][0]
+    k = KINDS[code]
+    q_n = k.random(rng, None, None)
+    theta = rng.normal(size=k.nv)
+    q, q_integrate = np.empty(k.nq), np.empty(k.nq)
+    base_exp(code, q_n, theta, q)
+    joint_integrate(code, q_n, 0, theta, 0, 1.0, q_integrate)
+    np.testing.assert_allclose(_pose(code, q), _pose(code, q_n) @ expm(_twist_matrix(code, theta)),
+                               rtol=0, atol=RULE_TOL)
+    np.testing.assert_allclose(q, q_integrate, rtol=0, atol=RULE_TOL)
+    eta, rate = rng.normal(size=k.nv), np.empty(k.nv)
+    base_dexp_inverse(code, np.zeros(k.nv), eta, rate)
+    np.testing.assert_allclose(rate, eta, rtol=0, atol=EXACT)

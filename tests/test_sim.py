@@ -17,7 +17,7 @@ import locodyn as ld
 from locodyn.gaits.laws import from_callable, sinusoid
 from locodyn.lie import se2, se3
 from locodyn.model.joints import FREE, PLANAR
-from locodyn.sim.integrators import dexp_inverse_apply
+from locodyn.sim.integrators import base_dexp_inverse
 from pinocchio_bridge import PinocchioTwin
 
 #: observed orders: RK4 (Munthe-Kaas) ≥ 3.8; explicit Euler on the group within this band
@@ -85,7 +85,7 @@ def test_dexp_inverse_convention_by_finite_differences(base_type, rng):
         theta = rng.normal(size=n) * 0.8
         eta = rng.normal(size=n)
         theta_dot = np.empty(n)
-        dexp_inverse_apply(base_type, theta, eta, theta_dot)
+        base_dexp_inverse(base_type, theta, eta, theta_dot)
         eps = 1e-6
         Rp, pp = group.exp(theta + eps * theta_dot)
         Rm, pm = group.exp(theta - eps * theta_dot)

@@ -13,7 +13,7 @@ import locodyn as ld
 from locodyn.forces import Ground, LuGre, ViscousDrag
 from locodyn.lie import se2, se3, so3
 from locodyn.model.joints import FREE, PLANAR
-from locodyn.sim.integrators import base_exp, dexp_inverse_apply
+from locodyn.sim.integrators import base_exp, base_dexp_inverse
 
 #: the scalar forms against the matrix forms of lie/ (rounding of differently ordered sums)
 GROUP_STEP_TOL = 1e-13
@@ -87,7 +87,7 @@ def test_scalar_group_step_equals_lie_matrices(rng):
         for _ in range(20):
             theta, eta = scale * rng.normal(size=6), rng.normal(size=6)
             out = np.empty(6)
-            dexp_inverse_apply(FREE, theta, eta, out)
+            base_dexp_inverse(FREE, theta, eta, out)
             ref = se3.dexp_inverse(-theta) @ eta  # grows without bound as |Θ_ω| → 2π: relative
             np.testing.assert_allclose(out, ref, rtol=0, atol=GROUP_STEP_TOL * max(1.0, np.abs(ref).max()))
             q_n = np.concatenate([rng.normal(size=3), so3.matrix_to_quat(so3.exp(rng.normal(size=3)))])
@@ -99,7 +99,7 @@ def test_scalar_group_step_equals_lie_matrices(rng):
             np.testing.assert_allclose(so3.quat_to_matrix(q[3:]), R_n @ R, rtol=0, atol=GROUP_STEP_TOL)
             assert np.linalg.norm(q[3:]) == pytest.approx(1.0, abs=1e-15)
             out3, q3 = np.empty(3), np.empty(3)
-            dexp_inverse_apply(PLANAR, theta[:3], eta[:3], out3)
+            base_dexp_inverse(PLANAR, theta[:3], eta[:3], out3)
             ref = se2.dexp_inverse(-theta[:3]) @ eta[:3]
             np.testing.assert_allclose(out3, ref, rtol=0, atol=GROUP_STEP_TOL * max(1.0, np.abs(ref).max()))
             base_exp(PLANAR, q_n[:3], theta[:3], q3)

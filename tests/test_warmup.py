@@ -111,7 +111,7 @@ def test_timings_print_the_note_and_hand_the_heaviest_kernels_to_a_worker(monkey
 #: process (sim/simulate.py: _first_pieces) or in the worker (hybrid_into): (module, kernel)
 PIECES = (("locodyn.sim.stage", "record"), ("locodyn.sim.integrators", "combine"),
           ("locodyn.sim.integrators", "stage_point"), ("locodyn.sim.integrators", "next_step"),
-          ("locodyn.sim.integrators", "base_exp"), ("locodyn.sim.integrators", "dexp_inverse_apply"),
+          ("locodyn.sim.integrators", "base_exp"), ("locodyn.sim.integrators", "base_dexp_inverse"),
           ("locodyn.gaits.program", "evaluate_program"), ("locodyn.algorithms.kinematics", "local_transforms_into"),
           ("locodyn.algorithms.locomotion", "hybrid_into"))
 

@@ -8,17 +8,21 @@ import numpy as np
 from numba import njit
 
 from locodyn.errors import ModelError, UnknownNameError
-from locodyn.lie import se2, se3, so3
+from locodyn.lie import so3
 from locodyn.model.geometry import flat_arrays
 from locodyn.model.layout import (
     ADDED_INERTIA,
     ADDED_INERTIA_BELOW,
     PLACEMENT_ROTATION_IDENTITY,
     has_added_inertia,
+    joint_kind,
+    joint_q_start,
+    joint_v_start,
     named_arrays,
+    nbodies,
     pack,
 )
-from locodyn.model.joints import FREE, JOINT_TYPES, PLANAR, motion_subspace
+from locodyn.model.joints import JOINT_TYPES, joint_difference, joint_integrate, kind, motion_subspace
 
 # the per-body buffers handed to the Numba kernels, and their named views: model/layout.py
 # added[i] (the kernels' ``added`` argument, Model.kernel_added) = body i's added inertia as 36
@@ -353,25 +357,20 @@ class Model:
     # --- configurations -------------------------------------------------------------
 
     def neutral(self) -> np.ndarray:
-        """The neutral configuration (nq,): base at the origin, identity quaternion, joints 0."""
-        q = np.zeros(self.nq)
-        if self.base == "free":
-            q[3] = 1.0
-        return q
+        """The neutral configuration (nq,): each joint kind's own (base at the origin with the
+        identity quaternion, joints 0)."""
+        return np.concatenate([np.zeros(0)] + [kind(jt).neutral() for jt in self.joint_types])
 
     def random_configuration(self, rng: np.random.Generator) -> np.ndarray:
-        """A random configuration (nq,): joints uniform in [q_lower, q_upper], base position
-        uniform in [−1, 1]³ m (x, y for planar), orientation uniform on SO(3) (θ in [−π, π])."""
+        """A random configuration (nq,) by each joint kind's law: joints uniform in [q_lower,
+        q_upper] (drawn first, in body order), then the base: position uniform in [−1, 1]³ m
+        (x, y for planar), orientation uniform on SO(3) (θ in [−π, π])."""
         q = np.empty(self.nq)
-        nqb = self.nq_base
-        q[nqb:] = rng.uniform(self.q_lower, self.q_upper)
-        if self.base == "free":
-            q[:3] = rng.uniform(-1.0, 1.0, 3)
-            quat = rng.normal(size=4)
-            q[3:7] = quat / np.linalg.norm(quat)
-        elif self.base == "planar":
-            q[:2] = rng.uniform(-1.0, 1.0, 2)
-            q[2] = rng.uniform(-np.pi, np.pi)
+        qs, nqs = self.arrays["joint_q_start"], self.arrays["joint_nq"]
+        for i in range(1, self.nbodies):
+            lo, hi = qs[i] - self.nq_base, qs[i] - self.nq_base + nqs[i]
+            q[qs[i] : qs[i] + nqs[i]] = kind(self.joint_types[i]).random(rng, self.q_lower[lo:hi], self.q_upper[lo:hi])
+        q[: self.nq_base] = kind(self.joint_types[0]).random(rng, None, None)
         return q
 
     def _check_pair(self, name_a, a, size_a, name_b, b, size_b):
@@ -390,61 +389,34 @@ class Model:
         return np.ascontiguousarray(a), np.ascontiguousarray(b)
 
     def integrate(self, q, v, dt=1.0) -> np.ndarray:
-        """q ⊕ v·dt (nq,): the base moves along the exponential map of its body twist
-        (g ← g · exp(η dt) on SE(3) or SE(2)), the joints by q + q̇ dt. Accepts batches
-        (leading dimension on q and v)."""
+        """q ⊕ v·dt (nq,), joint by joint by its kind's rule: the base moves along the
+        exponential map of its body twist (g ← g · exp(η dt) on SE(3) or SE(2)), the joints by
+        q + q̇ dt. Accepts batches (leading dimension on q and v)."""
         q, v = self._check_pair("q", q, self.nq, "v", v, self.nv)
-        if q.ndim == 2:
-            return np.stack([_integrate(self.joint_types[0], qi, vi, float(dt)) for qi, vi in zip(q, v)])
-        return _integrate(self.joint_types[0], q, v, float(dt))
+        out = np.empty_like(q)
+        for qi, vi, oi in zip(q.reshape(-1, self.nq), v.reshape(-1, self.nv), out.reshape(-1, self.nq)):
+            _integrate(self.ints, qi, vi, float(dt), oi)
+        return out
 
     def difference(self, q0, q1) -> np.ndarray:
-        """The velocity v (nv,) with integrate(q0, v, 1) = q1: log(g0⁻¹ g1) on the base,
-        q1 − q0 on the joints. Accepts batches."""
+        """The velocity v (nv,) with integrate(q0, v, 1) = q1, joint by joint by its kind's
+        rule: log(g0⁻¹ g1) on the base, q1 − q0 on the joints. Accepts batches."""
         q0, q1 = self._check_pair("q0", q0, self.nq, "q1", q1, self.nq)
-        if q0.ndim == 2:
-            return np.stack([_difference(self.joint_types[0], a, b) for a, b in zip(q0, q1)])
-        return _difference(self.joint_types[0], q0, q1)
+        out = np.empty(q0.shape[:-1] + (self.nv,))
+        for a, b, oi in zip(q0.reshape(-1, self.nq), q1.reshape(-1, self.nq), out.reshape(-1, self.nv)):
+            _difference(self.ints, a, b, oi)
+        return out
 
 
 @njit(cache=True)
-def _integrate(base_type, q, v, dt):
-    out = q.copy()
-    if base_type == FREE:
-        # g ← g exp(η dt): p ← p + R J_l(Ω dt) V dt, quaternion ← quaternion ⊗ exp(Ω dt)
-        R = so3.quat_to_matrix(q[3:7])
-        _, dp = se3.exp(v[:6] * dt)
-        out[:3] = q[:3] + R @ dp
-        quat = so3.quat_multiply(q[3:7], so3.quat_exp(v[3:6] * dt))
-        out[3:7] = quat / np.sqrt(np.sum(quat * quat))
-        out[7:] = q[7:] + v[6:] * dt
-    elif base_type == PLANAR:
-        # g ← g exp(η dt) on SE(2)
-        _, dp = se2.exp(v[:3] * dt)
-        R = se2.rotation(q[2])
-        out[:2] = q[:2] + R @ dp
-        out[2] = q[2] + v[2] * dt
-        out[3:] = q[3:] + v[3:] * dt
-    else:
-        out[:] = q + v * dt
-    return out
+def _integrate(ints, q, v, dt, out):
+    """out (nq,) = q ⊕ v dt, each joint by :func:`~locodyn.model.joints.joint_integrate`."""
+    for i in range(nbodies(ints)):
+        joint_integrate(joint_kind(ints, i), q, joint_q_start(ints, i), v, joint_v_start(ints, i), dt, out)
 
 
 @njit(cache=True)
-def _difference(base_type, q0, q1):
-    if base_type == FREE:
-        # log(g0⁻¹ g1) on SE(3)
-        R0 = so3.quat_to_matrix(q0[3:7])
-        R1 = so3.quat_to_matrix(q1[3:7])
-        v = np.empty(q0.shape[0] - 1)
-        v[:6] = se3.log(R0.T @ R1, R0.T @ (q1[:3] - q0[:3]))
-        v[6:] = q1[7:] - q0[7:]
-        return v
-    if base_type == PLANAR:
-        # log(g0⁻¹ g1) on SE(2)
-        R0 = se2.rotation(q0[2])
-        v = np.empty(q0.shape[0])
-        v[:3] = se2.log(se2.rotation(q1[2] - q0[2]), R0.T @ (q1[:2] - q0[:2]))
-        v[3:] = q1[3:] - q0[3:]
-        return v
-    return q1 - q0
+def _difference(ints, q0, q1, out):
+    """out (nv,) = the rates from q0 to q1, each joint by :func:`~locodyn.model.joints.joint_difference`."""
+    for i in range(nbodies(ints)):
+        joint_difference(joint_kind(ints, i), q0, q1, joint_q_start(ints, i), joint_v_start(ints, i), out)

@@ -22,7 +22,7 @@ from locodyn.sim.integrators import (
     MIN_STEP_FRACTION,
     base_exp,
     combine,
-    dexp_inverse_apply,
+    base_dexp_inverse,
     next_step,
     stage_point,
     tableau,
@@ -214,7 +214,7 @@ def _first_pieces(sys, w, q0, v0, times, out, tab, with_forces):
 
     def group_step():
         base_exp(sys.base_type, q0, Y[: sys.nvb], w.q)
-        dexp_inverse_apply(sys.base_type, Y[: sys.nvb], v0, dY)
+        base_dexp_inverse(sys.base_type, Y[: sys.nvb], v0, dY)
 
     def gait_and_kinematics():
         w.q[:], w.v[:] = q0, v0

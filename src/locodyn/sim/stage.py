@@ -51,7 +51,7 @@ from locodyn.constraints.stage import (
 from locodyn.forces.base import CONTACT_WIDTH
 from locodyn.forces.evaluate import evaluate_forces
 from locodyn.gaits.program import evaluate_program
-from locodyn.sim.integrators import base_exp, dexp_inverse_apply
+from locodyn.sim.integrators import base_exp, base_dexp_inverse
 
 
 class System(NamedTuple):
@@ -324,7 +324,7 @@ def dynamics(sys, Y, w, use_fext, dY):
 def derivatives(sys, Y, w, use_fext, dY):
     """Step 7: dY = (dexp⁻¹_{−Θ} η, ṙ, v̇, P, ż) from the solve's w.qdd, w.tau (the body twists
     in w.B_v_B and the force models' ż in w.dz when ``use_fext``). Writes w.power."""
-    dexp_inverse_apply(sys.base_type, Y[: sys.nvb], w.v, dY)
+    base_dexp_inverse(sys.base_type, Y[: sys.nvb], w.v, dY)
     for j in range(sys.nj):
         dY[sys.nvb + j] = w.v[sys.nvb + j]
     off = sys.nvb + sys.nj

@@ -14,18 +14,25 @@ motion subspace, its compiled ``transform`` and its CasADi twin, its URDF / MJCF
 (:class:`~locodyn.model.joints.kind.JointKind`). The packed model stores S_i per body
 (``motion_subspace``, :mod:`locodyn.model.layout`), so the dynamics kernels' general path
 (S q̇, Sᵀ f, S_b = Ad S) serves any kind with a constant S; the kernels' scalar fast paths for
-the revolute joint and the free base are optimisations of that path. Adding a kind with a
-constant S is: a module here, its entry in ``KINDS`` and a branch in :func:`joint_transform`.
-A kind whose S depends on q (a Cosserat segment) needs S and its bias Ṡ q̇ computed per state,
-which the kernels do not do yet; a kind whose coordinates are not Euclidean (a spherical joint
-with a quaternion) needs its own integration rule in the group integrator, which today has one
-for the base only (:mod:`locodyn.sim.integrators`).
+the revolute joint and the free base are optimisations of that path. Each module also holds
+its integration rule: ``integrate`` / ``difference`` (q ⊕ v dt and its inverse, dispatched by
+:func:`joint_integrate` / :func:`joint_difference` for :meth:`locodyn.Model.integrate`), its
+``neutral`` and ``random`` configurations, and for a base kind the chart the group integrator
+steps in, ``exp_step`` / ``dexp_inverse`` (dispatched by :func:`base_exp` /
+:func:`base_dexp_inverse`, :mod:`locodyn.sim.integrators`).
+
+Adding a kind with a constant S is: a module here, its entry in ``KINDS`` and a branch in each
+dispatch below. A kind whose S depends on q (a Cosserat segment) needs S and its bias Ṡ q̇
+computed per state, which the kernels do not do yet. The group integrator carries the non-base
+joints' coordinates as they are (the shape space is Euclidean, as in the reference talk): a
+kind with non-Euclidean coordinates below the base (a spherical joint with a quaternion) would
+also need a chart per joint in :mod:`locodyn.sim.integrators`.
 """
 
 import numpy as np
 from numba import njit
 
-from locodyn.model.joints import fixed_base, free, planar, prismatic, revolute
+from locodyn.model.joints import euclidean, fixed_base, free, planar, prismatic, revolute
 from locodyn.model.joints.kind import JointKind
 
 FIXED_BASE = fixed_base.CODE
@@ -74,3 +81,47 @@ def joint_transform(jtype, axis, q, iq, R, p):
         planar.transform(axis, q, iq, R, p)
     else:
         fixed_base.transform(axis, q, iq, R, p)
+
+
+@njit(cache=True, inline="always")
+def joint_integrate(jtype, q, iq, v, iv, dt, out):
+    """Write q ⊕ v dt of one joint into out[iq:iq+nq] (its coordinates q[iq:], its rates v[iv:],
+    dt in s): the ``integrate`` of the kind's module (the group exponential for a base)."""
+    if jtype == REVOLUTE or jtype == PRISMATIC:
+        euclidean.integrate(q, iq, v, iv, dt, out)
+    elif jtype == FREE:
+        free.integrate(q, iq, v, iv, dt, out)
+    elif jtype == PLANAR:
+        planar.integrate(q, iq, v, iv, dt, out)
+
+
+@njit(cache=True, inline="always")
+def joint_difference(jtype, q0, q1, iq, iv, out):
+    """Write the rates from q0 to q1 of one joint into out[iv:iv+nv], the inverse of
+    :func:`joint_integrate` at dt = 1 (log(g₀⁻¹ g₁) for a base)."""
+    if jtype == REVOLUTE or jtype == PRISMATIC:
+        euclidean.difference(q0, q1, iq, iv, out)
+    elif jtype == FREE:
+        free.difference(q0, q1, iq, iv, out)
+    elif jtype == PLANAR:
+        planar.difference(q0, q1, iq, iv, out)
+
+
+@njit(cache=True)
+def base_exp(base_type, q_n, theta, q):
+    """q[:nq_base] = the base of q_n moved by g_n exp(Θ) (Θ = theta[:nv_base] in the base frame
+    at t_n), in scalars (no allocation): the base kind's ``exp_step``; nothing for a fixed base."""
+    if base_type == FREE:
+        free.exp_step(q_n, theta, q)
+    elif base_type == PLANAR:
+        planar.exp_step(q_n, theta, q)
+
+
+@njit(cache=True)
+def base_dexp_inverse(base_type, theta, eta, out):
+    """out[:nv_base] = Θ̇ = dexp⁻¹_{−Θ} η, the base chart's rate (:mod:`locodyn.sim.integrators`):
+    the base kind's ``dexp_inverse``; nothing for a fixed base."""
+    if base_type == FREE:
+        free.dexp_inverse(theta, eta, out)
+    elif base_type == PLANAR:
+        planar.dexp_inverse(theta, eta, out)

@@ -1,4 +1,4 @@
-"""The fixed base: body 0 welded to the world, no coordinate."""
+"""The fixed base: body 0 welded to the world, no coordinate (its integration rule does nothing)."""
 
 import numpy as np
 from numba import njit
@@ -23,4 +23,5 @@ def _symbolic(axis, q, iq):
     return ca.DM.eye(3), ca.DM.zeros(3, 1)
 
 
-KIND = JointKind(CODE, "fixed_base", 0, 0, True, lambda axis: np.zeros((6, 0)), _symbolic)
+KIND = JointKind(CODE, "fixed_base", 0, 0, True, lambda axis: np.zeros((6, 0)), _symbolic,
+                 neutral=lambda: np.zeros(0), random=lambda rng, lower, upper: np.zeros(0))

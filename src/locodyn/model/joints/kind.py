@@ -1,4 +1,10 @@
-"""What a joint kind is: one record per kind, gathering everything kind-specific in one place."""
+"""What a joint kind is: one record per kind, gathering everything kind-specific in one place.
+
+The compiled parts of a kind cannot sit in a record a kernel reads (Numba dispatches on the
+code, :mod:`locodyn.model.joints`), so each kind's module defines them by name: ``transform``
+(g_joint(q)), ``integrate`` / ``difference`` (q ⊕ v dt and its inverse, for
+:meth:`locodyn.Model.integrate`), and for the base kinds ``exp_step`` / ``dexp_inverse`` (the
+group integrator's chart, :mod:`locodyn.sim.integrators`)."""
 
 from __future__ import annotations
 
@@ -22,6 +28,9 @@ class JointKind:
         urdf, mjcf: its element type in URDF / MJCF, or None where it has none (the bases).
         rate_unit: "rad", "m" or "" (a multi-dof base): the unit of a one-dof joint's coordinate,
             for messages (the inertia it meets is in kg m² or kg).
+        neutral: ``neutral() -> q (nq,)``, the kind's neutral configuration (identity pose, 0).
+        random: ``random(rng, lower, upper) -> q (nq,)``, a random configuration: uniform in the
+            joint's limits for a joint, the base's own law for a base (its limits are unused).
     """
 
     code: int
@@ -34,3 +43,5 @@ class JointKind:
     urdf: str | None = None
     mjcf: str | None = None
     rate_unit: str = ""
+    neutral: Callable | None = None
+    random: Callable | None = None

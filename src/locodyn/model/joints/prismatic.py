@@ -4,6 +4,8 @@ S = (a, 0)."""
 import numpy as np
 from numba import njit
 
+from locodyn.model.joints import euclidean
+from locodyn.model.joints.euclidean import difference, integrate  # noqa: F401 — its integration rule
 from locodyn.model.joints.kind import JointKind
 
 CODE = 4
@@ -30,4 +32,5 @@ def _symbolic(axis, q, iq):
     return ca.DM.eye(3), ca.DM(axis) * q[iq]
 
 
-KIND = JointKind(CODE, "prismatic", 1, 1, False, _subspace, _symbolic, urdf="prismatic", mjcf="slide", rate_unit="m")
+KIND = JointKind(CODE, "prismatic", 1, 1, False, _subspace, _symbolic, neutral=euclidean.neutral,
+                 random=euclidean.random, urdf="prismatic", mjcf="slide", rate_unit="m")

@@ -5,6 +5,8 @@ import numpy as np
 from numba import njit
 
 from locodyn.lie import so3
+from locodyn.model.joints import euclidean
+from locodyn.model.joints.euclidean import difference, integrate  # noqa: F401 — its integration rule
 from locodyn.model.joints.kind import JointKind
 
 CODE = 3
@@ -35,4 +37,5 @@ def _symbolic(axis, q, iq):
     return axis_angle(axis, q[iq]), ca.DM.zeros(3, 1)
 
 
-KIND = JointKind(CODE, "revolute", 1, 1, False, _subspace, _symbolic, urdf="revolute", mjcf="hinge", rate_unit="rad")
+KIND = JointKind(CODE, "revolute", 1, 1, False, _subspace, _symbolic, neutral=euclidean.neutral,
+                 random=euclidean.random, urdf="revolute", mjcf="hinge", rate_unit="rad")
