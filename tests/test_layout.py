@@ -33,6 +33,8 @@ H = 1e-6
 TWIN_TOL = 1e-14
 #: a kind's integrate ∘ difference round trip, and its chart's exp against scipy's expm
 RULE_TOL = 1e-13
+#: draws of a joint's random configuration checked against its limits
+RANDOM_DRAWS = 200
 
 
 @pytest.fixture(params=[("free", "branched", 9, 1), ("planar", "chain", 7, 2), ("fixed", "branched", 8, 3)],
@@ -229,7 +231,10 @@ def test_each_kind_carries_a_consistent_integration_rule(code, rng):
     q = k.random(rng, lower, upper)
     assert q.shape == (k.nq,)
     if not k.base:
-        assert np.all((lower <= q) & (q <= upper))
+        draws = np.concatenate([k.random(rng, lower, upper) for _ in range(RANDOM_DRAWS)])
+        assert np.all((lower <= draws) & (draws <= upper))
+        # uniform over the whole range: both ends approached (a miss has probability 2 · 0.9^200)
+        assert draws.min() < lower + 0.1 * (upper - lower) and draws.max() > upper - 0.1 * (upper - lower)
     v, dt = rng.normal(size=k.nv), 0.37
     q1, back = np.empty(k.nq), np.empty(k.nv)
     joint_integrate(code, q, 0, v, 0, dt, q1)
