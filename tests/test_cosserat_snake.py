@@ -211,6 +211,19 @@ def test_muscle_couple_is_pyelastica_junction_couple():
         assert np.abs(ours.torque(X, L, t) - tau[1:n]).max() <= MUSCLE_TOL * np.abs(b).max()
 
 
+@pytest.mark.parametrize("travel, towards", [("head", -1.0), ("tail", 1.0)])
+def test_muscle_wave_travels_the_way_it_says(travel, towards):
+    """After the ramp, τ(X, t + δ) = τ(X − c δ, t) with c = ±λL/T: the crests move towards X = 0
+    for travel="head" (PyElastica's law) and towards X = L for "tail", at λL/T m/s."""
+    L, period, lam, delta = 0.35, 2.0, 0.8, 0.13
+    m = MuscleTorques(period, lam, 2e-3, phase_shift=0.4, ramp_up_time=0.5, travel=travel)
+    X = np.linspace(0.1, 0.25, 7)
+    shift = towards * lam * L * delta / period
+    later, earlier = m.torque(X, L, 1.1 + delta), m.torque(X - shift, L, 1.1)
+    assert np.abs(later - earlier).max() <= MUSCLE_TOL * 2e-3
+    assert np.abs(later - m.torque(X, L, 1.1)).max() > 1e3 * MUSCLE_TOL * 2e-3  # it does move
+
+
 def test_muscle_stress_bends_to_tau_over_EI():
     L, r, E = 0.35, 0.004, 1e6
     rod = Rod(L, radius=r, density=1000.0, young=E, shear=E / 1.5, modes={"bend_z": 3})
@@ -264,6 +277,7 @@ def test_soft_snake_crawls_forward_and_balances_momentum():
     (lambda: MuscleTorques(1.0, 1.0), "amplitude"),
     (lambda: MuscleTorques(1.0, 1.0, 1e-3, component="stretch"), "component"),
     (lambda: MuscleTorques(1.0, 1.0, b_coeff=[1.0, 2.0]), "b_coeff"),
+    (lambda: MuscleTorques(1.0, 1.0, 1e-3, travel="up"), "travel"),
 ])
 def test_bad_snake_inputs_name_the_argument(make, word):
     with pytest.raises(ValueError, match=word):

@@ -7,7 +7,9 @@ snake), of magnitude
 
     τ(s, t) = min(1, t/t_ramp) · A(s) · sin(2π t/T − 2π s/λ + φ),   s = 1 − X/L
 
-(s runs from the last node: PyElastica's reversed index, ``torque_mag[::-1]``), is added to the
+(s runs from the last node: PyElastica's reversed index, ``torque_mag[::-1]``; its crests move
+towards s = 1, the first node X = 0: ``travel="head"``; ``travel="tail"`` takes
+sin(2π t/T + 2π s/λ + φ), crests moving towards X = L), is added to the
 distal element j and subtracted from the proximal element j − 1: an internal couple, the
 distal part acting on the proximal part with −τ e. In the continuum that is an active stress
 
@@ -66,10 +68,15 @@ class MuscleTorques:
         ramp_up_time: t_ramp (s, > 0; T by default): the amplitude grows linearly until then.
         component: the strain component whose couple is actuated ("bend_z" by default: yaw
             for a rod lying flat with its section z axis up; "bend_y", "torsion" allowed).
+        travel: "head" (PyElastica's law: the wave's crests move towards X = 0 at λL/T m/s) or
+            "tail" (towards X = L).
     """
 
+    #: the wave directions and the sign of s in the phase 2π (t/T ∓ s/λ)
+    TRAVEL = {"head": -1.0, "tail": 1.0}
+
     def __init__(self, period, wave_length, amplitude=None, *, b_coeff=None, phase_shift=0.0,
-                 ramp_up_time=None, component="bend_z"):
+                 ramp_up_time=None, component="bend_z", travel="head"):
         self.period = finite_number("MuscleTorques: period (s)", period, True)
         self.wave_length = finite_number("MuscleTorques: wave_length", wave_length, True)
         self.phase_shift = finite_number("MuscleTorques: phase_shift (rad)", phase_shift)
@@ -90,17 +97,21 @@ class MuscleTorques:
             raise ValueError(f"MuscleTorques: component must be a couple (torsion, bend_y, "
                              f"bend_z), found {component!r}")
         self.component, self.index = component, index
+        if travel not in self.TRAVEL:
+            raise ValueError(f"MuscleTorques: travel must be one of {list(self.TRAVEL)}, found {travel!r}")
+        self.travel = travel
 
     def torque(self, X, length, t):
         """τ (k,) (N m) at arc lengths X (k,) (m) of a rod of length L (m) at time t (s)."""
         s = 1.0 - np.asarray(X, dtype=np.float64) / length
-        # τ = min(1, t/t_ramp) A(s) sin(2π t/T − 2π s/λ + φ)
+        # τ = min(1, t/t_ramp) A(s) sin(2π t/T ∓ 2π s/λ + φ), − for travel="head", + for "tail"
         ramp = min(1.0, t / self.ramp_up_time)
         A = np.asarray(self.amplitude(s), dtype=np.float64)
         if A.shape != s.shape or not np.all(np.isfinite(A)):
             raise ValueError(f"MuscleTorques: amplitude(s) must return {s.shape} finite values "
                              f"(N m), found {A!r}")
-        return ramp * A * np.sin(2.0 * math.pi * (t / self.period - s / self.wave_length)
+        sign = self.TRAVEL[self.travel]
+        return ramp * A * np.sin(2.0 * math.pi * (t / self.period + sign * s / self.wave_length)
                                  + self.phase_shift)
 
     def stress(self, X, length, t):
@@ -112,7 +123,7 @@ class MuscleTorques:
     def __repr__(self):
         return (f"MuscleTorques(period={self.period!r}, wave_length={self.wave_length!r}, "
                 f"phase_shift={self.phase_shift!r}, ramp_up_time={self.ramp_up_time!r}, "
-                f"component={self.component!r})")
+                f"component={self.component!r}, travel={self.travel!r})")
 
 
 def check_muscles(muscles):
