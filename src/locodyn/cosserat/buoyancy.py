@@ -18,22 +18,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from locodyn.cosserat._checks import finite_number
-
-
-def check_buoyancy(buoyancy, where="simulate_soft"):
-    """``buoyancy`` as a float ρ_f ≥ 0 (kg/m³), or None; a ValueError naming the argument."""
-    if buoyancy is None:
-        return None
-    if isinstance(buoyancy, bool):
-        raise ValueError(f"{where}: buoyancy must be the fluid's density ρ_f (kg/m³, a number "
-                         f"≥ 0) or None, found {buoyancy!r}")
-    rho = finite_number(f"{where}: buoyancy (the fluid's density ρ_f, kg/m³)", buoyancy)
-    if rho < 0.0:
-        raise ValueError(f"{where}: buoyancy (the fluid's density ρ_f, kg/m³) must be ≥ 0, "
-                         f"found {buoyancy!r}")
-    return rho
-
 
 def line_displacement(grid, fluid_density):
     """w_k ρ_f A(X_k) (S+1,) (kg): the displaced fluid's mass at each quadrature node of a
@@ -66,4 +50,4 @@ def buoyancy_potential(grid, fluid_density, gravity, p):
     return np.einsum("k,tki,i->t", m, p, np.asarray(gravity, dtype=np.float64))
 
 
-__all__ = ["buoyancy_potential", "check_buoyancy", "line_displacement", "weight_inertia"]
+__all__ = ["buoyancy_potential", "line_displacement", "weight_inertia"]

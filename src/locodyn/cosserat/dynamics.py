@@ -32,9 +32,9 @@ import numpy as np
 from numba import njit
 
 from locodyn.cosserat import gvs
-from locodyn.cosserat._checks import finite_number
+from locodyn.cosserat._checks import finite_number, fluid_density
 from locodyn.cosserat.added_mass import added_mass_density
-from locodyn.cosserat.buoyancy import buoyancy_potential, check_buoyancy
+from locodyn.cosserat.buoyancy import buoyancy_potential
 from locodyn.cosserat.actuation import check_tendons, tendon_arrays, tendon_force
 from locodyn.cosserat.contact import P_RFT, check_drag, drag_power, ground_arrays, ground_wrench
 from locodyn.cosserat.grid import TANGENT_STEP, GVSGrid, TipBody
@@ -361,7 +361,7 @@ def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *,
     tendons = check_tendons(actuators)
     muscles = check_muscles(muscles)
     drag = check_drag(drag)
-    buoyancy = check_buoyancy(buoyancy)
+    buoyancy = fluid_density("simulate_soft", "buoyancy", buoyancy)
     lighthill = check_lighthill(lighthill)
     if clamp is not None and lighthill is not None:
         raise ValueError(f"simulate_soft: lighthill (the tail force) is implemented for a free rod "

@@ -12,7 +12,8 @@ import math
 import numpy as np
 
 from locodyn.cosserat import gvs
-from locodyn.cosserat.buoyancy import check_buoyancy, weight_inertia
+from locodyn.cosserat._checks import fluid_density
+from locodyn.cosserat.buoyancy import weight_inertia
 from locodyn.cosserat.rod import Rod
 from locodyn.cosserat.strain import gauss_legendre
 from locodyn.lie import so3
@@ -130,7 +131,7 @@ class GVSGrid:
         self.Mw = w[:, None, None] * rod.mass_density(self.X)
         if tip_body is not None:
             self.Mw[-1] += tip_body.spatial_inertia()
-        self.buoyancy = check_buoyancy(buoyancy, "GVSGrid")
+        self.buoyancy = fluid_density("GVSGrid", "buoyancy", buoyancy)
         self.Mg = weight_inertia(self, self.buoyancy)
         self.Phi = modes(self.X)
         self.xi0 = rod.reference_strain(self.X)

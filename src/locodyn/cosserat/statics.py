@@ -24,11 +24,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from locodyn.cosserat.actuation import actuation_force, actuation_stress, check_tendons
-from locodyn.cosserat.buoyancy import check_buoyancy
 from locodyn.cosserat.grid import GVSGrid, TipBody
 from locodyn.cosserat.muscles import check_muscles, muscle_forces
 from locodyn.cosserat.rod import Rod
-from locodyn.cosserat._checks import finite_number
+from locodyn.cosserat._checks import finite_number, fluid_density
 
 #: Newton stops when ‖r‖ ≤ RESIDUAL_TOL · (‖K q‖ + ‖Q‖ + ‖∫ΦᵀΛ_a‖), or ‖r‖ at round-off (a
 #: few ulp of the largest term)
@@ -172,7 +171,8 @@ def equilibrium(rod, tip_force=None, tip_torque=None, gravity=None, clamp="base"
     tendons = check_tendons(actuators)
     if tip_body is not None and not isinstance(tip_body, TipBody):
         raise ValueError(f"equilibrium: tip_body must be a TipBody or None, found {tip_body!r}")
-    grid = GVSGrid(rod, intervals, tip_body, buoyancy=check_buoyancy(buoyancy, "equilibrium"))
+    grid = GVSGrid(rod, intervals, tip_body,
+                   buoyancy=fluid_density("equilibrium", "buoyancy", buoyancy))
     F = grid.vector("tip_force (N)", tip_force)
     tau = grid.vector("tip_torque (N m)", tip_torque)
     g = grid.vector("gravity (m/s²)", gravity)

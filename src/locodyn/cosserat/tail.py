@@ -26,7 +26,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from locodyn.cosserat._checks import finite_number
+from locodyn.cosserat import _checks
 
 #: the tail array: (on, m₁, m₂) (—, kg/m, kg/m); on = 0: no force (the residual untouched)
 T_ON, T_M1, T_M2 = 0, 1, 2
@@ -41,14 +41,8 @@ def check_lighthill(lighthill, where="simulate_soft"):
         return None
     if isinstance(lighthill, LighthillTail):
         return float(lighthill.density)
-    if isinstance(lighthill, bool):
-        raise ValueError(f"{where}: lighthill must be the fluid's density ρ_f (kg/m³, a number "
-                         f"≥ 0), a locodyn.cosserat.LighthillTail or None, found {lighthill!r}")
-    rho = finite_number(f"{where}: lighthill (the fluid's density ρ_f, kg/m³)", lighthill)
-    if rho < 0.0:
-        raise ValueError(f"{where}: lighthill (the fluid's density ρ_f, kg/m³) must be ≥ 0, "
-                         f"found {lighthill!r}")
-    return rho
+    return _checks.fluid_density(where, "lighthill", lighthill,
+                                 also="a locodyn.cosserat.LighthillTail")
 
 
 def tail_array(grid, fluid_density):
