@@ -5,7 +5,8 @@ the stress field Λ(X). :class:`Rod` holds the geometry, material and strain mod
 :mod:`~locodyn.cosserat.strain` the components, the locomotion-mode table and the mode bases.
 With an imposed strain (a gait of :mod:`~locodyn.cosserat.gaits`), :func:`imposed_dynamics` is
 the macro-continuous algorithm at one instant and :func:`simulate_imposed` the head's motion in
-time, in the environment of :mod:`~locodyn.cosserat.loads` and with the kinematic contacts of
+time, in the environment of :mod:`~locodyn.cosserat.loads` (:class:`Gravity`, :class:`Buoyancy`,
+drag, added mass, Lighthill's tail force, the ground, user loads) and with the kinematic contacts of
 :mod:`~locodyn.cosserat.anchorage`. A soft rod (a stress–strain law, Geometric Variable Strain)
 has its static shape from :func:`equilibrium` and its motion from :func:`simulate_soft`
 (tendons: :class:`Tendon`; muscles: :class:`MuscleTorques`; a free rod on the ground:
@@ -45,6 +46,7 @@ from locodyn.cosserat.macro import (
 )
 from locodyn.cosserat.loads import (
     AddedMass,
+    Buoyancy,
     DistributedLoad,
     GroundContact,
     Gravity,
@@ -75,7 +77,7 @@ from locodyn.cosserat.trajectory import RodTrajectory
 
 __all__ = [
     "COMPONENTS", "LOCOMOTION_MODES", "STRAIGHT", "AddedMass", "Alternating", "Anchorage",
-    "AnisotropicGround", "AttachedBody", "Basis", "Circular", "ConstantStrain",
+    "AnisotropicGround", "AttachedBody", "Basis", "Buoyancy", "Circular", "ConstantStrain",
     "ContractedSegments", "DistributedLoad", "Elliptic", "Equilibrium", "Fixed", "Functions",
     "GVSGrid", "Gravity", "GroundContact", "ImposedProgram", "ImposedResult", "Legendre",
     "LighthillTail", "Load", "MostContracted", "MuscleTorques", "PiecewiseConstant",

@@ -14,7 +14,8 @@ Every load model has three hooks, all optional in effect (returning None):
   to an interior section (``"body"``, that section's frame), with that body's 6×6 spatial
   inertia (in the same frame), the frame's world pose and twist.
 
-Models: :class:`Gravity`; :class:`AddedMass` (strip theory, the formulas of
+Models: :class:`Gravity`; :class:`Buoyancy` (Archimedes' force −ρ_f A g of a fluid at rest,
+per unit length at the centreline); :class:`AddedMass` (strip theory, the formulas of
 :func:`locodyn.fluid.section_added_mass`: ρ_f π b² across y, ρ_f π a² across z, none axial, roll
 ρ_f π (a² − b²)²/8 for an ellipse of semi-axes a along y, b along z); :class:`ResistiveDrag`
 (resistive force theory, Gray & Hancock, as :class:`locodyn.forces.ResistiveForceTheory`:
@@ -33,6 +34,7 @@ import math
 
 import numpy as np
 
+from locodyn.cosserat._checks import fluid_density
 from locodyn.forces.base import as_nonnegative
 
 
@@ -100,6 +102,39 @@ class Gravity(Load):
 
     def __repr__(self):
         return f"Gravity({self.g.tolist()})"
+
+
+class Buoyancy(Load):
+    """Archimedes' force of a fluid of density ρ_f (kg/m³) at rest under gravity g (3,) (m/s²,
+    world frame), per unit reference length at the centreline:
+
+        f̄(X) = −ρ_f A(X) (Rᵀ g, 0)        (N/m, section frame: opposite to gravity)
+
+    with A(X) the section's area (m²) — the resultant of the hydrostatic pressure on the
+    section's lateral surface (its centroid is on the centreline: no couple). Pass the same g
+    as :class:`Gravity`'s: together they give the net weight (ρ − ρ_f) A g, the inertia keeping
+    ρ A (an :class:`AddedMass` is separate). End and attached bodies get none (their volume is
+    not known: fold it into their weight). The soft model's ``buoyancy=ρ_f`` keyword
+    (:mod:`locodyn.cosserat.buoyancy`) is the same force."""
+
+    def __init__(self, density, g=(0.0, 0.0, -9.81)):
+        if density is None:
+            raise ValueError("Buoyancy: density must be the fluid's density ρ_f (kg/m³, a "
+                             "number ≥ 0), found None")
+        self.density = fluid_density("Buoyancy", "density", density)
+        self.g = _vec3("Buoyancy: g", g)
+
+    def distributed(self, X, R, p, eta, rod):
+        """f̄ (m, 6) (N/m, section frame) at the arc lengths X (m,) for the world rotations R
+        (m, 3, 3); p, eta unused."""
+        A = np.broadcast_to(np.asarray(rod.section.area(X), dtype=np.float64), X.shape)
+        f = np.zeros((X.shape[0], 6))
+        # f̄ = −ρ_f A (Rᵀ g, 0): the displaced fluid's weight, reversed, in the section frame
+        f[:, :3] = -(self.density * A)[:, None] * np.einsum("kji,j->ki", R, self.g)
+        return f
+
+    def __repr__(self):
+        return f"Buoyancy(density={self.density!r}, g={self.g.tolist()})"
 
 
 class AddedMass(Load):
@@ -291,5 +326,5 @@ class DistributedLoad(Load):
         return f"DistributedLoad({getattr(self.function, '__name__', self.function)!r})"
 
 
-__all__ = ["AddedMass", "DistributedLoad", "GroundContact", "Gravity", "LighthillTail", "Load",
-           "QuadraticDrag", "ResistiveDrag", "semi_axes"]
+__all__ = ["AddedMass", "Buoyancy", "DistributedLoad", "GroundContact", "Gravity", "LighthillTail",
+           "Load", "QuadraticDrag", "ResistiveDrag", "semi_axes"]
