@@ -1,4 +1,4 @@
-"""Lighthill's reactive tail force on a free soft rod: simulate_soft(..., lighthill=ρ_f).
+"""Lighthill's reactive tail force on a soft rod, free or clamped: simulate_soft(..., lighthill=ρ_f).
 
 F = −u (m₁ w₁ n₁ + m₂ w₂ n₂) + ½ (m₁ w₁² + m₂ w₂²) t at the tail section X = L (t = −x, n₁ = y,
 n₂ = z of the section, V its velocity, u = V·t, w_k = V·n_k, m₁, m₂ the strip added masses of
@@ -13,7 +13,12 @@ Checks:
   swims against its wave, and faster with the tail force, which pushes it forwards on average;
 * a flapping rod coasting in the fluid: kinetic (body + fluid) + elastic − lighthill_work is
   conserved at the integrator's order 2, and the total impulse changes by ∫ F dt;
-* bad values are clear errors naming the argument; a clamped rod is refused.
+* bad values are clear errors naming the argument;
+* on a clamped rod: Q·q̇ is the wrench's power F·V at the tail (the velocity against differences
+  of the tail pose); on the straight rod with uniform strain rates the force is the closed form
+  at V = (ε̇ L, κ̇_z L²/2, −κ̇_y L²/2), pointing forwards and against the lateral velocity, and one
+  short step loses dt F·V to the wake; kinetic + elastic − lighthill_work is conserved at the
+  generalised-α's order 2; lighthill=0 is the run without it.
 """
 
 from __future__ import annotations
@@ -35,11 +40,13 @@ from locodyn.lie import se3
 NO_GRAVITY = (0.0, 0.0, 0.0)
 WATER = 1000.0
 #: the tail's velocity against central differences of its world pose (step 1e-6: O(step²)
-#: truncation and round-off/step, observed 7.1e-11 relative; Q·v against F·V_fd 2.5e-11)
+#: truncation and round-off/step, observed 7.1e-11 relative; Q·v against F·V_fd 2.5e-11; on the
+#: clamped rod 1.3e-10 and 4.4e-11)
 VELOCITY_RTOL = 1e-8
 #: the wrench against locodyn.forces.LighthillTail's Python form and the imposed model's at the
 #: same velocity (observed 1.4e-16, 3.5e-17); Q·v against F·V (the same products in another
-#: order: round-off, observed 7.7e-16)
+#: order: round-off, observed 7.7e-16; 7.8e-16 clamped); the clamped closed form at q = 0:
+#: V 1.5e-16, F 3.7e-16
 FORMULA_RTOL = 1e-12
 #: the swimmer with the tail force against without: its speed ratio over periods 2–4 (observed
 #: 3.59 at dt = 5 ms: 8.43e-5 and 3.03e-4 m per period, head first; the mean tail force
@@ -52,6 +59,14 @@ ORDER_RATIO = (3.5, 4.5)
 #: its impulse against P(0) + ∫ F_world dt (trapezoidal rule on the recorded steps), relative to
 #: |∫ F dt| (observed 8.4e-7 at 2.5 ms, 3.4e-6 at 5 ms)
 IMPULSE_RTOL = 5e-6
+#: a clamped rod: the lighthill_work of one step of 1e-5 s against dt·F·V at its start (the
+#: trapezoidal rule on a power that changes by O(dt); observed 1.8e-5)
+CLAMPED_STEP_RTOL = 1e-3
+#: the clamped flapper's energy balance |E − E(0) − W_L| / max |W_L| at dt = 1 ms (ρ∞ = 1:
+#: generalised-α of order 2; observed 5.6e-5; 8.8e-4, 2.2e-4 at 4, 2 ms; max |W_L| is 10 % of
+#: E(0)) and its observed orders (1.98, 2.00)
+CLAMPED_ENERGY_RTOL = 1e-4
+CLAMPED_ORDER_MIN = 1.8
 
 
 def _elliptic(**extra):
@@ -240,7 +255,110 @@ def test_bad_lighthill_is_a_clear_error(bad, message):
         simulate_soft(_swimmer(), 0.01, 0.01, clamp=None, lighthill=bad)
 
 
-def test_lighthill_on_a_clamped_rod_is_refused():
-    with pytest.raises(ValueError, match=r"lighthill .* free rod \(clamp=None\) only, found "
-                                         r"clamp='base'"):
-        simulate_soft(_swimmer(), 0.01, 0.01, lighthill=WATER)
+# --- a clamped rod (simulate_soft(..., clamp="base", lighthill=ρ_f)): the same tail force
+
+
+def _clamped_tail_world(grid, q):
+    # the tail section's world pose of a clamped rod (the base frame is the world)
+    R, p, J, eta, etadot = grid.work()[:5]
+    gvs.forward(q, np.zeros(grid.n), grid.h, grid.Phi_m, grid.xi0_m, R, p, J, eta, etadot, False)
+    return R[-1].copy(), p[-1].copy()
+
+
+def test_clamped_tail_force_virtual_power():
+    grid = GVSGrid(_elliptic(), 4)
+    rng = np.random.default_rng(5)
+    q = 0.4 * rng.standard_normal(grid.n)
+    qdot = rng.standard_normal(grid.n)
+    Q, f, V = lighthill_state(grid, WATER, None, q, qdot)
+    # the tail's velocity by central differences of its world pose along q + ε q̇
+    eps = 1e-6
+    Rt, _ = _clamped_tail_world(grid, q)
+    _, pp = _clamped_tail_world(grid, q + eps * qdot)
+    _, pm = _clamped_tail_world(grid, q - eps * qdot)
+    V_fd = Rt.T @ (pp - pm) / (2.0 * eps)
+    err_V = np.abs(V - V_fd).max() / np.abs(V).max()
+    assert err_V <= VELOCITY_RTOL, err_V
+    # Q·q̇ = F·V (the wrench's power at the tail), and against the differenced velocity
+    P = f[:3] @ V
+    assert abs(P) > 1e-3  # a state where the force does work
+    err_P = abs(Q @ qdot - P) / abs(P)
+    assert err_P <= FORMULA_RTOL, err_P
+    assert abs(Q @ qdot - f[:3] @ V_fd) <= VELOCITY_RTOL * abs(P)
+    # the clamped grid has no head twist
+    with pytest.raises(ValueError, match=r"lighthill_state: a clamped grid has no head twist"):
+        lighthill_state(grid, WATER, np.zeros(6), q, qdot)
+
+
+def _uniform_strain_rod():
+    # one constant mode per component: on the straight rod (q = 0) the tail's velocity is
+    # V = (ε̇ L, κ̇_z L²/2, −κ̇_y L²/2) (the rates ε̇ of Γ_x, κ̇_y, κ̇_z uniform in X)
+    return Rod(1.0, section=Elliptic(0.02, 0.008), density=1000.0, young=1e7, shear=4e6,
+               modes={"stretch": Legendre(0), "bend_y": Legendre(0), "bend_z": Legendre(0)})
+
+
+def test_clamped_tail_force_against_the_closed_form():
+    rod = _uniform_strain_rod()
+    assert rod.basis.names == ("stretch[0]", "bend_y[0]", "bend_z[0]")
+    L, a, b = 1.0, 0.02, 0.008
+    # the tail contracting towards the head (u > 0, the theory's setting) and swinging
+    rate = np.array([-0.2, 0.6, 1.5])
+    V_closed = np.array([rate[0] * L, rate[2] * L**2 / 2.0, -rate[1] * L**2 / 2.0])
+    grid = GVSGrid(rod, 4)
+    Q, f, V = lighthill_state(grid, WATER, None, np.zeros(3), rate)
+    assert np.abs(V - V_closed).max() <= FORMULA_RTOL * np.abs(V_closed).max()
+    # F = −u (m₁ w₁ e_y + m₂ w₂ e_z) − ½ (m₁ w₁² + m₂ w₂²) e_x, m₁ = ρ_f π b², m₂ = ρ_f π a²
+    u, w1, w2 = -V_closed[0], V_closed[1], V_closed[2]
+    m1, m2 = WATER * math.pi * b * b, WATER * math.pi * a * a
+    F = np.array([-0.5 * (m1 * w1**2 + m2 * w2**2), -u * m1 * w1, -u * m2 * w2])
+    assert np.abs(f[:3] - F).max() <= FORMULA_RTOL * np.abs(F).max()
+    np.testing.assert_array_equal(f[3:], 0.0)
+    # the direction: forwards (towards the head, −x) and against the lateral velocity
+    assert u > 0.0 and f[0] < 0.0
+    assert f[1] * V[1] < 0.0 and f[2] * V[2] < 0.0
+    # in the integrator: one short step from that state loses dt·F·V (< 0) to the wake
+    dt = 1e-5
+    run = dict(gravity=NO_GRAVITY, intervals=4, rho_inf=1.0, qdot0=rate)
+    wet = simulate_soft(rod, dt, dt, lighthill=WATER, **run)
+    dry = simulate_soft(rod, dt, dt, **run)
+    P = F @ V_closed
+    W = wet.energy["lighthill_work"][1]
+    assert P < 0.0 and abs(W - dt * P) <= CLAMPED_STEP_RTOL * abs(dt * P), (W, dt * P)
+    E = {k: tr.energy["kinetic"][1] + tr.energy["elastic"][1] for k, tr in (("wet", wet),
+                                                                           ("dry", dry))}
+    assert E["wet"] < E["dry"]
+
+
+def _clamped_flap(dt, lighthill=WATER):
+    # a soft elliptic cantilever in water, stretching and bending (its tail moves along and
+    # across itself), ρ∞ = 1, no gravity
+    rod = Rod(1.0, section=Elliptic(0.02, 0.008), density=1000.0, young=2e5, shear=8e4,
+              modes={"stretch": Legendre(1), "bend_z": Legendre(2), "bend_y": Legendre(1)})
+    return simulate_soft(rod, 0.5, dt, gravity=NO_GRAVITY, intervals=4, rho_inf=1.0,
+                         qdot0=[-0.3, 0.1, 1.0, 0.3, 1.0, 0.0, 0.5],
+                         added_mass=section_added_mass(rod, WATER), lighthill=lighthill)
+
+
+def test_clamped_energy_balance_converges_at_order_two():
+    errors = []
+    for dt in (4e-3, 2e-3, 1e-3):
+        tr = _clamped_flap(dt)
+        e = tr.energy
+        W = e["lighthill_work"]
+        E = e["kinetic"] + e["elastic"]
+        assert np.abs(W).max() > 0.05 * E[0]  # the tail force's work is not negligible
+        errors.append(np.abs(E - E[0] - W).max() / np.abs(W).max())
+    orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    assert errors[-1] <= CLAMPED_ENERGY_RTOL, errors
+    assert np.all(orders >= CLAMPED_ORDER_MIN), (errors, orders)
+
+
+def test_clamped_lighthill_zero_density_is_bit_identical():
+    base = _clamped_flap(5e-3, None)
+    for other in (_clamped_flap(5e-3, 0.0), _clamped_flap(5e-3, ld.cosserat.LighthillTail(0.0))):
+        for name in ("p", "R", "q", "qdot", "strain", "stress"):
+            np.testing.assert_array_equal(getattr(other, name), getattr(base, name))
+        for name in base.energy:
+            np.testing.assert_array_equal(other.energy[name], base.energy[name])
+        np.testing.assert_array_equal(other.energy["lighthill_work"], 0.0)
+    assert np.abs(_clamped_flap(5e-3).p - base.p).max() > 1e-6  # the keyword is not ignored

@@ -40,7 +40,7 @@ from locodyn.cosserat.contact import P_RFT, check_drag, drag_power, ground_array
 from locodyn.cosserat.grid import TANGENT_STEP, GVSGrid, TipBody
 from locodyn.cosserat.muscles import check_muscles
 from locodyn.cosserat.rod import Rod
-from locodyn.cosserat.tail import check_lighthill, tail_array
+from locodyn.cosserat.tail import T_ON, check_lighthill, tail_array, tail_force, tail_power
 from locodyn.cosserat.trajectory import RodTrajectory
 
 #: Newton stops when ‖r‖ ≤ NEWTON_TOL · (‖M q̈‖ + ‖b‖ + ‖K q‖ + ‖D q̇‖ + ‖A‖ + ‖Q‖), the scale of
@@ -90,11 +90,14 @@ def _terms(q, v, tensions, h, Phi_m, xi0_m, Mw, Mg, K, D, gravity, tip_world, ti
 
 @njit(cache=True)
 def _clamped_terms(q, v, tensions, h, Phi_m, xi0_m, Mw, Mg, K, D, gravity, tip_world, tip_body,
-                   xi0_q, Phi_q, PwT_q, offsets, work, f_act, J_act, drag):
-    """:func:`_terms` of a clamped rod with the viscous drag of resistive force theory:
-    f − Q_drag, Q_drag = Σ_k w_k J_kᵀ (−c_t V_x, −c_n V_y, −c_n V_z, 0, 0, 0) (the drag block of
-    :func:`contact.ground_wrench`, the ground off); ``drag`` = (params, w, ρA, r, Q_drag work)
-    of :func:`contact.ground_arrays`, its P_RFT entry 0 without drag (f untouched)."""
+                   xi0_q, Phi_q, PwT_q, offsets, work, f_act, J_act, drag, tail):
+    """:func:`_terms` of a clamped rod with the viscous drag of resistive force theory and
+    Lighthill's tail force: f − Q_drag − Q_tail (n,), Q_drag = Σ_k w_k J_kᵀ (−c_t V_x, −c_n V_y,
+    −c_n V_z, 0, 0, 0) (the drag block of :func:`contact.ground_wrench`, the ground off);
+    ``drag`` = (params, w, ρA, r, Q_drag work) of :func:`contact.ground_arrays`, its P_RFT entry
+    0 without drag (f untouched); Q_tail = J(L)ᵀ (F, 0) of :func:`tail.tail_force` (F from the
+    tail section's velocity, section frame, N), ``tail`` = (on, m₁, m₂) of
+    :func:`tail.tail_array`, f untouched when off — the free rod's term (``free._residual``)."""
     f, scale, V = _terms(q, v, tensions, h, Phi_m, xi0_m, Mw, Mg, K, D, gravity, tip_world,
                          tip_body, xi0_q, Phi_q, PwT_q, offsets, work, f_act, J_act)
     params, w, line, radius, Qd = drag
@@ -106,6 +109,12 @@ def _clamped_terms(q, v, tensions, h, Phi_m, xi0_m, Mw, Mg, K, D, gravity, tip_w
         # r = M q̈ + b + K q + D q̇ + A − Q − Q_drag
         f -= Qd
         scale += np.sqrt(Qd @ Qd)
+    if tail[T_ON] != 0.0:
+        # r −= J(L)ᵀ (F_Lighthill, 0)  (the tail section's velocity eta[S], section frame)
+        Qt = np.empty(q.shape[0])
+        tail_force(work[2], work[3], tail, Qt)
+        f -= Qt
+        scale += np.sqrt(Qt @ Qt)
     return f, scale, V
 
 
@@ -113,14 +122,16 @@ def _clamped_terms(q, v, tensions, h, Phi_m, xi0_m, Mw, Mg, K, D, gravity, tip_w
 def _integrate(q0, v0, steps, dt, every, am, af, gamma, beta, tensions, h, Phi_m, xi0_m, Mw,
                Mg, K, D, gravity, tip_world, tip_body, xi0_q, Phi_q, PwT_q, offsets, drag, work,
                tol, max_iter, tangent_step, tangent_every, out_q, out_v, out_acc, out_R, out_p,
-               out_kin, out_V, out_W, stats, internal, out_Wm):
+               out_kin, out_V, out_W, stats, internal, out_Wm, tail, out_Wt):
     """Generalised-α steps; writes q, q̇, q̈, the section poses, ½q̇ᵀMq̇, V_g, the drag's
     work W (J, ≤ 0: the trapezoidal rule on its power at every step; 0 without drag) and the
     muscles' work W_m = −∫ A_m·q̇ dt (J, the same rule) every ``every`` steps into out_*;
     ``drag`` as in :func:`_clamped_terms`; ``internal``: (steps + 1, n) the muscles'
     generalised forces A_m = ∫ Φᵀ Λ_a dX at the step times (internal-force side of r, as
-    K q), or (0, n) without muscles (r untouched); stats = (Newton iterations, kernel
-    evaluations, largest iterations in a step, failed step index + 1 or 0)."""
+    K q), or (0, n) without muscles (r untouched); ``tail`` = (on, m₁, m₂) of Lighthill's tail
+    force (:func:`~locodyn.cosserat.tail.tail_array`), its work W_t = ∫ F·V dt (J, the same
+    rule) into out_Wt (0 when off); stats = (Newton iterations, kernel evaluations, largest
+    iterations in a step, failed step index + 1 or 0)."""
     n = q0.shape[0]
     R, p, J, eta, etadot, M, b, Q = work
     f_act = np.zeros(n)
@@ -130,7 +141,7 @@ def _integrate(q0, v0, steps, dt, every, am, af, gamma, beta, tensions, h, Phi_m
     # q̈₀ from M q̈₀ = −f(q₀, q̇₀)
     f, _, V = _clamped_terms(q, v, tensions[0], h, Phi_m, xi0_m, Mw, Mg, K, D, gravity,
                              tip_world, tip_body, xi0_q, Phi_q, PwT_q, offsets, work, f_act,
-                             J_act, drag)
+                             J_act, drag, tail)
     muscles = internal.shape[0] > 0
     if muscles:
         # r = M q̈ + f + A_m: the muscles' stress on the internal-force side (as K q)
@@ -149,6 +160,10 @@ def _integrate(q0, v0, steps, dt, every, am, af, gamma, beta, tensions, h, Phi_m
     power = drag_power(eta, drag[1], drag[0])
     W = 0.0
     out_W[0] = W
+    # Lighthill's tail power P_t = F·V at t_0 (0 when off)
+    power_t = tail_power(eta, tail)
+    Wt = 0.0
+    out_Wt[0] = Wt
     # the muscles' power P_m = −A_m·q̇ at t_0 (their generalised force is −A_m)
     power_m = -(internal[0] @ v) if muscles else 0.0
     Wm = 0.0
@@ -175,7 +190,7 @@ def _integrate(q0, v0, steps, dt, every, am, af, gamma, beta, tensions, h, Phi_m
         for it in range(max_iter + 1):
             f, scale, V = _clamped_terms(q_new, v_new, T, h, Phi_m, xi0_m, Mw, Mg, K, D,
                                          gravity, tip_world, tip_body, xi0_q, Phi_q, PwT_q,
-                                         offsets, work, f_act, J_act, drag)
+                                         offsets, work, f_act, J_act, drag, tail)
             evals += 1
             Ma = M @ acc_new
             # r = M q̈ + b + K q + D q̇ + A − Q (+ A_m, the muscles: a function of t only)
@@ -203,12 +218,12 @@ def _integrate(q0, v0, steps, dt, every, am, af, gamma, beta, tensions, h, Phi_m
                     rp, _, _ = _clamped_terms(q_new + dq, v_new, T, h, Phi_m, xi0_m, Mw, Mg,
                                               K, D, gravity, tip_world, tip_body, xi0_q,
                                               Phi_q, PwT_q, offsets, work, f_act, J_act,
-                                              drag)
+                                              drag, tail)
                     rp += M @ acc_new
                     rm, _, _ = _clamped_terms(q_new - dq, v_new, T, h, Phi_m, xi0_m, Mw, Mg,
                                               K, D, gravity, tip_world, tip_body, xi0_q,
                                               Phi_q, PwT_q, offsets, work, f_act, J_act,
-                                              drag)
+                                              drag, tail)
                     rm += M @ acc_new
                     Sm[:, i] += bp * (rp - rm) / (2.0 * e)
                     ev = tangent_step * max(1.0, abs(v_new[i]))
@@ -217,11 +232,11 @@ def _integrate(q0, v0, steps, dt, every, am, af, gamma, beta, tensions, h, Phi_m
                     rp, _, _ = _clamped_terms(q_new, v_new + dv, T, h, Phi_m, xi0_m, Mw, Mg,
                                               K, D, gravity, tip_world, tip_body, xi0_q,
                                               Phi_q, PwT_q, offsets, work, f_act, J_act,
-                                              drag)
+                                              drag, tail)
                     rm, _, _ = _clamped_terms(q_new, v_new - dv, T, h, Phi_m, xi0_m, Mw, Mg,
                                               K, D, gravity, tip_world, tip_body, xi0_q,
                                               Phi_q, PwT_q, offsets, work, f_act, J_act,
-                                              drag)
+                                              drag, tail)
                     Sm[:, i] += gp * (rp - rm) / (2.0 * ev)
                     evals += 4
             delta = np.linalg.solve(Sm, -r)
@@ -241,6 +256,10 @@ def _integrate(q0, v0, steps, dt, every, am, af, gamma, beta, tensions, h, Phi_m
         power_new = drag_power(eta, drag[1], drag[0])
         W += 0.5 * dt * (power + power_new)
         power = power_new
+        # W_t₊ = W_t + h (P_t + P_t₊)/2, P_t = F·V at the tail
+        power_t_new = tail_power(eta, tail)
+        Wt += 0.5 * dt * (power_t + power_t_new)
+        power_t = power_t_new
         # W_m₊ = W_m + h (P_m + P_m₊)/2, P_m = −A_m·q̇
         if muscles:
             power_m_new = -(internal[step + 1] @ v)
@@ -260,6 +279,7 @@ def _integrate(q0, v0, steps, dt, every, am, af, gamma, beta, tensions, h, Phi_m
             out_V[k] = V
             out_W[k] = W
             out_Wm[k] = Wm
+            out_Wt[k] = Wt
     stats[0], stats[1], stats[2], stats[3] = iters, evals, worst, 0
 
 
@@ -317,14 +337,15 @@ def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *,
             every section (:mod:`~locodyn.cosserat.buoyancy`; not on a tip body), through the
             same kernel as the weight, whose ρ A becomes (ρ − ρ_f) A; None: none. Its potential
             ρ_f ∫ A gᵀ p dX is energy["buoyancy"]. Clamped and free rods.
-        lighthill: Lighthill's reactive force at the tail X = L of a free rod
+        lighthill: Lighthill's reactive force at the tail X = L of a free or clamped rod
             (:mod:`~locodyn.cosserat.tail`): the fluid's density ρ_f (kg/m³, ≥ 0) or a
             :class:`~locodyn.cosserat.loads.LighthillTail`; the point force
             F = −u (m₁ w₁ n₁ + m₂ w₂ n₂) + ½ (m₁ w₁² + m₂ w₂²) t on the tail section (t = −x,
             n₁ = y, n₂ = z, V its velocity, section frame, u = V·t, w_k = V·n_k; m₁, m₂ the
             strip added masses of :func:`~locodyn.cosserat.added_mass.section_added_mass` at
             X = L), in the implicit residual; its work ∫ F·V dt is energy["lighthill_work"]
-            (J). Pass the same fluid's ``added_mass`` for the theory's body term. Free rods only.
+            (J). Pass the same fluid's ``added_mass`` for the theory's body term. Clamped and
+            free rods (the same generalised force J(L)ᵀ (F, 0) in either residual).
 
     Returns:
         :class:`~locodyn.cosserat.trajectory.RodTrajectory` at the recorded times, sections at
@@ -363,9 +384,6 @@ def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *,
     drag = check_drag(drag)
     buoyancy = fluid_density("simulate_soft", "buoyancy", buoyancy)
     lighthill = check_lighthill(lighthill)
-    if clamp is not None and lighthill is not None:
-        raise ValueError(f"simulate_soft: lighthill (the tail force) is implemented for a free rod "
-                         f"(clamp=None) only, found clamp={clamp!r} with lighthill={lighthill!r}")
     if clamp is not None and ground is not None:
         raise ValueError(f"simulate_soft: the ground is implemented for a free rod "
                          f"(clamp=None) only, found clamp={clamp!r} with ground={ground!r}")
@@ -409,12 +427,13 @@ def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *,
 
     # (steps + 1, n) the muscles' ∫ Φᵀ Λ_a dX at the step times; (0, n) without muscles
     internal = muscle_forces(grid, muscles, times) if muscles else np.zeros((0, n))
-    out_Wm = np.zeros(outputs)
+    out_Wm, out_Wt = np.zeros(outputs), np.zeros(outputs)
+    tail = tail_array(grid, lighthill)
     _integrate(q, v, steps, dt, output_every, am, af, gamma, beta, tensions, grid.h, grid.Phi_m,
                grid.xi0_m, inertia, grid.Mg, grid.K, grid.D, g, tip_world, wb, grid.xi0_q,
                grid.Phi_q, grid.PwT_q, offsets, drag_args, grid.work(), NEWTON_TOL,
                NEWTON_MAX_ITERATIONS, TANGENT_STEP, TANGENT_EVERY, out_q, out_v, out_acc, out_R,
-               out_p, out_kin, out_V, out_W, stats, internal, out_Wm)
+               out_p, out_kin, out_V, out_W, stats, internal, out_Wm, tail, out_Wt)
     if stats[3]:
         raise RuntimeError(f"simulate_soft: Newton did not converge in step {int(stats[3])} "
                            f"(t = {stats[3] * dt:.6g} s) within {NEWTON_MAX_ITERATIONS} "
@@ -426,6 +445,8 @@ def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *,
         traj.energy["drag_work"] = out_W
     if muscles:
         traj.energy["muscle_work"] = out_Wm
+    if lighthill is not None:
+        traj.energy["lighthill_work"] = out_Wt
     _split_buoyancy(traj, grid, buoyancy, g)
     return traj
 

@@ -27,7 +27,7 @@ def simulate(rod, duration, dt, *, gait=None, **options):
             tip_force, tip_torque, tip_wrench, actuators, tip_body, intervals, rho_inf,
             output_every, head, head_twist, muscles, ground, added_mass, drag — a
             :class:`locodyn.forces.ResistiveForceTheory` — buoyancy and lighthill (the
-            fluid's density; lighthill on free rods)).
+            fluid's density; clamped and free rods)).
 
     Returns:
         :class:`~locodyn.cosserat.trajectory.RodTrajectory`: the sections' poses along X at each

@@ -1,4 +1,4 @@
-"""Lighthill's reactive force at the tail (X = L) of a free soft rod swimming in a fluid at rest.
+"""Lighthill's reactive force at the tail (X = L) of a soft rod (free or clamped) in a fluid at rest.
 
 Large-amplitude elongated-body theory (Lighthill 1971; Candelier, Boyer & Leroyer 2011 in 3D):
 the fluid's reactive force on a slender swimmer is −d/dt of the added mass's momentum along the
@@ -17,7 +17,8 @@ those of :func:`~locodyn.cosserat.added_mass.section_added_mass` at X = L (strip
 m₁ = ρ_f π b², m₂ = ρ_f π a² for semi-axes a along y, b along z) — the formula of
 :class:`locodyn.forces.LighthillTail` and :class:`locodyn.cosserat.loads.LighthillTail`. No
 couple about the centre. Its generalised force is Q = J(L)ᵀ (F, 0), J(L) the tail section's
-Jacobian (section frame), so Q·v = F·V; its power P = F·V = −½ u (m₁ w₁² + m₂ w₂²) ≤ 0 while the
+Jacobian (section frame), so Q·v = F·V (the same function for a free rod, whose v holds the head
+twist, and for a clamped one: ``free._residual`` and ``dynamics._clamped_terms``); its power P = F·V = −½ u (m₁ w₁² + m₂ w₂²) ≤ 0 while the
 tail moves forwards (u > 0, the theory's setting: the tail is the trailing edge).
 """
 
@@ -104,17 +105,27 @@ def tail_power(eta, tail):
 
 
 def lighthill_state(grid, fluid_density, head_twist, q, qdot):
-    """(Q (n,), wrench (6,), V (3,)) at one state of a free rod (q, q̇ the strain coordinates,
-    head_twist (6,) the head's twist, head frame): Lighthill's generalised force, its wrench on
-    the tail section (section frame) and the tail's velocity there — the terms the integrator
-    uses, for checks."""
+    """(Q (n,), wrench (6,), V (3,)) at one state: Lighthill's generalised force, its wrench on
+    the tail section (section frame, N) and the tail's velocity there (m/s) — the terms the
+    integrators use, for checks. q, q̇ (n_s,) the strain coordinates and rates; on a free grid
+    (``grid.free``) head_twist (6,) is the head's twist η₀ (head frame, m/s, rad/s) and Q has
+    its n = 6 + n_s entries (head first); on a clamped grid head_twist must be None (the base
+    is fixed) and Q has n_s entries."""
     from locodyn.cosserat import gvs
 
     tail = tail_array(grid, fluid_density)
     R, p, J, eta, etadot = grid.work()[:5]
-    q_ext = np.r_[np.zeros(6), q]
-    v_ext = np.r_[head_twist, qdot]
-    gvs.forward(q_ext, v_ext, grid.h, grid.Phi_m, grid.xi0_m, R, p, J, eta, etadot, True)
+    if grid.free:
+        q_ext = np.r_[np.zeros(6), q]
+        v_ext = np.r_[head_twist, qdot]
+    else:
+        if head_twist is not None:
+            raise ValueError(f"lighthill_state: a clamped grid has no head twist, found "
+                             f"head_twist={head_twist!r}")
+        q_ext = np.asarray(q, dtype=np.float64)
+        v_ext = np.asarray(qdot, dtype=np.float64)
+    # η = J q̇ along X (the clamped or free kernel), then Q = J(L)ᵀ (F(η_L), 0)
+    gvs.forward(q_ext, v_ext, grid.h, grid.Phi_m, grid.xi0_m, R, p, J, eta, etadot, grid.free)
     Q = np.zeros(grid.n)
     tail_force(J, eta, tail, Q)
     f = np.zeros(6)
