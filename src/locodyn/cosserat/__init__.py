@@ -12,7 +12,8 @@ has its static shape from :func:`equilibrium` and its motion from :func:`simulat
 (tendons: :class:`Tendon`; muscles: :class:`MuscleTorques`; a free rod on the ground:
 :class:`AnisotropicGround`; a rigid body at the tip: :class:`TipBody`; the added mass of an
 ideal fluid: :func:`section_added_mass`; the fluid's buoyancy and Lighthill's tail force,
-clamped or free: the ``buoyancy=`` and ``lighthill=`` keywords); :func:`simulate` takes either model. docs/cosserat.md describes both models and their checks.
+clamped or free: the ``buoyancy=`` and ``lighthill=`` keywords; a viscous or quadratic
+drag: ``drag=``); :func:`simulate` takes either model. docs/cosserat.md describes both models and their checks.
 """
 
 from locodyn.cosserat.actuation import Tendon

@@ -56,6 +56,21 @@ Rᵀ F = (−c_t V_x, −c_n V_y, −c_n V_z): no pose enters. It is linear in �
 P = ∫ F·v dX = −Σ_k w_k (c_t V_x² + c_n (V_y² + V_z²)) ≤ 0 (:func:`drag_power`). No torque
 density (a section's spin is not resisted: local RFT of a thin filament), no added mass, no
 hydrodynamic interaction between sections.
+
+Quadratic (Morison) drag, the strip law of :class:`locodyn.cosserat.loads.QuadraticDrag` (the
+imposed-strain model's load; :class:`locodyn.forces.QuadraticDrag` gives the same numbers on a
+soft rod: its C_n, C_t on the section's own widths): a fluid of density ρ_f at rest acts on
+every section, in the section frame (V its velocity, u_n = √(V_y² + V_z²)), with
+
+    f_x = −c_x |V_x| V_x,  f_y = −c_y u_n V_y,  f_z = −c_z u_n V_z      (N/m)
+    c_x = ½ ρ_f C_f π (a + b),  c_y = ½ ρ_f C_d 2b,  c_z = ½ ρ_f C_d 2a   (N s²/m³)
+
+(a, b the section's semi-axes along y and z: motion along y faces the width 2b; skin friction on
+the perimeter, a circle's 2πr), tabulated per node by :func:`quadratic_arrays`; its generalised
+force Σ_k w_k J_kᵀ (f_k, 0) (:func:`quadratic_wrench`) and its power
+P = −Σ_k w_k (c_x |V_x|³ + (c_y V_y² + c_z V_z²) u_n) ≤ 0 (:func:`quadratic_power`). No torque
+density; it may act with the RFT drag's block, not instead of the ground (``drag=`` takes one
+model).
 """
 
 from __future__ import annotations
@@ -249,14 +264,91 @@ def drag_power(eta, w, params):
     return P
 
 
+@njit(cache=True)
+def quadratic_wrench(J, eta, w, quad, Q):
+    """Q (n,) = Σ_k w_k J_kᵀ (f_k, 0): the generalised force of the quadratic (Morison) drag,
+    f_k = (−c_x |V_x| V_x, −c_y u_n V_y, −c_z u_n V_z) (N/m, section frame, u_n = √(V_y² +
+    V_z²)); J (S+1, 6, n), eta (S+1, 6) the work arrays of :func:`locodyn.cosserat.gvs.forward`,
+    w (S+1,) the quadrature weights (m), quad (S+1, 3) (c_x, c_y, c_z) of
+    :func:`quadratic_arrays` (N s²/m³); Q zero when quad is empty (no quadratic drag)."""
+    Q[:] = 0.0
+    if quad.shape[0] == 0:
+        return
+    n = Q.shape[0]
+    f = np.empty(3)
+    for k in range(eta.shape[0]):
+        if w[k] == 0.0:
+            continue
+        Vx, Vy, Vz = eta[k, 0], eta[k, 1], eta[k, 2]
+        un = math.sqrt(Vy * Vy + Vz * Vz)
+        # f = (−c_x |V_x| V_x, −c_y u_n V_y, −c_z u_n V_z)
+        f[0] = -quad[k, 0] * abs(Vx) * Vx
+        f[1] = -quad[k, 1] * un * Vy
+        f[2] = -quad[k, 2] * un * Vz
+        # Q += w_k J_kᵀ (f_k, 0)
+        for c in range(n):
+            Q[c] += w[k] * (J[k, 0, c] * f[0] + J[k, 1, c] * f[1] + J[k, 2, c] * f[2])
+
+
+@njit(cache=True)
+def quadratic_power(eta, w, quad):
+    """P = ∫ f·V dX (W, ≤ 0) of the quadratic drag at one state (eta (S+1, 6) the sections'
+    twists, section frame; w (S+1,) the weights, m; quad (S+1, 3) of :func:`quadratic_arrays`);
+    0 when quad is empty."""
+    if quad.shape[0] == 0:
+        return 0.0
+    P = 0.0
+    for k in range(eta.shape[0]):
+        Vx, Vy, Vz = eta[k, 0], eta[k, 1], eta[k, 2]
+        un = math.sqrt(Vy * Vy + Vz * Vz)
+        # f·V = −c_x |V_x|³ − (c_y V_y² + c_z V_z²) u_n
+        P -= w[k] * (quad[k, 0] * abs(Vx) * Vx * Vx
+                     + (quad[k, 1] * Vy * Vy + quad[k, 2] * Vz * Vz) * un)
+    return P
+
+
+def _is_quadratic(drag):
+    from locodyn.cosserat.loads import QuadraticDrag as StripDrag
+    from locodyn.forces.quadratic_drag import QuadraticDrag
+
+    return isinstance(drag, (StripDrag, QuadraticDrag))
+
+
+def quadratic_arrays(grid, drag):
+    """(S+1, 3) (c_x, c_y, c_z) (N s²/m³) of a quadratic drag on the nodes of a
+    :class:`~locodyn.cosserat.grid.GVSGrid`: c_x = ½ ρ_f C_f π (a + b), c_y = ½ ρ_f C_d 2b,
+    c_z = ½ ρ_f C_d 2a (a, b the semi-axes along y, z: :func:`locodyn.cosserat.loads.semi_axes`);
+    a (0, 3) array when ``drag`` is not a quadratic drag (the kernels then do nothing)."""
+    from locodyn.cosserat.loads import QuadraticDrag as StripDrag
+    from locodyn.cosserat.loads import semi_axes
+
+    if not _is_quadratic(drag):
+        return np.zeros((0, 3))
+    if isinstance(drag, StripDrag):
+        rho, cd, cf = drag.density, drag.c_d, drag.c_f
+    else:
+        rho, cd, cf = drag.density, drag.normal, drag.tangential
+    a, b = semi_axes(grid.rod, grid.X)
+    h = 0.5 * rho
+    out = np.empty((grid.X.shape[0], 3))
+    # c_x = ½ ρ C_f π (a + b), c_y = ½ ρ C_d 2b, c_z = ½ ρ C_d 2a
+    out[:, 0] = h * cf * math.pi * (a + b)
+    out[:, 1] = h * cd * 2.0 * b
+    out[:, 2] = h * cd * 2.0 * a
+    return out
+
+
 def check_drag(drag, where="simulate_soft"):
-    """``drag`` itself when it is a :class:`locodyn.forces.ResistiveForceTheory` or None, else a
-    ValueError naming the argument."""
+    """``drag`` itself when it is a :class:`locodyn.forces.ResistiveForceTheory`, a quadratic
+    drag (:class:`locodyn.cosserat.QuadraticDrag` or :class:`locodyn.forces.QuadraticDrag`) or
+    None, else a ValueError naming the argument."""
     from locodyn.forces.resistive import ResistiveForceTheory
 
-    if drag is not None and not isinstance(drag, ResistiveForceTheory):
+    if drag is not None and not isinstance(drag, ResistiveForceTheory) \
+            and not _is_quadratic(drag):
         raise ValueError(f"{where}: drag must be a locodyn.forces.ResistiveForceTheory(c_t, c_n) "
-                         f"(resistive force theory, N s/m²) or None, found {drag!r}")
+                         f"(resistive force theory, N s/m²), a locodyn.cosserat.QuadraticDrag or "
+                         f"locodyn.forces.QuadraticDrag (Morison drag) or None, found {drag!r}")
     return drag
 
 
@@ -273,13 +365,13 @@ def ground_arrays(grid, ground, drag=None):
     else:
         line = grid.rod.mass_density(grid.X)[:, 0, 0].copy()
         params, radius = ground.params(), ground.contact_radius(grid.rod, grid.X)
-    if drag is not None:
+    if drag is not None and not _is_quadratic(drag):
         params[P_RFT], params[P_CT], params[P_CN] = 1.0, drag.c_t, drag.c_n
     return params, line, radius
 
 
 def ground_resultant(grid, ground, head_R, head_p, q, qdot, head_twist, drag=None):
-    """The world resultant of the ground, damping and drag force densities,
+    """The world resultant of the ground, damping and drag (RFT or quadratic) force densities,
     ∫ F dX ≈ Σ_k w_k F_k (3,) (N), at one state of a free rod (q, q̇ its strain coordinates,
     head pose and twist): the term of the momentum balance dP/dt = m g + ∫ F dX."""
     from locodyn.cosserat import gvs
@@ -305,8 +397,16 @@ def ground_resultant(grid, ground, head_R, head_p, q, qdot, head_twist, drag=Non
             t = Rw[:, 0]
             vt = (v @ t) * t
             out += grid.w[k] * (-params[P_CT] * vt - params[P_CN] * (v - vt))
+    quad = quadratic_arrays(grid, drag)
+    for k in range(quad.shape[0]):
+        # the quadratic drag: Rw (−c_x |V_x| V_x, −c_y u_n V_y, −c_z u_n V_z)
+        V = eta[k, :3]
+        un = math.hypot(V[1], V[2])
+        f = -quad[k] * np.array([abs(V[0]), un, un]) * V
+        out += grid.w[k] * (head_R @ R[k] @ f)
     return out
 
 
 __all__ = ["AnisotropicGround", "check_drag", "drag_power", "ground_arrays", "ground_force",
-           "ground_resultant", "ground_wrench"]
+           "ground_resultant", "ground_wrench", "quadratic_arrays", "quadratic_power",
+           "quadratic_wrench"]

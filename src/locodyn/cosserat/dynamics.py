@@ -36,7 +36,8 @@ from locodyn.cosserat._checks import finite_number, fluid_density
 from locodyn.cosserat.added_mass import added_mass_density
 from locodyn.cosserat.buoyancy import buoyancy_potential
 from locodyn.cosserat.actuation import check_tendons, tendon_arrays, tendon_force
-from locodyn.cosserat.contact import P_RFT, check_drag, drag_power, ground_arrays, ground_wrench
+from locodyn.cosserat.contact import (P_RFT, check_drag, drag_power, ground_arrays, ground_wrench,
+                                      quadratic_arrays, quadratic_power, quadratic_wrench)
 from locodyn.cosserat.grid import TANGENT_STEP, GVSGrid, TipBody
 from locodyn.cosserat.muscles import check_muscles
 from locodyn.cosserat.rod import Rod
@@ -94,19 +95,26 @@ def _clamped_terms(q, v, tensions, h, Phi_m, xi0_m, Mw, Mg, K, D, gravity, tip_w
     """:func:`_terms` of a clamped rod with the viscous drag of resistive force theory and
     Lighthill's tail force: f − Q_drag − Q_tail (n,), Q_drag = Σ_k w_k J_kᵀ (−c_t V_x, −c_n V_y,
     −c_n V_z, 0, 0, 0) (the drag block of :func:`contact.ground_wrench`, the ground off);
-    ``drag`` = (params, w, ρA, r, Q_drag work) of :func:`contact.ground_arrays`, its P_RFT entry
-    0 without drag (f untouched); Q_tail = J(L)ᵀ (F, 0) of :func:`tail.tail_force` (F from the
+    ``drag`` = (params, w, ρA, r, Q_drag work, quad) of :func:`contact.ground_arrays`, its P_RFT
+    entry 0 without RFT drag (f untouched), and quad (S+1, 3) of :func:`contact.quadratic_arrays`
+    (the quadratic drag, Σ_k w_k J_kᵀ (f_k, 0) of :func:`contact.quadratic_wrench`; (0, 3):
+    none); Q_tail = J(L)ᵀ (F, 0) of :func:`tail.tail_force` (F from the
     tail section's velocity, section frame, N), ``tail`` = (on, m₁, m₂) of
     :func:`tail.tail_array`, f untouched when off — the free rod's term (``free._residual``)."""
     f, scale, V = _terms(q, v, tensions, h, Phi_m, xi0_m, Mw, Mg, K, D, gravity, tip_world,
                          tip_body, xi0_q, Phi_q, PwT_q, offsets, work, f_act, J_act)
-    params, w, line, radius, Qd = drag
+    params, w, line, radius, Qd, quad = drag
     if params[P_RFT] != 0.0:
         R, p, J, eta = work[0], work[1], work[2], work[3]
         # Q_drag = Σ w_k J_kᵀ (Rᵀ F_k, 0); the head pose (only the ground uses it) is the clamp's,
         # R[0] = I, p[0] = 0
         ground_wrench(R[0], p[0], R, p, J, eta, w, line, radius, params, Qd)
         # r = M q̈ + b + K q + D q̇ + A − Q − Q_drag
+        f -= Qd
+        scale += np.sqrt(Qd @ Qd)
+    if quad.shape[0] > 0:
+        # r −= Σ w_k J_kᵀ (f_quadratic,k, 0)
+        quadratic_wrench(work[2], work[3], w, quad, Qd)
         f -= Qd
         scale += np.sqrt(Qd @ Qd)
     if tail[T_ON] != 0.0:
@@ -157,7 +165,7 @@ def _integrate(q0, v0, steps, dt, every, am, af, gamma, beta, tensions, h, Phi_m
     out_kin[0] = 0.5 * v @ (M @ v)
     out_V[0] = V
     # the drag's power at t_0 (the work arrays hold that state)
-    power = drag_power(eta, drag[1], drag[0])
+    power = drag_power(eta, drag[1], drag[0]) + quadratic_power(eta, drag[1], drag[5])
     W = 0.0
     out_W[0] = W
     # Lighthill's tail power P_t = F·V at t_0 (0 when off)
@@ -253,7 +261,7 @@ def _integrate(q0, v0, steps, dt, every, am, af, gamma, beta, tensions, h, Phi_m
         acc_old = acc
         q, v, acc, a = q_new, v_new, acc_new, a_new
         # W₊ = W + h (P + P₊)/2, P₊ at the accepted state (the last evaluation)
-        power_new = drag_power(eta, drag[1], drag[0])
+        power_new = drag_power(eta, drag[1], drag[0]) + quadratic_power(eta, drag[1], drag[5])
         W += 0.5 * dt * (power + power_new)
         power = power_new
         # W_t₊ = W_t + h (P_t + P_t₊)/2, P_t = F·V at the tail
@@ -324,7 +332,12 @@ def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *,
             anisotropic friction and the optional velocity damping (free rods only).
         drag: a :class:`locodyn.forces.ResistiveForceTheory` (c_t, c_n N s/m²): the viscous
             drag F = −c_t (v·t) t − c_n (v − (v·t) t) (N/m, world) of a fluid at rest on every
-            section, t = R e_x (:mod:`~locodyn.cosserat.contact`); clamped and free rods.
+            section, t = R e_x (:mod:`~locodyn.cosserat.contact`); or a quadratic (Morison)
+            drag, a :class:`locodyn.cosserat.QuadraticDrag` (ρ_f, C_d, C_f) or
+            :class:`locodyn.forces.QuadraticDrag` (ρ_f, C_n, C_t): f = (−c_x |V_x| V_x,
+            −c_y u_n V_y, −c_z u_n V_z) (N/m, section frame, u_n = √(V_y² + V_z²), c_x =
+            ½ ρ_f C_f π (a + b), c_y = ½ ρ_f C_d 2b, c_z = ½ ρ_f C_d 2a for the semi-axes a, b
+            along y, z); clamped and free rods.
         added_mass: the added (virtual) mass per unit length 𝓐 of an ideal fluid at rest
             (:mod:`~locodyn.cosserat.added_mass`): a symmetric positive semi-definite (6, 6)
             matrix in the section frame, (linear, angular) order (kg/m, kg m/m, kg m²/m),
@@ -422,7 +435,7 @@ def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *,
     stats = np.zeros(4, dtype=np.int64)
     tip_world = np.concatenate([F, tau])
     params, line, radius = ground_arrays(grid, None, drag)
-    drag_args = (params, grid.w.copy(), line, radius, np.zeros(n))
+    drag_args = (params, grid.w.copy(), line, radius, np.zeros(n), quadratic_arrays(grid, drag))
     from locodyn.cosserat.muscles import muscle_forces
 
     # (steps + 1, n) the muscles' ∫ Φᵀ Λ_a dX at the step times; (0, n) without muscles
@@ -463,7 +476,7 @@ def _simulate_free(grid, tendons, q, v, head, head_twist, steps, dt, every, outp
 
     internal = muscle_forces(grid, muscles, times)
     params, line, radius = ground_arrays(grid, ground, drag)
-    ground_args = (params, grid.w.copy(), line, radius)
+    ground_args = (params, grid.w.copy(), line, radius, quadratic_arrays(grid, drag))
 
     if head is None:
         R0, p0 = np.eye(3), np.zeros(3)

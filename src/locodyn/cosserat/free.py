@@ -27,7 +27,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from locodyn.cosserat.contact import drag_power, ground_wrench
+from locodyn.cosserat.contact import drag_power, ground_wrench, quadratic_power, quadratic_wrench
 from locodyn.cosserat.dynamics import NEWTON_REFRESH, _terms
 from locodyn.cosserat.tail import T_ON, tail_force, tail_power
 from locodyn.lie import se3
@@ -61,8 +61,9 @@ def _residual(R0, p0, q, v, acc_new, tensions, internal, h, Phi_m, xi0_m, Mw, Mg
               J_act, tail):
     """(r = M v̇ + b + K q + D v + A + A_m − Q − Q_ground − Q_tail, its scale, V_rel) at a head
     pose (R₀, p₀) (world loads turned into the head frame); ``internal`` (n,) the muscles'
-    ∫ Φᵀ Λ_a dX, ``ground`` = (params, w, ρA, r) of :func:`contact.ground_wrench` (the ground,
-    the velocity damping and the RFT drag), ``tail`` = (on, m₁, m₂) of
+    ∫ Φᵀ Λ_a dX, ``ground`` = (params, w, ρA, r, quad) of :func:`contact.ground_wrench` (the
+    ground, the velocity damping and the RFT drag) and :func:`contact.quadratic_wrench` (quad
+    (S+1, 3) or (0, 3): the quadratic drag), ``tail`` = (on, m₁, m₂) of
     :func:`~locodyn.cosserat.tail.tail_array` (Lighthill's tail force; r untouched when off)."""
     gh = R0.T @ gravity
     tw = np.empty(6)
@@ -71,9 +72,14 @@ def _residual(R0, p0, q, v, acc_new, tensions, internal, h, Phi_m, xi0_m, Mw, Mg
     f, scale, V = _terms(q, v, tensions, h, Phi_m, xi0_m, Mw, Mg, K, D, gh, tw, tip_body, xi0_q,
                          Phi_q, PwT_q, offsets, work, f_act, J_act, True)
     R, p, J, eta = work[0], work[1], work[2], work[3]
-    params, w, line, radius = ground
+    params, w, line, radius, quad = ground
     Qg = np.empty(q.shape[0])
     ground_wrench(R0, p0, R, p, J, eta, w, line, radius, params, Qg)
+    if quad.shape[0] > 0:
+        # Q_ground += Σ w_k J_kᵀ (f_quadratic,k, 0)
+        Qq = np.empty(q.shape[0])
+        quadratic_wrench(J, eta, w, quad, Qq)
+        Qg += Qq
     Ma = work[5] @ acc_new
     # r = M v̇ + (b + K q + D v + A − Q) + A_m − Q_ground
     r = Ma + f + internal - Qg
@@ -100,7 +106,7 @@ def integrate_free(R0, p0, q0, v0, steps, dt, every, am, af, gamma, beta, tensio
     W_m = −∫ A_m·v dt (J, the same rule; A_m = internal); stats as in
     :func:`locodyn.cosserat.dynamics._integrate`. internal: (steps+1, n) the muscles'
     generalised forces at the step times; ground: (params, w, ρA, r) of
-    :func:`locodyn.cosserat.contact.ground_wrench`; tail: (on, m₁, m₂) of Lighthill's tail force
+    :func:`locodyn.cosserat.contact.ground_wrench` and the quadratic drag's quad; tail: (on, m₁, m₂) of Lighthill's tail force
     (:func:`~locodyn.cosserat.tail.tail_array`), its work W_t = ∫ F·V dt (J, the same rule)
     into out_Wt."""
     n = q0.shape[0]
@@ -117,7 +123,8 @@ def integrate_free(R0, p0, q0, v0, steps, dt, every, am, af, gamma, beta, tensio
                         f_act, J_act, tail)
     M = work[5]
     # the drag's power at t_0 (the work arrays hold that state)
-    power = drag_power(work[3], ground[1], ground[0])
+    power = drag_power(work[3], ground[1], ground[0]) + quadratic_power(work[3], ground[1],
+                                                                         ground[4])
     W = 0.0
     # the muscles' power P_m = −A_m·v at t_0 (their generalised force is −A_m)
     power_m = -(internal[0] @ v)
@@ -229,7 +236,8 @@ def integrate_free(R0, p0, q0, v0, steps, dt, every, am, af, gamma, beta, tensio
         acc_old = acc
         R, p, q, v, a, acc = Rn, pn, qn, vn, an, acc_new
         # W₊ = W + h (P + P₊)/2, P₊ at the accepted state (the last evaluation)
-        power_new = drag_power(work[3], ground[1], ground[0])
+        power_new = drag_power(work[3], ground[1], ground[0]) + quadratic_power(
+            work[3], ground[1], ground[4])
         W += 0.5 * dt * (power + power_new)
         power = power_new
         # W_m₊ = W_m + h (P_m + P_m₊)/2

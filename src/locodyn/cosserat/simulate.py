@@ -26,7 +26,7 @@ def simulate(rod, duration, dt, *, gait=None, **options):
             :func:`~locodyn.cosserat.dynamics.simulate_soft` — gravity, clamp, q0, qdot0,
             tip_force, tip_torque, tip_wrench, actuators, tip_body, intervals, rho_inf,
             output_every, head, head_twist, muscles, ground, added_mass, drag — a
-            :class:`locodyn.forces.ResistiveForceTheory` — buoyancy and lighthill (the
+            :class:`locodyn.forces.ResistiveForceTheory` or a quadratic drag — buoyancy and lighthill (the
             fluid's density; clamped and free rods)).
 
     Returns:
