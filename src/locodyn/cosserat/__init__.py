@@ -5,13 +5,15 @@ the stress field Λ(X). :class:`Rod` holds the geometry, material and strain mod
 :mod:`~locodyn.cosserat.strain` the components, the locomotion-mode table and the mode bases.
 With an imposed strain (a gait of :mod:`~locodyn.cosserat.gaits`), :func:`imposed_dynamics` is
 the macro-continuous algorithm at one instant and :func:`simulate_imposed` the head's motion in
-time, in the environment of :mod:`~locodyn.cosserat.loads` and with the kinematic contacts of
+time, in the environment of :mod:`~locodyn.cosserat.loads` (:class:`Gravity`, :class:`Buoyancy`,
+drag, added mass, Lighthill's tail force, the ground, user loads) and with the kinematic contacts of
 :mod:`~locodyn.cosserat.anchorage`. A soft rod (a stress–strain law, Geometric Variable Strain)
 has its static shape from :func:`equilibrium` and its motion from :func:`simulate_soft`
 (tendons: :class:`Tendon`; muscles: :class:`MuscleTorques`; a free rod on the ground:
 :class:`AnisotropicGround`; a rigid body at the tip: :class:`TipBody`; the added mass of an
-ideal fluid: :func:`section_added_mass`; the fluid's buoyancy and, on a free rod, Lighthill's
-tail force: the ``buoyancy=`` and ``lighthill=`` keywords); :func:`simulate` takes either model. docs/cosserat.md describes both models and their checks.
+ideal fluid: :func:`section_added_mass`; the fluid's buoyancy and Lighthill's tail force,
+clamped or free: the ``buoyancy=`` and ``lighthill=`` keywords; a viscous or quadratic
+drag: ``drag=``); :func:`simulate` takes either model. docs/cosserat.md describes both models and their checks.
 """
 
 from locodyn.cosserat.actuation import Tendon
@@ -45,6 +47,7 @@ from locodyn.cosserat.macro import (
 )
 from locodyn.cosserat.loads import (
     AddedMass,
+    Buoyancy,
     DistributedLoad,
     GroundContact,
     Gravity,
@@ -75,7 +78,7 @@ from locodyn.cosserat.trajectory import RodTrajectory
 
 __all__ = [
     "COMPONENTS", "LOCOMOTION_MODES", "STRAIGHT", "AddedMass", "Alternating", "Anchorage",
-    "AnisotropicGround", "AttachedBody", "Basis", "Circular", "ConstantStrain",
+    "AnisotropicGround", "AttachedBody", "Basis", "Buoyancy", "Circular", "ConstantStrain",
     "ContractedSegments", "DistributedLoad", "Elliptic", "Equilibrium", "Fixed", "Functions",
     "GVSGrid", "Gravity", "GroundContact", "ImposedProgram", "ImposedResult", "Legendre",
     "LighthillTail", "Load", "MostContracted", "MuscleTorques", "PiecewiseConstant",
