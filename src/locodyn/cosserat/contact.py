@@ -361,7 +361,7 @@ def ground_arrays(grid, ground, drag=None):
     if ground is None:
         params, line, radius = np.zeros(PARAMS), np.zeros(k), np.zeros(k)
     elif not isinstance(ground, AnisotropicGround):
-        raise ValueError(f"ground must be a AnisotropicGround or None, found {ground!r}")
+        raise ValueError(f"ground must be an AnisotropicGround or None, found {ground!r}")
     else:
         line = grid.rod.mass_density(grid.X)[:, 0, 0].copy()
         params, radius = ground.params(), ground.contact_radius(grid.rod, grid.X)

@@ -282,7 +282,7 @@ class Model:
             f = I a + ν ×* (I ν)     (the bias −ad*_ν (I ν) of the Poincaré form),
 
         with a the body's true acceleration: the added mass has no weight (gravity acts on the
-        rigid mass only; buoyancy is a force model) and generalized_gravity is unchanged. The
+        rigid mass only; a body's buoyancy is not modelled) and generalized_gravity is unchanged. The
         centre of mass, the centroidal momentum and the potential energy stay those of the rigid
         bodies (the momentum of body + added inertia is μ = 𝕄 η + m ṙ of :func:`locked_inertia`).
 
