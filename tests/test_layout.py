@@ -137,7 +137,7 @@ def test_registry_names_every_kind_once():
     for code, k in KINDS.items():
         assert JOINT_TYPES[k.name] == (code, k.nq, k.nv)
         assert motion_subspace(code, np.array([0.0, 0.0, 1.0])).shape == (6, k.nv)
-        assert (k.urdf is None) == k.base
+        assert k.urdf is None or not k.base  # a base has no URDF joint (a ball joint neither)
     with pytest.raises(ValueError, match="unknown joint type code 99"):
         kind(99)
 
@@ -221,8 +221,8 @@ def _twist_matrix(code, theta):
 
 @pytest.mark.parametrize("code", sorted(KINDS))
 def test_each_kind_carries_a_consistent_integration_rule(code, rng):
-    """Each kind's neutral and random configurations have its nq coordinates (a joint's random one
-    inside its limits); its integrate then difference gives back v dt; integrate with v = 0 is
+    """Each kind's neutral and random configurations have its nq coordinates (a Euclidean joint's
+    random one inside its limits); its integrate then difference gives back v dt; integrate with v = 0 is
     the identity, bit for bit."""
     k = KINDS[code]
     lower, upper = -0.4, 0.9
@@ -230,7 +230,7 @@ def test_each_kind_carries_a_consistent_integration_rule(code, rng):
     assert q_neutral.shape == (k.nq,)
     q = k.random(rng, lower, upper)
     assert q.shape == (k.nq,)
-    if not k.base:
+    if not k.base and k.nq == k.nv:  # a Euclidean joint: uniform in its limits (a ball has none)
         draws = np.concatenate([k.random(rng, lower, upper) for _ in range(RANDOM_DRAWS)])
         assert np.all((lower <= draws) & (draws <= upper))
         # uniform over the whole range: both ends approached (a miss has probability 2 · 0.9^200)

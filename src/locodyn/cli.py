@@ -156,7 +156,9 @@ def describe(model) -> list[str]:
             joint = f"base joint {model.base}"
         else:
             jtype = _JOINT_NAMES[int(model.joint_types[i])]
-            joint = f"joint {model.joint_names[i - 1]!r} {jtype} axis {_vec(model.axes[i])}"
+            # a one-dof joint moves along its axis; a ball joint has none
+            axis = f" axis {_vec(model.axes[i])}" if model.arrays["joint_nv"][i] == 1 else ""
+            joint = f"joint {model.joint_names[i - 1]!r} {jtype}{axis}"
         lines.append(f"{indent}{model.body_names[i]}  [{joint}]  mass {model.masses[i]:.6g} kg")
         stack.extend(reversed(children[i]))
     own = set(model.body_names)

@@ -191,9 +191,13 @@ def mujoco_dynamics(model, mm, q, v):
         c, s = math.cos(q[2]), math.sin(q[2])
         R = np.array([[c, -s], [s, c]])
         T[:2, :2], Tdv[:2] = R, R @ np.array([-v[2] * v[1], v[2] * v[0]])
+    # each joint's coordinates and rates as they are (a ball joint: the same quaternion and
+    # body-frame angular velocity)
     for k, n in enumerate(model.joint_names):
-        j = mm.joint(n)
-        qpos[j.qposadr[0]], perm[model.nv_base + k] = q[model.nq_base + k], j.dofadr[0]
+        j, iq, iv = mm.joint(n), int(model.idx_q[k + 1]), int(model.idx_v[k + 1])
+        nq, nv = int(model.arrays["joint_nq"][k + 1]), int(model.arrays["joint_nv"][k + 1])
+        qpos[j.qposadr[0]:j.qposadr[0] + nq] = q[iq:iq + nq]
+        perm[iv:iv + nv] = j.dofadr[0] + np.arange(nv)
     qvel[perm] = T @ v
     d = mujoco.MjData(mm)
     d.qpos[:], d.qvel[:] = qpos, qvel

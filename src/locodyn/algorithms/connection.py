@@ -37,6 +37,7 @@ from locodyn.algorithms.crba import composite_inertias
 from locodyn.algorithms.kinematics import local_transforms
 from locodyn.gaits.program import GaitError
 from locodyn.lie import se2, se3
+from locodyn.model.joints import require_euclidean_shape
 from locodyn.model.layout import (
     body_parent,
     joint_nv,
@@ -213,6 +214,7 @@ def locked_inertia(model, r):
         columns (Vx, Vy, Ω) — and m (6, nv − nv_base) (3, … planar); a leading batch dimension
         when r is batched.
     """
+    require_euclidean_shape(model, "locked_inertia")
     q = _shape_configurations(model, r)
     nvb, nj = model.nv_base, model.nv - model.nv_base
     ML = np.empty(q.shape[:-1] + (6, 6))
@@ -239,6 +241,7 @@ def mechanical_connection(model, r) -> np.ndarray:
         𝒜 (6, nv − nv_base) for a free base, (3, nv − nv_base) (rows Vx, Vy, Ω) for a planar
         base; (batch, …) for a batch.
     """
+    require_euclidean_shape(model, "mechanical_connection")
     q = _shape_configurations(model, r)
     A = np.empty(q.shape[:-1] + (model.nv_base, model.nv - model.nv_base))
     if q.ndim == 1:

@@ -28,6 +28,7 @@ from locodyn.constraints.classify import RANK_TOL
 from locodyn.constraints.rows import constraint_jacobian
 from locodyn.errors import SingularModelError
 from locodyn.lie import se2, so3
+from locodyn.model.joints import require_euclidean_shape
 
 
 def _shape_configuration(model, r) -> np.ndarray:
@@ -109,6 +110,7 @@ def kinematic_connection(model, constraints, r, followers=None) -> np.ndarray:
             system); the message gives r and the singular values of A.
         ValueError: a fixed base, or r of the wrong shape.
     """
+    require_euclidean_shape(model, "kinematic_connection")
     r = _check_r(model, r, "kinematic_connection")
     split = None if followers is None else _split(model, followers)
     if r.ndim == 1:
@@ -200,6 +202,7 @@ def forward_locomotion_kinematics(model, constraints, gait, duration, steps=1000
         SingularModelError: the motion reaches a configuration where rank A < dim G, or (A
             square) crosses one between two nodes; the message gives the times and shapes.
     """
+    require_euclidean_shape(model, "forward_locomotion_kinematics")
     if model.base == "fixed":
         raise ValueError(f"forward_locomotion_kinematics: model {model.name!r} has a fixed base")
     if not (isinstance(steps, (int, np.integer)) and steps >= 1):

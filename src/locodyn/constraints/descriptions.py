@@ -27,6 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from locodyn.errors import ModelError, UnknownNameError
+from locodyn.model.joints import KINDS
 
 #: a direction (axle, ring direction, align axis, anchor direction) shorter than this is refused
 MIN_DIRECTION_NORM = 1e-12
@@ -290,7 +291,12 @@ def _joint(model, name, arg, where) -> int:
     if name not in model.joint_names:
         raise UnknownNameError(f"{where}: {arg} {name!r} is not a joint of model {model.name!r}; "
                                f"joints: {list(model.joint_names)}")
-    # every joint below the base is revolute or prismatic (model/joints/): one dof each
+    # a joint constraint acts on one rate: a one-dof joint (revolute, prismatic), not a ball joint
+    i = model.joint_names.index(name) + 1
+    if model.arrays["joint_nv"][i] != 1:
+        kind = KINDS[int(model.joint_types[i])]
+        raise ModelError(f"{where}: {arg} {name!r} is a {kind.name} joint ({kind.nv} rates); a joint "
+                         f"constraint takes a one-dof (revolute or prismatic) joint")
     return model.joint_v_index(name)
 
 

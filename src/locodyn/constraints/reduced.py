@@ -29,6 +29,7 @@ from locodyn.algorithms.crba import crba
 from locodyn.algorithms.rnea import rnea
 from locodyn.constraints.classify import RANK_TOL
 from locodyn.constraints.rows import constraint_jacobian
+from locodyn.model.joints import require_euclidean_shape
 
 
 class ReducedDynamics(NamedTuple):
@@ -83,6 +84,7 @@ def reduced_dynamics(model, constraints, q, v, joint_acc, fext=None, passive=(),
     Returns:
         :class:`ReducedDynamics` (base_acc, H, reduced_inertia, constraint_residual, joint_acc).
     """
+    require_euclidean_shape(model, "reduced_dynamics")
     if model.base == "fixed":
         raise ValueError(f"reduced_dynamics: model {model.name!r} has a fixed base: nothing to reduce")
     d = model.nv_base

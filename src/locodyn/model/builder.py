@@ -247,11 +247,14 @@ class ModelBuilder:
         inertia=None,
         limits=(-np.pi, np.pi),
     ) -> None:
-        """Add a body attached to ``parent`` by a ``"revolute"`` or ``"prismatic"`` joint.
+        """Add a body attached to ``parent`` by a ``"revolute"``, ``"prismatic"`` or
+        ``"spherical"`` joint (a ball joint: a unit quaternion (w, x, y, z), rates the body-frame
+        angular velocity; :mod:`locodyn.model.joints.spherical`).
 
-        ``axis`` (3,) is the joint axis in the joint (= body) frame; ``xyz`` (m) and ``rpy``
-        (rad, URDF convention) or ``rotation`` (3, 3) place the joint frame in the parent frame;
-        ``limits`` (rad or m) bound :meth:`Model.random_configuration`.
+        ``axis`` (3,) is the joint axis in the joint (= body) frame (unused by a spherical
+        joint); ``xyz`` (m) and ``rpy`` (rad, URDF convention) or ``rotation`` (3, 3) place the
+        joint frame in the parent frame; ``limits`` (rad or m) bound
+        :meth:`Model.random_configuration` (a spherical joint draws a uniform rotation).
         """
         where = f"body {name!r}"
         if not self._bodies:
@@ -333,10 +336,12 @@ class ModelBuilder:
         dup = sorted({n for n in joint_names if joint_names.count(n) > 1})
         if dup:
             raise ModelError(f"model {self.name!r}: joint names must be unique, repeated: {dup}")
+        # one limit per joint coordinate (a spherical joint's four are not used by its random law)
         lower, upper = [], []
         for b in bodies[1:]:
-            lower.append(b["limits"][0])
-            upper.append(b["limits"][1])
+            nq = KINDS[b["jtype"]].nq
+            lower += [b["limits"][0]] * nq
+            upper += [b["limits"][1]] * nq
         model = Model(
             name=self.name,
             base=self.base,

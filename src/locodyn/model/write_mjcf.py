@@ -11,6 +11,8 @@ in its own coordinates:
   fixed: a body welded to the world at its placement.
 * **Joints.** hinge / slide about the same axis; ``range`` from the model's limits, except for a
   revolute joint at (−π, π), locodyn's default for a joint without limits (a continuous joint).
+  A spherical joint is a ball joint (qpos the same quaternion (w, x, y, z), qvel the same
+  body-frame angular velocity), except on a massless folded body (refused).
   MuJoCo numbers its dofs in its own order: find them by joint name (the model's joint names).
 * **Massless bodies.** MuJoCo refuses a moving body without mass and inertia. A massless body of
   locodyn with one child, no shapes and no frames of its own (the falling cat's spine) is folded
@@ -86,7 +88,14 @@ def _joint(model, i, R_CJ, p_CJ, pad) -> str:
     kind = KINDS[jtype].mjcf if jtype in KINDS else None
     if kind is None:
         raise ValueError(f"model {model.name!r}: body {model.body_names[i]!r} has a joint of type code {jtype}; "
-                         f"expected revolute or prismatic")
+                         f"expected revolute, prismatic or spherical")
+    if kind == "ball":
+        # MuJoCo's ball quaternion turns the MJCF body C: it is ours only when C is body i's frame
+        if not (np.array_equal(R_CJ, np.eye(3)) and not np.any(p_CJ)):
+            raise ValueError(f"model {model.name!r}: body {model.body_names[i]!r} has no mass and a spherical "
+                             f"joint; MJCF folds such a body into its child, where a ball joint would turn the "
+                             f"child's frame instead (give the body a mass)")
+        return f'{pad}<joint name={quoteattr(model.joint_names[i - 1])} type="ball" pos="0 0 0"/>'
     k = int(model.idx_q[i]) - model.nq_base
     lo, hi = float(model.q_lower[k]), float(model.q_upper[k])
     limited = not (kind == "hinge" and lo == -np.pi and hi == np.pi)

@@ -105,8 +105,9 @@ def urdf_text(model, mesh_files=None) -> str:
         jtype = int(model.joint_types[i])
         kind = KINDS[jtype].urdf if jtype in KINDS else None
         if kind is None:
-            raise ValueError(f"model {model.name!r}: body {name!r} has a joint of type code {jtype}, which URDF "
-                             f"cannot hold (expected revolute or prismatic)")
+            what = f"a {KINDS[jtype].name} joint" if jtype in KINDS else f"a joint of type code {jtype}"
+            raise ValueError(f"model {model.name!r}: body {name!r} has {what}, which URDF cannot hold (expected "
+                             f"revolute or prismatic; write_mjcf holds a spherical joint as a ball joint)")
         k = int(model.idx_q[i]) - model.nq_base
         lines += [f"  <joint name={quoteattr(model.joint_names[i - 1])} type={quoteattr(kind)}>",
                   f"    <parent link={quoteattr(model.body_names[int(model.parents[i])])}/>",

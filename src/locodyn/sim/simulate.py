@@ -14,6 +14,7 @@ from locodyn.forces.base import CONTACT_WIDTH, ForceModel, as_nonnegative, as_po
 from locodyn.forces.bound import BoundForces, bind_forces
 from locodyn.forces.evaluate import evaluate_forces
 from locodyn.gaits.program import Gait, as_gait, evaluate_program
+from locodyn.model.joints import require_euclidean_shape
 from locodyn.model.model import Model
 from locodyn import _warmup
 from locodyn.sim.integrators import (
@@ -94,6 +95,7 @@ def simulate(model, q0, v0, *, duration, dt, gait=None, imposed=None, tau=None, 
         a :class:`Trajectory`. With only compiled parts (program gait, ForceModels, constant τ)
         the whole rollout is one Numba kernel; Python callables run the same loop in Python.
     """
+    require_euclidean_shape(model, "simulate")
     if not isinstance(model, Model):
         raise TypeError(f"model: expected a locodyn Model, found {type(model).__name__}")
     q0 = _initial_q(model, q0)

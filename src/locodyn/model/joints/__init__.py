@@ -2,8 +2,8 @@
 
 Each body i is attached to its parent by one joint. The base (body 0) is attached to the
 world by a FREE (SE(3)), PLANAR (SE(2) in the world x–y plane) or FIXED_BASE joint; every
-other body by a REVOLUTE or PRISMATIC joint (URDF fixed joints are merged away, URDF
-continuous joints are revolute).
+other body by a REVOLUTE, PRISMATIC or SPHERICAL (ball) joint (URDF fixed joints are merged
+away, URDF continuous joints are revolute).
 
 The body frame is the joint frame after the motion: g_parent,i = placement_i · g_joint(q_i),
 and the motion subspace S_i (6, nv_i) is constant in the body frame (velocity ν_J = S_i q̇_i,
@@ -22,17 +22,18 @@ steps in, ``exp_step`` / ``dexp_inverse`` (dispatched by :func:`base_exp` /
 :func:`base_dexp_inverse`, :mod:`locodyn.sim.integrators`).
 
 Adding a kind with a constant S is: a module here, its entry in ``KINDS`` and a branch in each
-dispatch below. A kind whose S depends on q (a Cosserat segment) needs S and its bias Ṡ q̇
-computed per state, which the kernels do not do yet. The group integrator carries the non-base
-joints' coordinates as they are (the shape space is Euclidean, as in the reference talk): a
-kind with non-Euclidean coordinates below the base (a spherical joint with a quaternion) would
-also need a chart per joint in :mod:`locodyn.sim.integrators`.
+dispatch below (the spherical joint is one). A kind whose S depends on q (a Cosserat segment)
+needs S and its bias Ṡ q̇ computed per state, which the kernels do not do yet. The group
+integrator carries the non-base joints' coordinates as they are (the shape space is Euclidean,
+as in the reference talk): the parts that need that refuse a joint with non-Euclidean
+coordinates (:func:`require_euclidean_shape`); a chart per such joint in
+:mod:`locodyn.sim.integrators` would lift it.
 """
 
 import numpy as np
 from numba import njit
 
-from locodyn.model.joints import euclidean, fixed_base, free, planar, prismatic, revolute
+from locodyn.model.joints import euclidean, fixed_base, free, planar, prismatic, revolute, spherical
 from locodyn.model.joints.kind import JointKind
 
 FIXED_BASE = fixed_base.CODE
@@ -40,9 +41,11 @@ FREE = free.CODE
 PLANAR = planar.CODE
 REVOLUTE = revolute.CODE
 PRISMATIC = prismatic.CODE
+SPHERICAL = spherical.CODE
 
 #: code → JointKind
-KINDS = {k.code: k for k in (fixed_base.KIND, free.KIND, planar.KIND, revolute.KIND, prismatic.KIND)}
+KINDS = {k.code: k for k in (fixed_base.KIND, free.KIND, planar.KIND, revolute.KIND, prismatic.KIND,
+                              spherical.KIND)}
 #: name → (type code, nq, nv)
 JOINT_TYPES = {k.name: (k.code, k.nq, k.nv) for k in KINDS.values()}
 #: the builder's base names → the kind's name
@@ -68,7 +71,7 @@ def joint_transform(jtype, axis, q, iq, R, p):
     """Write g_joint(q) = (R (3, 3), p (3,)), the body frame in its joint frame, into R and p:
     the ``transform`` of the kind's module. FREE reads q[iq:iq+7] = (p, quaternion w x y z,
     normalised); PLANAR q[iq:iq+3] = (x, y, θ); REVOLUTE / PRISMATIC q[iq] (rad / m) along the
-    unit ``axis`` (3,). The modules write element by element, never ``R[:, :] = …``: an array
+    unit ``axis`` (3,); SPHERICAL q[iq:iq+4] = a quaternion w x y z (normalised). The modules write element by element, never ``R[:, :] = …``: an array
     assignment compiles Numba's shape-mismatch error message (about 4 s of first-run compile
     time for the kernels that inline this one)."""
     if jtype == REVOLUTE:
@@ -79,6 +82,8 @@ def joint_transform(jtype, axis, q, iq, R, p):
         free.transform(axis, q, iq, R, p)
     elif jtype == PLANAR:
         planar.transform(axis, q, iq, R, p)
+    elif jtype == SPHERICAL:
+        spherical.transform(axis, q, iq, R, p)
     else:
         fixed_base.transform(axis, q, iq, R, p)
 
@@ -93,6 +98,8 @@ def joint_integrate(jtype, q, iq, v, iv, dt, out):
         free.integrate(q, iq, v, iv, dt, out)
     elif jtype == PLANAR:
         planar.integrate(q, iq, v, iv, dt, out)
+    elif jtype == SPHERICAL:
+        spherical.integrate(q, iq, v, iv, dt, out)
 
 
 @njit(cache=True, inline="always")
@@ -105,6 +112,8 @@ def joint_difference(jtype, q0, q1, iq, iv, out):
         free.difference(q0, q1, iq, iv, out)
     elif jtype == PLANAR:
         planar.difference(q0, q1, iq, iv, out)
+    elif jtype == SPHERICAL:
+        spherical.difference(q0, q1, iq, iv, out)
 
 
 @njit(cache=True)
@@ -125,3 +134,19 @@ def base_dexp_inverse(base_type, theta, eta, out):
         free.dexp_inverse(theta, eta, out)
     elif base_type == PLANAR:
         planar.dexp_inverse(theta, eta, out)
+
+
+def require_euclidean_shape(model, where: str) -> None:
+    """Raise ModelError when ``model`` has a joint whose coordinates are not Euclidean (nq ≠ nv:
+    a spherical joint's quaternion): ``where`` (a function's name) treats the shape r as a vector
+    of Rⁿ, one coordinate and one rate per joint (the group integrator's state, gaits, the
+    connections, joint-indexed constraints). The message names the joints."""
+    from locodyn.errors import ModelError
+
+    joints = [(name, KINDS[int(code)]) for name, code in zip(model.joint_names, model.joint_types[1:])]
+    curved = [f"{name!r} ({k.name}: {k.nq} coordinates, {k.nv} rates)" for name, k in joints if k.nq != k.nv]
+    if curved:
+        raise ModelError(f"{where}: model {model.name!r} has joints whose coordinates are not a vector of "
+                         f"Rⁿ, which {where} needs (one coordinate and one rate per joint): {', '.join(curved)}. "
+                         f"The rigid algorithms (rnea, crba, aba, kinematics, Jacobians, "
+                         f"locomotion_dynamics) take such joints.")
