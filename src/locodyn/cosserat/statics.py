@@ -27,6 +27,7 @@ from locodyn.cosserat.actuation import actuation_force, actuation_stress, check_
 from locodyn.cosserat.grid import GVSGrid, TipBody
 from locodyn.cosserat.muscles import check_muscles, muscle_forces
 from locodyn.cosserat.rod import Rod
+from locodyn.cosserat.wrench import distal_wrench, static_density, static_tip
 from locodyn.cosserat._checks import finite_number, fluid_density
 
 #: Newton stops when ‖r‖ ≤ RESIDUAL_TOL · (‖K q‖ + ‖Q‖ + ‖∫ΦᵀΛ_a‖), or ‖r‖ at round-off (a
@@ -65,6 +66,13 @@ class Equilibrium:
         stable: whether the shape is a stable equilibrium (its tangent stiffness has no negative
             eigenvalue); False after a RuntimeWarning that the load path lost stability.
         residual: ‖r(q)‖ at the solution (N m per unit q).
+        internal_wrench: (k, 6) Λ(X) = (N, C) (N, N m), section frame of X, all six
+            components: the wrench the part beyond X exerts on the part before it, from the
+            balance of the distal part [X, L] under its external loads (weight and buoyancy, tip
+            loads, a tip body's weight; :func:`~locodyn.cosserat.wrench.distal_wrench`). It is
+            the *total* section wrench — material + tendons + muscles (a cut at X cuts the
+            tendons too) —, so in the free components it equals stress + actuation to the GVS
+            discretisation error, and in the locked ones it gives the reaction ``stress`` lacks.
     """
 
     X: np.ndarray
@@ -78,6 +86,7 @@ class Equilibrium:
     increments: int
     residual: float
     stable: bool = True
+    internal_wrench: np.ndarray | None = None
 
     @property
     def tip_position(self):
@@ -225,9 +234,13 @@ def equilibrium(rod, tip_force=None, tip_torque=None, gravity=None, clamp="base"
     actuation = actuation_stress(grid, tendons, xi, 0.0)
     for m in muscles:
         actuation = actuation + m.stress(grid.X, rod.length, t_m)
+    # Λ(X) = Ad*_{g(X)⁻¹} [∫_X^L Ad*_g f̄ ds + Ad*_{g(L)} f_L] (the distal part's balance)
+    wrench = distal_wrench(grid, R, p, static_density(grid, R, g),
+                           static_tip(grid, R, tip_world, wb, g))
     return Equilibrium(X=grid.X.copy(), positions=p, rotations=R, q=q, strain=xi, stress=stress,
                        actuation=actuation, iterations=total,
-                       increments=taken, residual=float(norm), stable=stable)
+                       increments=taken, residual=float(norm), stable=stable,
+                       internal_wrench=wrench)
 
 
 __all__ = ["MAX_ITERATIONS", "RESIDUAL_TOL", "STABILITY_TOL", "Equilibrium", "equilibrium"]
