@@ -15,10 +15,14 @@ from __future__ import annotations
 import numpy as np
 from scipy.integrate import quad_vec, solve_ivp
 
-from locodyn.cosserat import Legendre, Rod
+from locodyn.cosserat import Elliptic, Legendre, Rod, section_added_mass
+from locodyn.cosserat import gvs
 from locodyn.cosserat.actuation import Tendon
+from locodyn.cosserat.dynamics import NEWTON_TOL, simulate_soft
+from locodyn.cosserat.grid import GVSGrid, TipBody
 from locodyn.cosserat.statics import equilibrium
 from locodyn.lie import so3
+from locodyn.lie.se3 import force_to_parent
 
 #: free-body diagram, tip loads only: exact up to Newton's residual (observed 9.2e-16 relative)
 FREE_BODY_RTOL = 1e-10
@@ -43,6 +47,20 @@ GAP_DROP = 20.0
 #: actuation against Λ, relative to the larger of the two per component (observed ≤ 2.0e-4: the
 #: truncation at degree 4, as in the bending test)
 TENDON_GAP_TOL = 1e-3
+#: a clamped rod released under gravity: the clamp's Λ(0, t) against the momentum rate
+#: dμ/dt = external wrench − Λ(0) (central differences of μ, one-sided 2nd order at t = 0),
+#: relative to max |Λ(0)|: both the generalised-α accelerations and the differences are
+#: second-order in dt (observed 1.0e-4 at 1 ms, 2.6e-5 at 0.5 ms: ratio 3.94)
+CLAMP_MOMENTUM_RTOL = 3e-4
+CLAMP_ORDER = (3.5, 4.5)
+#: a free rod in void: Λ(0, t) = −(the head rows of the residual), which Newton zeroes to
+#: NEWTON_TOL × the scale of its terms (observed 4.8e-10 of max |Λ| = 0.13 N)
+FREE_HEAD_RTOL = 100.0 * NEWTON_TOL
+#: the same in water (added mass, buoyancy, Lighthill, a tip body and force, tumbling): the
+#: residual's terms that Newton's relative tolerance scales are ~300× max |Λ| (the fluid's
+#: inertia); observed 4.5e-8, and with NEWTON_TOL lowered to 1e-12, 1e-13 it falls as 6.0e-10,
+#: 7.1e-11 (0.1 s runs): Newton's tolerance, no modelling gap
+FREE_HEAD_WATER_RTOL = 2000.0 * NEWTON_TOL
 
 L = 1.0
 G = np.array([0.0, 0.0, -9.81])
@@ -154,3 +172,90 @@ def test_tendon_is_internal():
     # the tendon alone: no external load, Λ = 0 (round-off of the tendon's stress)
     eq = equilibrium(rod, actuators=[tendon], intervals=8)
     assert np.abs(eq.internal_wrench).max() == 0.0
+
+
+def _momentum(rod, grid, traj, tip_body):
+    """μ(t) (N, 6): the world momentum (P, H) about the origin, Σ w_k Ad*_{g_k} 𝓜 η_k + the tip
+    body's, η = J q̇ from the recorded q, q̇."""
+    S1, n = grid.X.shape[0], grid.n
+    R, p = np.empty((S1, 3, 3)), np.empty((S1, 3))
+    J, eta, etadot = np.empty((S1, 6, n)), np.empty((S1, 6)), np.empty((S1, 6))
+    M = rod.mass_density(grid.X)
+    Mb = tip_body.spatial_inertia()
+    out = np.zeros((traj.t.shape[0], 6))
+    for i in range(traj.t.shape[0]):
+        gvs.forward(traj.q[i].copy(), traj.qdot[i].copy(), grid.h, grid.Phi_m, grid.xi0_m, R, p,
+                    J, eta, etadot, False)
+        for k in range(S1):
+            out[i] += grid.w[k] * force_to_parent(R[k], p[k], M[k] @ eta[k])
+        out[i] += force_to_parent(R[-1], p[-1], Mb @ eta[-1])
+    return out
+
+
+def _weights(rod, grid, traj, tip_body):
+    """The external wrench (N, 6) on the rod: Σ w_k Ad*_{g_k} 𝓜 (Rᵀg, 0) + the tip body's."""
+    M = rod.mass_density(grid.X)
+    Mb = tip_body.spatial_inertia()
+    out = np.zeros((traj.t.shape[0], 6))
+    for i in range(traj.t.shape[0]):
+        R, p = traj.R[i], traj.p[i]
+        for k in range(grid.X.shape[0]):
+            out[i] += grid.w[k] * force_to_parent(R[k], p[k], M[k] @ np.r_[R[k].T @ G, 0, 0, 0])
+        out[i] += force_to_parent(R[-1], p[-1], Mb @ np.r_[R[-1].T @ G, 0, 0, 0])
+    return out
+
+
+def _clamp_gap(dt):
+    rod = Rod(L, radius=0.01, density=1000.0, young=1e6, poisson=0.5,
+              modes={"stretch": Legendre(2), "bend_y": Legendre(3), "bend_z": Legendre(3)})
+    body = TipBody(0.02, np.diag([1e-6, 2e-6, 2e-6]), offset=(0.01, 0.0, 0.005))
+    traj = simulate_soft(rod, 0.1, dt, gravity=G, intervals=8, rho_inf=1.0, tip_body=body)
+    grid = GVSGrid(rod, 8, body)
+    mu = _momentum(rod, grid, traj, body)
+    rate = np.empty_like(mu)
+    # dμ/dt: central differences, one-sided (−3μ₀ + 4μ₁ − μ₂)/2h at t = 0
+    rate[1:-1] = (mu[2:] - mu[:-2]) / (2.0 * dt)
+    rate[0] = (-3.0 * mu[0] + 4.0 * mu[1] - mu[2]) / (2.0 * dt)
+    lam0 = traj.internal_wrench[:, 0]  # the clamp section is the world frame
+    # dμ/dt = weights − Λ(0) (the clamp exerts −Λ(0) on the rod)
+    gap = rate - (_weights(rod, grid, traj, body) - lam0)
+    return np.abs(gap[:-1]).max() / np.abs(lam0).max(), traj
+
+
+def test_clamped_release_momentum_rate():
+    coarse, traj = _clamp_gap(1e-3)
+    fine, _ = _clamp_gap(5e-4)
+    assert traj.internal_wrench.shape == traj.stress.shape
+    assert not traj.qdot[0].any()  # at rest at t = 0
+    assert coarse <= CLAMP_MOMENTUM_RTOL
+    assert CLAMP_ORDER[0] <= coarse / fine <= CLAMP_ORDER[1]
+
+
+def test_free_rod_head_is_free():
+    rod = Rod(L, radius=0.01, density=1000.0, young=1e6, poisson=0.5,
+              modes={"stretch": Legendre(2), "bend_y": Legendre(3), "bend_z": Legendre(3)})
+    tendon = Tendon((0.005, 0.0), lambda t: 0.5 * np.sin(20.0 * t) ** 2)
+    traj = simulate_soft(rod, 0.2, 1e-3, gravity=(0.0, 0.0, 0.0), clamp=None,
+                         actuators=[tendon])
+    W = traj.internal_wrench
+    assert W.shape == traj.stress.shape
+    assert np.abs(W[:, 0]).max() <= FREE_HEAD_RTOL * np.abs(W).max()
+    assert np.abs(W).max() > 1e-2  # the rod is driven: its inner sections carry a wrench
+
+
+def test_free_rod_head_is_free_in_water():
+    # every load the recording covers at once: gravity with buoyancy, the strip added mass,
+    # Lighthill's tail force, a dead tip force, an offset tip body; tilted head, moving: the
+    # head's Λ(0) is the residual's head rows, zero only if each load enters Λ as it enters r
+    rod = Rod(L, section=Elliptic(0.012, 0.006), density=1000.0, young=1e6, poisson=0.5,
+              modes={"stretch": Legendre(1), "bend_y": Legendre(3), "bend_z": Legendre(3)})
+    tendon = Tendon((0.004, 0.002), lambda t: 0.5 * np.sin(20.0 * t) ** 2)
+    head = (so3.exp(np.array([0.2, -0.3, 0.4])), np.zeros(3))
+    traj = simulate_soft(rod, 0.2, 1e-3, gravity=(0.0, 0.0, -9.81), clamp=None,
+                         actuators=[tendon], added_mass=section_added_mass(rod, 1000.0),
+                         buoyancy=700.0, lighthill=1000.0, tip_force=(0.01, 0.0, 0.02),
+                         tip_body=TipBody(0.01, offset=(0.005, 0.0, 0.0)), head=head,
+                         head_twist=(0.3, 0.1, 0.0, 0.0, 0.5, 1.0))
+    W = traj.internal_wrench
+    assert np.abs(W[:, 0]).max() <= FREE_HEAD_WATER_RTOL * np.abs(W).max()
+    assert np.abs(W).max() > 1e-2

@@ -43,6 +43,7 @@ from locodyn.cosserat.muscles import check_muscles
 from locodyn.cosserat.rod import Rod
 from locodyn.cosserat.tail import T_ON, check_lighthill, tail_array, tail_force, tail_power
 from locodyn.cosserat.trajectory import RodTrajectory
+from locodyn.cosserat.wrench import record_wrenches
 
 #: Newton stops when ‖r‖ ≤ NEWTON_TOL · (‖M q̈‖ + ‖b‖ + ‖K q‖ + ‖D q̇‖ + ‖A‖ + ‖Q‖), the scale of
 #: the terms that cancel in r (each is exact to round-off, so ‖r‖ cannot go far below 1e-15 of it)
@@ -376,6 +377,10 @@ def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *,
         energy["lighthill_work"] (J) the tail force's work (the same rule), so that kinetic +
         elastic + gravity (+ buoyancy) − drag_work − muscle_work − lighthill_work is conserved
         to the integrator's accuracy (without ground or viscosity, whose work is not recorded).
+        ``internal_wrench`` (N, k, 6): Λ(X, t) = (N, C) (N, N m, section frames), all six
+        components, from the balance of the distal part with its inertial wrench at the
+        recorded accelerations (:func:`~locodyn.cosserat.wrench.record_wrenches`, evaluated at
+        its first access); None with ``drag`` or ``ground`` (not covered).
 
     Raises:
         ValueError: bad input (the message names the argument).
@@ -426,7 +431,7 @@ def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *,
         return _simulate_free(grid, tendons, q, v, head, head_twist, steps, dt, output_every,
                               outputs, (am, af, gamma, beta), tensions, offsets, g, F, tau, wb,
                               times, rho_inf, muscles, ground, drag, inertia, buoyancy,
-                              lighthill)
+                              lighthill, added_mass)
     n = grid.n
     out_q, out_v, out_acc = (np.zeros((outputs, n)) for _ in range(3))
     k = grid.X.shape[0]
@@ -460,13 +465,31 @@ def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *,
         traj.energy["muscle_work"] = out_Wm
     if lighthill is not None:
         traj.energy["lighthill_work"] = out_Wt
+    traj.internal_wrench = _wrenches(grid, out_q, out_v, out_acc, added_mass, g, F, tau, wb,
+                                     tail, drag, None, None)
     _split_buoyancy(traj, grid, buoyancy, g)
     return traj
 
 
+def _wrenches(grid, out_q, out_v, out_acc, added_mass, gravity, F, tau, wb, tail, drag, ground,
+              head_R):
+    """RodTrajectory.internal_wrench (N, S+1, 6) as a function evaluated at its first access
+    (:func:`wrench.record_wrenches`), or None with a drag or a ground (their distributed
+    wrenches are not tabulated at the nodes)."""
+    if drag is not None or ground is not None:
+        return None
+    # 𝓜 (+ 𝓐) at the nodes, not weighted (the tip body is the grid's)
+    inertia = grid.rod.mass_density(grid.X)
+    if added_mass is not None:
+        inertia = inertia + added_mass_density(added_mass, grid.X)
+    tip_world = np.concatenate([F, tau])
+    return lambda: record_wrenches(grid, out_q, out_v, out_acc, inertia, gravity, tip_world, wb,
+                                   tail, head_R)
+
+
 def _simulate_free(grid, tendons, q, v, head, head_twist, steps, dt, every, outputs, alpha,
                    tensions, offsets, g, F, tau, wb, times, rho_inf, muscles=(), ground=None,
-                   drag=None, inertia=None, buoyancy=None, lighthill=None):
+                   drag=None, inertia=None, buoyancy=None, lighthill=None, added_mass=None):
     """The free-rod branch of :func:`simulate_soft` (Lie-group generalised-α)."""
     from locodyn.cosserat.contact import ground_arrays
     from locodyn.cosserat.free import integrate_free
@@ -498,6 +521,7 @@ def _simulate_free(grid, tendons, q, v, head, head_twist, steps, dt, every, outp
     out_R, out_p = np.zeros((outputs, k, 3, 3)), np.zeros((outputs, k, 3))
     out_kin, out_V, out_mom = np.zeros(outputs), np.zeros(outputs), np.zeros((outputs, 6))
     out_W, out_Wm, out_Wt = np.zeros(outputs), np.zeros(outputs), np.zeros(outputs)
+    out_acc = np.zeros((outputs, n))
     tail = tail_array(grid, lighthill)
     stats = np.zeros(4, dtype=np.int64)
     am, af, gamma, beta = alpha
@@ -508,7 +532,7 @@ def _simulate_free(grid, tendons, q, v, head, head_twist, steps, dt, every, outp
                    ground_args, grid.work(), NEWTON_TOL, FREE_NEWTON_MAX_ITERATIONS,
                    TANGENT_STEP, TANGENT_EVERY,
                    out_q, out_v, out_R0, out_p0, out_R, out_p, out_kin, out_V, out_mom, out_W,
-                   stats, out_Wm, tail, out_Wt)
+                   stats, out_Wm, tail, out_Wt, out_acc)
     if stats[3]:
         raise RuntimeError(f"simulate_soft: Newton did not converge in step {int(stats[3])} "
                            f"(t = {stats[3] * dt:.6g} s) within {FREE_NEWTON_MAX_ITERATIONS} "
@@ -521,6 +545,8 @@ def _simulate_free(grid, tendons, q, v, head, head_twist, steps, dt, every, outp
     traj.q, traj.qdot = out_q[:, 6:].copy(), out_v[:, 6:].copy()
     traj.head_R, traj.head_p, traj.head_twist = out_R0, out_p0, out_v[:, :6].copy()
     traj.momentum = out_mom
+    traj.internal_wrench = _wrenches(grid, out_q, out_v, out_acc, added_mass, g, F, tau, wb,
+                                     tail, drag, ground, out_R0)
     if drag is not None:
         traj.energy["drag_work"] = out_W
     if muscles:

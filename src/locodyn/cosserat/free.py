@@ -98,7 +98,7 @@ def integrate_free(R0, p0, q0, v0, steps, dt, every, am, af, gamma, beta, tensio
                    h, Phi_m, xi0_m, Mw, Mg, K, D, gravity, tip_world, tip_body, xi0_q, Phi_q, PwT_q,
                    offsets, ground, work, tol, max_iter, tangent_step, tangent_every, out_q,
                    out_v, out_R0, out_p0, out_R, out_p, out_kin, out_V, out_mom, out_W, stats,
-                   out_Wm, tail, out_Wt):
+                   out_Wm, tail, out_Wt, out_acc):
     """Lie-group generalised-α steps of a free rod; records every ``every`` steps the
     coordinates, the head pose, the sections' poses in the head frame, ½vᵀMv, V_g (world), the
     momentum (P, H) in the world frame about its origin and the drag's work W (J, ≤ 0, the
@@ -108,7 +108,7 @@ def integrate_free(R0, p0, q0, v0, steps, dt, every, am, af, gamma, beta, tensio
     generalised forces at the step times; ground: (params, w, ρA, r) of
     :func:`locodyn.cosserat.contact.ground_wrench` and the quadratic drag's quad; tail: (on, m₁, m₂) of Lighthill's tail force
     (:func:`~locodyn.cosserat.tail.tail_array`), its work W_t = ∫ F·V dt (J, the same rule)
-    into out_Wt."""
+    into out_Wt; out_acc (records, n) the accelerations v̇ = (η̇₀, q̈) of the recorded states."""
     n = q0.shape[0]
     f_act = np.zeros(n)
     J_act = np.zeros((n, n))
@@ -159,6 +159,8 @@ def integrate_free(R0, p0, q0, v0, steps, dt, every, am, af, gamma, beta, tensio
             out_W[k] = W
             out_Wm[k] = Wm
             out_Wt[k] = Wt
+            # v̇ of this state (the converged step's, or M⁻¹(−r) at t_0)
+            out_acc[k] = acc
         if step == steps:
             break
         T = tensions[step + 1]

@@ -32,6 +32,14 @@ class RodTrajectory:
             where nothing is anchored), or None. anchor: (N,) the anchored grid node (−1: none),
             or None — with several anchors the first's; anchors (N, m), contacts (N, m, 6): every
             anchored node of each record and its contact wrench (padded with −1 and NaN).
+        internal_wrench: (N, k, 6) a soft rod's internal wrench Λ(X, t) = (N, C) (N, N m),
+            section frame, all six components (the stress's convention): from the balance of
+            the distal part [X, L] — its weight and buoyancy, tip loads, Lighthill's tail force,
+            minus its inertial wrench 𝓜η̇ − ad_ηᵀ𝓜η (𝓜 with an added mass; a tip body's) from
+            the recorded accelerations (:mod:`~locodyn.cosserat.wrench`); the total section
+            wrench (tendons and muscles are internal). None for imposed-strain runs and for
+            soft runs with a drag or a ground (not covered). Computed at its first access
+            (about 0.2 ms a record).
         stats: {name: int} steps, iterations, evaluations.
         method: a short description of the model and the integrator.
     """
@@ -54,8 +62,24 @@ class RodTrajectory:
     anchor: np.ndarray | None = None
     anchors: np.ndarray | None = None
     contacts: np.ndarray | None = None
+    #: internal_wrench's storage: the array, None, or a function () ↦ array evaluated (and
+    #: kept) at the first access — the simulators leave its cost out of the run
+    _internal_wrench: object = field(default=None, repr=False)
     stats: dict = field(default_factory=dict)
     method: str = ""
+
+    @property
+    def internal_wrench(self):
+        """(N, k, 6) Λ(X, t) in all six components, or None (see the class docstring);
+        computed from the records at the first access."""
+        if callable(self._internal_wrench):
+            self._internal_wrench = self._internal_wrench()
+        return self._internal_wrench
+
+    @internal_wrench.setter
+    def internal_wrench(self, value):
+        """An array (N, k, 6), None, or a function () ↦ array evaluated at the first access."""
+        self._internal_wrench = value
 
     @property
     def tip_position(self):
@@ -65,6 +89,7 @@ class RodTrajectory:
     def save(self, path):
         """Write the trajectory to ``path`` (.npz): arrays, energies (``energy_<name>``), stats."""
         path = Path(path)
+        self.internal_wrench  # evaluated, so that it is saved
         arrays = {}
         for f in fields(self):
             value = getattr(self, f.name)

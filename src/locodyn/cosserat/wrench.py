@@ -15,6 +15,13 @@ tip loads minus the tip body's inertial wrench). Internal actuation (tendons, mu
 enter: a cut at X cuts the tendons too, so Λ is the *total* section wrench, material + actuation
 (in the free components Λ ≈ stress + actuation, to the GVS discretisation error).
 
+Statics (:func:`~locodyn.cosserat.statics.equilibrium`): f̄ the net weight (ρ − ρ_f) A (Rᵀg, 0),
+f_L the dead tip load, the follower wrench and a tip body's weight. Dynamics
+(:func:`record_wrenches`, for :func:`~locodyn.cosserat.dynamics.simulate_soft`): with the inertial
+density from η̇ = J q̈ + J̇q̇ at the recorded accelerations (𝓜 + 𝓐 with an added mass), f_L also
+with Lighthill's tail force and minus the tip body's inertial wrench. Drag and ground loads are
+not covered (the simulator records None for them).
+
 The quadrature: the integrand W(s) = Ad*_{g(s)} f(s) is known at the grid's four nodes of each
 interval (its ends and its two Gauss points, :class:`~locodyn.cosserat.grid.GVSGrid`); its cubic
 interpolant on each interval is integrated exactly. Over a whole interval that is the model's own
@@ -27,8 +34,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
-from locodyn.lie.se3 import force_to_parent, inverse
+from locodyn.cosserat import gvs
+from locodyn.cosserat.tail import T_ON, tail_wrench
+from locodyn.lie.se3 import cross_force, force_to_parent, inverse
 
 _G = 0.5 - math.sqrt(3.0) / 6.0  # the first 2-point Gauss node on [0, 1]
 
@@ -66,45 +76,145 @@ def distal_wrench(grid, R, p, density, tip):
     Returns:
         (S+1, 6) Λ = (N, C) (N, N m), section frames; Λ(L) = ``tip``.
     """
-    S1 = grid.X.shape[0]
-    n_int = grid.intervals
-    H = grid.rod.length / n_int
-    # W(s) = Ad*_{g(s)} f(s): the densities in the world frame, about its origin
-    W = np.empty((S1, 6))
-    for k in range(S1):
-        W[k] = force_to_parent(R[k], p[k], np.ascontiguousarray(density[k]))
-    # ∫ over interval i (the cubic interpolant's exact integral = the 2-point Gauss rule),
-    # ∫_{X_{3i+m}}^{X_{3i+3}} W ds = H Σ_j w_{mj} W_{3i+j}
-    blocks = np.stack([W[3 * i:3 * i + 4] for i in range(n_int)])  # (intervals, 4, 6)
-    partial = H * np.einsum("mj,ijc->imc", _WEIGHTS, blocks)  # (intervals, 3, 6)
-    # ∫_X^L W = the partial integral to the interval's end + the whole intervals beyond
-    whole = partial[:, 0]
-    beyond = np.concatenate([np.cumsum(whole[::-1], axis=0)[::-1][1:], np.zeros((1, 6))])
-    total = np.empty((S1, 6))
-    total[:-1] = (partial + beyond[:, None, :]).reshape(-1, 6)
-    total[-1] = 0.0
-    # + Ad*_{g(L)} f_L, then Λ(X) = Ad*_{g(X)⁻¹} (…)
-    total += force_to_parent(R[-1], p[-1], np.ascontiguousarray(tip, dtype=np.float64))
-    out = np.empty((S1, 6))
-    for k in range(S1):
-        Ri, pi = inverse(R[k], p[k])
-        out[k] = force_to_parent(Ri, pi, total[k])
+    out = np.empty((grid.X.shape[0], 6))
+    _distal(np.ascontiguousarray(R, dtype=np.float64), np.ascontiguousarray(p, dtype=np.float64),
+            np.ascontiguousarray(density, dtype=np.float64),
+            np.ascontiguousarray(tip, dtype=np.float64), _WEIGHTS,
+            grid.rod.length / grid.intervals, out)
     return out
 
 
-def static_density(grid, R, gravity):
-    """f̄ (S+1, 6) of a soft rod at rest: the net weight (ρ − ρ_f) A (Rᵀg, 0) per unit length
-    (N/m), section frames, at every node (the densities of which ``grid.Mg`` is the weighted
-    sample at the Gauss nodes)."""
+@njit(cache=True)
+def _distal(R, p, f, tip, weights, H, out):
+    """out (S+1, 6) ← Λ from the densities f (S+1, 6) and the tip wrench (6,) (section frames),
+    the poses R, p, the partial weights (3, 4) of the interval's cubic and its length H (m)."""
+    S1 = R.shape[0]
+    n_int = (S1 - 1) // 3
+    # W(s) = Ad*_{g(s)} f(s): the densities in the world frame, about its origin
+    W = np.empty((S1, 6))
+    for k in range(S1):
+        W[k] = force_to_parent(R[k], p[k], f[k])
+    # + Ad*_{g(L)} f_L: ∫_X^L W ds accumulates onto the tip's world wrench, from X = L back
+    total = np.zeros(6)
+    total += force_to_parent(R[-1], p[-1], tip)
+    acc = np.empty(6)
+    for k in range(6):
+        acc[k] = total[k]
+    Ri, pi = inverse(R[S1 - 1], p[S1 - 1])
+    out[S1 - 1] = force_to_parent(Ri, pi, acc)
+    for i in range(n_int - 1, -1, -1):
+        # ∫_{X_{3i+m}}^{X_{3i+3}} W ds = H Σ_j w_{mj} W_{3i+j} (the cubic on the interval's four
+        # nodes; m = 0: the 2-point Gauss rule), + everything beyond X_{3i+3}
+        for m in range(2, -1, -1):
+            for c in range(6):
+                s = 0.0
+                for j in range(4):
+                    s += weights[m, j] * W[3 * i + j, c]
+                acc[c] = total[c] + H * s
+            # Λ(X) = Ad*_{g(X)⁻¹} (…)
+            Ri, pi = inverse(R[3 * i + m], p[3 * i + m])
+            out[3 * i + m] = force_to_parent(Ri, pi, acc)
+        for c in range(6):
+            total[c] = acc[c]
+
+
+@njit(cache=True)
+def _records(q, v, acc, h, Phi_m, xi0_m, free, inertia, weight, Mb, gravity, tip_world,
+             tip_body, tail, weights, H, out):
+    """out (N, S+1, 6) ← Λ at each record i: q, v, acc (N, n), gravity (N, 3) and tip_world
+    (N, 6) per record (a free rod's in its head frame), inertia and weight (S+1, 6, 6) the
+    inertia (𝓜 + 𝓐) and net weight densities at the nodes, Mb (6, 6) the tip body's spatial
+    inertia (zeros: none), tip_body (6,) the follower tip wrench, tail (on, m₁, m₂)."""
+    S1 = inertia.shape[0]
+    n = q.shape[1]
+    R, p = np.empty((S1, 3, 3)), np.empty((S1, 3))
+    J, eta, etadot = np.empty((S1, 6, n)), np.empty((S1, 6)), np.empty((S1, 6))
+    f = np.empty((S1, 6))
+    a = np.zeros(6)
+    tip = np.empty(6)
+    ft = np.zeros(6)
+    for i in range(q.shape[0]):
+        # η = J q̇ and J̇q̇ (the kernel's η̇ at q̈ = 0)
+        gvs.forward(q[i], v[i], h, Phi_m, xi0_m, R, p, J, eta, etadot, free)
+        for k in range(S1):
+            # η̇ = J q̈ + J̇ q̇
+            ed = etadot[k] + J[k] @ acc[i]
+            etadot[k] = ed
+            # f̄ − (𝓜η̇ − ad_ηᵀ𝓜η): the net weight 𝓜_w (Rᵀg, 0), −ad_ηᵀ h = ad*_η h
+            a[:3] = R[k].T @ gravity[i]
+            f[k] = weight[k] @ a - (inertia[k] @ ed + cross_force(eta[k], inertia[k] @ eta[k]))
+        RL = R[S1 - 1]
+        # the tip: (R_Lᵀ F, R_Lᵀ τ) + W_tip + M_b (R_Lᵀ g, 0) − (M_b η̇_L − ad_ηᵀ M_b η_L)
+        a[:3] = RL.T @ gravity[i]
+        tip[:3] = RL.T @ tip_world[i, :3]
+        tip[3:] = RL.T @ tip_world[i, 3:]
+        tip += tip_body + Mb @ a - (Mb @ etadot[S1 - 1]
+                                    + cross_force(eta[S1 - 1], Mb @ eta[S1 - 1]))
+        if tail[T_ON] != 0.0:
+            # + Lighthill's force on the tail section, from its velocity (section frame)
+            tail_wrench(eta[S1 - 1, :3].copy(), tail, ft)
+            tip += ft
+        _distal(R, p, f, tip, weights, H, out[i])
+
+
+def weight_density(grid):
+    """(S+1, 6, 6) the net weight inertia density at the nodes: 𝓜(X) with the linear block
+    (ρ − ρ_f) A (the densities of which ``grid.Mg`` is the weighted sample; no tip body)."""
     M = grid.rod.mass_density(grid.X)
     if grid.buoyancy is not None:
         area = np.asarray(grid.rod.section.area(grid.X), dtype=np.float64)
         for i in range(3):
             M[:, i, i] -= grid.buoyancy * area
+    return M
+
+
+def record_wrenches(grid, out_q, out_v, out_acc, inertia, gravity, tip_world, tip_body, tail,
+                    head_R=None):
+    """Λ (N, S+1, 6) at each record of a run of
+    :func:`~locodyn.cosserat.dynamics.simulate_soft`, from the balance of the distal part with
+    its inertial wrench.
+
+    Args:
+        grid: the run's :class:`~locodyn.cosserat.grid.GVSGrid` (clamped or free).
+        out_q, out_v, out_acc: (N, n) the recorded coordinates, rates and accelerations (a free
+            grid: (0₆, q), (η₀, q̇), (η̇₀, q̈), the head's twist and acceleration in the head
+            frame).
+        inertia: (S+1, 6, 6) the inertia density 𝓜 (+ an added mass 𝓐) at the nodes, not
+            weighted (kg/m, kg m, kg m²/m); a tip body is the grid's.
+        gravity: (3,) world gravity (m/s²); tip_world (6,) the dead tip load (F, τ), world frame
+            (N, N m); tip_body (6,) the follower tip wrench, tip frame.
+        tail: (on, m₁, m₂) of :func:`~locodyn.cosserat.tail.tail_array` (Lighthill's force).
+        head_R: (N, 3, 3) a free rod's head orientations (its gravity and dead tip load are
+            turned into the head frame, as its residual does); None for a clamped rod.
+
+    Returns:
+        (N, S+1, 6) Λ = (N, C) (N, N m), section frames.
+    """
+    N = out_q.shape[0]
+    g = np.broadcast_to(np.asarray(gravity, dtype=np.float64), (N, 3)).copy()
+    tw = np.broadcast_to(np.asarray(tip_world, dtype=np.float64), (N, 6)).copy()
+    if head_R is not None:
+        # the head frame's gravity and dead tip load, R₀ᵀ g, (R₀ᵀ F, R₀ᵀ τ)
+        g = np.einsum("nji,nj->ni", head_R, g)
+        tw = np.concatenate([np.einsum("nji,nj->ni", head_R, tw[:, :3]),
+                             np.einsum("nji,nj->ni", head_R, tw[:, 3:])], axis=1)
+    Mb = np.zeros((6, 6)) if grid.tip_body is None else grid.tip_body.spatial_inertia()
+    out = np.empty((N, grid.X.shape[0], 6))
+    _records(np.ascontiguousarray(out_q), np.ascontiguousarray(out_v),
+             np.ascontiguousarray(out_acc), grid.h, grid.Phi_m, grid.xi0_m, grid.free,
+             np.ascontiguousarray(inertia), weight_density(grid), Mb, g, tw,
+             np.asarray(tip_body, dtype=np.float64), np.asarray(tail, dtype=np.float64),
+             _WEIGHTS, grid.rod.length / grid.intervals, out)
+    return out
+
+
+def static_density(grid, R, gravity):
+    """f̄ (S+1, 6) of a soft rod at rest: the net weight (ρ − ρ_f) A (Rᵀg, 0) per unit length
+    (N/m), section frames, at every node."""
     a = np.zeros((grid.X.shape[0], 6))
     # (Rᵀ g, 0) in each section frame
     a[:, :3] = np.einsum("kji,j->ki", R, gravity)
-    return np.einsum("kij,kj->ki", M, a)
+    return np.einsum("kij,kj->ki", weight_density(grid), a)
 
 
 def static_tip(grid, R, tip_world, tip_body, gravity):
@@ -117,4 +227,5 @@ def static_tip(grid, R, tip_world, tip_body, gravity):
     return out
 
 
-__all__ = ["distal_wrench", "static_density", "static_tip"]
+__all__ = ["distal_wrench", "record_wrenches", "static_density", "static_tip",
+           "weight_density"]
