@@ -7,7 +7,10 @@ on a centreline rebuilt from the solution's strain by scipy's ODE solver and int
 scipy's adaptive quadrature (independent of the GVS kernels); in the free components Λ equals
 the material stress Σ(ξ − ξ₀) to the GVS discretisation error: K q = Q is the Galerkin projection
 ∫ Φᵀ (Σ(ξ − ξ₀) − Λ) dX = 0, so the stress is Λ's (Σ-weighted L²) projection on the modes and the
-gap falls as the Legendre truncation of a smooth field does (geometrically in the degree).
+gap falls as the Legendre truncation of a smooth field does (geometrically in the degree); a
+tendon is internal (the section wrench is material + tendon). In dynamics: the clamp's Λ(0, t)
+against the momentum rate of the whole rod, dμ/dt = weights − Λ(0) (μ by central differences);
+a free rod's head carries nothing, Λ(0, t) = 0, in void and in water with every covered load.
 """
 
 from __future__ import annotations
@@ -56,10 +59,10 @@ CLAMP_ORDER = (3.5, 4.5)
 #: a free rod in void: Λ(0, t) = −(the head rows of the residual), which Newton zeroes to
 #: NEWTON_TOL × the scale of its terms (observed 4.8e-10 of max |Λ| = 0.13 N)
 FREE_HEAD_RTOL = 100.0 * NEWTON_TOL
-#: the same in water (added mass, buoyancy, Lighthill, a tip body and force, tumbling): the
-#: residual's terms that Newton's relative tolerance scales are ~300× max |Λ| (the fluid's
-#: inertia); observed 4.5e-8, and with NEWTON_TOL lowered to 1e-12, 1e-13 it falls as 6.0e-10,
-#: 7.1e-11 (0.1 s runs): Newton's tolerance, no modelling gap
+#: the same in water (added mass, buoyancy, Lighthill, a tip body and force, tumbling): Newton's
+#: relative tolerance scales all the residual's terms, the fluid's inertia among them; observed
+#: 4.5e-8, and with NEWTON_TOL lowered to 1e-12, 1e-13 it falls as 6.0e-10, 7.1e-11 (0.1 s
+#: runs, 3.2e-8 at 1e-10): Newton's tolerance, no modelling gap
 FREE_HEAD_WATER_RTOL = 2000.0 * NEWTON_TOL
 
 L = 1.0
