@@ -441,8 +441,12 @@ def run(mutation: Mutation, all_tests: bool, timeout: float) -> tuple[bool, list
                    NUMBA_CACHE_DIR=str(copy / ".numba-cache"))
         targets = test_targets(mutation, copy, all_tests)
         start = time.perf_counter()
-        proc = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-rf", *targets],
-                              cwd=copy, env=env, capture_output=True, text=True, timeout=timeout)
+        try:
+            proc = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-rf", *targets],
+                                  cwd=copy, env=env, capture_output=True, text=True, timeout=timeout)
+        except subprocess.TimeoutExpired:
+            # the mutant hangs the tests (a loop over garbage bounds): not a pass, but not a clean catch
+            return True, [f"timeout: the target tests ran over {timeout:.0f} s"], time.perf_counter() - start
         seconds = time.perf_counter() - start
         failed = re.findall(r"^FAILED (\S+)", proc.stdout, flags=re.M)
         errors = re.findall(r"^ERROR (\S+)", proc.stdout, flags=re.M)
