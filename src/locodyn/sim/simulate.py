@@ -95,9 +95,9 @@ def simulate(model, q0, v0, *, duration, dt, gait=None, imposed=None, tau=None, 
         a :class:`Trajectory`. With only compiled parts (program gait, ForceModels, constant τ)
         the whole rollout is one Numba kernel; Python callables run the same loop in Python.
     """
-    require_euclidean_shape(model, "simulate")
     if not isinstance(model, Model):
         raise TypeError(f"model: expected a locodyn Model, found {type(model).__name__}")
+    require_euclidean_shape(model, "simulate")
     q0 = _initial_q(model, q0)
     v0 = _vector(model, "v0", v0, model.nv)
     times = _times(duration, dt)

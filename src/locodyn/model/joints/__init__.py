@@ -143,6 +143,8 @@ def require_euclidean_shape(model, where: str) -> None:
     connections, joint-indexed constraints). The message names the joints."""
     from locodyn.errors import ModelError
 
+    if not hasattr(model, "joint_types"):
+        return  # not a Model: the caller's own argument check names it
     joints = [(name, KINDS[int(code)]) for name, code in zip(model.joint_names, model.joint_types[1:])]
     curved = [f"{name!r} ({k.name}: {k.nq} coordinates, {k.nv} rates)" for name, k in joints if k.nq != k.nv]
     if curved:
