@@ -103,6 +103,10 @@ class Model:
     * ``base="planar"``: q = [x, y (m), θ (rad), joints], v = [Vx, Vy, Ω (body frame), rates];
     * ``base="fixed"``: q = joints, v = joint rates.
 
+    Each joint's coordinates and rates sit at ``idx_q[i]``, ``idx_v[i]``: one of each for a
+    revolute (rad) or prismatic (m) joint; a unit quaternion (w, x, y, z) and the body-frame
+    angular velocity (rad/s) for a spherical joint (:mod:`locodyn.model.joints`).
+
     The arrays below are read-only.
 
     Attributes:
@@ -116,8 +120,8 @@ class Model:
             parent body frame at q = 0.
         masses, coms, inertias: (nb,) kg; (nb, 3) m in the body frame; (nb, 3, 3) kg m² about
             the CoM.
-        q_lower, q_upper: (nq − nq_base,) joint position limits (rad or m), used by
-            :meth:`random_configuration`.
+        q_lower, q_upper: (nq − nq_base,) joint position limits (rad or m), one per joint
+            coordinate, used by :meth:`random_configuration` (not by a spherical joint's).
         frame_names, frame_bodies, frame_rotations, frame_translations: named frames (every body
             has one of its own name, at its origin) and their placement in their body.
         gravity: (3,) m/s² in the world frame.
@@ -363,7 +367,7 @@ class Model:
 
     def random_configuration(self, rng: np.random.Generator) -> np.ndarray:
         """A random configuration (nq,) by each joint kind's law: joints uniform in [q_lower,
-        q_upper] (drawn first, in body order), then the base: position uniform in [−1, 1]³ m
+        q_upper], a spherical joint a uniform rotation (drawn first, in body order), then the base: position uniform in [−1, 1]³ m
         (x, y for planar), orientation uniform on SO(3) (θ in [−π, π])."""
         q = np.empty(self.nq)
         qs, nqs = self.arrays["joint_q_start"], self.arrays["joint_nq"]
@@ -390,8 +394,9 @@ class Model:
 
     def integrate(self, q, v, dt=1.0) -> np.ndarray:
         """q ⊕ v·dt (nq,), joint by joint by its kind's rule: the base moves along the
-        exponential map of its body twist (g ← g · exp(η dt) on SE(3) or SE(2)), the joints by
-        q + q̇ dt. Accepts batches (leading dimension on q and v)."""
+        exponential map of its body twist (g ← g · exp(η dt) on SE(3) or SE(2)), a spherical
+        joint by q ⊗ exp(ω dt), the other joints by q + q̇ dt. Accepts batches (leading
+        dimension on q and v)."""
         q, v = self._check_pair("q", q, self.nq, "v", v, self.nv)
         out = np.empty_like(q)
         for qi, vi, oi in zip(q.reshape(-1, self.nq), v.reshape(-1, self.nv), out.reshape(-1, self.nq)):
@@ -400,7 +405,8 @@ class Model:
 
     def difference(self, q0, q1) -> np.ndarray:
         """The velocity v (nv,) with integrate(q0, v, 1) = q1, joint by joint by its kind's
-        rule: log(g0⁻¹ g1) on the base, q1 − q0 on the joints. Accepts batches."""
+        rule: log(g0⁻¹ g1) on the base, log(R0ᵀ R1) on a spherical joint, q1 − q0 on the
+        others. Accepts batches."""
         q0, q1 = self._check_pair("q0", q0, self.nq, "q1", q1, self.nq)
         out = np.empty(q0.shape[:-1] + (self.nv,))
         for a, b, oi in zip(q0.reshape(-1, self.nq), q1.reshape(-1, self.nq), out.reshape(-1, self.nv)):
