@@ -373,7 +373,8 @@ class Model:
         qs, nqs = self.arrays["joint_q_start"], self.arrays["joint_nq"]
         for i in range(1, self.nbodies):
             lo, hi = qs[i] - self.nq_base, qs[i] - self.nq_base + nqs[i]
-            q[qs[i] : qs[i] + nqs[i]] = kind(self.joint_types[i]).random(rng, self.q_lower[lo:hi], self.q_upper[lo:hi])
+            law = kind(self.joint_types[i]).random
+            q[qs[i] : qs[i] + nqs[i]] = law(rng, self.q_lower[lo:hi], self.q_upper[lo:hi])
         q[: self.nq_base] = kind(self.joint_types[0]).random(rng, None, None)
         return q
 
