@@ -366,9 +366,10 @@ class Model:
         return np.concatenate([np.zeros(0)] + [kind(jt).neutral() for jt in self.joint_types])
 
     def random_configuration(self, rng: np.random.Generator) -> np.ndarray:
-        """A random configuration (nq,) by each joint kind's law: joints uniform in [q_lower,
-        q_upper], a spherical joint a uniform rotation (drawn first, in body order), then the base: position uniform in [−1, 1]³ m
-        (x, y for planar), orientation uniform on SO(3) (θ in [−π, π])."""
+        """A random configuration (nq,) by each joint kind's law, the joints first in body order
+        (uniform in [q_lower, q_upper]; a spherical joint a uniform rotation), then the base:
+        position uniform in [−1, 1]³ m (x, y for planar), orientation uniform on SO(3) (θ in
+        [−π, π])."""
         q = np.empty(self.nq)
         qs, nqs = self.arrays["joint_q_start"], self.arrays["joint_nq"]
         for i in range(1, self.nbodies):
