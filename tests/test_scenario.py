@@ -365,6 +365,30 @@ def test_segments_equal_one_run_for_fixed_steps():
     np.testing.assert_allclose(sampled.q, one.q[rows], rtol=0, atol=CHUNK_TOL)
 
 
+def test_segments_depend_on_the_step_counts_only(monkeypatch):
+    """The segments double from the first (50 steps, a multiple of the stride) up to 1/10 of the
+    run, and tile it exactly; a run under a clock 1000× slower gives the same numbers bit for bit
+    (they were sized by wall time before, so a loaded machine cut them, and moved the results,
+    differently)."""
+    from locodyn.scenarios import runner
+
+    spec = Scenario.builtin("snake3d", ["duration=2.0"]).spec
+    plan = runner.Plan.of(spec)
+    sizes, k0, size = [], 0, plan.segment
+    while k0 < plan.steps:
+        k1 = plan.end(k0, size)
+        sizes.append(k1 - k0)
+        size, k0 = plan.size(k1 - k0), k1
+    assert plan.steps == 2000 and plan.stride == 20
+    assert sizes == [60, 120] + [200] * 9 + [20]
+    _, fast, _ = simulate_scenario(spec)
+    clock = time.perf_counter
+    monkeypatch.setattr(runner.time, "perf_counter", lambda: 1000.0 * clock())
+    _, slow, _ = simulate_scenario(spec)
+    for name in ("t", "q", "v", "tau", "joint_work"):
+        assert np.array_equal(getattr(fast, name), getattr(slow, name)), name
+
+
 def test_adaptive_segments_agree_to_the_tolerance():
     spec = Scenario.builtin("falling_cat", ["duration=0.5", "integrator.method='adaptive'", "integrator.rtol=1e-9",
                                             "integrator.atol=1e-11", "integrator.dt=0.01"]).spec

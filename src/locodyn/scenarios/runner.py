@@ -37,10 +37,11 @@ from locodyn.sim.trajectory import Contacts, Trajectory
 
 #: a segment has at least this many steps, and at least 1/SEGMENTS of the run
 MIN_SEGMENT_STEPS, SEGMENTS = 50, 100
-#: later segments last about this long (s of wall time): a simulate call costs about 2 ms of
-#: packing, so 100 short segments of a fast run would double its time (measured on snake3d: 4000
-#: steps in 1.23 s in 100 segments, 0.18 s in one)
-SEGMENT_WALL_S = 0.25
+#: each later segment is twice as long as the one before, up to 1/LONGEST_SEGMENTS of the run: a
+#: simulate call costs about 2 ms of packing, so 100 short segments of a fast run would double its
+#: time (measured on snake3d: 4000 steps in 1.23 s in 100 segments, 0.18 s in one), and sizes from
+#: the step count alone make a run's result the same on any machine at any load
+LONGEST_SEGMENTS = 10
 #: the mean speed is taken over at most this many of the last gait cycles
 SPEED_CYCLES = 2
 
@@ -49,7 +50,8 @@ SPEED_CYCLES = 2
 class Plan:
     """The steps of a run: N steps of dt (the last one ending at ``duration``), a sample recorded
     every ``stride`` steps (and the last), a first segment of ``segment`` steps (a multiple of
-    stride); later ones are sized by :meth:`size` (fixed when ``fixed``)."""
+    stride); later ones are sized by :meth:`size` (fixed when ``fixed``), from the step counts
+    only, so that the segments and the result do not depend on the machine's speed."""
 
     dt: float
     duration: float
@@ -73,11 +75,13 @@ class Plan:
     def _round(n, stride):
         return max(stride, stride * math.ceil(n / stride))
 
-    def size(self, rate) -> int:
-        """Steps of the next segment after one that ran at ``rate`` steps/s."""
-        if self.fixed or not math.isfinite(rate):
+    def size(self, previous) -> int:
+        """Steps of the segment after one of ``previous`` steps: twice as many, at most
+        1/:data:`LONGEST_SEGMENTS` of the run (and never fewer than the first segment's)."""
+        if self.fixed:
             return self.segment
-        return max(self.segment, self._round(int(rate * SEGMENT_WALL_S), self.stride))
+        longest = max(self.segment, self._round(math.ceil(self.steps / LONGEST_SEGMENTS), self.stride))
+        return min(longest, self._round(2 * previous, self.stride))
 
     def end(self, k0, size) -> int:
         """The last step of the segment from step k0 of ``size`` steps; a last segment of one step
@@ -154,14 +158,12 @@ def simulate_scenario(spec: ScenarioSpec, model=None, progress=None, segment_ste
         d = plan.local_duration(k0, k1)
         t0 = k0 * plan.dt
         g = build_gait(spec, model, t0)[0] if (gait is not None and k0 > 0) else gait
-        wall = time.perf_counter()
         try:
             tr = ld.simulate(model, q, v, duration=d, gait=g, **kw)
         except RuntimeError as err:
             # simulate counts time from the segment's start: give the scenario's time
             raise RuntimeError(re.sub(r"t = ([-+0-9.eE]+) s", lambda m: f"t = {t0 + float(m.group(1)):g} s",
                                       str(err))) from None
-        wall = time.perf_counter() - wall
         # keep the rows on the sample grid (global step k multiple of stride, and the last)
         k = k0 + np.arange(len(tr))
         keep = (k % plan.stride == 0) | (k == plan.steps)
@@ -175,8 +177,7 @@ def simulate_scenario(spec: ScenarioSpec, model=None, progress=None, segment_ste
         steps += tr.stats.get("steps", k1 - k0)
         if progress is not None:
             progress.update(t0 + d, steps)
-        # the first segment may include the kernel's compilation: size from the later ones
-        size = plan.size((k1 - k0) / wall if (k0 > 0 and wall > 0) else float("nan")) if k0 > 0 else size
+        size = plan.size(k1 - k0)
         k0 = k1
     return model, stitch(parts, stats), period
 
