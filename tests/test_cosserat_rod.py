@@ -108,6 +108,18 @@ def test_reference_strain_forms():
     np.testing.assert_array_equal(varying[:, 5], [0.25, 0.5])
 
 
+def test_a_section_given_by_position_is_the_section():
+    """Rod(L, Elliptic(a, b), ...) is the rod of that section (it used to fail with a message about
+    a radius); a section given both ways is refused, naming both."""
+    section = cs.Elliptic(0.02, 0.01)
+    by_position = cs.Rod(0.5, section, density=1000.0, young=1e6, poisson=0.5)
+    by_name = cs.Rod(0.5, section=section, density=1000.0, young=1e6, poisson=0.5)
+    assert by_position.section is section
+    np.testing.assert_array_equal(by_position.hooke(0.1), by_name.hooke(0.1))
+    with pytest.raises(ValueError, match="exactly one of radius"):
+        cs.Rod(0.5, section, section=section, density=1000.0, young=1e6, poisson=0.5)
+
+
 @pytest.mark.parametrize("kwargs, words", [
     (dict(length=-1.0), ["length", "> 0", "-1"]),
     (dict(density=0.0), ["density", "> 0"]),

@@ -44,7 +44,8 @@ class Rod:
     Args:
         length: L (m), > 0.
         radius: the radius (m) of a circular section (a number or a function of X); or
-        section: a :class:`~locodyn.cosserat.sections.Section` (Circular, Elliptic, Rectangular).
+        section: a :class:`~locodyn.cosserat.sections.Section` (Circular, Elliptic, Rectangular),
+            also taken as the second positional argument (``Rod(L, Elliptic(a, b), ...)``).
         density: ρ (kg/m³), > 0.
         young: Young's modulus E (Pa), > 0.
         shear: the shear modulus G (Pa), > 0; or
@@ -61,6 +62,9 @@ class Rod:
                  shear_factor=1.0, poisson=None, viscosity=0.0, reference_strain=None,
                  modes=None):
         self.length = _positive("length", length)
+        if isinstance(radius, Section) and section is None:
+            # Rod(L, Elliptic(...)): a section given where the radius goes, by position
+            radius, section = None, radius
         if (radius is None) == (section is None):
             raise ValueError("Rod: give exactly one of radius (m) and section, found "
                              f"radius={radius!r}, section={section!r}")
