@@ -255,6 +255,21 @@ def test_bad_lighthill_is_a_clear_error(bad, message):
         simulate_soft(_swimmer(), 0.01, 0.01, clamp=None, lighthill=bad)
 
 
+def test_the_rigid_bodies_lighthill_tail_with_its_defaults_is_its_density():
+    """ld.forces.LighthillTail(ρ_f) (semi-axes from the geometry, frame "tail") means the rod's
+    tail section: the same run as lighthill=ρ_f, bit for bit; with semi-axes or another frame,
+    which a rod's section overrides, a clear error."""
+    by_density = _free_case(lighthill=WATER)
+    rigid_form = _free_case(lighthill=ld.forces.LighthillTail(WATER))
+    for name in ("p", "R", "q", "qdot", "head_twist"):
+        np.testing.assert_array_equal(getattr(rigid_form, name), getattr(by_density, name))
+    np.testing.assert_array_equal(rigid_form.energy["lighthill_work"], by_density.energy["lighthill_work"])
+    for bad in (ld.forces.LighthillTail(WATER, semi_axes=(0.01, 0.02)), ld.forces.LighthillTail(WATER, frame="fin")):
+        with pytest.raises(ValueError, match=r"simulate_soft: lighthill is a locodyn.forces.LighthillTail .*"
+                                             r"the tail section X = L gives both"):
+            simulate_soft(_swimmer(), 0.01, 0.01, clamp=None, lighthill=bad)
+
+
 # --- a clamped rod (simulate_soft(..., clamp="base", lighthill=ρ_f)): the same tail force
 
 

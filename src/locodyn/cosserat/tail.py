@@ -34,13 +34,23 @@ T_ON, T_M1, T_M2 = 0, 1, 2
 
 
 def check_lighthill(lighthill, where="simulate_soft"):
-    """``lighthill`` as the fluid's density ρ_f ≥ 0 (kg/m³): a number or a
-    :class:`locodyn.cosserat.loads.LighthillTail` (its density); None; a ValueError naming it."""
+    """``lighthill`` as the fluid's density ρ_f ≥ 0 (kg/m³): a number, a
+    :class:`locodyn.cosserat.loads.LighthillTail` (its density), or the rigid bodies'
+    :class:`locodyn.forces.LighthillTail` with its defaults (its density: the rod's tail section
+    gives the semi-axes and its frame the tail frame); None; a ValueError naming it."""
     from locodyn.cosserat.loads import LighthillTail
+    from locodyn.forces.lighthill import LighthillTail as RigidLighthillTail
 
     if lighthill is None:
         return None
     if isinstance(lighthill, LighthillTail):
+        return float(lighthill.density)
+    if isinstance(lighthill, RigidLighthillTail):
+        if lighthill.semi_axes is not None or lighthill.frame != "tail":
+            raise ValueError(f"{where}: lighthill is a locodyn.forces.LighthillTail with semi_axes="
+                             f"{lighthill.semi_axes!r}, frame={lighthill.frame!r}; on a rod the tail section "
+                             f"X = L gives both (its semi-axes, its frame): give the density alone, "
+                             f"LighthillTail({lighthill.density!r}) or lighthill={lighthill.density!r}")
         return float(lighthill.density)
     return _checks.fluid_density(where, "lighthill", lighthill,
                                  also="a locodyn.cosserat.LighthillTail")
