@@ -11,6 +11,8 @@ c_z = ½ ρ_f C_d 2a. Checks:
   V(t) = V₀ / (1 + c V₀ t / ρA) in closed form, at the integrator's order 2;
 * a clamped cantilever flapping (ρ∞ = 1): kinetic + elastic − drag_work is conserved at order 2,
   and the work never increases;
+* with resistive force theory as well (drag=(rft, quadratic)): ρA V̇ = −c V − c_q V |V| in
+  closed form, at order 2;
 * locodyn.forces.QuadraticDrag with the same coefficients gives the same run; a bad drag is a
   clear error.
 """
@@ -112,6 +114,50 @@ def test_a_translating_rod_decays_as_the_closed_form():
     np.testing.assert_allclose(fine.head_twist[:, 2:], 0.0, atol=1e-9)
 
 
+def _combined_decay_errors(tr, c_t, c_n):
+    r, rho_A = 0.01, 1000.0 * math.pi * 0.01**2
+    c_y = 0.5 * WATER * 1.0 * 2.0 * r
+    c_x = 0.5 * WATER * 0.01 * math.pi * 2.0 * r
+
+    def decay(V0, c_lin, c_quad):
+        # ρA V̇ = −c_lin V − c_quad V |V|:  V(t) = α V₀ e^{−αt} / (α + β V₀ (1 − e^{−αt})), α = c_lin/ρA, β = c_quad/ρA
+        a, b = c_lin / rho_A, c_quad / rho_A
+        e = np.exp(-a * tr.t)
+        return a * V0 * e / (a + b * V0 * (1.0 - e))
+
+    Vy, Vx = decay(0.5, c_n, c_y), decay(0.3, c_t, c_x)
+    return (np.abs(tr.head_twist[:, 1] - Vy).max() / 0.5,
+            np.abs(tr.head_twist[:, 0] - Vx).max() / 0.3, Vy[-1] / 0.5)
+
+
+def test_viscous_and_quadratic_drag_together_decay_as_the_closed_form():
+    """drag=(ResistiveForceTheory, QuadraticDrag): both act, ρA V̇ = −c V − c_q V |V| across and
+    along the rod, whose closed form neither drag alone follows (observed at 2.5 ms: 2.0e-4 across,
+    6.0e-8 along, order 2.00; the quadratic drag alone is 0.14 off it)."""
+    c_t, c_n = 0.05, 2.0
+    both = (ld.forces.ResistiveForceTheory(c_t, c_n), QuadraticDrag(WATER, 1.0, 0.01))
+    coarse, fine = _translate(5e-3, both), _translate(2.5e-3, both)
+    across, along, left = _combined_decay_errors(fine, c_t, c_n)
+    assert left < 0.05  # the lateral speed falls to 1.2 % (11 % with the quadratic drag alone)
+    assert across <= DECAY_RTOL, across
+    assert along <= DECAY_RTOL, along
+    order = math.log2(_combined_decay_errors(coarse, c_t, c_n)[0] / across)
+    assert ORDER_RANGE[0] <= order <= ORDER_RANGE[1], order
+    # the quadratic drag alone is far from this closed form: the viscous part is not ignored
+    assert _combined_decay_errors(_translate(2.5e-3), c_t, c_n)[0] > 100 * DECAY_RTOL
+    W = fine.energy["drag_work"]
+    assert np.all(np.diff(W) <= 0.0)
+
+
+def test_a_drag_tuple_holds_one_model_of_each_kind():
+    rod = Rod(1.0, radius=0.01, density=1000.0, young=1e6, poisson=0.5, modes={"bend_z": Legendre(1)})
+    rft = ld.forces.ResistiveForceTheory(0.1, 0.2)
+    for bad in ((rft, rft), (), (rft, "water")):
+        with pytest.raises(ValueError, match=r"simulate_soft: drag must be .* or a tuple of at most one of "
+                                             r"each; found the tuple"):
+            simulate_soft(rod, 0.01, 0.01, drag=bad)
+
+
 def test_the_rigid_sides_quadratic_drag_gives_the_same_run():
     a = _translate(1e-2)
     b = _translate(1e-2, ld.forces.QuadraticDrag(WATER, normal=1.0, tangential=0.01))
@@ -145,5 +191,5 @@ def test_bad_drag_is_a_clear_error():
     rod = Rod(1.0, radius=0.01, density=1000.0, young=1e6, poisson=0.5, modes={"bend_z": Legendre(1)})
     with pytest.raises(ValueError, match=r"simulate_soft: drag must be a locodyn.forces."
                                          r"ResistiveForceTheory.*locodyn.cosserat.QuadraticDrag"
-                                         r".* found 'water'"):
+                                         r".*a tuple of one of each.* found 'water'"):
         simulate_soft(rod, 0.01, 0.01, drag="water")

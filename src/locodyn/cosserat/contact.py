@@ -318,11 +318,13 @@ def quadratic_arrays(grid, drag):
     """(S+1, 3) (c_x, c_y, c_z) (N s²/m³) of a quadratic drag on the nodes of a
     :class:`~locodyn.cosserat.grid.GVSGrid`: c_x = ½ ρ_f C_f π (a + b), c_y = ½ ρ_f C_d 2b,
     c_z = ½ ρ_f C_d 2a (a, b the semi-axes along y, z: :func:`locodyn.cosserat.loads.semi_axes`);
-    a (0, 3) array when ``drag`` is not a quadratic drag (the kernels then do nothing)."""
+    a (0, 3) array when ``drag`` is not a quadratic drag and holds none (the kernels then do
+    nothing)."""
     from locodyn.cosserat.loads import QuadraticDrag as StripDrag
     from locodyn.cosserat.loads import semi_axes
 
-    if not _is_quadratic(drag):
+    drag = _part(drag, _is_quadratic)
+    if drag is None:
         return np.zeros((0, 3))
     if isinstance(drag, StripDrag):
         rho, cd, cf = drag.density, drag.c_d, drag.c_f
@@ -340,24 +342,45 @@ def quadratic_arrays(grid, drag):
 
 def check_drag(drag, where="simulate_soft"):
     """``drag`` itself when it is a :class:`locodyn.forces.ResistiveForceTheory`, a quadratic
-    drag (:class:`locodyn.cosserat.QuadraticDrag` or :class:`locodyn.forces.QuadraticDrag`) or
-    None, else a ValueError naming the argument."""
-    from locodyn.forces.resistive import ResistiveForceTheory
-
-    if drag is not None and not isinstance(drag, ResistiveForceTheory) \
-            and not _is_quadratic(drag):
+    drag (:class:`locodyn.cosserat.QuadraticDrag` or :class:`locodyn.forces.QuadraticDrag`), a
+    tuple of one of each (both act: a viscous and a quadratic part of one fluid's drag) or None,
+    else a ValueError naming the argument."""
+    if isinstance(drag, (tuple, list)):
+        rft = [d for d in drag if _is_rft(d)]
+        quadratic = [d for d in drag if _is_quadratic(d)]
+        if len(drag) == 0 or len(rft) > 1 or len(quadratic) > 1 or len(rft) + len(quadratic) != len(drag):
+            raise ValueError(f"{where}: drag must be a locodyn.forces.ResistiveForceTheory(c_t, c_n), a "
+                             f"quadratic drag (locodyn.cosserat.QuadraticDrag or locodyn.forces.QuadraticDrag), "
+                             f"or a tuple of at most one of each; found the tuple {drag!r}")
+        return tuple(drag)
+    if drag is not None and not _is_rft(drag) and not _is_quadratic(drag):
         raise ValueError(f"{where}: drag must be a locodyn.forces.ResistiveForceTheory(c_t, c_n) "
                          f"(resistive force theory, N s/m²), a locodyn.cosserat.QuadraticDrag or "
-                         f"locodyn.forces.QuadraticDrag (Morison drag) or None, found {drag!r}")
+                         f"locodyn.forces.QuadraticDrag (Morison drag), a tuple of one of each, or None, "
+                         f"found {drag!r}")
     return drag
+
+
+def _is_rft(drag):
+    from locodyn.forces.resistive import ResistiveForceTheory
+
+    return isinstance(drag, ResistiveForceTheory)
+
+
+def _part(drag, is_kind):
+    """The member of ``drag`` (a model, a tuple of models or None) that ``is_kind``, or None."""
+    for d in drag if isinstance(drag, tuple) else (drag,):
+        if is_kind(d):
+            return d
+    return None
 
 
 def ground_arrays(grid, ground, drag=None):
     """(params (PARAMS,), line density ρA (S+1,) (kg/m), radius (S+1,) (m)) of a
-    :class:`AnisotropicGround` and a :class:`locodyn.forces.ResistiveForceTheory` drag on a
-    :class:`~locodyn.cosserat.grid.GVSGrid` (each part of params 0 where it is None)."""
+    :class:`AnisotropicGround` and a :class:`locodyn.forces.ResistiveForceTheory` drag (alone or
+    in a ``drag`` tuple) on a :class:`~locodyn.cosserat.grid.GVSGrid` (each part of params 0
+    where it is None)."""
     k = grid.X.shape[0]
-    drag = check_drag(drag, "ground_arrays")
     if ground is None:
         params, line, radius = np.zeros(PARAMS), np.zeros(k), np.zeros(k)
     elif not isinstance(ground, AnisotropicGround):
@@ -365,8 +388,9 @@ def ground_arrays(grid, ground, drag=None):
     else:
         line = grid.rod.mass_density(grid.X)[:, 0, 0].copy()
         params, radius = ground.params(), ground.contact_radius(grid.rod, grid.X)
-    if drag is not None and not _is_quadratic(drag):
-        params[P_RFT], params[P_CT], params[P_CN] = 1.0, drag.c_t, drag.c_n
+    rft = _part(check_drag(drag, "ground_arrays"), _is_rft)
+    if rft is not None:
+        params[P_RFT], params[P_CT], params[P_CN] = 1.0, rft.c_t, rft.c_n
     return params, line, radius
 
 

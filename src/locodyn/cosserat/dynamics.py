@@ -338,7 +338,8 @@ def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *,
             :class:`locodyn.forces.QuadraticDrag` (ρ_f, C_n, C_t): f = (−c_x |V_x| V_x,
             −c_y u_n V_y, −c_z u_n V_z) (N/m, section frame, u_n = √(V_y² + V_z²), c_x =
             ½ ρ_f C_f π (a + b), c_y = ½ ρ_f C_d 2b, c_z = ½ ρ_f C_d 2a for the semi-axes a, b
-            along y, z); clamped and free rods.
+            along y, z); or a tuple of one of each, both acting (a viscous and a quadratic part of
+            the same fluid's drag); clamped and free rods.
         added_mass: the added (virtual) mass per unit length 𝓐 of an ideal fluid at rest
             (:mod:`~locodyn.cosserat.added_mass`): a symmetric positive semi-definite (6, 6)
             matrix in the section frame, (linear, angular) order (kg/m, kg m/m, kg m²/m),
