@@ -363,7 +363,7 @@ class Model:
     def neutral(self) -> np.ndarray:
         """The neutral configuration (nq,): each joint kind's own (base at the origin with the
         identity quaternion, joints 0)."""
-        return np.concatenate([np.zeros(0)] + [kind(jt).neutral() for jt in self.joint_types])
+        return np.concatenate([kind(jt).neutral() for jt in self.joint_types])
 
     def random_configuration(self, rng: np.random.Generator) -> np.ndarray:
         """A random configuration (nq,) by each joint kind's law, the joints first in body order
