@@ -161,7 +161,7 @@ def animate(model, tr, path, view="top", frames=60, fps=15, mp4=None) -> str:
         title.set_text("")
     fig.canvas.draw()
     background = fig.canvas.copy_from_bbox(fig.bbox)
-    images, rgb = [], []
+    rgb = []
     for f, s in enumerate(shapes):
         move(trail, [path_xyz[:idx[f] + 1, d] for d in dims])
         for line, (a, b, _) in zip(bodies, s):
@@ -172,8 +172,12 @@ def animate(model, tr, path, view="top", frames=60, fps=15, mp4=None) -> str:
             ax.draw_artist(artist)
         fig.draw_artist(title)
         rgb.append(np.asarray(fig.canvas.buffer_rgba())[:, :, :3].copy())
-        images.append(Image.fromarray(rgb[-1]).quantize(colors=64, method=Image.Quantize.MEDIANCUT))
     plt.close(fig)
+    # one 64-colour palette (median cut) of the first, middle and last frames side by side, every
+    # frame mapped onto it: 0.5 ms a frame instead of 19 ms for a median cut of each
+    palette = Image.fromarray(np.hstack([rgb[0], rgb[len(rgb) // 2], rgb[-1]])).quantize(
+        colors=64, method=Image.Quantize.MEDIANCUT)
+    images = [Image.fromarray(frame).quantize(palette=palette, dither=Image.Dither.NONE) for frame in rgb]
     images[0].save(path, format="GIF", save_all=True, append_images=images[1:], duration=round(1000 / fps), loop=0)
     if mp4 is not None:
         from locodyn.scenarios.video import write_mp4
