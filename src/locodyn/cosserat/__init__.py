@@ -13,11 +13,16 @@ has its static shape from :func:`equilibrium` and its motion from :func:`simulat
 :class:`AnisotropicGround`; a rigid body at the tip: :class:`TipBody`; the added mass of an
 ideal fluid: :func:`section_added_mass`; the fluid's buoyancy and Lighthill's tail force,
 clamped or free: the ``buoyancy=`` and ``lighthill=`` keywords; a viscous or quadratic
-drag: ``drag=``); :func:`simulate` takes either model. docs/cosserat.md describes both models and their checks.
+drag: ``drag=``); :func:`simulate` takes either model. A soft rod clamped to a body of a rigid
+tree (:class:`locodyn.Model`: a soft link of a robot) is :class:`AttachedRod` (the coupled
+equations at one state) and :func:`simulate_attached` (their motion). docs/cosserat.md describes
+the models and their checks.
 """
 
 from locodyn.cosserat.actuation import Tendon
 from locodyn.cosserat.added_mass import section_added_mass
+from locodyn.cosserat.attached import AttachedRod
+from locodyn.cosserat.attached_sim import simulate_attached
 from locodyn.cosserat.anchorage import (
     Alternating,
     Anchorage,
@@ -78,7 +83,7 @@ from locodyn.cosserat.trajectory import RodTrajectory
 
 __all__ = [
     "COMPONENTS", "LOCOMOTION_MODES", "STRAIGHT", "AddedMass", "Alternating", "Anchorage",
-    "AnisotropicGround", "AttachedBody", "Basis", "Buoyancy", "Circular", "ConstantStrain",
+    "AnisotropicGround", "AttachedBody", "AttachedRod", "Basis", "Buoyancy", "Circular", "ConstantStrain",
     "ContractedSegments", "DistributedLoad", "Elliptic", "Equilibrium", "Fixed", "Functions",
     "GVSGrid", "Gravity", "GroundContact", "ImposedProgram", "ImposedResult", "Legendre",
     "LighthillTail", "Load", "MostContracted", "MuscleTorques", "PiecewiseConstant",
@@ -86,5 +91,5 @@ __all__ = [
     "RodTrajectory", "Section", "StandingWave", "StrainBasis", "StrainGait", "SumOfGaits",
     "Tendon", "TipBody", "TravellingWave", "UserStrain", "distribute_contacts", "equilibrium",
     "gauss_legendre", "imposed_dynamics", "peristaltic_wave", "section_added_mass", "semi_axes",
-    "simulate", "simulate_imposed", "simulate_soft",
+    "simulate", "simulate_attached", "simulate_imposed", "simulate_soft",
 ]

@@ -40,6 +40,11 @@ class RodTrajectory:
             wrench (tendons and muscles are internal). None for imposed-strain runs and for
             soft runs with a drag or a ground (not covered). Computed at its first access
             (about 0.2 ms a record).
+        tree_q, tree_v, tree_acceleration, tree_torque: (N, nq), (N, nv), (N, nv), (N, nv) the
+            configuration, velocity, its rate v̇ and the joint torques of the rigid tree that
+            carries the rod
+            (:func:`~locodyn.cosserat.attached_sim.simulate_attached`; head_R, head_p,
+            head_twist are then the clamp frame's), else None.
         stats: {name: int} steps, iterations, evaluations.
         method: a short description of the model and the integrator.
     """
@@ -65,6 +70,10 @@ class RodTrajectory:
     #: internal_wrench's storage: the array, None, or a function () ↦ array evaluated (and
     #: kept) at the first access — the simulators leave its cost out of the run
     _internal_wrench: object = field(default=None, repr=False)
+    tree_q: np.ndarray | None = None
+    tree_v: np.ndarray | None = None
+    tree_acceleration: np.ndarray | None = None
+    tree_torque: np.ndarray | None = None
     stats: dict = field(default_factory=dict)
     method: str = ""
 
