@@ -8,6 +8,7 @@ rod's arm motion against that rigid model integrated by RK4 on ld.aba; the world
 a tree with no joint carries the rod exactly as simulate_soft(clamp="base") with the placement
 mapped (the residual at one state to round-off, the trajectories to the Newton tolerance);
 the rod's internal wrench at the clamp against the tree's inverse dynamics (rnea − τ = J_cᵀ Λ(0));
+a viscous rod on a spinning hub settling on the rotating rod's equilibrium (scipy's solve_bvp);
 invariants: the energy balance E − E(0) − ∫ τ·v dt in gravity, second order in dt, and the
 spatial momentum of a free-base tree with its rod in void.
 """
@@ -16,6 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from scipy.integrate import solve_bvp
 from scipy.spatial.transform import Rotation
 
 import locodyn as ld
@@ -57,6 +59,12 @@ MOMENTUM_ORDER = 1.8
 #: wrench.py) against the tree's inverse dynamics rnea(q, v, v̇) − τ = J_cᵀ Λ(0), relative
 #: (observed 1.3e-14 at t = 0, ≤ 3.9e-10 after: the Newton tolerance of each step)
 WRENCH_TOL = 1e-8
+
+#: a viscous stretch-only rod on a hub spinning at 5 rad/s, after 0.4 s: the sections' radii
+#: against scipy's solve_bvp of the rotating rod's equilibrium (m; observed 1.2e-8 over a
+#: 7.3e-4 m stretch, Legendre(4)), and its axial force (observed 5.4e-9 relative)
+SPIN_TOL = 1e-7
+SPIN_FORCE_RTOL = 1e-7
 
 L, RADIUS, RHO = 0.4, 0.02, 1000.0
 PLACEMENT = (Rotation.from_rotvec([0.2, -0.4, 0.9]).as_matrix(), np.array([0.4, 0.03, 0.05]))
@@ -293,6 +301,36 @@ def test_the_rods_wrench_at_the_clamp_is_the_trees_inverse_dynamics():
         assert np.abs(lhs - J_c.T @ Lam0[i]).max() < WRENCH_TOL * np.abs(lhs).max()
         # and the clamp's acceleration is the body frame's: η̇₀ = J_c v̇ + J̇_c v
         assert np.abs(tr.head_twist[i] - J_c @ v).max() < RIGID_TOL
+
+
+def test_a_rod_on_a_spinning_hub_settles_on_the_stretched_equilibrium():
+    # a hub of 1e6 kg m² about z spinning at 5 rad/s carries a viscous stretch-only rod along its
+    # radius; in the rotating frame the rod settles where N' = −ρA ω² x, x' = 1 + N/EA,
+    # x(0) = r_h, N(L) = 0 (the centrifugal load through J̇_c v of the clamp)
+    young, omega, hub = 1e6, 5.0, 0.1
+    b = ld.ModelBuilder("hub", base="fixed", gravity=(0.0, 0.0, 0.0))
+    b.add_base("ground", mass=0.0)
+    b.add_body("hub", parent="ground", joint="revolute", axis=(0, 0, 1), mass=10.0,
+               inertia=np.diag([1e6, 1e6, 1e6]))
+    rod = Rod(L, radius=RADIUS, density=RHO, young=young, poisson=0.5, viscosity=3e3,
+              modes={"stretch": Legendre(4)})
+    tr = simulate_attached(b.build(), rod, 0.4, 2e-3, body="hub",
+                           placement=(np.eye(3), np.array([hub, 0.0, 0.0])), v0=[omega],
+                           output_every=10)
+    A = np.pi * RADIUS ** 2
+    w = tr.tree_v[-1, 0]
+
+    def f(X, y):
+        return np.vstack([1.0 + y[1] / (young * A), -RHO * A * w ** 2 * y[0]])
+    X = np.linspace(0.0, L, 50)
+    sol = solve_bvp(f, lambda ya, yb: np.array([ya[0] - hub, yb[1]]), X,
+                    np.vstack([hub + X, np.zeros_like(X)]), tol=1e-12)
+    assert sol.status == 0
+    x, N = sol.sol(tr.X)
+    # the sections' distance to the axis, and the axial force Λ_x (the internal wrench)
+    assert np.abs(np.linalg.norm(tr.p[-1, :, :2], axis=1) - x).max() < SPIN_TOL
+    assert np.abs(tr.internal_wrench[-1, :, 0] - N).max() < SPIN_FORCE_RTOL * np.abs(N).max()
+    assert np.abs(tr.p[:, :, 2]).max() == 0.0
 
 
 def test_bad_input_is_named():
