@@ -5,6 +5,8 @@ never increases and never falls below the total potential of the static shape (t
 is that potential's minimum), and it settles on the static shape of ``equilibrium``.
 tendon_arm: each pulled tendon bends the tip towards its own side (azimuth), and with one tendon
 held the arm settles on the analytic constant-curvature arc κ = T d/EI, Γ_x = 1 − T/EA.
+soft_tip_arm: a PD-driven two-joint arm carrying a viscous soft tip (simulate_attached) comes to
+rest with the tip on the static shape that equilibrium() gives in the clamp frame.
 soft_swimmer: the filament in a viscous fluid (resistive force theory) swims against the muscles'
 wave, straight, in a periodic regime, and its energy balances the muscles' and the fluid's work.
 """
@@ -34,6 +36,9 @@ ARC_STATIC_TOL = 1e-9
 #: the swimmer's E − E(0) − muscle work − drag work over |drag work| at dt = 10 ms (observed
 #: 7.2e-4; 1.8e-4 at 5 ms: the generalised-α's second order)
 SWIM_ENERGY_RTOL = 2e-3
+#: the arm's soft tip at rest after 2.5 s against equilibrium() in the final clamp frame (m;
+#: observed 6.5e-8 m, kinetic energy 3e-13 J left)
+TIP_ARM_TOL = 1e-6
 #: its speed in period 4 against period 3 (observed 0 to the printed digits, < 1e-4)
 SWIM_PERIODIC_RTOL = 1e-3
 
@@ -82,3 +87,13 @@ def test_soft_swimmer(capsys):
     W, W_m, E = out["drag_work"], out["muscle_work"], out["energy"]
     assert np.all(np.diff(W) < 0.0)
     assert np.abs(E - E[0] - W_m - W).max() <= SWIM_ENERGY_RTOL * abs(W[-1])
+
+
+def test_soft_tip_arm(capsys):
+    out = _load("soft_tip_arm").main()
+    assert "equilibrium() in the clamp frame" in capsys.readouterr().out
+    tr = out["trajectory"]
+    assert out["offset"] < TIP_ARM_TOL
+    assert out["rise"] > 0.05  # the PD law lifted the arm
+    # at rest (observed 3e-13 J of kinetic energy left)
+    assert tr.energy["kinetic"][-1] < 1e-9
