@@ -1,16 +1,16 @@
 """A soft rod clamped to a body of a rigid tree (locodyn.cosserat.simulate_attached).
 
 Oracles: the rigid limit — at zero strain rate and the reference strain the rod is a rigid
-cylinder, and the tree's rows of the coupled M and bias equal those of the Model with one more
-rigid body of the cylinder's analytic mass and inertia at the placement (the CRBA and RNEA,
-checked against Pinocchio elsewhere), on a fixed, a free, a planar and a ball-jointed tree; a very stiff
+cylinder, and the tree's rows of the coupled M and bias equal those of the Model with the
+cylinder's analytic mass and inertia welded at the placement (the CRBA and RNEA, checked
+against Pinocchio elsewhere), on a fixed, a free, a planar and a ball-jointed tree; a very stiff
 rod's arm motion against that rigid model integrated by RK4 on ld.aba; the world-clamp limit —
 a tree with no joint carries the rod exactly as simulate_soft(clamp="base") with the placement
-mapped (the residual at one state to round-off, the trajectories to the Newton tolerance);
-the rod's internal wrench at the clamp against the tree's inverse dynamics (rnea − τ = J_cᵀ Λ(0));
-a viscous rod on a spinning hub settling on the rotating rod's equilibrium (scipy's solve_bvp);
-invariants: the energy balance E − E(0) − ∫ τ·v dt in gravity, second order in dt, and the
-spatial momentum of a free-base tree with its rod in void.
+mapped (the residual at one state to round-off, the trajectories to the Newton tolerance); the
+rod's internal wrench at the clamp against the tree's inverse dynamics (rnea − τ = J_cᵀ Λ(0));
+a viscous rod on a spinning hub settling on the rotating rod's equilibrium (scipy's
+solve_bvp); invariants: the energy balance E − E(0) − ∫ τ·v dt in gravity, second order in dt,
+and the spatial momentum of a free-base tree with its rod in void.
 """
 
 from __future__ import annotations
@@ -341,9 +341,11 @@ def test_bad_input_is_named():
         AttachedRod(model, rod, "link_3", (2 * np.eye(3), np.zeros(3)))
     with pytest.raises(ValueError, match=r"placement must be \(R \(3, 3\)"):
         AttachedRod(model, rod, "link_3", (np.eye(3), np.zeros(2)))
-    with pytest.raises(ValueError, match=r"q0 must be 3 finite numbers \(the size of q of the model 'arm_fixed'\), found shape \(2,\)"):
+    with pytest.raises(ValueError, match=r"q0 must be 3 finite numbers \(the size of q of the "
+                                         r"model 'arm_fixed'\), found shape \(2,\)"):
         simulate_attached(model, rod, 0.1, 1e-3, body="link_3", q0=[0.0, 1.0])
-    with pytest.raises(ValueError, match=r"rod_q0 must be 10 finite numbers \(the size of the rod's strain modes\)"):
+    with pytest.raises(ValueError, match=r"rod_q0 must be 10 finite numbers \(the size of the "
+                                         r"rod's strain modes\)"):
         simulate_attached(model, rod, 0.1, 1e-3, body="link_3", rod_q0=np.zeros(3))
     with pytest.raises(ValueError, match=r"torques\(t, q, v\) must return 3 finite numbers"):
         simulate_attached(model, rod, 0.1, 1e-3, body="link_3", torques=lambda t, q, v: [0.0])

@@ -6,7 +6,8 @@ along +x of c). The coordinates are (q_t, q) — the tree's (nq,) and the rod's 
 coordinates (n,) — with velocities (v_t, q̇) (nv + n). The clamp's twist in its own frame and
 its rate are those of a frame of the tree,
 
-    η₀ = J_c(q_t) v_t,   η̇₀ = J_c v̇_t + J̇_c v_t,   J_c = Ad_{g_bc}⁻¹ J_b,  J̇_c v_t = Ad_{g_bc}⁻¹ a_b
+    η₀ = J_c(q_t) v_t,   η̇₀ = J_c v̇_t + J̇_c v_t,
+    J_c = Ad_{g_bc}⁻¹ J_b,  J̇_c v_t = Ad_{g_bc}⁻¹ a_b
 
 (J_b the body Jacobian of b, :func:`locodyn.frame_jacobian`'s "body"; a_b b's acceleration at
 v̇_t = 0, Featherstone eq. 5.7, its own frame), so that the free rod's velocities (η₀, q̇) of

@@ -31,6 +31,7 @@ from locodyn.cosserat.dynamics import (NEWTON_MAX_ITERATIONS, NEWTON_REFRESH, NE
                                        alpha_parameters)
 from locodyn.cosserat.grid import TANGENT_STEP
 from locodyn.cosserat.muscles import check_muscles, muscle_forces
+from locodyn.model.model import _integrate as integrate_joints
 
 
 def simulate_attached(model, rod, duration, dt, *, body, placement=None, q0=None, v0=None,
@@ -138,6 +139,7 @@ def _run(ar, q, v, rq, rv, torque, times, dt, steps, alpha, tensions, internal, 
     """The time loop (module docstring) and the records."""
     am, af, gamma, beta = alpha
     model, nv, n = ar.model, ar.nv, ar.n
+    ints, nq = model.kernel_tree[0], model.nq
     N = nv + n
     c = (1.0 - af) / (1.0 - am)
     zeros = np.zeros(6 + n)
@@ -148,9 +150,9 @@ def _run(ar, q, v, rq, rv, torque, times, dt, steps, alpha, tensions, internal, 
         # Δ = h v + h² ((1/2 − β) a + β a₊),  v₊ = v + h ((1 − γ) a + γ a₊)
         delta = dt * vel + dt * dt * ((0.5 - beta) * a + beta * a_new)
         v_new = vel + dt * ((1.0 - gamma) * a + gamma * a_new)
-        # q_t₊ = q_t ⊕ Δ_t (the joints' own rules; a tree with no joint does not move),
-        # q₊ = q + Δ_q
-        q_new = model.integrate(q, delta[:nv]) if nv else q
+        # q_t₊ = q_t ⊕ Δ_t (Model.integrate's compiled loop: the joints' own rules), q₊ = q + Δ_q
+        q_new = np.empty(nq)
+        integrate_joints(ints, q, delta[:nv], 1.0, q_new)
         return q_new, rq + delta[nv:], v_new, a_new
 
     def evaluate(k, q, rq, vel, acc):
