@@ -48,6 +48,9 @@ CLAMP_TRAJECTORY_TOL = 1e-8
 ENERGY_RTOL = 1e-5
 #: its order between dt = 2, 1, 0.5 ms (generalised-α: 2; observed 2.14, 2.02)
 ENERGY_ORDER = 1.8
+#: the same through a ball joint over 0.3 s at dt = 1 ms (observed 7.1e-6; 2.9e-5 at 2 ms:
+#: order 2.03)
+BALL_ENERGY_RTOL = 3e-5
 #: a free-base tree with its rod in void: max |μ(t) − μ(0)| / max |μ| over 0.3 s (observed
 #: 8.2e-6 at dt = 2 ms, 3.3e-5 at 4 ms; generalised-α is not momentum-preserving: the drift
 #: falls with dt)
@@ -249,6 +252,26 @@ def test_energy_balance_is_second_order_in_dt():
     assert errors[-1] < ENERGY_RTOL
     orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
     assert orders.min() > ENERGY_ORDER, (errors, orders)
+
+
+def test_energy_balance_through_a_ball_joint_is_second_order_in_dt():
+    # the ball joint's quaternion steps on SO(3) (Model.integrate), its rates in the body frame
+    model = _arm("fixed", ball=True)
+    q0 = model.neutral()
+    q0[0] = 0.3
+    errors = []
+    for dt in (2e-3, 1e-3):
+        tr = simulate_attached(model, _rod(), 0.3, dt, body="link_3", placement=PLACEMENT,
+                               q0=q0, v0=[1.0, 0.5, -0.8, 1.2, 0.1], rho_inf=1.0,
+                               torques=lambda t, q, v: np.array([0.4 * np.sin(6 * t), 0.1, -0.1,
+                                                                 0.2 * np.cos(4 * t), 0.0]))
+        e = tr.energy
+        E = e["kinetic"] + e["gravity"] + e["elastic"] - e["torque_work"]
+        errors.append(np.abs(E - E[0]).max() / np.abs(e["gravity"]).max())
+        # the quaternion stays a unit one
+        assert np.abs(np.linalg.norm(tr.tree_q[:, 1:5], axis=1) - 1.0).max() < RIGID_TOL
+    assert errors[-1] < BALL_ENERGY_RTOL
+    assert np.log2(errors[0] / errors[1]) > ENERGY_ORDER, errors
 
 
 def _momentum_drift(dt):
