@@ -170,9 +170,12 @@ def _run(ar, q, v, rq, rv, torque, times, dt, steps, alpha, tensions, internal, 
     acc_old = acc.copy()
     records = steps // every + 1
     rec = _Records(ar, records)
-    powers = np.array([tau @ vel[:nv], 0.0 if internal is None else -(internal[0] @ zeros)])
-    if internal is not None:
-        powers[1] = -(internal[0][6:] @ vel[nv:])
+    def power(k, tau, vel):
+        # (τ·v_t, −A_m·q̇): the torques' and the muscles' powers at step k
+        return np.array([tau @ vel[:nv], 0.0 if internal is None else
+                         -(internal[k][6:] @ vel[nv:])])
+
+    powers = power(0, tau, vel)
     work = np.zeros(2)
     rec.store(0, q, rq, vel, acc, tau, st, work)
     Sm = np.empty((N, N))
@@ -209,9 +212,8 @@ def _run(ar, q, v, rq, rv, torque, times, dt, steps, alpha, tensions, internal, 
                                   acc_new - d)[0]
                     Sm[:, i] = (rp - rm) / (2.0 * e)
                     evals += 2
-                # the tangent's evaluations overwrote the work arrays: this iterate's again
-                r, scale, st, tau = evaluate(k, qn, rqn, vn, acc_new)
-                evals += 1
+                # (the work arrays now hold a differenced state's: the Newton update below
+                # evaluates its iterate again before any record reads them)
             delta = np.linalg.solve(Sm, -r)
             acc_new = acc_new + delta
             r_prev = r
@@ -227,8 +229,7 @@ def _run(ar, q, v, rq, rv, torque, times, dt, steps, alpha, tensions, internal, 
         acc_old = acc
         q, rq, vel, a, acc = qn, rqn, vn, an, acc_new
         # W₊ = W + h (P + P₊)/2: the torques' power τ·v_t, the muscles' −A_m·q̇
-        new = np.array([tau @ vel[:nv], 0.0 if internal is None else
-                        -(internal[k][6:] @ vel[nv:])])
+        new = power(k, tau, vel)
         work += 0.5 * dt * (powers + new)
         powers = new
         if k % every == 0:
