@@ -28,7 +28,7 @@ from locodyn.cosserat.grid import GVSGrid
 
 #: the tree's rows of M and of the bias at zero strain against the rigid model with the
 #: cylinder's analytic inertia (the 2-point Gauss rule integrates X² exactly: round-off,
-#: observed ≤ 4e-16 relative)
+#: observed ≤ 5.0e-16 relative)
 RIGID_TOL = 1e-10
 #: a stiff rod (E = 1e12 Pa) on the arm against the rigid model by RK4 on ld.aba at dt/8 (its
 #: own error 6e-15 rad): max |Δq_t| over 0.5 s at dt = 0.5 ms (rad; observed 3.3e-6, and 1.3e-5
@@ -38,11 +38,13 @@ STIFF_TOL = 1e-5
 #: its order between dt = 1 and 0.5 ms (observed 1.99)
 STIFF_ORDER = 1.8
 #: world clamp: the residual of a tree with no joint against the clamped rod's at one state,
-#: relative to the scale of its terms (observed 1e-16)
+#: with a tip body, a tendon and tip loads, relative to the scale of its terms (observed 5e-17)
 CLAMP_TOL = 1e-12
 #: the trajectories: different Newton iterates, each step converged to NEWTON_TOL of its terms'
-#: scale (observed max |Δq| 2.6e-11 relative to max |q|)
-CLAMP_TRAJECTORY_TOL = 1e-8
+#: scale (observed max |Δq| 4.3e-9 relative to max |q|, sections 1.1e-10 L, internal wrench
+#: 7.2e-9 relative, energies ≤ 1.4e-10 of the energy scale; with a tendon, muscles and tip loads
+#: 3.3e-9, 1.3e-10 L, 4.2e-9, ≤ 2.1e-10)
+CLAMP_TRAJECTORY_TOL = 3e-8
 #: energy balance max |E − E(0) − W_τ| / max |V_g| over 0.4 s at dt = 0.5 ms, ρ∞ = 1
 #: (observed 1.6e-6; 2.9e-5 at 2 ms)
 ENERGY_RTOL = 1e-5
@@ -190,12 +192,16 @@ def _stand():
 
 
 TIP = TipBody(0.05, np.diag([1e-5, 2e-5, 2e-5]), [0.01, 0.0, 0.005])
+#: dead tip loads (world frame) and a follower wrench (tip frame)
+TIP_FORCE, TIP_TORQUE = np.array([0.1, -0.2, 0.05]), np.array([0.0, 0.01, -0.02])
+TIP_WRENCH = np.array([0.05, 0.0, 0.1, 0.01, 0.0, 0.0])
 
 
 def test_world_clamp_residual_is_the_clamped_rods():
     rod = _rod(2e5)
     attached = AttachedRod(_stand(), rod, "support", PLACEMENT, tip_body=TIP,
-                           actuators=[Tendon((0.01, 0.0), 0.7)])
+                           actuators=[Tendon((0.01, 0.0), 0.7)], tip_force=TIP_FORCE,
+                           tip_torque=TIP_TORQUE, tip_wrench=TIP_WRENCH)
     rng = np.random.default_rng(5)
     q, qdot, qdd = (0.3 * rng.normal(size=attached.n) for _ in range(3))
     r, scale, _ = attached.residual(np.zeros(0), np.zeros(0), q, qdot, qdd, np.zeros(0),
@@ -204,8 +210,9 @@ def test_world_clamp_residual_is_the_clamped_rods():
     from locodyn.cosserat.actuation import actuation_force
 
     grid = GVSGrid(rod, 8, TIP, base="clamped")
-    M, b, Q, _ = grid.evaluate(q, qdot, PLACEMENT[0].T @ np.array([0, 0, -9.81]), np.zeros(6),
-                               np.zeros(6))
+    R = PLACEMENT[0]
+    M, b, Q, _ = grid.evaluate(q, qdot, R.T @ np.array([0, 0, -9.81]),
+                               np.r_[R.T @ TIP_FORCE, R.T @ TIP_TORQUE], TIP_WRENCH)
     A, _ = actuation_force(grid, [Tendon((0.01, 0.0), 0.7)], q, 0.0)
     expected = M @ qdd + b + grid.K @ q + grid.D @ qdot + A - Q
     assert np.abs(r - expected).max() < CLAMP_TOL * scale
@@ -217,13 +224,16 @@ def test_world_clamp_trajectory_is_simulate_softs(actuated):
     R, p = PLACEMENT
     q0 = np.zeros(rod.basis.size)
     q0[3] = 0.5  # a bend
-    # a tendon pulled in time and a muscle wave (their works and energies recorded)
+    # a tendon pulled in time, a muscle wave and tip loads (their works and energies recorded)
     drive = dict(actuators=[Tendon((0.0, 0.01), lambda t: 2.0 * t)],
-                 muscles=MuscleTorques(0.2, 1.0, 2e-3, ramp_up_time=0.1)) if actuated else {}
+                 muscles=MuscleTorques(0.2, 1.0, 2e-3, ramp_up_time=0.1),
+                 tip_wrench=TIP_WRENCH) if actuated else {}
+    world = dict(tip_force=TIP_FORCE, tip_torque=TIP_TORQUE) if actuated else {}
+    clamp = dict(tip_force=R.T @ TIP_FORCE, tip_torque=R.T @ TIP_TORQUE) if actuated else {}
     a = simulate_attached(_stand(), rod, 0.3, 2e-3, body="support", placement=PLACEMENT,
-                          rod_q0=q0, tip_body=TIP, **drive)
+                          rod_q0=q0, tip_body=TIP, **drive, **world)
     c = simulate_soft(rod, 0.3, 2e-3, gravity=R.T @ np.array([0, 0, -9.81]), clamp="base",
-                      q0=q0, tip_body=TIP, **drive)
+                      q0=q0, tip_body=TIP, **drive, **clamp)
     assert np.abs(a.q - c.q).max() < CLAMP_TRAJECTORY_TOL * np.abs(c.q).max()
     # the sections: p_world = p + R p_clamp
     assert np.abs(a.p - (p + c.p @ R.T)).max() < CLAMP_TRAJECTORY_TOL * L
@@ -234,6 +244,10 @@ def test_world_clamp_trajectory_is_simulate_softs(actuated):
     scale = np.abs(c.energy["elastic"]).max() + np.abs(c.energy["kinetic"]).max()
     for name in ("elastic", "kinetic") + (("tendon", "muscle_work") if actuated else ()):
         assert np.abs(a.energy[name] - c.energy[name]).max() < CLAMP_TRAJECTORY_TOL * scale, name
+    if actuated:
+        # −Fᵀ p_L in the world and in the clamp frame differ by the constant −Fᵀ p
+        gap = a.energy["load"] - c.energy["load"]
+        assert np.abs(gap + TIP_FORCE @ p).max() < CLAMP_TRAJECTORY_TOL * scale
 
 
 def _energy_error(dt):

@@ -91,6 +91,9 @@ class AttachedRod:
         gravity: (3,) m/s² in the world, on the tree and the rod; None: the model's.
         actuators: the rod's :class:`~locodyn.cosserat.actuation.Tendon` objects (their
             tensions are given per state to :meth:`residual`).
+        tip_force: (3,) a dead force on the tip section's centre, world frame (N); 0 default.
+        tip_torque: (3,) a dead couple on the tip section, world frame (N m); 0 default.
+        tip_wrench: (6,) a follower wrench (F, τ) in the tip section frame (N, N m); 0 default.
 
     Attributes:
         nq, nv: the tree's sizes; n the rod's; the coupled velocity has nv + n entries (v_t, q̇).
@@ -98,7 +101,7 @@ class AttachedRod:
     """
 
     def __init__(self, model, rod, body, placement=None, *, intervals=8, tip_body=None,
-                 gravity=None, actuators=()):
+                 gravity=None, actuators=(), tip_force=None, tip_torque=None, tip_wrench=None):
         if not isinstance(model, Model):
             raise ValueError(f"AttachedRod: model must be a locodyn.Model, found {model!r}")
         if not isinstance(rod, Rod):
@@ -130,6 +133,11 @@ class AttachedRod:
         self._J_act = np.zeros((6 + self.n, 6 + self.n))
         self._zero6 = np.zeros(6)
         self.tendons = check_tendons(actuators)
+        # the dead tip load (F, τ) (world) and the follower wrench (tip frame)
+        self.tip_world = np.concatenate([
+            self.grid.vector("AttachedRod: tip_force (N)", tip_force),
+            self.grid.vector("AttachedRod: tip_torque (N m)", tip_torque)])
+        self.tip_wrench = self.grid.vector("AttachedRod: tip_wrench (N, N m)", tip_wrench, 6)
         self._offsets = tendon_arrays(self.tendons)
 
     # --- one state ------------------------------------------------------------------------
@@ -169,9 +177,10 @@ class AttachedRod:
         a_f = np.concatenate([eta0dot, acc[nv:]])
         T = np.zeros(len(self.tendons)) if tensions is None else tensions
         A_m = np.zeros(6 + self.n) if internal is None else internal
-        # r_f = M_f v̇_f + b_f + K q + D q̇ + A + A_m − Q_f (free head, gravity R_cᵀ g)
+        # r_f = M_f v̇_f + b_f + K q + D q̇ + A + A_m − Q_f (free head; gravity and the dead tip
+        # load turned into the clamp frame, R_cᵀ g, R_cᵀ (F, τ))
         r_f, scale, V = _residual(R_c, p_c, q_f, v_f, a_f, T, A_m, g.h, g.Phi_m, g.xi0_m, g.Mw,
-                                  g.Mg, g.K, g.D, self.gravity, np.zeros(6), self._zero6,
+                                  g.Mg, g.K, g.D, self.gravity, self.tip_world, self.tip_wrench,
                                   g.xi0_q, g.Phi_q, g.PwT_q, self._offsets,
                                   self._ground, g.work(), self._f_act, self._J_act, self._tail)
         # τ_id = M_t v̇_t + h_t (RNEA, the tree's gravity)

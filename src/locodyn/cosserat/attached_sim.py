@@ -36,7 +36,8 @@ from locodyn.model.model import _integrate as integrate_joints
 
 def simulate_attached(model, rod, duration, dt, *, body, placement=None, q0=None, v0=None,
                       rod_q0=None, rod_qdot0=None, torques=None, gravity=None, tip_body=None,
-                      actuators=(), muscles=None, intervals=8, rho_inf=0.9, output_every=1):
+                      actuators=(), muscles=None, intervals=8, rho_inf=0.9, output_every=1,
+                      tip_force=None, tip_torque=None, tip_wrench=None):
     """Simulate a rigid tree carrying a soft rod clamped to one of its bodies.
 
     The rod's X = 0 section is clamped to ``body`` at ``placement``; the equations are those
@@ -67,6 +68,9 @@ def simulate_attached(model, rod, duration, dt, *, body, placement=None, q0=None
         intervals: the rod's grid (:class:`~locodyn.cosserat.grid.GVSGrid`), ≥ 1.
         rho_inf: the generalised-α spectral radius ρ∞ ∈ [0, 1] (1: no numerical dissipation).
         output_every: record every this many steps (≥ 1).
+        tip_force: (3,) a dead force on the tip section's centre, world frame (N); 0 default.
+        tip_torque: (3,) a dead couple on the tip section, world frame (N m); 0 default.
+        tip_wrench: (6,) a follower wrench (F, τ) in the tip section frame (N, N m); 0 default.
 
     Returns:
         :class:`~locodyn.cosserat.trajectory.RodTrajectory`: the rod's sections in the world
@@ -75,9 +79,10 @@ def simulate_attached(model, rod, duration, dt, *, body, placement=None, q0=None
         tree_q (N, nq), tree_v (N, nv), tree_acceleration (N, nv), tree_torque (N, nv) the
         tree's; momentum (N, 6) the whole system's (P, H) in the world frame about its origin
         (conserved for a free base in void); energies kinetic (tree + rod), gravity (tree + rod
-        weights), elastic ½qᵀKq, tendon Σ T ℓ (a potential for constant tensions),
+        weights), elastic ½qᵀKq, tendon Σ T ℓ (a potential for constant tensions), load
+        −Fᵀp_L (with a dead tip force),
         torque_work ∫ τ·v_t dt and with muscles muscle_work −∫ A_m·q̇ dt (the trapezoidal rule
-        at every step), so that kinetic + gravity + elastic (+ tendon) − torque_work
+        at every step), so that kinetic + gravity + elastic (+ tendon + load) − torque_work
         (− muscle_work) is conserved without viscosity to the integrator's accuracy;
         internal_wrench (N, S+1, 6) Λ(X, t) in all six components
         (:mod:`~locodyn.cosserat.wrench`, the clamp's motion as a free head's): Λ(0) is the
@@ -91,7 +96,8 @@ def simulate_attached(model, rod, duration, dt, *, body, placement=None, q0=None
     """
     where = "simulate_attached"
     attached = AttachedRod(model, rod, body, placement, intervals=intervals, tip_body=tip_body,
-                           gravity=gravity, actuators=actuators)
+                           gravity=gravity, actuators=actuators, tip_force=tip_force,
+                           tip_torque=tip_torque, tip_wrench=tip_wrench)
     duration = finite_number(f"{where}: duration (s)", duration, positive=True)
     dt = finite_number(f"{where}: dt (s)", dt, positive=True)
     if isinstance(output_every, bool) or not isinstance(output_every, (int, np.integer)) \
@@ -304,8 +310,9 @@ class _Records:
 
     def trajectory(self, t, tensions, stats, steps, rho_inf, dt, muscles):
         ar = self.ar
+        F, tau = ar.tip_world[:3], ar.tip_world[3:]
         traj = _record(ar.grid, ar.tendons, t, self.rq, self.rv, self.R, self.p, self.kinetic,
-                       self.gravity, np.zeros(3), tensions, stats, steps, rho_inf, dt)
+                       self.gravity, F, tensions, stats, steps, rho_inf, dt)
         traj.q, traj.qdot = self.rq[:, 6:].copy(), self.rv[:, 6:].copy()
         traj.head_R, traj.head_p, traj.head_twist = self.R_c, self.p_c, self.rv[:, :6].copy()
         traj.head_acceleration = self.racc[:, :6].copy()
@@ -314,8 +321,7 @@ class _Records:
         # Λ(X, t) from the distal balance, the clamp's motion as a free head's (world gravity
         # turned into the clamp frame)
         traj.internal_wrench = _wrenches(ar.grid, self.rq, self.rv, self.racc, None, ar.gravity,
-                                         np.zeros(3), np.zeros(3), np.zeros(6), ar._tail, None,
-                                         None, self.R_c)
+                                         F, tau, ar.tip_wrench, ar._tail, None, None, self.R_c)
         traj.momentum = self.momentum
         traj.energy["torque_work"] = self.work[:, 0].copy()
         if muscles:
