@@ -16,7 +16,7 @@ residual r_f = M_f v̇_f + b_f + K q + D q̇ + A − Q_f (6 + n: the rod's Newto
 about the clamp, then its strain equations; gravity turned into the clamp frame) is the
 virtual power of the rod for any motion of its X = 0 section; the virtual power principle for
 the whole system, δv_f = T δv, then gives (SoRoSim's composition of rigid joints and soft links
-in one set of GVS equations, Mathew, Renda et al. 2022, eq. 13)
+in one set of GVS equations, Mathew, Renda et al., IEEE RAM 2022)
 
     r = [ M_t v̇_t + h_t(q_t, v_t) − τ ; 0 ] + Tᵀ r_f(T v̇ + (J̇_c v_t, 0)) = 0,
 
@@ -98,6 +98,8 @@ class AttachedRod:
     Attributes:
         nq, nv: the tree's sizes; n the rod's; the coupled velocity has nv + n entries (v_t, q̇).
         body: the body's index; R_bc, p_bc the placement; grid the rod's GVSGrid (free head).
+        tendons: the tendons; tip_world (6,) the dead tip load (F, τ) (world frame); tip_wrench
+            (6,) the follower wrench (tip frame).
     """
 
     def __init__(self, model, rod, body, placement=None, *, intervals=8, tip_body=None,
