@@ -249,6 +249,155 @@ def ground_wrench(R0, p0, R, p, J, eta, w, line_density, radius, params, Q):
 
 
 @njit(cache=True)
+def ground_force_tangent(x, Rw, v, radius, params, dF, dFz):
+    """dF (3, 3) = ∂F/∂v (N s/m², world) of :func:`ground_force` at a fixed pose (x, Rw): the
+    slope of the normal damping and of the smoothed anisotropic friction in the world velocity
+    v (3,) (m/s), and dFz (3,) = ∂F/∂x_z (N/m², the penalty's and, through N, the friction's
+    slope in the height; F depends on x through x_z only); both zero off the plane or where
+    N ≤ 0 (the penalty's kink, N = 0, counts as off)."""
+    dF[:, :] = 0.0
+    dFz[:] = 0.0
+    delta = radius - x[2]
+    if delta <= 0.0:
+        return
+    N = params[P_K] * delta - params[P_C] * v[2]
+    if N <= 0.0:
+        return
+    vt = params[P_VTOL]
+    # ∂N/∂v = (0, 0, −c)
+    dN = -params[P_C]
+    dF[2, 2] = dN
+    tn = math.sqrt(Rw[0, 0] * Rw[0, 0] + Rw[1, 0] * Rw[1, 0]) + 1e-14
+    ax, ay = Rw[0, 0] / tn, Rw[1, 0] / tn
+    bx, by = ay, -ax
+    va = v[0] * ax + v[1] * ay
+    vb = v[0] * bx + v[1] * by
+    wn = math.sqrt(va * va + vb * vb + vt * vt)
+    sg = math.tanh(va / vt)
+    mu_a = 0.5 * (params[P_MUF] * (1.0 + sg) + params[P_MUB] * (1.0 - sg))
+    mu_l = params[P_MUL]
+    # ∂μ_a/∂v_a = ½(μ_f − μ_b)(1 − tanh²(v_a/v_tol))/v_tol;  ∂(v_·/w)/∂v_· from w = √(v_a² + v_b² + v_tol²)
+    dmu = 0.5 * (params[P_MUF] - params[P_MUB]) * (1.0 - sg * sg) / vt
+    w3 = wn * wn * wn
+    # f_a = −μ_a N v_a/w, f_b = −μ_l N v_b/w: their slopes in v_a, v_b and N
+    fa_a = -N * (dmu * va / wn + mu_a * (1.0 / wn - va * va / w3))
+    fa_b = N * mu_a * va * vb / w3
+    fa_N = -mu_a * va / wn
+    fb_a = mu_l * N * vb * va / w3
+    fb_b = -mu_l * N * (1.0 / wn - vb * vb / w3)
+    fb_N = -mu_l * vb / wn
+    # ∂v_a/∂v = (a_x, a_y, 0), ∂v_b/∂v = (b_x, b_y, 0), ∂N/∂v = (0, 0, −c)
+    da = (fa_a * ax + fa_b * bx, fa_a * ay + fa_b * by, fa_N * dN)
+    db = (fb_a * ax + fb_b * bx, fb_a * ay + fb_b * by, fb_N * dN)
+    # F_x = f_a a_x + f_b b_x, F_y = f_a a_y + f_b b_y
+    for j in range(3):
+        dF[0, j] = da[j] * ax + db[j] * bx
+        dF[1, j] = da[j] * ay + db[j] * by
+    # ∂F/∂x_z = −k ∂F/∂N: (−k (f_a a + f_b b)/N, −k)
+    dFz[0] = -params[P_K] * (fa_N * ax + fb_N * bx)
+    dFz[1] = -params[P_K] * (fa_N * ay + fb_N * by)
+    dFz[2] = -params[P_K]
+
+
+@njit(cache=True)
+def ground_tangent(R0, p0, R, p, J, eta, w, line_density, radius, params, G, Gx):
+    """G (n, n) = ∂Q/∂v of :func:`ground_wrench` at a fixed configuration (the head pose and
+    the strains): the slope of the generalised force in the velocities v = (η₀, q̇) through the
+    sections' twists η_k = J_k v,
+
+        G = Σ_k w_k J_kᵀ (∂f̄_k/∂η_k) J_k,   ∂f̄/∂V = Rwᵀ (∂F/∂v) Rw − ν ρA,  ∂f̄/∂Ω = −ν ρA
+
+    (F's slope :func:`ground_force_tangent`; the RFT drag's block diag(−c_t, −c_n, −c_n) on V);
+    and Gx (n, n) = Σ_k w_k J_kᵀ [Rwᵀ (∂F/∂x) Rw, 0; 0, 0] J_k, the slope in the sections'
+    positions when they move by the linear part of J_k δ (δ a displacement of the coordinates;
+    the sections' orientations, J and η held): exact for a translation of the head,
+    Gx[:, :3] = ∂Q/∂δ with p₀ ← p₀ + R₀ δ. Arguments as :func:`ground_wrench`; G, Gx (n, n)
+    out."""
+    G[:, :] = 0.0
+    Gx[:, :] = 0.0
+    on = params[P_ON] != 0.0
+    rft = params[P_RFT] != 0.0
+    if not on and not rft:
+        return
+    n = G.shape[0]
+    nu = params[P_NU]
+    ct, cn = params[P_CT], params[P_CN]
+    Rw = np.empty((3, 3))
+    x = np.empty(3)
+    v = np.empty(3)
+    dF = np.zeros((3, 3))
+    dFz = np.zeros(3)
+    A = np.empty((6, 6))
+    Ax = np.zeros((3, 3))
+    AJ = np.empty((6, n))
+    for k in range(R.shape[0]):
+        if w[k] == 0.0:
+            continue
+        A[:, :] = 0.0
+        if on:
+            # world pose Rw = R₀ R_k, x = p₀ + R₀ p_k; world velocity v = Rw V_k
+            for i in range(3):
+                x[i] = p0[i]
+                for j in range(3):
+                    x[i] += R0[i, j] * p[k, j]
+                    acc = 0.0
+                    for l in range(3):
+                        acc += R0[i, l] * R[k, l, j]
+                    Rw[i, j] = acc
+            for i in range(3):
+                v[i] = Rw[i, 0] * eta[k, 0] + Rw[i, 1] * eta[k, 1] + Rw[i, 2] * eta[k, 2]
+            ground_force_tangent(x, Rw, v, radius[k], params, dF, dFz)
+            # ∂f̄/∂V = Rwᵀ (∂F/∂v) Rw;  ∂f̄/∂d = Rwᵀ (∂F/∂x_z) e_zᵀ Rw (d: section-frame shift)
+            for i in range(3):
+                for j in range(3):
+                    acc = 0.0
+                    for a in range(3):
+                        for b in range(3):
+                            acc += Rw[a, i] * dF[a, b] * Rw[b, j]
+                    A[i, j] = acc
+                    acc = 0.0
+                    for a in range(3):
+                        acc += Rw[a, i] * dFz[a]
+                    Ax[i, j] = acc * Rw[2, j]
+            # − ν ρA on (V, Ω)
+            for i in range(6):
+                A[i, i] -= nu * line_density[k]
+        if rft:
+            # RFT: diag(−c_t, −c_n, −c_n) on V
+            A[0, 0] -= ct
+            A[1, 1] -= cn
+            A[2, 2] -= cn
+        # G += w_k J_kᵀ A J_k
+        for i in range(6):
+            for c in range(n):
+                acc = 0.0
+                for j in range(6):
+                    acc += A[i, j] * J[k, j, c]
+                AJ[i, c] = acc
+        for r_ in range(n):
+            for c in range(n):
+                acc = 0.0
+                for i in range(6):
+                    acc += J[k, i, r_] * AJ[i, c]
+                G[r_, c] += w[k] * acc
+        if not on or dFz[2] == 0.0:
+            continue
+        # Gx += w_k J_k,linᵀ Ax J_k,lin
+        for i in range(3):
+            for c in range(n):
+                acc = 0.0
+                for j in range(3):
+                    acc += Ax[i, j] * J[k, j, c]
+                AJ[i, c] = acc
+        for r_ in range(n):
+            for c in range(n):
+                acc = 0.0
+                for i in range(3):
+                    acc += J[k, i, r_] * AJ[i, c]
+                Gx[r_, c] += w[k] * acc
+
+
+@njit(cache=True)
 def drag_power(eta, w, params):
     """P = ∫ F·v dX (W, ≤ 0) of the viscous drag at one state: eta (S+1, 6) the sections'
     twists (section frame, the work array of :func:`locodyn.cosserat.gvs.forward`), w (S+1,)
@@ -432,5 +581,6 @@ def ground_resultant(grid, ground, head_R, head_p, q, qdot, head_twist, drag=Non
 
 
 __all__ = ["AnisotropicGround", "check_drag", "drag_power", "ground_arrays", "ground_force",
-           "ground_resultant", "ground_wrench", "quadratic_arrays", "quadratic_power",
+           "ground_force_tangent", "ground_resultant", "ground_tangent",
+           "ground_wrench", "quadratic_arrays", "quadratic_power",
            "quadratic_wrench"]

@@ -524,7 +524,7 @@ def _simulate_free(grid, tendons, q, v, head, head_twist, steps, dt, every, outp
     out_W, out_Wm, out_Wt = np.zeros(outputs), np.zeros(outputs), np.zeros(outputs)
     out_acc = np.zeros((outputs, n))
     tail = tail_array(grid, lighthill)
-    stats = np.zeros(4, dtype=np.int64)
+    stats = np.zeros(5, dtype=np.int64)
     am, af, gamma, beta = alpha
     integrate_free(R0.copy(), p0.copy(), q_ext, v_ext, steps, dt, every, am, af, gamma, beta,
                    tensions, internal, grid.h, grid.Phi_m, grid.xi0_m, inertia, grid.Mg, grid.K,
@@ -543,6 +543,7 @@ def _simulate_free(grid, tendons, q, v, head, head_twist, steps, dt, every, outp
     p = out_p0[:, None, :] + np.einsum("tij,tkj->tki", out_R0, out_p)
     traj = _record(grid, tendons, times[::every][:outputs], out_q, out_v, R, p, out_kin, out_V,
                    np.zeros(3), tensions[::every][:outputs], stats, steps, rho_inf, dt)
+    traj.stats["tangents"] = int(stats[4])
     traj.q, traj.qdot = out_q[:, 6:].copy(), out_v[:, 6:].copy()
     traj.head_R, traj.head_p, traj.head_twist = out_R0, out_p0, out_v[:, :6].copy()
     traj.momentum = out_mom

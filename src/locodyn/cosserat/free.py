@@ -11,12 +11,16 @@ head, M₀₀ η̇₀ + M₀q q̈ + b₀ = Q₀. They are integrated by the Lie-
     v_{n+1} = v_n + h (1 − γ) a_n + h γ a_{n+1},
     (1 − α_m) a_{n+1} + α_m a_n = (1 − α_f) v̇_{n+1} + α_f v̇_n,
 
-the residual holding exactly at t_{n+1}; Newton on v̇_{n+1} with the iteration matrix by central
-differences of that exact residual (composed with the update maps) every
-:data:`~locodyn.cosserat.dynamics.TANGENT_EVERY` steps, again whenever an iteration fails to
-halve ‖r‖, and Broyden's update in between, each step backtracked (halved while ‖r‖ does not
-decrease, :data:`LINE_SEARCH_HALVINGS`): the ground's friction (:mod:`~locodyn.cosserat.contact`)
-has slopes μN/v_tol far steeper than M/h. Gravity and dead tip loads enter in the head frame,
+the residual holding exactly at t_{n+1}; Newton on v̇_{n+1} with the iteration matrix
+S = S₀ + A: with the ground on, its analytic part A = M − h γ c G_v − h² β c G_x
+(c = (1 − α_f)/(1 − α_m)) taken at every iterate (A = 0 without it) — the mass matrix and the ground's slopes in the velocities and the sections'
+positions (:func:`~locodyn.cosserat.contact.ground_tangent`: the smoothed friction's slope
+μN/v_tol is far steeper than M/h and turns with the slip direction from one iterate to the next)
+— and the rest S₀ = ∂r/∂v̇₊ − A by central differences of that exact residual (composed with the
+update maps) every :data:`~locodyn.cosserat.dynamics.TANGENT_EVERY` steps, again whenever an
+iteration fails to halve ‖r‖, and Broyden's update of S₀ in between; each step backtracked
+(halved while ‖r‖ does not decrease, :data:`LINE_SEARCH_HALVINGS`). S sets the convergence rate
+only: the converged step solves the same residual to the same tolerance. Gravity and dead tip loads enter in the head frame,
 R₀ᵀ g; muscle stresses (:mod:`~locodyn.cosserat.muscles`) as a generalised force per step; the
 viscous drag of resistive force theory with the ground (:func:`contact.ground_wrench`), its
 work W = ∫ P dt accumulated by the trapezoidal rule on the power at every step.
@@ -27,7 +31,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from locodyn.cosserat.contact import drag_power, ground_wrench, quadratic_power, quadratic_wrench
+from locodyn.cosserat.contact import (P_ON, drag_power, ground_tangent, ground_wrench,
+                                      quadratic_power, quadratic_wrench)
 from locodyn.cosserat.dynamics import NEWTON_REFRESH, _terms
 from locodyn.cosserat.tail import T_ON, tail_force, tail_power
 from locodyn.lie import se3
@@ -104,7 +109,8 @@ def integrate_free(R0, p0, q0, v0, steps, dt, every, am, af, gamma, beta, tensio
     momentum (P, H) in the world frame about its origin and the drag's work W (J, ≤ 0, the
     trapezoidal rule on its power at every step; 0 without drag) and the muscles' work
     W_m = −∫ A_m·v dt (J, the same rule; A_m = internal); stats as in
-    :func:`locodyn.cosserat.dynamics._integrate`. internal: (steps+1, n) the muscles'
+    :func:`locodyn.cosserat.dynamics._integrate` and stats[4] the number of differenced
+    tangents (stats (5,) int64). internal: (steps+1, n) the muscles'
     generalised forces at the step times; ground: (params, w, ρA, r) of
     :func:`locodyn.cosserat.contact.ground_wrench` and the quadratic drag's quad; tail: (on, m₁, m₂) of Lighthill's tail force
     (:func:`~locodyn.cosserat.tail.tail_array`), its work W_t = ∫ F·V dt (J, the same rule)
@@ -136,9 +142,23 @@ def integrate_free(R0, p0, q0, v0, steps, dt, every, am, af, gamma, beta, tensio
     a = acc.copy()
     acc_old = acc.copy()
     Sm = np.empty((n, n))
+    # S = S₀ + A, A = M − h γ c G − h² β c Gx at every iterate with the ground on: the mass
+    # matrix M and the ground's slopes in the velocities (G) and the sections' positions (Gx)
+    # analytic (contact.ground_tangent; ∂v₊/∂v̇₊ = h γ c, ∂Δ/∂v̇₊ = h² β c), the rest S₀ by
+    # differences at the last refresh and Broyden's update in between
+    S0 = np.zeros((n, n))
+    Gv = np.zeros((n, n))
+    Gx = np.zeros((n, n))
+    A = np.zeros((n, n))
+    A_prev = np.zeros((n, n))
     refresh = True
-    evals, iters, worst = 1, 0, 0
+    evals, iters, worst, tangents = 1, 0, 0, 0
     c = (1.0 - af) / (1.0 - am)
+    cg = dt * gamma * c
+    cb = dt * dt * beta * c
+    params_g, w_g, line_g, radius_g = ground[0], ground[1], ground[2], ground[3]
+    # the analytic part only with the ground on (A = 0 otherwise: S as differenced and updated)
+    analytic = params_g[P_ON] != 0.0
     for step in range(steps + 1):
         if step % every == 0:
             k = step // every
@@ -182,9 +202,18 @@ def integrate_free(R0, p0, q0, v0, steps, dt, every, am, af, gamma, beta, tensio
                 break
             if it == max_iter:
                 break
+            # the analytic part A = M − h γ c G − h² β c Gx at this iterate (the work arrays hold
+            # its evaluation)
+            if analytic:
+                A_prev[:, :] = A
+                ground_tangent(Rn, pn, work[0], work[1], work[2], work[3], w_g, line_g,
+                               radius_g, params_g, Gv, Gx)
+                A[:, :] = work[5] - cg * Gv - cb * Gx
             if it > 0 and broyden:
-                # Broyden: S += (r − r_prev − S δ) δᵀ/(δᵀδ), with S δ = −λ r_prev
-                Sm += np.outer(r - (1.0 - lam) * r_prev, delta) / (delta @ delta)
+                # Broyden on S₀ for S = S₀ + A: S₀ += (r − r_prev − S δ) δᵀ/(δᵀδ) with the
+                # secant taken by the new S, and S_prev δ = −λ r_prev
+                S0 += np.outer(r - (1.0 - lam) * r_prev - (A - A_prev) @ delta,
+                               delta) / (delta @ delta)
             # a fresh S when asked, after NEWTON_REFRESH iterations, or when the last
             # iteration did not halve ‖r‖ (Broyden's S gone stale on a sharp friction slope)
             slow = it > 0 and np.sqrt(r @ r) > 0.5 * np.sqrt(r_prev @ r_prev)
@@ -209,8 +238,12 @@ def integrate_free(R0, p0, q0, v0, steps, dt, every, am, af, gamma, beta, tensio
                                          xi0_m, Mw, Mg, K, D, gravity, tip_world, tip_body, xi0_q,
                                          Phi_q, PwT_q, offsets, ground, work, f_act, J_act,
                                          tail)
-                    Sm[:, i] = (rp - rm) / (2.0 * e)
+                    S0[:, i] = (rp - rm) / (2.0 * e)
                     evals += 2
+                # S₀ = ∂r/∂v̇₊ − A: the analytic part taken out
+                S0 -= A
+                tangents += 1
+            Sm[:, :] = S0 + A
             full = np.linalg.solve(Sm, -r)
             # backtracking: halve the step while ‖r‖ does not decrease (friction's sharp slope)
             norm0 = np.sqrt(r @ r)
@@ -234,6 +267,7 @@ def integrate_free(R0, p0, q0, v0, steps, dt, every, am, af, gamma, beta, tensio
             worst = max(worst, it + 1)
         if not converged:
             stats[0], stats[1], stats[2], stats[3] = iters, evals, worst, step + 1
+            stats[4] = tangents
             return
         acc_old = acc
         R, p, q, v, a, acc = Rn, pn, qn, vn, an, acc_new
@@ -253,6 +287,7 @@ def integrate_free(R0, p0, q0, v0, steps, dt, every, am, af, gamma, beta, tensio
         if (step + 1) % tangent_every == 0:
             refresh = True
     stats[0], stats[1], stats[2], stats[3] = iters, evals, worst, 0
+    stats[4] = tangents
 
 
 __all__ = ["LINE_SEARCH_HALVINGS", "integrate_free"]
