@@ -1,6 +1,6 @@
 """Soft Cosserat rod benchmark: locodyn's GVS against PyElastica at equal accuracy, same process.
 
-    python benchmarks/cosserat.py [--quick] [--json PATH]
+    python benchmarks/cosserat.py [--quick] [--snake] [--json PATH]
 
 The problem: a soft cantilever (L = 1 m, r = 2.5 cm, ρ = 1000 kg/m³, E = 10 MPa, ν = 0.5,
 PyElastica's shear factor 27/28) clamped horizontally and released from straight under gravity,
@@ -25,6 +25,8 @@ steps and slip regularisations; its accuracy is against its converged run (SNAKE
 The row pairs PyElastica's 50-element run with the cheapest locodyn run at least as accurate,
 prints the wall time per simulated second of both and their ratio, and the distance between the
 two converged speeds (the models differ in their contact law: see locodyn.cosserat.contact).
+``--snake`` runs only the snake (its full 4 periods) and replaces the ``snake`` entry of the
+existing JSON, the cantilever's results and the machine record of their run kept.
 """
 
 from __future__ import annotations
@@ -77,8 +79,8 @@ REFERENCE = ("s4 sh4 b10", {"stretch": 4, "shear_z": 4, "bend_y": 10}, 16, 2.5e-
 SNAKE_PERIODS = 4
 SNAKE_ELASTICA = ((50, 1e-4), (100, 5e-5))
 # (yaw Legendre degree, intervals, dt s, slip_tol m/s)
-SNAKE_RUNS = [(4, 4, 2e-2, 1e-3), (4, 4, 1e-2, 1e-3), (6, 4, 1e-2, 1e-3), (6, 6, 1e-2, 1e-3),
-              (6, 8, 5e-3, 1e-4)]
+SNAKE_RUNS = [(4, 4, 2e-2, 1e-3), (4, 4, 1e-2, 1e-3), (6, 4, 2e-2, 3e-3), (6, 4, 2e-2, 1e-3),
+              (6, 4, 1e-2, 1e-3), (6, 6, 1e-2, 1e-3), (6, 8, 5e-3, 1e-4)]
 SNAKE_REFERENCE = (8, 12, 2.5e-3, 1e-4)
 
 
@@ -204,7 +206,9 @@ def snake_rows(periods) -> dict:
                                "slip_tol": tol, "speed_m_s": speed,
                                "error_vs_reference": abs(speed - ref) / abs(ref),
                                "wall_s": best, "wall_per_sim_s": best / duration,
-                               "newton_per_step": stats["newton_iterations"] / stats["steps"]})
+                               "newton_per_step": stats["newton_iterations"] / stats["steps"],
+                               "residuals_per_step": stats["evaluations"] / stats["steps"],
+                               "tangents_per_step": stats.get("tangents", 0) / stats["steps"]})
     e = out["elastica"][0]
     ok = [r for r in out["locodyn"] if r["error_vs_reference"] <= e["error_vs_finer"]]
     if ok:
@@ -223,7 +227,8 @@ def snake_rows(periods) -> dict:
 
 def print_snake(s) -> None:
     print(f"\ncontinuum snake, {s['periods']} periods; mean forward speed over the last two")
-    print(f"{'run':<44} {'speed mm/s':>10} {'wall s/sim s':>13} {'rel err':>9}")
+    print(f"{'run':<44} {'speed mm/s':>10} {'wall s/sim s':>13} {'rel err':>9} "
+          f"{'Newton/step':>11} {'r/step':>7}")
     for e in s["elastica"]:
         print(f"{'PyElastica ' + str(e['elements']) + ' elements dt ' + format(e['dt'], 'g'):<44} "
               f"{e['speed_m_s'] * 1e3:>10.3f} {e['wall_per_sim_s']:>13.4f} "
@@ -234,7 +239,8 @@ def print_snake(s) -> None:
         label = (f"locodyn deg {r['degree']}, {r['intervals']} iv, dt {r['dt']:g}, "
                  f"tol {r['slip_tol']:g}")
         print(f"{label:<44} {r['speed_m_s'] * 1e3:>10.3f} {r['wall_per_sim_s']:>13.4f} "
-              f"{r['error_vs_reference']:>9.1e}")
+              f"{r['error_vs_reference']:>9.1e} {r['newton_per_step']:>11.2f} "
+              f"{r.get('residuals_per_step', float('nan')):>7.2f}")
     print(f"converged speeds, locodyn vs PyElastica 100: {s['converged_speeds_relative_gap']:.1e}")
     p = s["pair"]
     if p is None:
@@ -317,8 +323,23 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--quick", action="store_true", help="0.3 s simulated, fewer runs")
     parser.add_argument("--json", default=DEFAULT_JSON, help="where to write the results")
+    parser.add_argument("--snake", action="store_true",
+                        help="only the continuum snake, merged into the existing JSON")
     args = parser.parse_args(argv)
     load_start = os.getloadavg()
+    if args.snake:
+        import json
+        with open(args.json) as fh:
+            results = json.load(fh)
+        soft_snake.main(1, 1e-2, 6, 4, 1e-3, verbose=False)  # warm the jit cache
+        elastica_snake(10, 1e-4, 0.01)
+        results["snake"] = snake_rows(SNAKE_PERIODS)
+        results["snake"]["loadavg_1min_start_end"] = [load_start[0], os.getloadavg()[0]]
+        print_snake(results["snake"])
+        with open(args.json, "w") as fh:
+            json.dump(results, fh, indent=2)
+        print(f"\nwrote {args.json}")
+        return 0
     duration = 0.3 if args.quick else DURATION
     # warm both jit caches on a short run before timing
     run_locodyn({"bend_y": 2}, 4, 4e-3, 0.02)

@@ -108,7 +108,8 @@ def test_ground_tangent_is_the_slope_of_the_generalised_force(seed, speed, drag)
         d = np.zeros(3)
         d[i] = FD_HEIGHT
         fdx[:, i] = (_wrench(grid, q, v, R0, p0 + R0 @ d, params, line, radius)[0]
-                     - _wrench(grid, q, v, R0, p0 - R0 @ d, params, line, radius)[0]) / (2 * FD_HEIGHT)
+                     - _wrench(grid, q, v, R0, p0 - R0 @ d, params, line, radius)[0])
+        fdx[:, i] /= 2 * FD_HEIGHT
     assert np.abs(Gx[:, :3] - fdx).max() <= POSITION_RTOL * np.abs(Gx).max()
     # not vacuous: the vertical entry is the penalty −k Σ w over the touching sections (the tilt
     # of 0.01 rad and the strains turn a little of it)

@@ -276,7 +276,8 @@ def ground_force_tangent(x, Rw, v, radius, params, dF, dFz):
     sg = math.tanh(va / vt)
     mu_a = 0.5 * (params[P_MUF] * (1.0 + sg) + params[P_MUB] * (1.0 - sg))
     mu_l = params[P_MUL]
-    # ∂μ_a/∂v_a = ½(μ_f − μ_b)(1 − tanh²(v_a/v_tol))/v_tol;  ∂(v_·/w)/∂v_· from w = √(v_a² + v_b² + v_tol²)
+    # ∂μ_a/∂v_a = ½(μ_f − μ_b)(1 − tanh²(v_a/v_tol))/v_tol; the slopes of v_·/w from
+    # w = √(v_a² + v_b² + v_tol²)
     dmu = 0.5 * (params[P_MUF] - params[P_MUB]) * (1.0 - sg * sg) / vt
     w3 = wn * wn * wn
     # f_a = −μ_a N v_a/w, f_b = −μ_l N v_b/w: their slopes in v_a, v_b and N

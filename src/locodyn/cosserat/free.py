@@ -13,14 +13,16 @@ head, M₀₀ η̇₀ + M₀q q̈ + b₀ = Q₀. They are integrated by the Lie-
 
 the residual holding exactly at t_{n+1}; Newton on v̇_{n+1} with the iteration matrix
 S = S₀ + A: with the ground on, its analytic part A = M − h γ c G_v − h² β c G_x
-(c = (1 − α_f)/(1 − α_m)) taken at every iterate (A = 0 without it) — the mass matrix and the ground's slopes in the velocities and the sections'
-positions (:func:`~locodyn.cosserat.contact.ground_tangent`: the smoothed friction's slope
-μN/v_tol is far steeper than M/h and turns with the slip direction from one iterate to the next)
-— and the rest S₀ = ∂r/∂v̇₊ − A by central differences of that exact residual (composed with the
-update maps) every :data:`~locodyn.cosserat.dynamics.TANGENT_EVERY` steps, again whenever an
-iteration fails to halve ‖r‖, and Broyden's update of S₀ in between; each step backtracked
-(halved while ‖r‖ does not decrease, :data:`LINE_SEARCH_HALVINGS`). S sets the convergence rate
-only: the converged step solves the same residual to the same tolerance. Gravity and dead tip loads enter in the head frame,
+(c = (1 − α_f)/(1 − α_m)) taken at every iterate (A = 0 without it) — the mass matrix and the
+ground's slopes in the velocities and the sections' positions
+(:func:`~locodyn.cosserat.contact.ground_tangent`: the smoothed friction's slope μN/v_tol is far
+steeper than M/h and turns with the slip direction from one iterate to the next) — and the rest
+S₀ = ∂r/∂v̇₊ − A by central differences of that exact residual (composed with the update maps)
+every :data:`~locodyn.cosserat.dynamics.TANGENT_EVERY` steps, again whenever an iteration fails
+to halve ‖r‖, and Broyden's update of S₀ in between; each step backtracked (halved while ‖r‖
+does not decrease, :data:`LINE_SEARCH_HALVINGS`). S sets the convergence rate only: the
+converged step solves the same residual to the same tolerance. Gravity and dead tip loads enter
+in the head frame,
 R₀ᵀ g; muscle stresses (:mod:`~locodyn.cosserat.muscles`) as a generalised force per step; the
 viscous drag of resistive force theory with the ground (:func:`contact.ground_wrench`), its
 work W = ∫ P dt accumulated by the trapezoidal rule on the power at every step.
