@@ -24,10 +24,12 @@ steps in, ``exp_step`` / ``dexp_inverse`` (dispatched by :func:`base_exp` /
 Adding a kind with a constant S is: a module here, its entry in ``KINDS`` and a branch in each
 dispatch below (the spherical joint is one). A kind whose S depends on q (a Cosserat segment)
 needs S and its bias Ṡ q̇ computed per state, which the kernels do not do yet. The group
-integrator carries the non-base joints' coordinates as they are (the shape space is Euclidean,
-as in the reference talk): the parts that need that refuse a joint with non-Euclidean
-coordinates (:func:`require_euclidean_shape`); a chart per such joint in
-:mod:`locodyn.sim.integrators` would lift it.
+integrator carries the one-dof joints' coordinates as they are, and steps each joint with
+non-Euclidean coordinates in its chart, as the base (:func:`chart_joints`): adding such a kind
+is its module's ``exp_step`` / ``dexp_inverse`` and a branch in :func:`joint_exp` /
+:func:`joint_dexp_inverse`. The parts that treat the shape r as a vector of Rⁿ (gaits'
+imposed joints, the connections, reduced dynamics) refuse such a joint
+(:func:`require_euclidean_shape`).
 """
 
 import numpy as np
@@ -136,11 +138,58 @@ def base_dexp_inverse(base_type, theta, eta, out):
         planar.dexp_inverse(theta, eta, out)
 
 
+@njit(cache=True, inline="always")
+def joint_exp(jtype, q_n, iq, theta, i, q):
+    """q[iq:iq+nq] = the joint of q_n moved by its chart, q_n ⊕ Θ (Θ = theta[i:i+nv], i the
+    joint's first rate index), in scalars: the ``exp_step`` of the kind's module, for the
+    non-base joints whose coordinates are not Euclidean (:func:`chart_joints`)."""
+    if jtype == SPHERICAL:
+        spherical.exp_step(q_n, iq, theta, i, q)
+
+
+@njit(cache=True, inline="always")
+def joint_dexp_inverse(jtype, theta, v, i, out):
+    """out[i:i+nv] = Θ̇ = dexp⁻¹_{−Θ} v of a joint's chart (Θ = theta[i:i+nv], its rates
+    v[i:i+nv]): the ``dexp_inverse`` of the kind's module (:func:`joint_exp`)."""
+    if jtype == SPHERICAL:
+        spherical.dexp_inverse(theta, v, i, out)
+
+
+def chart_joints(model) -> np.ndarray:
+    """(n, 4) int64, one row (kind code, q index, v index, nv) per non-base joint whose
+    coordinates are not Euclidean (nq ≠ nv: a spherical joint), which the group integrator steps
+    in its chart (:func:`joint_exp`); (0, 4) for a model without."""
+    rows = [(int(code), int(model.idx_q[i]), int(model.idx_v[i]), KINDS[int(code)].nv)
+            for i, code in enumerate(model.joint_types) if i > 0 and KINDS[int(code)].nq != KINDS[int(code)].nv]
+    return np.array(rows, dtype=np.int64).reshape(-1, 4)
+
+
+def rate_coordinates(model) -> np.ndarray:
+    """(nv − nv_base,) int64: for each joint rate, the q index of the coordinate it is the rate
+    of, or −1 for the rates of a joint stepped in a chart (:func:`chart_joints`)."""
+    nvb = model.nv_base
+    out = np.full(model.nv - nvb, -1, dtype=np.int64)
+    for i, code in enumerate(model.joint_types):
+        k = KINDS[int(code)]
+        if i > 0 and k.nq == k.nv:
+            for r in range(k.nv):
+                out[int(model.idx_v[i]) - nvb + r] = int(model.idx_q[i]) + r
+    return out
+
+
+def joint_rate_slots(model) -> dict:
+    """{joint name: range of its entries in the (nv − nv_base,) joint-rate vectors} (τ, ṙ …):
+    one entry per one-dof joint, three for a spherical joint."""
+    nvb = model.nv_base
+    return {name: range(int(model.idx_v[i + 1]) - nvb, int(model.idx_v[i + 1]) - nvb + KINDS[int(code)].nv)
+            for i, (name, code) in enumerate(zip(model.joint_names, model.joint_types[1:]))}
+
+
 def require_euclidean_shape(model, where: str) -> None:
     """Raise ModelError when ``model`` has a joint whose coordinates are not Euclidean (nq ≠ nv:
     a spherical joint's quaternion): ``where`` (a function's name) treats the shape r as a vector
-    of Rⁿ, one coordinate and one rate per joint (the group integrator's state, gaits, the
-    connections, joint-indexed constraints). The message names the joints."""
+    of Rⁿ, one coordinate and one rate per joint (the connections, reduced dynamics). The
+    message names the joints."""
     from locodyn.errors import ModelError
 
     if not hasattr(model, "joint_types"):

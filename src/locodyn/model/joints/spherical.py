@@ -3,9 +3,12 @@ quaternion (w, x, y, z) (4), v = ω (3, rad/s) the body's angular velocity relat
 parent, in the body frame; S = (0, I₃) (6, 3). MJCF's ``ball`` joint (same quaternion order,
 same rates); URDF has no such joint.
 
-Its integration rule: q ⊕ ω dt = q ⊗ exp(ω dt) (normalised), the difference log(R₀ᵀ R₁). Its
+Its integration rule: q ⊕ ω dt = q ⊗ exp(ω dt) (normalised), the difference log(R₀ᵀ R₁); and
+the chart the group integrator steps it in (:mod:`locodyn.sim.integrators`), as it steps the
+base: within a step from q_n, q = q_n ⊗ exp(Θ) with Θ ∈ so(3) ≅ R³ the state's entries at the
+joint's three rate indices, Θ̇ = dexp⁻¹_{−Θ} ω (:func:`exp_step`, :func:`dexp_inverse`). Its
 coordinates are not Euclidean, so the parts of locodyn that treat the shape r as a vector of
-Rⁿ (the group integrator, gaits, the connections) refuse a model with one
+Rⁿ (gaits, the connections, reduced dynamics) refuse a model with one
 (:func:`locodyn.model.joints.require_euclidean_shape`)."""
 
 import numpy as np
@@ -40,6 +43,51 @@ def difference(q0, q1, iq, iv, out):
     R0 = so3.quat_to_matrix(q0[iq : iq + 4])
     R1 = so3.quat_to_matrix(q1[iq : iq + 4])
     out[iv : iv + 3] = so3.log(R0.T @ R1)
+
+
+@njit(cache=True, inline="always")
+def exp_step(q_n, iq, theta, i, q):
+    """q[iq:iq+4] = q_n[iq:iq+4] ⊗ exp(Θ), normalised, for Θ = theta[i:i+3] (rad, the body frame
+    at the step start), in scalars (no allocation); the chart of :mod:`locodyn.sim.integrators`
+    (a continuous path from q_n: no sign flips)."""
+    w0, w1, w2 = theta[i], theta[i + 1], theta[i + 2]
+    # exp(Θ) = (cos(θ/2), sin(θ/2) Θ/θ), sin(θ/2)/θ = s_1(θ/2)/2
+    half = 0.5 * np.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
+    ea, k = np.cos(half), 0.5 * so3.trig_series(half, 1)
+    eb, ec, ed = k * w0, k * w1, k * w2
+    qa, qb, qc, qd = q_n[iq], q_n[iq + 1], q_n[iq + 2], q_n[iq + 3]
+    # the Hamilton product q_n ⊗ exp(Θ)
+    a = qa * ea - qb * eb - qc * ec - qd * ed
+    b = qa * eb + qb * ea + qc * ed - qd * ec
+    c = qa * ec - qb * ed + qc * ea + qd * eb
+    d = qa * ed + qb * ec - qc * eb + qd * ea
+    m = np.sqrt(a * a + b * b + c * c + d * d)
+    q[iq], q[iq + 1], q[iq + 2], q[iq + 3] = a / m, b / m, c / m, d / m
+
+
+@njit(cache=True, inline="always")
+def dexp_inverse(theta, omega, i, out):
+    """out[i:i+3] = Θ̇ = dexp⁻¹_{−Θ} ω (rad/s) for Θ = theta[i:i+3], ω = omega[i:i+3], in scalars:
+    the chart's rate (:mod:`locodyn.sim.integrators`; the rotation block of
+    :func:`locodyn.model.joints.free.dexp_inverse`).
+
+    With x = −Θ: dexp⁻¹_x ω = ω − ½ x × ω + c x × (x × ω), c = (1 − (θ/2) cot(θ/2))/θ²
+    (Iserles et al. 2000; Barfoot's J⁻¹), regular for |Θ| < 2π.
+    """
+    w0, w1, w2 = -theta[i], -theta[i + 1], -theta[i + 2]
+    t2 = w0 * w0 + w1 * w1 + w2 * w2
+    angle = np.sqrt(t2)
+    if angle < so3.SMALL_ANGLE:
+        # (1 − (θ/2) cot(θ/2))/θ² = 1/12 + θ²/720 + θ⁴/30240 + O(θ⁶)
+        cj = 1.0 / 12.0 + t2 / 720.0 + t2 * t2 / 30240.0
+    else:
+        half = 0.5 * angle
+        cj = (1.0 - half * np.cos(half) / np.sin(half)) / t2
+    o0, o1, o2 = omega[i], omega[i + 1], omega[i + 2]
+    # x × ω and x × (x × ω)
+    x0, x1, x2 = w1 * o2 - w2 * o1, w2 * o0 - w0 * o2, w0 * o1 - w1 * o0
+    y0, y1, y2 = w1 * x2 - w2 * x1, w2 * x0 - w0 * x2, w0 * x1 - w1 * x0
+    out[i], out[i + 1], out[i + 2] = o0 - 0.5 * x0 + cj * y0, o1 - 0.5 * x1 + cj * y1, o2 - 0.5 * x2 + cj * y2
 
 
 def _subspace(axis):
