@@ -1,7 +1,8 @@
 """The spherical (ball) joint kind (:mod:`locodyn.model.joints.spherical`): the rigid algorithms
 on trees with ball joints against Pinocchio's ``JointModelSpherical`` and MuJoCo's ``ball``
 joint (independent oracles, same equations), the symbolic twin against the kernels, and the
-clear refusals of the parts of locodyn that need a Euclidean shape space.
+clear refusals of the parts of locodyn that need a Euclidean shape space (``simulate`` steps a
+ball joint in its chart: tests/test_spherical_simulate.py).
 
 The kernels were not changed for this kind: it is one module of ``model/joints/`` (its
 transform, subspace, integration rule and configurations) and its branches in the dispatch.
@@ -191,7 +192,6 @@ def test_locomotion_dynamics_agrees_with_aba(rng):
 
 
 @pytest.mark.parametrize("call, where", [
-    (lambda m: ld.simulate(m, m.neutral(), np.zeros(m.nv), duration=0.1, dt=0.01), "simulate"),
     (lambda m: ld.mechanical_connection(m, m.neutral()[m.nq_base:]), "mechanical_connection"),
     (lambda m: ld.locked_inertia(m, m.neutral()[m.nq_base:]), "locked_inertia"),
 ])

@@ -18,6 +18,13 @@ Tableaux: ``euler`` (1 stage: g ← g exp(h η), r ← r + h ṙ, v ← v + h a)
 error estimate). All functions are Numba kernels. The chart of each base kind (g_n exp Θ and
 dexp⁻¹_{−Θ}) is in that kind's module (:mod:`locodyn.model.joints.free`, ``planar``):
 :func:`base_exp` and :func:`base_dexp_inverse` here dispatch to it.
+
+A joint whose coordinates are not Euclidean (a spherical joint, q_j a unit quaternion) gets the
+same kind of chart: the state carries Θ_j ∈ R³ at the joint's rate indices of r, with
+q_j = q_j,n ⊗ exp(Θ_j) and Θ̇_j = dexp⁻¹_{−Θ_j} ω_j on SO(3) (right-trivialised, ω_j the body-
+frame rate), and the step's end folds Θ_j into q_j,n+1 (normalised); the kind's module holds
+its ``exp_step`` / ``dexp_inverse`` (:mod:`locodyn.model.joints.spherical`), dispatched by
+:func:`joint_exp` / :func:`joint_dexp_inverse` over the system's ``charts``.
 """
 
 from __future__ import annotations
@@ -25,7 +32,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from locodyn.model.joints import base_dexp_inverse, base_exp  # noqa: F401 — the base chart, re-exported
+# the base's and the chart joints' charts, re-exported
+from locodyn.model.joints import base_dexp_inverse, base_exp, joint_dexp_inverse, joint_exp  # noqa: F401
 
 INTEGRATORS = ("rk4", "euler", "adaptive")
 

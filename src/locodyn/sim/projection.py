@@ -26,7 +26,7 @@ from numba import njit
 from locodyn.algorithms.kinematics import body_twists_into, compose_poses_into, local_transforms_into
 from locodyn.constraints.program import K_HOLO
 from locodyn.constraints.stage import residuals, row_values, solve_multipliers
-from locodyn.sim.integrators import base_exp
+from locodyn.sim.integrators import base_exp, joint_exp
 from locodyn.sim.stage import assemble
 
 #: Gauss–Newton stops when max |φ| ≤ PROJECTION_TOL (m, rad) on the holonomic rows
@@ -106,14 +106,18 @@ def project_step(sys, w, q_n, Y0):
             err = max(err, abs(w.c_phi[k]))
         if err <= PROJECTION_TOL or steps == PROJECTION_MAX_STEPS:
             break
-        # δv = −J_hᵀ (J_h J_hᵀ)⁺ φ, q ← q ⊕ δv (base by the group's exponential, joints added)
+        # δv = −J_hᵀ (J_h J_hᵀ)⁺ φ, q ← q ⊕ δv (base and chart joints by their exponentials,
+        # folded into q_n, their Θ staying 0; one-dof joints added)
         _jacobian_into(sys, w, True)
         _min_norm_correction(w, m, nv, w.c_phi)
         for r in range(q_n.shape[0]):
             w.q_old[r] = q_n[r]
         base_exp(sys.base_type, w.q_old, w.c_T[0, :nvb], q_n)
+        for c in range(sys.charts.shape[0]):
+            joint_exp(sys.charts[c, 0], w.q_old, sys.charts[c, 1], w.c_T[0], sys.charts[c, 2], q_n)
         for j in range(sys.nj):
-            Y0[nvb + j] += w.c_T[0, nvb + j]
+            if sys.r_q[j] >= 0:
+                Y0[nvb + j] += w.c_T[0, nvb + j]
         steps += 1
     # v ← v − J_cᵀ (J_c J_cᵀ)⁺ J_c v at the projected q (poses of the last residual evaluation)
     _jacobian_into(sys, w, False)

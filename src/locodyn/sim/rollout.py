@@ -23,6 +23,7 @@ from locodyn.sim.integrators import (
     MIN_STEP_FRACTION,
     base_exp,
     combine,
+    joint_exp,
     next_step,
     stage_point,
 )
@@ -46,7 +47,8 @@ OK, TOO_MANY_STEPS, STEP_UNDERFLOW = 0, 1, 2
 
 @njit(cache=True, inline="always")
 def _advance(sys, w, q_n, Y1, Y0):
-    """g_n ← g_n exp(Θ₁), Y0 ← (0, r₁, v₁, W₁): the new step start."""
+    """g_n ← g_n exp(Θ₁), q_j,n ← q_j,n ⊗ exp(Θ_j,1) per chart joint, Y0 ← (0, r₁, v₁, W₁) (the
+    charts' Θ_j = 0 too): the new step start."""
     q_old = w.q_old
     for r in range(q_n.shape[0]):
         q_old[r] = q_n[r]
@@ -55,6 +57,12 @@ def _advance(sys, w, q_n, Y1, Y0):
         Y0[r] = Y1[r]
     for r in range(sys.nvb):
         Y0[r] = 0.0
+    # each chart joint's Θ_j folded into q_j,n (normalised), its Θ_j restarted at 0
+    for c in range(sys.charts.shape[0]):
+        iv = sys.charts[c, 2]
+        joint_exp(sys.charts[c, 0], q_old, sys.charts[c, 1], Y1, iv, q_n)
+        for r in range(iv, iv + sys.charts[c, 3]):
+            Y0[r] = 0.0
 
 
 @njit(cache=True)
@@ -76,8 +84,10 @@ def rollout_kernel(sys, A, b, c, e, order, adaptive, rtol, atol, h0, times, q0, 
     Ys = np.empty(nY)
     Y1 = np.empty(nY)
     q_n = q0.copy()
+    # Y0 = (0, r₀, v₀): a chart joint's Θ_j = 0 (q_n holds its q_j,n)
     for j in range(sys.nj):
-        Y0[sys.nvb + j] = q0[sys.nqb + j]
+        if sys.r_q[j] >= 0:
+            Y0[sys.nvb + j] = q0[sys.r_q[j]]
     for k in range(v0.shape[0]):
         Y0[sys.nvb + sys.nj + k] = v0[k]
     h = h0

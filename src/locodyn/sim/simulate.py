@@ -14,7 +14,7 @@ from locodyn.forces.base import CONTACT_WIDTH, ForceModel, as_nonnegative, as_po
 from locodyn.forces.bound import BoundForces, bind_forces
 from locodyn.forces.evaluate import evaluate_forces
 from locodyn.gaits.program import Gait, as_gait, evaluate_program
-from locodyn.model.joints import require_euclidean_shape
+from locodyn.model.joints import KINDS, chart_joints, joint_rate_slots, rate_coordinates
 from locodyn.model.model import Model
 from locodyn import _warmup
 from locodyn.sim.integrators import (
@@ -49,8 +49,11 @@ def simulate(model, q0, v0, *, duration, dt, gait=None, imposed=None, tau=None, 
         model: the Model (free, planar or fixed base); each body's inertia is I_rigid + I_added
             (:meth:`~locodyn.Model.with_added_inertia`: a symmetric 6×6 in the body frame,
             (linear, angular) order, kg, kg m, kg m²), the added mass without weight.
-        q0: (nq,) initial configuration (free base [p, quaternion (w, x, y, z), joints]).
-        v0: (nv,) initial velocity (base twist η in the base frame, joint rates).
+        q0: (nq,) initial configuration (free base [p, quaternion (w, x, y, z), joints]; a
+            spherical joint's unit quaternion (w, x, y, z), normalised here).
+        v0: (nv,) initial velocity (base twist η in the base frame, joint rates; a spherical
+            joint's ω (3,) in its body frame). Spherical joints are stepped in a chart on SO(3)
+            (:mod:`locodyn.sim.integrators`); they are passive (a gait naming one is refused).
         duration: simulated time (s) > 0; dt: output spacing (s) > 0 — and the step of the
             fixed-step integrators. Outputs at t = 0, dt, 2 dt, …, the last one at ``duration``.
         gait: None (every joint passive: forward dynamics) or a :class:`~locodyn.gaits.Gait` (a
@@ -59,12 +62,15 @@ def simulate(model, q0, v0, *, duration, dt, gait=None, imposed=None, tau=None, 
             of q0 and v0 are overwritten by it.
         imposed: names of the joints the gait drives, in the order of its outputs; default the
             gait's ``joint_names``, else the first ``gait.n`` joints in model order.
-        tau: torques added on the passive joints: None, an (nj,) array (constant; N m or N), or a
-            callable ``tau(t, q, v) -> (nj,)`` (slow path). Entries of imposed joints are ignored.
+        tau: torques added on the passive joints: None, an (nj,) array over the joint rates
+            (constant; N m or N; a spherical joint's three entries the body-frame torque on its
+            body), or a callable ``tau(t, q, v) -> (nj,)`` (slow path). Entries of imposed joints
+            are ignored.
         stiffness: k of the spring–damper law τ = −k (r − r₀) − c ṙ of the passive joints, in
             N m/rad (N/m). Each of stiffness, damping and rest is a scalar, an (nj,) array (joint
-            order) or a dict {joint name: value}, ignored on imposed joints.
-        damping: c of that law, in N m s/rad (N s/m).
+            order) or a dict {joint name: value}, ignored on imposed joints. A spring needs a
+            coordinate of Rⁿ: stiffness and rest must be 0 on a spherical joint (refused else).
+        damping: c of that law, in N m s/rad (N s/m); on a spherical joint τ = −c ω.
         rest: r₀ of that law, in rad (m).
         forces: external wrench models — a :class:`~locodyn.forces.ForceModel` (compiled), a
             BoundForces, or a callable ``f(t, W_H_B (nb, 4, 4), B_v_B (nb, 6)) -> (nb, 6)`` of
@@ -97,7 +103,6 @@ def simulate(model, q0, v0, *, duration, dt, gait=None, imposed=None, tau=None, 
     """
     if not isinstance(model, Model):
         raise TypeError(f"model: expected a locodyn Model, found {type(model).__name__}")
-    require_euclidean_shape(model, "simulate")
     q0 = _initial_q(model, q0)
     v0 = _vector(model, "v0", v0, model.nv)
     times = _times(duration, dt)
@@ -110,13 +115,16 @@ def simulate(model, q0, v0, *, duration, dt, gait=None, imposed=None, tau=None, 
     atol = as_positive("atol", DEFAULT_ATOL if atol is None else atol)
     gait, names = _gait(model, gait, imposed)
     nj = model.nv - model.nv_base
+    slots = joint_rate_slots(model)
+    # per joint rate (one per one-dof joint, three per spherical joint)
     is_imposed = np.zeros(nj, dtype=np.bool_)
     for name in names:
-        is_imposed[model.joint_names.index(name)] = True
+        is_imposed[slots[name].start:slots[name].stop] = True
     passive = ~is_imposed
     k = _per_joint(model, "stiffness", stiffness, is_imposed) * passive
     c = _per_joint(model, "damping", damping, is_imposed) * passive
     r0 = _per_joint(model, "rest", rest, is_imposed) * passive
+    _no_spring_on_charts(model, slots, k, r0, rest)
     tau_fn, tau0 = None, np.zeros(nj)
     if callable(tau):
         tau_fn = tau
@@ -157,7 +165,7 @@ def simulate(model, q0, v0, *, duration, dt, gait=None, imposed=None, tau=None, 
     except (ZeroDivisionError, SystemError) as err:
         # the articulated pass met a joint without inertia: name it (at q0; a Python callable's
         # own error, with no singular joint at q0, goes on as it was)
-        singular = singular_error(model, "simulate", q0, np.concatenate([[False], is_imposed]), fallback=not slow,
+        singular = singular_error(model, "simulate", q0, _body_mask(model, is_imposed), fallback=not slow,
                                   state="q0") if is_division_by_zero(err) else None
         if singular is None:
             raise
@@ -191,7 +199,8 @@ def simulate(model, q0, v0, *, duration, dt, gait=None, imposed=None, tau=None, 
                       external_potential=out[9], contacts=contacts,
                       force_state=out[11] if compiled.nstate else None,
                       multipliers=out[12] if labels else None, constraint_rows=tuple(labels),
-                      _constraint_source=(model, constraints) if labels else None)
+                      _constraint_source=(model, constraints) if labels else None,
+                      spherical_joints=_spherical_names(model))
 
 
 def _contact_names(model, bound):
@@ -264,7 +273,50 @@ def _initial_q(model, q0):
             raise ValueError(f"q0: the base quaternion q0[3:7] = {q0[3:7].tolist()} must have unit norm, "
                              f"found {n}")
         q0[3:7] /= n
+    for name, (_, iq, _, _) in zip(_spherical_names(model), chart_joints(model)):
+        n = np.linalg.norm(q0[iq:iq + 4])
+        if abs(n - 1.0) > QUAT_NORM_TOL:
+            raise ValueError(f"q0: the quaternion of spherical joint {name!r}, q0[{iq}:{iq + 4}] = "
+                             f"{q0[iq:iq + 4].tolist()}, must have unit norm, found {n}")
+        q0[iq:iq + 4] /= n
     return q0
+
+
+def _spherical_names(model) -> tuple:
+    """The names of the joints stepped in a chart (spherical joints), in model order (the rows of
+    :func:`locodyn.model.joints.chart_joints`)."""
+    return tuple(name for name, code in zip(model.joint_names, model.joint_types[1:])
+                 if KINDS[int(code)].nq != KINDS[int(code)].nv)
+
+
+def _body_mask(model, is_imposed) -> np.ndarray:
+    """(nb,) bool per body from the (nj,) per-rate ``is_imposed``: whether its joint is imposed."""
+    mask = np.zeros(model.nbodies, dtype=np.bool_)
+    nvb = model.nv_base
+    for i in range(1, model.nbodies):
+        if KINDS[int(model.joint_types[i])].nv > 0:
+            mask[i] = is_imposed[int(model.idx_v[i]) - nvb]
+    return mask
+
+
+def _no_spring_on_charts(model, slots, k, r0, rest) -> None:
+    """A spring acts on a joint coordinate of Rⁿ: on a spherical joint's quaternion it is not
+    defined (damping on its ω is: τ = −c ω), so k and (explicitly given: a dict or an array) r₀
+    must be zero there; a scalar r₀, meant for the one-dof joints, is zeroed in ``r0`` there."""
+    for name in _spherical_names(model):
+        sl = slots[name]
+        if np.any(k[sl.start:sl.stop] != 0.0):
+            raise ValueError(f"stiffness: joint {name!r} is a spherical joint (a quaternion, 3 rates): a spring "
+                             f"τ = −k (r − r₀) needs a coordinate of Rⁿ, so its stiffness must be 0 (found "
+                             f"{k[sl.start:sl.stop].tolist()}); give stiffness per joint as a dict of its one-dof "
+                             f"joints. Damping on a spherical joint acts on its angular velocity: τ = −c ω")
+        if (isinstance(rest, dict) or np.ndim(rest) > 0) and np.any(r0[sl.start:sl.stop] != 0.0):
+            raise ValueError(f"rest: joint {name!r} is a spherical joint (a quaternion, 3 rates), which has no "
+                             f"spring and so no rest coordinate; its entries must be 0 (found "
+                             f"{r0[sl.start:sl.stop].tolist()})")
+    for name in _spherical_names(model):
+        sl = slots[name]
+        r0[sl.start:sl.stop] = 0.0
 
 
 def _times(duration, dt):
@@ -308,6 +360,12 @@ def _gait(model, gait, imposed):
     for name in imposed:
         if name not in model.joint_names:
             raise ValueError(f"imposed: model {model.name!r} has no joint {name!r}; joints: {list(model.joint_names)}")
+    for name in imposed:
+        if name in _spherical_names(model):
+            raise ValueError(f"imposed: joint {name!r} of model {model.name!r} is a spherical joint (a quaternion, "
+                             f"3 rates); a gait imposes one coordinate r, its rate and acceleration per output, a "
+                             f"vector of Rⁿ, so it drives one-dof joints only. Leave {name!r} passive (torques "
+                             f"by tau=, damping by damping=)")
     repeated = sorted({name for name in imposed if imposed.count(name) > 1})
     if repeated:
         raise ValueError(f"imposed: joint {repeated[0]!r} is named more than once in {list(imposed)}; each gait "
@@ -316,19 +374,22 @@ def _gait(model, gait, imposed):
 
 
 def _per_joint(model, label, value, is_imposed):
-    """A spring–damper parameter as an (nj,) array: scalar, (nj,) array or {name: value}."""
+    """A spring–damper parameter as an (nj,) array over the joint rates (one per one-dof joint,
+    three per spherical joint): scalar, (nj,) array or {name: value} (a spherical joint's value
+    on its three rates)."""
     nj = is_imposed.shape[0]
     if isinstance(value, dict):
         out = np.zeros(nj)
+        slots = joint_rate_slots(model)
         for name, x in value.items():
             if name not in model.joint_names:
                 raise ValueError(f"{label}: model {model.name!r} has no joint {name!r}; "
                                  f"joints: {list(model.joint_names)}")
-            j = model.joint_names.index(name)
-            if is_imposed[j]:
+            sl = slots[name]
+            if is_imposed[sl.start]:
                 raise ValueError(f"{label}: joint {name!r} is imposed by the gait; a spring–damper acts on "
                                  f"passive joints only")
-            out[j] = _finite(label, x)
+            out[sl.start:sl.stop] = _finite(label, x)
         return out
     a = np.asarray(value, dtype=np.float64) if not isinstance(value, str) else None
     if a is None or a.shape not in ((), (nj,)):
@@ -402,9 +463,9 @@ def _system(model, gait, names, is_imposed, bound, k, r0, c, tau0, con_ints=None
             stabilization=0.0, projection=False) -> System:
     nqb, nvb = model.nq_base, model.nv_base
     nj = model.nv - nvb
-    mask = np.zeros(model.nbodies, dtype=np.bool_)
-    mask[1:] = is_imposed
-    idx = np.array([model.joint_names.index(n) for n in names], dtype=np.int64)
+    mask = _body_mask(model, is_imposed)
+    gait_q = np.array([model.joint_q_index(n) for n in names], dtype=np.int64)
+    gait_v = np.array([model.joint_v_index(n) for n in names], dtype=np.int64)
     # error control on (Θ, r, v) of the integrated joints; not on the works (outputs, not state)
     integrated = np.concatenate([np.ones(nvb, dtype=np.bool_), ~is_imposed, np.ones(nvb, dtype=np.bool_),
                                  ~is_imposed, np.zeros(NZ, dtype=np.bool_), np.ones(bound.nstate, dtype=np.bool_)])
@@ -414,10 +475,10 @@ def _system(model, gait, names, is_imposed, bound, k, r0, c, tau0, con_ints=None
         ops, params = np.zeros(2, dtype=np.int64), np.zeros(0)
     added = None if model.kernel_added is None else np.array(model.kernel_added)
     return System(np.array(model.ints), np.array(model.reals), np.array(model.gravity, dtype=np.float64), added,
-                  int(model.joint_types[0]), nqb, nvb, nj, mask, ops, params, nqb + idx, nvb + idx,
+                  int(model.joint_types[0]), nqb, nvb, nj, mask, ops, params, gait_q, gait_v,
                   np.array(bound.ops, dtype=np.int64), np.array(bound.params, dtype=np.float64),
                   np.ascontiguousarray(k), np.ascontiguousarray(r0), np.ascontiguousarray(c),
                   np.ascontiguousarray(tau0), integrated,
                   np.zeros((0, N_CINTS), dtype=np.int64) if con_ints is None else np.ascontiguousarray(con_ints),
                   np.zeros((0, N_CREALS)) if con_reals is None else np.ascontiguousarray(con_reals),
-                  float(stabilization), bool(projection))
+                  float(stabilization), bool(projection), rate_coordinates(model), chart_joints(model))

@@ -1,11 +1,12 @@
 """One evaluation of the hybrid dynamics at an integrator stage (Numba kernels).
 
 At stage time t and flat state Y = (Θ (nv_base), r (nj), v (nv), W (2), z (nz)) relative to the
-step's base pose g_n (see :mod:`locodyn.sim.integrators`), W = (work of the joint torques, work
+step's base pose g_n (see :mod:`locodyn.sim.integrators`) — r's entries of a spherical joint
+are its chart's Θ_j (3) relative to the step's q_j,n, at the joint's rate indices —, W = (work of the joint torques, work
 of the external forces) (J) carried along for the energy balance, z the force models' own state
 (LuGre's bristles; :mod:`locodyn.forces.base`):
 
-1. q = (g_n exp Θ, r), v and z = Y's;
+1. q = (g_n exp Θ, r, q_j,n ⊗ exp Θ_j), v and z = Y's;
 2. the imposed joints take r, ṙ, r̈ from the gait at t (exactly);
 3. the passive joints get τ = τ₀ − k (r − r₀) − c ṙ (spring–damper plus a constant torque);
 4. kinematics: the joints' local transforms, once (into the Work), read by the two stages below;
@@ -16,7 +17,7 @@ of the external forces) (J) carried along for the energy balance, z the force mo
    passive and this is the ABA; with ideal constraints (wheels, anchors, loops, couplings), their
    multipliers on top of it (:mod:`locodyn.constraints.stage`), the constraint forces added to
    the external wrenches;
-7. dY = (dexp⁻¹_{−Θ} η, ṙ, v̇, P, ż), with the powers P = (Σ_j τ_j ṙ_j, Σ_i f_iᵀ ν_i): the joint
+7. dY = (dexp⁻¹_{−Θ} η, ṙ (dexp⁻¹_{−Θ_j} ω_j for a spherical joint), v̇, P, ż), with the powers P = (Σ_j τ_j ṙ_j, Σ_i f_iᵀ ν_i): the joint
    torques' (imposed and applied) and the external wrenches' on the body twists.
 
 With them, E(t) − E(0) = W_joints(t) + W_external(t) for the mechanical energy E = T + U of the
@@ -51,7 +52,7 @@ from locodyn.constraints.stage import (
 from locodyn.forces.base import CONTACT_WIDTH
 from locodyn.forces.evaluate import evaluate_forces
 from locodyn.gaits.program import evaluate_program
-from locodyn.sim.integrators import base_exp, base_dexp_inverse
+from locodyn.sim.integrators import base_dexp_inverse, base_exp, joint_dexp_inverse, joint_exp
 
 
 class System(NamedTuple):
@@ -68,7 +69,10 @@ class System(NamedTuple):
     con_ints, con_reals: the constraint rows (:mod:`locodyn.constraints.program`, (0, …) for
     none); stabilization: Baumgarte's rate α (1/s) for their drift (0: none); projection:
     whether the rollout projects each step's end onto the constraints
-    (:mod:`locodyn.sim.projection`).
+    (:mod:`locodyn.sim.projection`); r_q (nj,) int64: the q index of the coordinate whose rate is
+    joint rate j (Y[nvb + j] carries it), −1 for the rates of a joint stepped in a chart;
+    charts (n, 4) int64: (kind code, q index, v index, nv) of each such joint (a spherical
+    joint: Θ ∈ R³ at Y[iv:iv+3], :func:`locodyn.model.joints.chart_joints`; (0, 4) for none).
     """
 
     ints: np.ndarray
@@ -95,6 +99,8 @@ class System(NamedTuple):
     con_reals: np.ndarray
     stabilization: float
     projection: bool
+    r_q: np.ndarray
+    charts: np.ndarray
 
 
 #: entries of Y after (Θ, r, v): the works (J) of the joint torques and of the external forces
@@ -177,10 +183,15 @@ def make_work(nq, nv, nb, n_gait, ncontacts=0, added=False, nstate=0, nrows=0) -
 
 @njit(cache=True, inline="always")
 def assemble(sys, q_n, Y, q, v):
-    """q = (g_n exp Θ, r), v = Y[nvb + nj:]."""
+    """q = (g_n exp Θ, r, q_j,n ⊗ exp Θ_j per chart joint j), v = Y[nvb + nj:]."""
     base_exp(sys.base_type, q_n, Y[: sys.nvb], q)
     for j in range(sys.nj):
-        q[sys.nqb + j] = Y[sys.nvb + j]
+        iq = sys.r_q[j]
+        if iq >= 0:
+            q[iq] = Y[sys.nvb + j]
+    # the joints stepped in a chart: q_j = q_j,n ⊕ Θ_j (Θ_j at the joint's rate indices)
+    for c in range(sys.charts.shape[0]):
+        joint_exp(sys.charts[c, 0], q_n, sys.charts[c, 1], Y, sys.charts[c, 2], q)
     off = sys.nvb + sys.nj
     for k in range(v.shape[0]):
         v[k] = Y[off + k]
@@ -197,12 +208,16 @@ def impose(sys, r, rd, rdd, q, v, qdd_in):
 
 @njit(cache=True, inline="always")
 def passive_torques(sys, q, v, tau_in):
-    """τ_j = τ₀_j − k_j (r_j − r₀_j) − c_j ṙ_j on every joint (zero parameters on imposed ones,
-    whose entries the dynamics ignores)."""
+    """τ_j = τ₀_j − k_j (r_j − r₀_j) − c_j ṙ_j on every joint rate (zero parameters on imposed
+    ones, whose entries the dynamics ignores); τ = τ₀ − c ω on a chart joint's rates (no spring:
+    simulate refuses k ≠ 0 there)."""
     for j in range(sys.nj):
-        iq = sys.nqb + j
+        iq = sys.r_q[j]
         iv = sys.nvb + j
-        tau_in[iv] = sys.tau0[j] - sys.stiffness[j] * (q[iq] - sys.rest[j]) - sys.damping[j] * v[iv]
+        if iq >= 0:
+            tau_in[iv] = sys.tau0[j] - sys.stiffness[j] * (q[iq] - sys.rest[j]) - sys.damping[j] * v[iv]
+        else:
+            tau_in[iv] = sys.tau0[j] - sys.damping[j] * v[iv]
 
 
 @njit(cache=True, inline="always")
@@ -327,6 +342,9 @@ def derivatives(sys, Y, w, use_fext, dY):
     base_dexp_inverse(sys.base_type, Y[: sys.nvb], w.v, dY)
     for j in range(sys.nj):
         dY[sys.nvb + j] = w.v[sys.nvb + j]
+    # a chart joint's Θ̇_j = dexp⁻¹_{−Θ_j} ω_j
+    for c in range(sys.charts.shape[0]):
+        joint_dexp_inverse(sys.charts[c, 0], Y, w.v, sys.charts[c, 2], dY)
     off = sys.nvb + sys.nj
     for k in range(w.v.shape[0]):
         dY[off + k] = w.qdd[k]
@@ -450,11 +468,12 @@ def record(sys, k, w, Y, Q, V, BASE_ACC, TAU, WRENCHES, KE, PE, WORK, POWER, EXT
 @njit(cache=True, inline="always")
 def restart(sys, w, Y):
     """Y = (0, r, v) from the assembled stage state w (imposed entries exact): the start of a
-    step, whose base pose is w.q's."""
+    step, whose base pose (and chart joints' q_j,n: their Θ_j = 0) is w.q's."""
     for r in range(sys.nvb):
         Y[r] = 0.0
     for j in range(sys.nj):
-        Y[sys.nvb + j] = w.q[sys.nqb + j]
+        iq = sys.r_q[j]
+        Y[sys.nvb + j] = w.q[iq] if iq >= 0 else 0.0
     off = sys.nvb + sys.nj
     for k in range(w.v.shape[0]):
         Y[off + k] = w.v[k]

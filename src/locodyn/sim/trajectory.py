@@ -66,15 +66,18 @@ class Trajectory:
             joints]; fixed base: joints.
         v: (N, nv) velocities [η (base twist in the base frame), joint rates].
         base_acc: (N, nv_base) η̇, in the base frame (m/s², rad/s²).
-        tau: (N, nj) joint torques (N m or N): computed for the imposed joints, the applied ones
-            (spring–damper and user torques) for the passive joints.
+        tau: (N, nj) joint torques (N m or N), one per joint rate (three per spherical joint: the
+            torque on its body in its body frame): computed for the imposed joints, the applied
+            ones (spring–damper and user torques) for the passive joints.
         wrenches: (N, nb, 6) wrench (force, torque) that each body's parent exerts on it through
             its joint, in the body frame (zero for the base of a free model: nothing holds it).
         kinetic_energy, potential_energy: (N,) J; the kinetic energy is ½ vᵀ M v, the bodies'
             added inertias included (:meth:`~locodyn.Model.with_added_inertia`); the potential is
             that of the model's own gravity on the rigid masses (external force models, e.g.
             :class:`~locodyn.forces.Gravity`, are not in it).
-        joint_names: (nj,) names of the joints in q order; imposed: names of the joints the gait
+        joint_names: names of the joints in q order; spherical_joints: those of them that are
+            spherical (4 coordinates, the unit quaternion (w, x, y, z) continuous along the run,
+            and 3 rates ω in the body frame); imposed: names of the joints the gait
             drove; model_name, base ("free", "planar", "fixed"), integrator.
         stats: {"steps", "rejected", "evaluations"}: accepted and rejected steps, stage
             evaluations of the dynamics.
@@ -121,6 +124,7 @@ class Trajectory:
     force_state: np.ndarray | None = None
     multipliers: np.ndarray | None = None
     constraint_rows: tuple = ()
+    spherical_joints: tuple = ()
     # the constraint forces: given (a loaded trajectory), or computed on first use from the run's
     # (model, constraints) — a batched kinematics pass over the outputs that most runs never need
     _constraint_forces: tuple | None = field(default=None, repr=False)
@@ -161,11 +165,20 @@ class Trajectory:
 
     def columns(self) -> list[str]:
         """CSV column names: t, q (base then joint names), v (base then ``<joint>_rate``), η̇
-        (``dvx`` …), ``tau_<joint>``, kinetic_energy, potential_energy."""
+        (``dvx`` …), ``tau_<joint>``, kinetic_energy, potential_energy; a spherical joint's
+        columns are ``<joint>_qw`` … ``_qz``, ``<joint>_wx`` … ``_wz`` and ``tau_<joint>_x`` … ``_z``."""
         qb, vb, ab = BASE_COLUMNS[self.base]
-        names = list(self.joint_names)
-        return (["t", *qb, *names, *vb, *(f"{n}_rate" for n in names), *ab, *(f"tau_{n}" for n in names),
-                 "kinetic_energy", "potential_energy"])
+        qn, vn, tn = [], [], []
+        for n in self.joint_names:
+            if n in self.spherical_joints:
+                qn += [f"{n}_q{a}" for a in "wxyz"]
+                vn += [f"{n}_w{a}" for a in "xyz"]
+                tn += [f"tau_{n}_{a}" for a in "xyz"]
+            else:
+                qn.append(n)
+                vn.append(f"{n}_rate")
+                tn.append(f"tau_{n}")
+        return ["t", *qb, *qn, *vb, *vn, *ab, *tn, "kinetic_energy", "potential_energy"]
 
     def to_csv(self, path) -> None:
         """Write the columns of :meth:`columns` (one row per output time, full float64 precision,
@@ -190,6 +203,7 @@ class Trajectory:
                         **{f"constraint_force_{k}_{part}": getattr(c, part) for k, c in enumerate(self.constraint_forces)
                            for part in _FORCE_PARTS})
         data.update(joint_names=np.array(self.joint_names, dtype=str), imposed=np.array(self.imposed, dtype=str),
+                    spherical_joints=np.array(self.spherical_joints, dtype=str),
                     model_name=np.array(self.model_name), base=np.array(self.base),
                     integrator=np.array(self.integrator),
                     stats_keys=np.array(list(self.stats), dtype=str),
@@ -208,6 +222,8 @@ class Trajectory:
                       imposed=tuple(str(x) for x in f["imposed"]), model_name=str(f["model_name"]),
                       base=str(f["base"]), integrator=str(f["integrator"]),
                       stats={str(k): int(v) for k, v in zip(f["stats_keys"], f["stats_values"])})
+            if "spherical_joints" in f.files:
+                kw["spherical_joints"] = tuple(str(x) for x in f["spherical_joints"])
             for name in _BALANCE:
                 kw[name] = f[name] if name in f.files else np.full(kw["t"].shape, np.nan)
             if "force_state" in f.files:
