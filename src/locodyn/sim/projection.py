@@ -88,16 +88,17 @@ def _min_norm_correction(w, m, nv, rhs):
 
 
 @njit(cache=True)
-def project_step(sys, w, q_n, Y0):
+def project_step(sys, w, q_n, Y0, charts):
     """Move the step start (q_n, Y0 = (0, r, v, …)) onto φ(q) = 0 and J_c(q) v = 0 (module
-    docstring). Returns the number of Gauss–Newton steps taken. Scratch: the constraint stage's
-    arrays of w (overwritten by the next stage anyway)."""
+    docstring); ``charts`` None or sys.charts (:func:`locodyn.sim.stage.stage`). Returns the
+    number of Gauss–Newton steps taken. Scratch: the constraint stage's arrays of w (overwritten
+    by the next stage anyway)."""
     ci, cr = sys.con_ints, sys.con_reals
     m, nv, nvb = ci.shape[0], w.v.shape[0], sys.nvb
     steps = 0
     while True:
         # φ(q) at q = (q_n, r) of Y0
-        assemble(sys, q_n, Y0, w.q, w.v)
+        assemble(sys, q_n, Y0, w.q, w.v, charts)
         local_transforms_into(sys.ints, sys.reals, w.q, w.P_R_B, w.P_p_B)
         compose_poses_into(sys.ints, w.P_R_B, w.P_p_B, False, w.W_R_B, w.W_p_B)
         residuals(ci, cr, w.W_R_B, w.W_p_B, w.q, w.c_phi)
@@ -113,11 +114,15 @@ def project_step(sys, w, q_n, Y0):
         for r in range(q_n.shape[0]):
             w.q_old[r] = q_n[r]
         base_exp(sys.base_type, w.q_old, w.c_T[0, :nvb], q_n)
-        for c in range(sys.charts.shape[0]):
-            joint_exp(sys.charts[c, 0], w.q_old, sys.charts[c, 1], w.c_T[0], sys.charts[c, 2], q_n)
-        for j in range(sys.nj):
-            if sys.r_q[j] >= 0:
+        if charts is None:
+            for j in range(sys.nj):
                 Y0[nvb + j] += w.c_T[0, nvb + j]
+        else:
+            for c in range(charts.shape[0]):
+                joint_exp(charts[c, 0], w.q_old, charts[c, 1], w.c_T[0], charts[c, 2], q_n)
+            for j in range(sys.nj):
+                if sys.r_q[j] >= 0:
+                    Y0[nvb + j] += w.c_T[0, nvb + j]
         steps += 1
     # v ← v − J_cᵀ (J_c J_cᵀ)⁺ J_c v at the projected q (poses of the last residual evaluation)
     _jacobian_into(sys, w, False)

@@ -46,7 +46,7 @@ OK, TOO_MANY_STEPS, STEP_UNDERFLOW = 0, 1, 2
 
 
 @njit(cache=True, inline="always")
-def _advance(sys, w, q_n, Y1, Y0):
+def _advance(sys, w, q_n, Y1, Y0, charts):
     """g_n ← g_n exp(Θ₁), q_j,n ← q_j,n ⊗ exp(Θ_j,1) per chart joint, Y0 ← (0, r₁, v₁, W₁) (the
     charts' Θ_j = 0 too): the new step start."""
     q_old = w.q_old
@@ -57,25 +57,27 @@ def _advance(sys, w, q_n, Y1, Y0):
         Y0[r] = Y1[r]
     for r in range(sys.nvb):
         Y0[r] = 0.0
-    # each chart joint's Θ_j folded into q_j,n (normalised), its Θ_j restarted at 0
-    for c in range(sys.charts.shape[0]):
-        iv = sys.charts[c, 2]
-        joint_exp(sys.charts[c, 0], q_old, sys.charts[c, 1], Y1, iv, q_n)
-        for r in range(iv, iv + sys.charts[c, 3]):
-            Y0[r] = 0.0
+    if charts is not None:
+        # each chart joint's Θ_j folded into q_j,n (normalised), its Θ_j restarted at 0
+        for c in range(charts.shape[0]):
+            iv = charts[c, 2]
+            joint_exp(charts[c, 0], q_old, charts[c, 1], Y1, iv, q_n)
+            for r in range(iv, iv + charts[c, 3]):
+                Y0[r] = 0.0
 
 
 @njit(cache=True)
 def rollout_kernel(sys, A, b, c, e, order, adaptive, rtol, atol, h0, times, q0, v0, w,
                    Q, V, BASE_ACC, TAU, WRENCHES, KE, PE, WORK, POWER, EXT_PE, CONTACTS, FSTATE, MULT, stats,
-                   forces, constraints):
+                   forces, constraints, charts):
     """Integrate from (q0, v0) at times[0] and write every output row k at times[k].
 
     A, b, c, e, order: the tableau (:func:`locodyn.sim.integrators.tableau`); ``adaptive``: use
     e for error control with rtol, atol, first trial step h0 (s). ``stats`` (4,) int64 receives
     (accepted steps, rejected steps, stage evaluations, time index of a failure); ``forces`` and
     ``constraints`` None (compiled without that code), or ``sys.force_ops`` and the constraint
-    rows (:func:`locodyn.sim.stage.stage`). Returns a status.
+    rows (:func:`locodyn.sim.stage.stage`); ``charts`` None (a model without spherical joints:
+    compiled without their charts) or ``sys.charts``. Returns a status.
     """
     s = b.shape[0]
     nY = sys.nvb + sys.nj + v0.shape[0] + NZ + w.z.shape[0]
@@ -84,10 +86,14 @@ def rollout_kernel(sys, A, b, c, e, order, adaptive, rtol, atol, h0, times, q0, 
     Ys = np.empty(nY)
     Y1 = np.empty(nY)
     q_n = q0.copy()
-    # Y0 = (0, r₀, v₀): a chart joint's Θ_j = 0 (q_n holds its q_j,n)
-    for j in range(sys.nj):
-        if sys.r_q[j] >= 0:
-            Y0[sys.nvb + j] = q0[sys.r_q[j]]
+    if charts is None:
+        for j in range(sys.nj):
+            Y0[sys.nvb + j] = q0[sys.nqb + j]
+    else:
+        # Y0 = (0, r₀, v₀): a chart joint's Θ_j = 0 (q_n holds its q_j,n)
+        for j in range(sys.nj):
+            if sys.r_q[j] >= 0:
+                Y0[sys.nvb + j] = q0[sys.r_q[j]]
     for k in range(v0.shape[0]):
         Y0[sys.nvb + sys.nj + k] = v0[k]
     h = h0
@@ -114,13 +120,13 @@ def rollout_kernel(sys, A, b, c, e, order, adaptive, rtol, atol, h0, times, q0, 
             ts = tc + c[i] * hh
             stage_point(Y0, K, A, i, hh, Ys)
             Yi = Ys
-        stage(sys, ts, q_n, Yi, w, K[i], forces, constraints)
+        stage(sys, ts, q_n, Yi, w, K[i], forces, constraints, charts)
         stats[2] += 1
         if i == 0:
             if at_output:
                 record(sys, k, w, Y0, Q, V, BASE_ACC, TAU, WRENCHES, KE, PE, WORK, POWER, EXT_PE, CONTACTS, FSTATE,
                        MULT)
-            restart(sys, w, Y0)
+            restart(sys, w, Y0, charts)
             if at_output:
                 if k == last:
                     break
@@ -144,11 +150,11 @@ def rollout_kernel(sys, A, b, c, e, order, adaptive, rtol, atol, h0, times, q0, 
         attempts += 1
         if not adaptive or err <= 1.0:
             tc = t_next if clipped else tc + hh
-            _advance(sys, w, q_n, Y1, Y0)
+            _advance(sys, w, q_n, Y1, Y0, charts)
             if constraints is not None:
                 # back onto φ(q) = 0, J_c v = 0 (compiled only for runs with constraints)
                 if sys.projection:
-                    project_step(sys, w, q_n, Y0)
+                    project_step(sys, w, q_n, Y0, charts)
             stats[0] += 1
             if adaptive:
                 hn = next_step(hh, err, order)
@@ -221,7 +227,7 @@ def rollout_python(sys, tab, adaptive, rtol, atol, h0, times, q0, v0, w, out, st
     A, b, c, e, order = tab
     # the force sub-stage runs on this path (it calls the Python force callables)
     return loop(sys, A, b, c, e, order, adaptive, rtol, atol, h0, times, q0, v0, w, *out, stats, sys.force_ops,
-                constraints)
+                constraints, sys.charts if sys.charts.shape[0] else None)
 
 
 def _checked(value, shape, label, t):

@@ -160,8 +160,10 @@ def simulate(model, q0, v0, *, duration, dt, gait=None, imposed=None, tau=None, 
             program = sys.force_ops if compiled.models else None
             _warmup.prepare_rollout(sys, w, model.kernel_added is not None,
                                     _first_pieces(sys, w, q0, v0, times, out, tab, program is not None))
+            # None: the rollout compiles without the spherical joints' charts
+            charts = sys.charts if sys.charts.shape[0] else None
             status = rollout_kernel(sys, A, b, cc, e, order, adaptive, rtol, atol, h0, times, q0, v0, w, *out,
-                                    stats, program, rows)
+                                    stats, program, rows, charts)
     except (ZeroDivisionError, SystemError) as err:
         # the articulated pass met a joint without inertia: name it (at q0; a Python callable's
         # own error, with no singular joint at q0, goes on as it was)

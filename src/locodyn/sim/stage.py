@@ -182,16 +182,21 @@ def make_work(nq, nv, nb, n_gait, ncontacts=0, added=False, nstate=0, nrows=0) -
 
 
 @njit(cache=True, inline="always")
-def assemble(sys, q_n, Y, q, v):
-    """q = (g_n exp Θ, r, q_j,n ⊗ exp Θ_j per chart joint j), v = Y[nvb + nj:]."""
+def assemble(sys, q_n, Y, q, v, charts):
+    """q = (g_n exp Θ, r, q_j,n ⊗ exp Θ_j per chart joint j), v = Y[nvb + nj:]. ``charts``: None
+    for a model without chart joints (the test is decided at compile time), else sys.charts."""
     base_exp(sys.base_type, q_n, Y[: sys.nvb], q)
-    for j in range(sys.nj):
-        iq = sys.r_q[j]
-        if iq >= 0:
-            q[iq] = Y[sys.nvb + j]
-    # the joints stepped in a chart: q_j = q_j,n ⊕ Θ_j (Θ_j at the joint's rate indices)
-    for c in range(sys.charts.shape[0]):
-        joint_exp(sys.charts[c, 0], q_n, sys.charts[c, 1], Y, sys.charts[c, 2], q)
+    if charts is None:
+        for j in range(sys.nj):
+            q[sys.nqb + j] = Y[sys.nvb + j]
+    else:
+        for j in range(sys.nj):
+            iq = sys.r_q[j]
+            if iq >= 0:
+                q[iq] = Y[sys.nvb + j]
+        # the joints stepped in a chart: q_j = q_j,n ⊕ Θ_j (Θ_j at the joint's rate indices)
+        for c in range(charts.shape[0]):
+            joint_exp(charts[c, 0], q_n, charts[c, 1], Y, charts[c, 2], q)
     off = sys.nvb + sys.nj
     for k in range(v.shape[0]):
         v[k] = Y[off + k]
@@ -329,22 +334,23 @@ def constraint_stage(sys, w, use_fext):
 
 
 @njit(cache=True, inline="always")
-def dynamics(sys, Y, w, use_fext, dY):
+def dynamics(sys, Y, w, use_fext, dY, charts):
     """Steps 6–7 without constraints: :func:`articulated_stage`, then :func:`derivatives`."""
     articulated_stage(sys, w, use_fext)
-    derivatives(sys, Y, w, use_fext, dY)
+    derivatives(sys, Y, w, use_fext, dY, charts)
 
 
 @njit(cache=True, inline="always")
-def derivatives(sys, Y, w, use_fext, dY):
+def derivatives(sys, Y, w, use_fext, dY, charts):
     """Step 7: dY = (dexp⁻¹_{−Θ} η, ṙ, v̇, P, ż) from the solve's w.qdd, w.tau (the body twists
     in w.B_v_B and the force models' ż in w.dz when ``use_fext``). Writes w.power."""
     base_dexp_inverse(sys.base_type, Y[: sys.nvb], w.v, dY)
     for j in range(sys.nj):
         dY[sys.nvb + j] = w.v[sys.nvb + j]
-    # a chart joint's Θ̇_j = dexp⁻¹_{−Θ_j} ω_j
-    for c in range(sys.charts.shape[0]):
-        joint_dexp_inverse(sys.charts[c, 0], Y, w.v, sys.charts[c, 2], dY)
+    if charts is not None:
+        # a chart joint's Θ̇_j = dexp⁻¹_{−Θ_j} ω_j
+        for c in range(charts.shape[0]):
+            joint_dexp_inverse(charts[c, 0], Y, w.v, charts[c, 2], dY)
     off = sys.nvb + sys.nj
     for k in range(w.v.shape[0]):
         dY[off + k] = w.qdd[k]
@@ -392,13 +398,14 @@ def force_stage(sys, t, w):
 
 
 @njit(cache=True, inline="always")
-def stage(sys, t, q_n, Y, w, dY, forces, constraints):
+def stage(sys, t, q_n, Y, w, dY, forces, constraints, charts):
     """dY at stage time t (s) and state Y relative to q_n (steps 1–7). ``forces``: None for a
     system without force models, ``constraints`` None for one without constraints — Numba then
     compiles the stage without the force program's or the constraints' code (the tests are
-    decided at compile time) — else ``sys.force_ops`` and ``sys.con_ints``. The slow path runs
+    decided at compile time) — else ``sys.force_ops`` and ``sys.con_ints``; ``charts`` None for
+    a model without joints stepped in a chart (spherical), else ``sys.charts``. The slow path runs
     this same code with its sub-stages rebound to Python functions (:func:`rebind`)."""
-    assemble(sys, q_n, Y, w.q, w.v)
+    assemble(sys, q_n, Y, w.q, w.v, charts)
     off = Y.shape[0] - w.z.shape[0]
     for k in range(w.z.shape[0]):
         w.z[k] = Y[off + k]
@@ -407,11 +414,11 @@ def stage(sys, t, q_n, Y, w, dY, forces, constraints):
     kinematics_stage(sys, w)
     use_fext = False if forces is None else force_stage(sys, t, w)
     if constraints is None:
-        dynamics(sys, Y, w, use_fext, dY)
+        dynamics(sys, Y, w, use_fext, dY, charts)
     else:
         # the constraint forces count as external wrenches
         constraint_stage(sys, w, use_fext)
-        derivatives(sys, Y, w, True, dY)
+        derivatives(sys, Y, w, True, dY, charts)
 
 
 def rebind(kernel, name, **functions):
@@ -466,14 +473,18 @@ def record(sys, k, w, Y, Q, V, BASE_ACC, TAU, WRENCHES, KE, PE, WORK, POWER, EXT
 
 
 @njit(cache=True, inline="always")
-def restart(sys, w, Y):
+def restart(sys, w, Y, charts):
     """Y = (0, r, v) from the assembled stage state w (imposed entries exact): the start of a
     step, whose base pose (and chart joints' q_j,n: their Θ_j = 0) is w.q's."""
     for r in range(sys.nvb):
         Y[r] = 0.0
-    for j in range(sys.nj):
-        iq = sys.r_q[j]
-        Y[sys.nvb + j] = w.q[iq] if iq >= 0 else 0.0
+    if charts is None:
+        for j in range(sys.nj):
+            Y[sys.nvb + j] = w.q[sys.nqb + j]
+    else:
+        for j in range(sys.nj):
+            iq = sys.r_q[j]
+            Y[sys.nvb + j] = w.q[iq] if iq >= 0 else 0.0
     off = sys.nvb + sys.nj
     for k in range(w.v.shape[0]):
         Y[off + k] = w.v[k]
