@@ -1,11 +1,12 @@
 """One evaluation of the hybrid dynamics at an integrator stage (Numba kernels).
 
 At stage time t and flat state Y = (Θ (nv_base), r (nj), v (nv), W (2), z (nz)) relative to the
-step's base pose g_n (see :mod:`locodyn.sim.integrators`), W = (work of the joint torques, work
+step's base pose g_n (see :mod:`locodyn.sim.integrators`) — r's entries of a spherical joint
+are its chart's Θ_j (3) relative to the step's q_j,n, at the joint's rate indices —, W = (work of the joint torques, work
 of the external forces) (J) carried along for the energy balance, z the force models' own state
 (LuGre's bristles; :mod:`locodyn.forces.base`):
 
-1. q = (g_n exp Θ, r), v and z = Y's;
+1. q = (g_n exp Θ, r, q_j,n ⊗ exp Θ_j), v and z = Y's;
 2. the imposed joints take r, ṙ, r̈ from the gait at t (exactly);
 3. the passive joints get τ = τ₀ − k (r − r₀) − c ṙ (spring–damper plus a constant torque);
 4. kinematics: the joints' local transforms, once (into the Work), read by the two stages below;
@@ -16,7 +17,7 @@ of the external forces) (J) carried along for the energy balance, z the force mo
    passive and this is the ABA; with ideal constraints (wheels, anchors, loops, couplings), their
    multipliers on top of it (:mod:`locodyn.constraints.stage`), the constraint forces added to
    the external wrenches;
-7. dY = (dexp⁻¹_{−Θ} η, ṙ, v̇, P, ż), with the powers P = (Σ_j τ_j ṙ_j, Σ_i f_iᵀ ν_i): the joint
+7. dY = (dexp⁻¹_{−Θ} η, ṙ (dexp⁻¹_{−Θ_j} ω_j for a spherical joint), v̇, P, ż), with the powers P = (Σ_j τ_j ṙ_j, Σ_i f_iᵀ ν_i): the joint
    torques' (imposed and applied) and the external wrenches' on the body twists.
 
 With them, E(t) − E(0) = W_joints(t) + W_external(t) for the mechanical energy E = T + U of the
@@ -51,7 +52,7 @@ from locodyn.constraints.stage import (
 from locodyn.forces.base import CONTACT_WIDTH
 from locodyn.forces.evaluate import evaluate_forces
 from locodyn.gaits.program import evaluate_program
-from locodyn.sim.integrators import base_exp, base_dexp_inverse
+from locodyn.sim.integrators import base_dexp_inverse, base_exp, joint_dexp_inverse, joint_exp
 
 
 class System(NamedTuple):
@@ -68,7 +69,10 @@ class System(NamedTuple):
     con_ints, con_reals: the constraint rows (:mod:`locodyn.constraints.program`, (0, …) for
     none); stabilization: Baumgarte's rate α (1/s) for their drift (0: none); projection:
     whether the rollout projects each step's end onto the constraints
-    (:mod:`locodyn.sim.projection`).
+    (:mod:`locodyn.sim.projection`); r_q (nj,) int64: the q index of the coordinate whose rate is
+    joint rate j (Y[nvb + j] carries it), −1 for the rates of a joint stepped in a chart;
+    charts (n, 4) int64: (kind code, q index, v index, nv) of each such joint (a spherical
+    joint: Θ ∈ R³ at Y[iv:iv+3], :func:`locodyn.model.joints.chart_joints`; (0, 4) for none).
     """
 
     ints: np.ndarray
@@ -95,6 +99,8 @@ class System(NamedTuple):
     con_reals: np.ndarray
     stabilization: float
     projection: bool
+    r_q: np.ndarray
+    charts: np.ndarray
 
 
 #: entries of Y after (Θ, r, v): the works (J) of the joint torques and of the external forces
@@ -176,11 +182,21 @@ def make_work(nq, nv, nb, n_gait, ncontacts=0, added=False, nstate=0, nrows=0) -
 
 
 @njit(cache=True, inline="always")
-def assemble(sys, q_n, Y, q, v):
-    """q = (g_n exp Θ, r), v = Y[nvb + nj:]."""
+def assemble(sys, q_n, Y, q, v, charts):
+    """q = (g_n exp Θ, r, q_j,n ⊗ exp Θ_j per chart joint j), v = Y[nvb + nj:]. ``charts``: None
+    for a model without chart joints (the test is decided at compile time), else sys.charts."""
     base_exp(sys.base_type, q_n, Y[: sys.nvb], q)
-    for j in range(sys.nj):
-        q[sys.nqb + j] = Y[sys.nvb + j]
+    if charts is None:
+        for j in range(sys.nj):
+            q[sys.nqb + j] = Y[sys.nvb + j]
+    else:
+        for j in range(sys.nj):
+            iq = sys.r_q[j]
+            if iq >= 0:
+                q[iq] = Y[sys.nvb + j]
+        # the joints stepped in a chart: q_j = q_j,n ⊕ Θ_j (Θ_j at the joint's rate indices)
+        for c in range(charts.shape[0]):
+            joint_exp(charts[c, 0], q_n, charts[c, 1], Y, charts[c, 2], q)
     off = sys.nvb + sys.nj
     for k in range(v.shape[0]):
         v[k] = Y[off + k]
@@ -197,12 +213,16 @@ def impose(sys, r, rd, rdd, q, v, qdd_in):
 
 @njit(cache=True, inline="always")
 def passive_torques(sys, q, v, tau_in):
-    """τ_j = τ₀_j − k_j (r_j − r₀_j) − c_j ṙ_j on every joint (zero parameters on imposed ones,
-    whose entries the dynamics ignores)."""
+    """τ_j = τ₀_j − k_j (r_j − r₀_j) − c_j ṙ_j on every joint rate (zero parameters on imposed
+    ones, whose entries the dynamics ignores); τ = τ₀ − c ω on a chart joint's rates (no spring:
+    simulate refuses k ≠ 0 there)."""
     for j in range(sys.nj):
-        iq = sys.nqb + j
+        iq = sys.r_q[j]
         iv = sys.nvb + j
-        tau_in[iv] = sys.tau0[j] - sys.stiffness[j] * (q[iq] - sys.rest[j]) - sys.damping[j] * v[iv]
+        if iq >= 0:
+            tau_in[iv] = sys.tau0[j] - sys.stiffness[j] * (q[iq] - sys.rest[j]) - sys.damping[j] * v[iv]
+        else:
+            tau_in[iv] = sys.tau0[j] - sys.damping[j] * v[iv]
 
 
 @njit(cache=True, inline="always")
@@ -314,19 +334,23 @@ def constraint_stage(sys, w, use_fext):
 
 
 @njit(cache=True, inline="always")
-def dynamics(sys, Y, w, use_fext, dY):
+def dynamics(sys, Y, w, use_fext, dY, charts):
     """Steps 6–7 without constraints: :func:`articulated_stage`, then :func:`derivatives`."""
     articulated_stage(sys, w, use_fext)
-    derivatives(sys, Y, w, use_fext, dY)
+    derivatives(sys, Y, w, use_fext, dY, charts)
 
 
 @njit(cache=True, inline="always")
-def derivatives(sys, Y, w, use_fext, dY):
+def derivatives(sys, Y, w, use_fext, dY, charts):
     """Step 7: dY = (dexp⁻¹_{−Θ} η, ṙ, v̇, P, ż) from the solve's w.qdd, w.tau (the body twists
     in w.B_v_B and the force models' ż in w.dz when ``use_fext``). Writes w.power."""
     base_dexp_inverse(sys.base_type, Y[: sys.nvb], w.v, dY)
     for j in range(sys.nj):
         dY[sys.nvb + j] = w.v[sys.nvb + j]
+    if charts is not None:
+        # a chart joint's Θ̇_j = dexp⁻¹_{−Θ_j} ω_j
+        for c in range(charts.shape[0]):
+            joint_dexp_inverse(charts[c, 0], Y, w.v, charts[c, 2], dY)
     off = sys.nvb + sys.nj
     for k in range(w.v.shape[0]):
         dY[off + k] = w.qdd[k]
@@ -374,13 +398,14 @@ def force_stage(sys, t, w):
 
 
 @njit(cache=True, inline="always")
-def stage(sys, t, q_n, Y, w, dY, forces, constraints):
+def stage(sys, t, q_n, Y, w, dY, forces, constraints, charts):
     """dY at stage time t (s) and state Y relative to q_n (steps 1–7). ``forces``: None for a
     system without force models, ``constraints`` None for one without constraints — Numba then
     compiles the stage without the force program's or the constraints' code (the tests are
-    decided at compile time) — else ``sys.force_ops`` and ``sys.con_ints``. The slow path runs
+    decided at compile time) — else ``sys.force_ops`` and ``sys.con_ints``; ``charts`` None for
+    a model without joints stepped in a chart (spherical), else ``sys.charts``. The slow path runs
     this same code with its sub-stages rebound to Python functions (:func:`rebind`)."""
-    assemble(sys, q_n, Y, w.q, w.v)
+    assemble(sys, q_n, Y, w.q, w.v, charts)
     off = Y.shape[0] - w.z.shape[0]
     for k in range(w.z.shape[0]):
         w.z[k] = Y[off + k]
@@ -389,11 +414,11 @@ def stage(sys, t, q_n, Y, w, dY, forces, constraints):
     kinematics_stage(sys, w)
     use_fext = False if forces is None else force_stage(sys, t, w)
     if constraints is None:
-        dynamics(sys, Y, w, use_fext, dY)
+        dynamics(sys, Y, w, use_fext, dY, charts)
     else:
         # the constraint forces count as external wrenches
         constraint_stage(sys, w, use_fext)
-        derivatives(sys, Y, w, True, dY)
+        derivatives(sys, Y, w, True, dY, charts)
 
 
 def rebind(kernel, name, **functions):
@@ -448,13 +473,18 @@ def record(sys, k, w, Y, Q, V, BASE_ACC, TAU, WRENCHES, KE, PE, WORK, POWER, EXT
 
 
 @njit(cache=True, inline="always")
-def restart(sys, w, Y):
+def restart(sys, w, Y, charts):
     """Y = (0, r, v) from the assembled stage state w (imposed entries exact): the start of a
-    step, whose base pose is w.q's."""
+    step, whose base pose (and chart joints' q_j,n: their Θ_j = 0) is w.q's."""
     for r in range(sys.nvb):
         Y[r] = 0.0
-    for j in range(sys.nj):
-        Y[sys.nvb + j] = w.q[sys.nqb + j]
+    if charts is None:
+        for j in range(sys.nj):
+            Y[sys.nvb + j] = w.q[sys.nqb + j]
+    else:
+        for j in range(sys.nj):
+            iq = sys.r_q[j]
+            Y[sys.nvb + j] = w.q[iq] if iq >= 0 else 0.0
     off = sys.nvb + sys.nj
     for k in range(w.v.shape[0]):
         Y[off + k] = w.v[k]
