@@ -91,6 +91,33 @@ def _states(model, rng):
         yield model.random_configuration(rng), rng.normal(size=model.nv), rng.normal(size=model.nv)
 
 
+def test_data_imposes_a_ball_joints_three_rates(model, rng):
+    """Data(imposed=[a ball joint, the elbow]): the articulated stage keeps the three imposed
+    rates of the ball (and the elbow's) and solves the rest; Pinocchio's RNEA at the v̇ found
+    gives the torques found on the imposed joints and zero on the passive ones (it marked one
+    entry per joint before, so a ball joint's last two rates stayed passive)."""
+    pm, _ = _pinocchio(model)
+    pd = pm.createData()
+    nvb = model.nv_base
+    wrist = slice(int(model.idx_v[3]), int(model.idx_v[3]) + 3)
+    elbow = int(model.idx_v[2])
+    for q, v, a in _states(model, rng):
+        data = ld.Data(model, imposed=["wrist", "elbow"])
+        data.q[:], data.v[:], data.qdd_in[:] = q, v, a
+        data.tau_in[:] = 0.0
+        ld.engine.kinematics(model, data)
+        ld.engine.articulated(model, data, use_fext=False)
+        np.testing.assert_array_equal(data.qdd[wrist], a[wrist])
+        assert data.qdd[elbow] == a[elbow]
+        tau_pin = pin.rnea(pm, pd, _q_to_pin(model, q), v, data.qdd)
+        imposed = np.zeros(model.nv, dtype=bool)
+        imposed[wrist], imposed[elbow] = True, True
+        scale = max(1.0, np.abs(tau_pin).max())
+        np.testing.assert_allclose(tau_pin[~imposed], 0.0, rtol=0, atol=RTOL * scale)
+        np.testing.assert_allclose(data.tau[imposed], tau_pin[imposed], rtol=0, atol=RTOL * scale)
+        assert nvb == 0 or np.abs(data.qdd[:nvb]).max() > 0.0
+
+
 def test_coordinates_rates_and_configurations(model, rng):
     """Four coordinates and three rates per ball joint; the neutral and random configurations carry
     unit quaternions there."""

@@ -121,17 +121,20 @@ class Data:
 
 
 def _imposed_joints(model, imposed) -> np.ndarray:
-    """(nj,) bool: the joints named in ``imposed`` (or all for ``"all"``)."""
+    """(nv − nv_base,) bool per joint rate: the rates of the joints named in ``imposed`` (or all
+    for ``"all"``) — one per one-dof joint, three per spherical joint."""
+    from locodyn.model.joints import joint_rate_slots
+
     nj = model.nv - model.nv_base
     if isinstance(imposed, str) and imposed == "all":
         return np.ones(nj, dtype=np.bool_)
     if isinstance(imposed, str):
         imposed = (imposed,)
     mask = np.zeros(nj, dtype=np.bool_)
-    names = list(model.joint_names)
+    slots = joint_rate_slots(model)
     for name in imposed or ():
-        if name not in names:
+        if name not in slots:
             raise ValueError(f"Data: imposed names a joint {name!r} that model {model.name!r} does not have; "
-                             f"joints: {names}, or 'all'")
-        mask[names.index(name)] = True
+                             f"joints: {list(model.joint_names)}, or 'all'")
+        mask[slots[name].start:slots[name].stop] = True
     return mask
