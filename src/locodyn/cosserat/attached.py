@@ -26,6 +26,13 @@ h = [h_t + J_cᵀ (b₀ + M₀₀ J̇_c v_t − Q₀), b_q + M_q0 J̇_c v_t + K 
 M₀₀ (6, 6), M₀q, M_qq). The tree's part is the RNEA itself (rnea(q_t, v_t, v̇_t) = M_t v̇_t
 + h_t), the rod's the free-rod kernel (:func:`locodyn.cosserat.free._residual`): no term is
 differentiated numerically.
+
+The environment's loads on the rod — the ground, the drag (RFT, quadratic or both), an added
+mass, buoyancy and Lighthill's tail force, :func:`~locodyn.cosserat.dynamics.simulate_soft`'s —
+enter through r_f alone, as the free rod's kernel computes them at the sections' world poses
+and twists (the clamp's pose and twist those of the free head): Q_env in r_f, so that Tᵀ r_f
+carries their wrench about the clamp to the tree, J_cᵀ Q_env,0, and 𝓐 in M_f. The tree's
+bodies get none of their own.
 """
 
 from __future__ import annotations
@@ -40,12 +47,16 @@ from locodyn.algorithms.jacobians import jacobian_kernel
 from locodyn.algorithms.kinematics import body_twists, local_transforms, world_poses
 from locodyn.algorithms.rnea import rnea_kernel
 from locodyn.constraints.stage import bias_accelerations_into
+from locodyn.cosserat._checks import fluid_density
 from locodyn.cosserat.actuation import check_tendons, tendon_arrays
-from locodyn.cosserat.contact import ground_arrays, quadratic_arrays
+from locodyn.cosserat.added_mass import added_mass_density
+from locodyn.cosserat.contact import (P_ON, P_RFT, check_drag, drag_power,
+                                      ground_arrays, ground_tangent, ground_wrench,
+                                      quadratic_arrays, quadratic_power)
 from locodyn.cosserat.free import _residual
 from locodyn.cosserat.grid import GVSGrid, TipBody
 from locodyn.cosserat.rod import Rod
-from locodyn.cosserat.tail import tail_array
+from locodyn.cosserat.tail import check_lighthill, tail_array, tail_power
 from locodyn.model.model import Model
 
 #: a placement rotation must be orthonormal to this (max |RᵀR − I|), with det R > 0
@@ -94,16 +105,32 @@ class AttachedRod:
         tip_force: (3,) a dead force on the tip section's centre, world frame (N); 0 default.
         tip_torque: (3,) a dead couple on the tip section, world frame (N m); 0 default.
         tip_wrench: (6,) a follower wrench (F, τ) in the tip section frame (N, N m); 0 default.
+        ground, drag, added_mass, buoyancy, lighthill: the environment's loads on the rod, with
+            the meaning, checks and messages of
+            :func:`~locodyn.cosserat.dynamics.simulate_soft`'s keywords of the same names (an
+            :class:`~locodyn.cosserat.contact.AnisotropicGround`; a
+            :class:`locodyn.forces.ResistiveForceTheory`, a quadratic drag or a tuple of one of
+            each; a (6, 6) or callable added mass per unit length; the fluid's density ρ_f for
+            Archimedes' force; ρ_f or a :class:`~locodyn.cosserat.loads.LighthillTail` for
+            Lighthill's tail force), all None by default. They act on the rod only — the
+            free rod's kernels compute them from its sections' world poses and twists, the
+            clamp's motion included — never on the tree's bodies (no rigid body here has an
+            environment: that is :func:`locodyn.simulate`'s force models).
 
     Attributes:
         nq, nv: the tree's sizes; n the rod's; the coupled velocity has nv + n entries (v_t, q̇).
-        body: the body's index; R_bc, p_bc the placement; grid the rod's GVSGrid (free head).
+        body: the body's index; R_bc, p_bc the placement; grid the rod's GVSGrid (free head,
+            its weight inertia net of the buoyancy).
         tendons: the tendons; tip_world (6,) the dead tip load (F, τ) (world frame); tip_wrench
             (6,) the follower wrench (tip frame).
+        drag, buoyancy, lighthill, added_mass, ground: the checked loads (None where absent);
+            inertia (S+1, 6, 6) the equations' weighted inertia w_k (𝓜 + 𝓐)(X_k).
     """
 
     def __init__(self, model, rod, body, placement=None, *, intervals=8, tip_body=None,
-                 gravity=None, actuators=(), tip_force=None, tip_torque=None, tip_wrench=None):
+                 gravity=None, actuators=(), tip_force=None, tip_torque=None, tip_wrench=None,
+                 ground=None, drag=None, added_mass=None, buoyancy=None, lighthill=None,
+                 _where="AttachedRod"):
         if not isinstance(model, Model):
             raise ValueError(f"AttachedRod: model must be a locodyn.Model, found {model!r}")
         if not isinstance(rod, Rod):
@@ -119,16 +146,34 @@ class AttachedRod:
             raise ValueError(f"AttachedRod: tip_body must be a TipBody or None, found "
                              f"{tip_body!r}")
         self.model, self.rod = model, rod
-        self.grid = GVSGrid(rod, intervals, tip_body, base="free")
+        # the loads, checked as simulate_soft checks them (its messages, headed by the caller:
+        # this class or simulate_attached)
+        where = _where
+        self.drag = check_drag(drag, where)
+        self.buoyancy = fluid_density(where, "buoyancy", buoyancy)
+        self.lighthill = check_lighthill(lighthill, where)
+        self.ground = ground
+        self.grid = GVSGrid(rod, intervals, tip_body, base="free", buoyancy=self.buoyancy)
+        # the equations' inertia w_k (𝓜 + 𝓐)(X_k); the rigid grid.Mw (net Mg) keeps the weight
+        self.added_mass = added_mass
+        self.inertia = self.grid.Mw if added_mass is None else (
+            self.grid.Mw + self.grid.w[:, None, None]
+            * added_mass_density(added_mass, self.grid.X, f"{where}: added_mass"))
         self.gravity = self.grid.vector("AttachedRod: gravity (m/s²)",
                                         model.gravity if gravity is None else gravity)
         self.nq, self.nv, self.n = model.nq, model.nv, rod.basis.size
-        # the free rod's mass (rigid, with the tip body): its weight's potential in the world
+        # the free rod's mass (rigid, with the tip body; net of the displaced fluid with
+        # buoyancy): its weight's potential in the world
         self.rod_mass = float(self.grid.Mg[:, 0, 0].sum())
-        params, line, radius = ground_arrays(self.grid, None, None)
+        params, line, radius = ground_arrays(self.grid, ground, self.drag)
         self._ground = (params, self.grid.w.copy(), line, radius,
-                        quadratic_arrays(self.grid, None))
-        self._tail = tail_array(self.grid, None)
+                        quadratic_arrays(self.grid, self.drag))
+        # the ground's part alone (the RFT drag's switch off): its power apart from the drag's
+        self._ground_only = params.copy()
+        self._ground_only[P_RFT] = 0.0
+        self.ground_on = params[P_ON] != 0.0
+        self._Q = np.empty(6 + rod.basis.size)
+        self._tail = tail_array(self.grid, self.lighthill)
         self._J = np.zeros((6, self.nv))
         self._tau = np.empty(self.nv)
         self._f_act = np.zeros(6 + self.n)
@@ -164,7 +209,8 @@ class AttachedRod:
             (r, scale, state): state a dict with R_c, p_c (the clamp pose in the world),
             eta0, eta0dot (its twist and rate, clamp frame), V_rod (the rod's weight potential
             in the world, J), M_f (6 + n, 6 + n) the free rod's mass matrix at the state
-            (a view of the grid's work array) and the nodes' poses R, p relative to the clamp.
+            (a view of the grid's work array), the nodes' poses R, p relative to the clamp and
+            J_c (6, nv) the clamp's Jacobian (a work array: the next evaluation overwrites it).
         """
         ints, reals = self.model.kernel_tree
         nv = self.nv
@@ -179,11 +225,12 @@ class AttachedRod:
         a_f = np.concatenate([eta0dot, acc[nv:]])
         T = np.zeros(len(self.tendons)) if tensions is None else tensions
         A_m = np.zeros(6 + self.n) if internal is None else internal
-        # r_f = M_f v̇_f + b_f + K q + D q̇ + A + A_m − Q_f (free head; gravity and the dead tip
-        # load turned into the clamp frame, R_cᵀ g, R_cᵀ (F, τ))
-        r_f, scale, V = _residual(R_c, p_c, q_f, v_f, a_f, T, A_m, g.h, g.Phi_m, g.xi0_m, g.Mw,
-                                  g.Mg, g.K, g.D, self.gravity, self.tip_world, self.tip_wrench,
-                                  g.xi0_q, g.Phi_q, g.PwT_q, self._offsets,
+        # r_f = M_f v̇_f + b_f + K q + D q̇ + A + A_m − Q_f − Q_env (free head; gravity and the
+        # dead tip load turned into the clamp frame, R_cᵀ g, R_cᵀ (F, τ); Q_env the ground, drag
+        # and tail forces at the sections' world poses R_c R_k, p_c + R_c p_k; M_f with 𝓐)
+        r_f, scale, V = _residual(R_c, p_c, q_f, v_f, a_f, T, A_m, g.h, g.Phi_m, g.xi0_m,
+                                  self.inertia, g.Mg, g.K, g.D, self.gravity, self.tip_world,
+                                  self.tip_wrench, g.xi0_q, g.Phi_q, g.PwT_q, self._offsets,
                                   self._ground, g.work(), self._f_act, self._J_act, self._tail)
         # τ_id = M_t v̇_t + h_t (RNEA, the tree's gravity)
         rnea_kernel(ints, reals, self.gravity, q, v, acc[:nv], EMPTY_FEXT, self._tau,
@@ -194,10 +241,45 @@ class AttachedRod:
         r[nv:] = r_f[6:]
         scale += np.sqrt(self._tau @ self._tau) + np.sqrt(tau @ tau)
         work = g.work()
-        state = {"R_c": R_c, "p_c": p_c, "eta0": eta0, "eta0dot": eta0dot,
+        state = {"R_c": R_c, "p_c": p_c, "eta0": eta0, "eta0dot": eta0dot, "J_c": J,
                  "V_rod": V - self.rod_mass * (self.gravity @ p_c), "M_f": work[5],
                  "R": work[0], "p": work[1]}
         return r, scale, state
+
+    def load_powers(self, state, rod_qdot):
+        """(P_drag, P_ground, P_tail) (W) of the rod's environment at the state whose residual
+        evaluation ``state`` was the last one made (the grid's work arrays hold it): the drag's
+        ∫ F·v dX (RFT and quadratic, :func:`~locodyn.cosserat.contact.drag_power`,
+        :func:`~locodyn.cosserat.contact.quadratic_power`), the ground's Q_g·v_f (contact,
+        friction and velocity damping, Q_g of :func:`~locodyn.cosserat.contact.ground_wrench`,
+        v_f = (η₀, q̇)) and Lighthill's F·V (:func:`~locodyn.cosserat.tail.tail_power`); zeros
+        for absent loads."""
+        params, w, line, radius, quad = self._ground
+        R, p, J, eta = self.grid.work()[:4]
+        # P_drag = −Σ w_k (c_t V_x² + c_n |V_⊥|²) − Σ w_k (c_x |V_x|³ + (c_y V_y² + c_z V_z²) u_n)
+        P_drag = drag_power(eta, w, params) + quadratic_power(eta, w, quad)
+        P_ground = 0.0
+        if self.ground_on:
+            # P_g = Q_g · v_f = Σ w_k f̄_k · η_k (the ground alone, the RFT drag's switch off)
+            ground_wrench(state["R_c"], state["p_c"], R, p, J, eta, w, line, radius,
+                          self._ground_only, self._Q)
+            P_ground = float(self._Q[:6] @ state["eta0"] + self._Q[6:] @ rod_qdot)
+        return P_drag, P_ground, tail_power(eta, self._tail)
+
+    def ground_slopes(self, state):
+        """(G_v, G_x) ((6 + n, 6 + n) each) of the ground at the state whose residual
+        evaluation ``state`` was the last one made: the slopes of its generalised force on the
+        free rod in the velocities v_f and in the sections' positions
+        (:func:`~locodyn.cosserat.contact.ground_tangent`, the RFT drag's block in G_v), for
+        the analytic part of the Newton matrix; zeros without a ground."""
+        params, w, line, radius, _ = self._ground
+        nf = 6 + self.n
+        Gv, Gx = np.zeros((nf, nf)), np.zeros((nf, nf))
+        if self.ground_on:
+            R, p, J, eta = self.grid.work()[:4]
+            ground_tangent(state["R_c"], state["p_c"], R, p, J, eta, w, line, radius, params,
+                           Gv, Gx)
+        return Gv, Gx
 
     def mass_matrix(self, q, rod_q):
         """M (nv + n, nv + n) of the coupled system at (q, rod_q): [[M_t + J_cᵀ M₀₀ J_c,

@@ -16,7 +16,13 @@ Newton on v̇_{n+1}: the iteration matrix by central differences of the exact re
 the update every :data:`~locodyn.cosserat.dynamics.TANGENT_EVERY` steps, after
 :data:`~locodyn.cosserat.dynamics.NEWTON_REFRESH` iterations and whenever an iteration fails to
 halve ‖r‖, Broyden's rank-one update in between; a step converges when ‖r‖ ≤
-:data:`~locodyn.cosserat.dynamics.NEWTON_TOL` × the scale of its terms.
+:data:`~locodyn.cosserat.dynamics.NEWTON_TOL` × the scale of its terms. With a ground the
+iteration matrix is S₀ + A as for a free rod (:mod:`~locodyn.cosserat.free`): the ground's
+analytic slopes A = −Tᵀ (h γ c G_v + h² β c G_x) T at every iterate (the friction's slope
+μN/v_tol turns with the slip from one iterate to the next), S₀ differenced and updated, and
+each step backtracked (:data:`~locodyn.cosserat.free.LINE_SEARCH_HALVINGS`); without one, the
+scheme is the one above unchanged. The loads' works (drag, ground, Lighthill) accumulate by
+the trapezoidal rule on their powers at the accepted states, as the torques'.
 """
 
 from __future__ import annotations
@@ -27,8 +33,9 @@ from locodyn.algorithms.crba import crba_kernel
 from locodyn.cosserat._checks import finite_number
 from locodyn.cosserat.attached import AttachedRod, clamp_kinematics
 from locodyn.cosserat.dynamics import (NEWTON_MAX_ITERATIONS, NEWTON_REFRESH, NEWTON_TOL,
-                                       TANGENT_EVERY, _record, _tensions, _wrenches,
-                                       alpha_parameters)
+                                       TANGENT_EVERY, _record, _split_buoyancy, _tensions,
+                                       _wrenches, alpha_parameters)
+from locodyn.cosserat.free import LINE_SEARCH_HALVINGS
 from locodyn.cosserat.grid import TANGENT_STEP
 from locodyn.cosserat.muscles import check_muscles, muscle_forces
 from locodyn.model.model import _integrate as integrate_joints
@@ -37,7 +44,8 @@ from locodyn.model.model import _integrate as integrate_joints
 def simulate_attached(model, rod, duration, dt, *, body, placement=None, q0=None, v0=None,
                       rod_q0=None, rod_qdot0=None, torques=None, gravity=None, tip_body=None,
                       actuators=(), muscles=None, intervals=8, rho_inf=0.9, output_every=1,
-                      tip_force=None, tip_torque=None, tip_wrench=None):
+                      tip_force=None, tip_torque=None, tip_wrench=None, ground=None, drag=None,
+                      added_mass=None, buoyancy=None, lighthill=None):
     """Simulate a rigid tree carrying a soft rod clamped to one of its bodies.
 
     The rod's X = 0 section is clamped to ``body`` at ``placement``; the equations are those
@@ -71,6 +79,24 @@ def simulate_attached(model, rod, duration, dt, *, body, placement=None, q0=None
         tip_force: (3,) a dead force on the tip section's centre, world frame (N); 0 default.
         tip_torque: (3,) a dead couple on the tip section, world frame (N m); 0 default.
         tip_wrench: (6,) a follower wrench (F, τ) in the tip section frame (N, N m); 0 default.
+        ground: an :class:`~locodyn.cosserat.contact.AnisotropicGround` (the plane z = 0 of
+            the world, penalty contact and anisotropic friction) under the rod, or None.
+        drag: a :class:`locodyn.forces.ResistiveForceTheory`, a quadratic drag
+            (:class:`locodyn.cosserat.QuadraticDrag`, :class:`locodyn.forces.QuadraticDrag`) or
+            a tuple of one of each, of a fluid at rest in the world, on the rod's sections.
+        added_mass: the rod's added mass per unit length 𝓐, (6, 6) or a callable X → (k, 6, 6)
+            (section frame), in the rod's inertia only.
+        buoyancy: the fluid's density ρ_f (kg/m³): Archimedes' force −ρ_f A g on the rod's
+            sections (not on a tip body).
+        lighthill: ρ_f or a :class:`~locodyn.cosserat.loads.LighthillTail`: Lighthill's
+            reactive force at the rod's tail X = L.
+
+        These five are :func:`~locodyn.cosserat.dynamics.simulate_soft`'s keywords, with its
+        meaning, checks and messages; the ground may be used here (the rod is free in the world
+        at its clamp's motion). They act on the rod only: the tree's bodies feel them only
+        through the clamp, and get no environment of their own (no drag, buoyancy, added mass
+        or ground contact on a rigid body: those are :func:`locodyn.simulate`'s force models,
+        not available with a soft rod).
 
     Returns:
         :class:`~locodyn.cosserat.trajectory.RodTrajectory`: the rod's sections in the world
@@ -82,12 +108,17 @@ def simulate_attached(model, rod, duration, dt, *, body, placement=None, q0=None
         weights), elastic ½qᵀKq, tendon Σ T ℓ (a potential for constant tensions), load
         −Fᵀp_L (with a dead tip force),
         torque_work ∫ τ·v_t dt and with muscles muscle_work −∫ A_m·q̇ dt (the trapezoidal rule
-        at every step), so that kinetic + gravity + elastic (+ tendon + load) − torque_work
-        (− muscle_work) is conserved without viscosity to the integrator's accuracy;
+        at every step); with the loads, as simulate_soft records them, drag_work (J, ≤ 0),
+        lighthill_work, buoyancy ρ_f ∫ A gᵀ p dX (gravity then the rigid weights' alone) and,
+        with a ground, ground_work ∫ Q_g·v_f dt (contact, friction and velocity damping: the
+        same rule; simulate_soft does not record it), the kinetic energy with 𝓐 that of rod +
+        fluid; so that kinetic + gravity + elastic (+ tendon + load + buoyancy) − torque_work
+        (− muscle_work − drag_work − lighthill_work − ground_work) is conserved without
+        viscosity to the integrator's accuracy;
         internal_wrench (N, S+1, 6) Λ(X, t) in all six components
         (:mod:`~locodyn.cosserat.wrench`, the clamp's motion as a free head's): Λ(0) is the
         wrench the rod exerts on the body at the clamp (clamp frame), so that
-        rnea(q_t, v_t, v̇_t) − τ = J_cᵀ Λ(0).
+        rnea(q_t, v_t, v̇_t) − τ = J_cᵀ Λ(0); None with a drag or a ground (as simulate_soft).
 
     Raises:
         ValueError: bad input (the message names the argument).
@@ -95,9 +126,12 @@ def simulate_attached(model, rod, duration, dt, *, body, placement=None, q0=None
         RuntimeError: Newton failed in a step (reduce dt).
     """
     where = "simulate_attached"
+    # the loads checked by AttachedRod as simulate_soft checks them, under this function's name
     attached = AttachedRod(model, rod, body, placement, intervals=intervals, tip_body=tip_body,
                            gravity=gravity, actuators=actuators, tip_force=tip_force,
-                           tip_torque=tip_torque, tip_wrench=tip_wrench)
+                           tip_torque=tip_torque, tip_wrench=tip_wrench, ground=ground,
+                           drag=drag, added_mass=added_mass, buoyancy=buoyancy,
+                           lighthill=lighthill, _where=where)
     duration = finite_number(f"{where}: duration (s)", duration, positive=True)
     dt = finite_number(f"{where}: dt (s)", dt, positive=True)
     if isinstance(output_every, bool) or not isinstance(output_every, (int, np.integer)) \
@@ -176,15 +210,32 @@ def _run(ar, q, v, rq, rv, torque, times, dt, steps, alpha, tensions, internal, 
     acc_old = acc.copy()
     records = steps // every + 1
     rec = _Records(ar, records)
-    def power(k, tau, vel):
-        # (τ·v_t, −A_m·q̇): the torques' and the muscles' powers at step k
+    def power(k, tau, vel, st):
+        # (τ·v_t, −A_m·q̇, P_drag, P_ground, P_tail): the torques', the muscles' and the rod's
+        # environment's powers at step k (the work arrays hold its evaluation)
         return np.array([tau @ vel[:nv], 0.0 if internal is None else
-                         -(internal[k][6:] @ vel[nv:])])
+                         -(internal[k][6:] @ vel[nv:]), *ar.load_powers(st, vel[nv:])])
 
-    powers = power(0, tau, vel)
-    work = np.zeros(2)
+    powers = power(0, tau, vel, st)
+    work = np.zeros(5)
     rec.store(0, q, rq, vel, acc, tau, st, work)
     Sm = np.empty((N, N))
+    # with the ground: S = S₀ + A, A = −Tᵀ (h γ c G_v + h² β c G_x) T at every iterate (the
+    # ground's analytic slopes, free.py's, mapped by T = blockdiag(J_c, I): ∂v₊/∂v̇₊ = h γ c,
+    # ∂Δ/∂v̇₊ = h² β c), S₀ differenced and Broyden-updated; A = 0 without it
+    analytic = ar.ground_on
+    A = np.zeros((N, N))
+    A_prev = np.zeros((N, N))
+    cg, cb = dt * gamma * c, dt * dt * beta * c
+
+    def ground_part(st):
+        # A = −Tᵀ (cg G_v + cb G_x) T
+        Gv, Gx = ar.ground_slopes(st)
+        T = np.zeros((6 + n, N))
+        T[:6, :nv] = st["J_c"]
+        T[6:, nv:] = np.eye(n)
+        return -(T.T @ (cg * Gv + cb * Gx) @ T)
+
     refresh = True
     iters = evals = worst = 0
     for step in range(steps):
@@ -195,15 +246,24 @@ def _run(ar, q, v, rq, rv, torque, times, dt, steps, alpha, tensions, internal, 
         evals += 1
         converged = False
         r_prev = delta = None
+        lam = 1.0
         for it in range(NEWTON_MAX_ITERATIONS + 1):
             if np.sqrt(r @ r) <= NEWTON_TOL * scale:
                 converged = True
                 break
             if it == NEWTON_MAX_ITERATIONS:
                 break
+            if analytic:
+                # the ground's part at this iterate (the work arrays hold its evaluation)
+                A_prev, A = A, ground_part(st)
             if r_prev is not None:
                 # Broyden: S += (r − r_prev − S δ) δᵀ/(δᵀδ), S δ = −r_prev
-                Sm += np.outer(r, delta) / (delta @ delta)
+                if analytic:
+                    # on S₀ for S = S₀ + A, S_prev δ = −λ r_prev (free.py's update)
+                    Sm += np.outer(r - (1.0 - lam) * r_prev - (A - A_prev) @ delta,
+                                   delta) / (delta @ delta)
+                else:
+                    Sm += np.outer(r, delta) / (delta @ delta)
             slow = r_prev is not None and np.sqrt(r @ r) > 0.5 * np.sqrt(r_prev @ r_prev)
             if refresh or it == NEWTON_REFRESH or slow:
                 refresh = False
@@ -218,14 +278,26 @@ def _run(ar, q, v, rq, rv, torque, times, dt, steps, alpha, tensions, internal, 
                                   acc_new - d)[0]
                     Sm[:, i] = (rp - rm) / (2.0 * e)
                     evals += 2
+                if analytic:
+                    # S₀ = ∂r/∂v̇₊ − A
+                    Sm -= A
                 # (the work arrays now hold a differenced state's: the Newton update below
                 # evaluates its iterate again before any record reads them)
-            delta = np.linalg.solve(Sm, -r)
-            acc_new = acc_new + delta
+            full = np.linalg.solve(Sm + A if analytic else Sm, -r)
             r_prev = r
-            qn, rqn, vn, an = advance(q, rq, vel, a, acc, acc_new)
-            r, scale, st, tau = evaluate(k, qn, rqn, vn, acc_new)
-            evals += 1
+            lam = 1.0
+            for ls in range(LINE_SEARCH_HALVINGS + 1 if analytic else 1):
+                # with the ground, backtracking: halve the step while ‖r‖ does not decrease
+                trial = acc_new + lam * full
+                qn, rqn, vn, an = advance(q, rq, vel, a, acc, trial)
+                r, scale, st, tau = evaluate(k, qn, rqn, vn, trial)
+                evals += 1
+                if not analytic or np.sqrt(r @ r) < np.sqrt(r_prev @ r_prev) \
+                        or ls == LINE_SEARCH_HALVINGS:
+                    break
+                lam *= 0.5
+            delta = lam * full
+            acc_new = trial
             iters += 1
             worst = max(worst, it + 1)
         if not converged:
@@ -234,8 +306,8 @@ def _run(ar, q, v, rq, rv, torque, times, dt, steps, alpha, tensions, internal, 
                                f"iterations; reduce dt or use more modes / intervals")
         acc_old = acc
         q, rq, vel, a, acc = qn, rqn, vn, an, acc_new
-        # W₊ = W + h (P + P₊)/2: the torques' power τ·v_t, the muscles' −A_m·q̇
-        new = power(k, tau, vel)
+        # W₊ = W + h (P + P₊)/2: the torques' power τ·v_t, the muscles' −A_m·q̇, the loads'
+        new = power(k, tau, vel, st)
         work += 0.5 * dt * (powers + new)
         powers = new
         if k % every == 0:
@@ -266,7 +338,7 @@ class _Records:
         self.R_c, self.p_c = np.zeros((records, 3, 3)), np.zeros((records, 3))
         self.R, self.p = np.zeros((records, k, 3, 3)), np.zeros((records, k, 3))
         self.kinetic, self.gravity = np.zeros(records), np.zeros(records)
-        self.work, self.momentum = np.zeros((records, 2)), np.zeros((records, 6))
+        self.work, self.momentum = np.zeros((records, 5)), np.zeros((records, 6))
         # each body's spatial inertia (rigid + added), its own frame at its origin
         self.inertia = np.asarray(m.arrays["spatial_inertia"]).reshape(m.nbodies, 6, 6) \
             + np.asarray(m.added_inertias)
@@ -320,12 +392,21 @@ class _Records:
         traj.tree_acceleration = self.acc
         # Λ(X, t) from the distal balance, the clamp's motion as a free head's (world gravity
         # turned into the clamp frame)
-        traj.internal_wrench = _wrenches(ar.grid, self.rq, self.rv, self.racc, None, ar.gravity,
-                                         F, tau, ar.tip_wrench, ar._tail, None, None, self.R_c)
+        traj.internal_wrench = _wrenches(ar.grid, self.rq, self.rv, self.racc, ar.added_mass,
+                                         ar.gravity, F, tau, ar.tip_wrench, ar._tail, ar.drag,
+                                         ar.ground, self.R_c)
         traj.momentum = self.momentum
         traj.energy["torque_work"] = self.work[:, 0].copy()
         if muscles:
             traj.energy["muscle_work"] = self.work[:, 1].copy()
+        # the loads' works and the buoyancy's potential, under simulate_soft's names
+        if ar.drag is not None:
+            traj.energy["drag_work"] = self.work[:, 2].copy()
+        if ar.ground is not None:
+            traj.energy["ground_work"] = self.work[:, 3].copy()
+        if ar.lighthill is not None:
+            traj.energy["lighthill_work"] = self.work[:, 4].copy()
+        _split_buoyancy(traj, ar.grid, ar.buoyancy, ar.gravity)
         traj.method = (f"rod clamped to body {ar.body_name!r} of model {ar.model.name!r} "
                        f"({ar.nv} tree velocities), Lie-group " + traj.method)
         return traj
