@@ -9,6 +9,9 @@ soft_tip_arm: a PD-driven two-joint arm carrying a viscous soft tip (simulate_at
 rest with the tip on the static shape that equilibrium() gives in the clamp frame.
 soft_swimmer: the filament in a viscous fluid (resistive force theory) swims against the muscles'
 wave, straight, in a periodic regime, and its energy balances the muscles' and the fluid's work.
+soft_tail_swimmer: a rigid head with a soft tail in water (simulate_attached with the Morison
+drag, the added mass and Lighthill's tail force on the tail) swims forwards, against the
+muscles' wave, faster each period, and its energy balances the muscles' and the fluid's work.
 """
 
 from __future__ import annotations
@@ -41,6 +44,11 @@ SWIM_ENERGY_RTOL = 2e-3
 TIP_ARM_TOL = 1e-6
 #: its speed in period 4 against period 3 (observed 0 to the printed digits, < 1e-4)
 SWIM_PERIODIC_RTOL = 1e-3
+#: the tail swimmer's max |E − E(0) − W| over the muscles' work at dt = 5 ms, ρ∞ = 1 (observed
+#: 1.26e-3; 3.1e-4 at 2.5 ms: second order)
+TAIL_SWIM_ENERGY_RTOL = 2e-3
+#: its mean lateral velocity over the last period against the forward one (observed 2.6e-3)
+TAIL_SWIM_STRAIGHT = 2e-2
 
 
 def _load(name):
@@ -97,3 +105,16 @@ def test_soft_tip_arm(capsys):
     assert out["rise"] > 0.05  # the PD law lifted the arm
     # at rest (observed 3e-13 J of kinetic energy left)
     assert tr.energy["kinetic"][-1] < 1e-9
+
+
+def test_soft_tail_swimmer(capsys):
+    out = _load("soft_tail_swimmer").main()
+    assert "swims forwards" in capsys.readouterr().out
+    v = out["velocities"]
+    # forwards (+x, against the wave running to the tail), faster each period, straight
+    assert np.all(np.diff(v[:, 0]) > 0.0) and v[-1, 0] > 0.01
+    assert abs(v[-1, 1]) < TAIL_SWIM_STRAIGHT * v[-1, 0] and np.abs(v[:, 2]).max() == 0.0
+    e = out["trajectory"].energy
+    assert out["balance"] < TAIL_SWIM_ENERGY_RTOL * e["muscle_work"][-1]
+    # the fluid took work: the drag's and Lighthill's (≤ 0)
+    assert e["drag_work"][-1] < 0.0 and e["lighthill_work"][-1] < 0.0
