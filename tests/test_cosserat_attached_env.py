@@ -28,6 +28,9 @@ from locodyn.forces import ResistiveForceTheory
 #: NEWTON_TOL of its terms' scale by different Newton iterates (observed max |Δq| ≤ 8.6e-9
 #: relative to max |q|, sections ≤ 1.8e-10 L, energies and works ≤ 4.2e-10 of the energy scale)
 CLAMP_TRAJECTORY_TOL = 3e-8
+#: the internal wrench there (from the recorded accelerations, which carry the Newton residual
+#: through M⁻¹; observed ≤ 2.0e-8 relative: buoyancy 2.0e-8, added mass 1.3e-8, Lighthill 7.5e-9)
+CLAMP_WRENCH_TOL = 1e-7
 #: a free base of zero inertia against the free rod (clamp=None), on the ground with the RFT
 #: drag (observed max |Δq| 7.9e-9 relative, sections 8.2e-13 L, head 3.9e-13 L, drag work
 #: 5.9e-13 of the energy scale)
@@ -111,6 +114,13 @@ def test_world_clamp_with_a_load_is_simulate_softs(name):
             # ρ_f ∫ A gᵀ p dX in the world and in the clamp frame differ by ρ_f A L gᵀ p
             gap = gap - value * np.pi * RADIUS ** 2 * L * (GRAVITY @ p)
         assert np.abs(gap).max() < CLAMP_TRAJECTORY_TOL * scale, key
+    # the internal wrench (buoyancy's net weight, 𝓐's inertia, Lighthill's tail force in the
+    # distal balance); None with a drag, as simulate_soft's
+    if keyword == "drag":
+        assert a.internal_wrench is None and c.internal_wrench is None
+    else:
+        assert np.abs(a.internal_wrench - c.internal_wrench).max() \
+            < CLAMP_WRENCH_TOL * np.abs(c.internal_wrench).max()
     if record and record.endswith("_work"):
         # the load did work (the comparison is not of zeros)
         assert np.abs(c.energy[record][-1]) > 1e-3 * scale, record

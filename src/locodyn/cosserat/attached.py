@@ -304,7 +304,8 @@ class AttachedRod:
 
     def bias(self, q, v, rod_q, rod_qdot):
         """h (nv + n,) with M (v̇_t, q̈) + h = (τ, 0): Coriolis, centrifugal, gravity (tree and
-        rod), the rod's K q + D q̇ (N, N m) — the residual at zero acceleration and torque."""
+        rod, net of a buoyancy), the rod's K q + D q̇ and its environment's loads (N, N m) — the
+        residual at zero acceleration and torque."""
         q, v, rod_q, rod_qdot = self.check_state(q, v, rod_q, rod_qdot)
         r, _, _ = self.residual(q, v, rod_q, rod_qdot, np.zeros(self.nv + self.n),
                                 np.zeros(self.nv))
