@@ -128,8 +128,32 @@ def rollout_checks(model, rng) -> list[Check]:
 # --- oracles ------------------------------------------------------------------------------------
 
 
+def _pinocchio_twin(pin, model):
+    """Pinocchio's model of ``model`` built joint by joint through its API (for the joints URDF
+    cannot hold: spherical), the base a free-flyer or planar root joint, every body's inertia at
+    its joint (the Model's placements, axes, masses, CoMs and inertias)."""
+    from locodyn.model.joints import KINDS
+
+    pm = pin.Model()
+    root = {"free": pin.JointModelFreeFlyer, "planar": pin.JointModelPlanar}.get(model.base)
+    ids = [pm.addJoint(0, root(), pin.SE3.Identity(), "root") if root else 0]
+    pm.appendBodyToJoint(ids[0], pin.Inertia(model.masses[0], model.coms[0], model.inertias[0]), pin.SE3.Identity())
+    for i in range(1, model.nbodies):
+        kind = KINDS[int(model.joint_types[i])].name
+        joint = {"revolute": lambda: pin.JointModelRevoluteUnaligned(model.axes[i]),
+                 "prismatic": lambda: pin.JointModelPrismaticUnaligned(model.axes[i]),
+                 "spherical": pin.JointModelSpherical}[kind]()
+        placement = pin.SE3(model.placement_rotations[i], model.placement_translations[i])
+        ids.append(pm.addJoint(ids[model.parents[i]], joint, placement, model.joint_names[i - 1]))
+        pm.appendBodyToJoint(ids[i], pin.Inertia(model.masses[i], model.coms[i], model.inertias[i]),
+                             pin.SE3.Identity())
+    return pm
+
+
 def pinocchio_check(model, samples) -> Check:
-    """M and b + g of Pinocchio, built from this model's URDF (free-flyer or planar root joint)."""
+    """M and b + g of Pinocchio, built from this model's URDF (free-flyer or planar root joint),
+    or joint by joint through Pinocchio's API when the model has spherical joints (which URDF
+    cannot hold)."""
     name = "Pinocchio: M(q), b(q, v) + g(q)"
     try:
         import pinocchio as pin
@@ -139,10 +163,15 @@ def pinocchio_check(model, samples) -> Check:
 
     if np.any(np.asarray(model.added_inertias) != 0.0):
         return Check(name, None, None, "added inertias: not in URDF")
-    root = {"free": pin.JointModelFreeFlyer, "planar": pin.JointModelPlanar}.get(model.base)
-    text = urdf_text(model)
-    with contextlib.redirect_stderr(io.StringIO()):
-        pm = pin.buildModelFromXML(text, root()) if root else pin.buildModelFromXML(text)
+    nq_joint = model.arrays["joint_nq"][1:]
+    if np.any(nq_joint == 4):
+        pm, source = _pinocchio_twin(pin, model), "built joint by joint (spherical joints: no URDF)"
+    else:
+        root = {"free": pin.JointModelFreeFlyer, "planar": pin.JointModelPlanar}.get(model.base)
+        text = urdf_text(model)
+        with contextlib.redirect_stderr(io.StringIO()):
+            pm = pin.buildModelFromXML(text, root()) if root else pin.buildModelFromXML(text)
+        source = "from the model's URDF"
     pm.gravity.linear = np.asarray(model.gravity, dtype=float)
     pd = pm.createData()
     err = 0.0
@@ -156,14 +185,21 @@ def pinocchio_check(model, samples) -> Check:
             perm[:3] = np.arange(3)
         for k, jname in enumerate(model.joint_names):
             joint = pm.joints[pm.getJointId(jname)]
-            qp[joint.idx_q], perm[model.nv_base + k] = q[model.nq_base + k], joint.idx_v
+            iq, iv = int(model.idx_q[k + 1]), int(model.idx_v[k + 1])
+            if nq_joint[k] == 4:
+                # a ball joint: the quaternion (w, x, y, z) as Pinocchio's (x, y, z, w), the same
+                # body-frame angular velocity
+                qp[joint.idx_q:joint.idx_q + 4] = q[iq + 1:iq + 4].tolist() + [q[iq]]
+                perm[iv:iv + 3] = joint.idx_v + np.arange(3)
+            else:
+                qp[joint.idx_q], perm[iv] = q[iq], joint.idx_v
         vp[perm] = v
         M = pin.crba(pm, pd, qp)
         M = np.triu(M) + np.triu(M, 1).T
         b = pin.nonLinearEffects(pm, pd, qp, vp)
         err = max(err, _rel(M[np.ix_(perm, perm)], ld.crba(model, q)),
                   _rel(b[perm], ld.nonlinear_effects(model, q, v)))
-    return Check(name, err, ORACLE_TOL, f"pinocchio {pin.__version__}")
+    return Check(name, err, ORACLE_TOL, f"pinocchio {pin.__version__}, {source}")
 
 
 def mujoco_dynamics(model, mm, q, v):
