@@ -33,7 +33,9 @@ from locodyn.sim.stage import (
     NZ,
     body_state,
     compiled_forces,
+    constrained_stage,
     impose,
+    inputs_stage,
     passive_torques,
     rebind,
     record,
@@ -66,7 +68,9 @@ def _advance(sys, w, q_n, Y1, Y0, charts):
                 Y0[r] = 0.0
 
 
-@njit(cache=True)
+#: (no C-callable wrapper: the rollout is called from Python only, and the wrapper's unboxing of
+#: the System and Work named tuples was 12 % of its module's LLVM code)
+@njit(cache=True, no_cfunc_wrapper=True)
 def rollout_kernel(sys, A, b, c, e, order, adaptive, rtol, atol, h0, times, q0, v0, w,
                    Q, V, BASE_ACC, TAU, WRENCHES, KE, PE, WORK, POWER, EXT_PE, CONTACTS, FSTATE, MULT, stats,
                    forces, constraints, charts):
@@ -120,7 +124,10 @@ def rollout_kernel(sys, A, b, c, e, order, adaptive, rtol, atol, h0, times, q0, 
             ts = tc + c[i] * hh
             stage_point(Y0, K, A, i, hh, Ys)
             Yi = Ys
-        stage(sys, ts, q_n, Yi, w, K[i], forces, constraints, charts)
+        if constraints is None:
+            stage(sys, ts, q_n, Yi, w, K[i], forces, charts)
+        else:
+            constrained_stage(sys, ts, q_n, Yi, w, K[i], forces, charts)
         stats[2] += 1
         if i == 0:
             if at_output:
@@ -223,7 +230,9 @@ def rollout_python(sys, tab, adaptive, rtol, atol, h0, times, q0, v0, w, out, st
         parts["gait_stage"] = gait_py
     if tau is not None:
         parts["torque_stage"] = torque_py
-    loop = rebind(rollout_kernel, "rollout_python_loop", stage=rebind(stage, "stage_python", **parts))
+    inputs = rebind(inputs_stage, "inputs_stage_python", **parts)
+    loop = rebind(rollout_kernel, "rollout_python_loop", stage=rebind(stage, "stage_python", inputs_stage=inputs),
+                  constrained_stage=rebind(constrained_stage, "constrained_stage_python", inputs_stage=inputs))
     A, b, c, e, order = tab
     # the force sub-stage runs on this path (it calls the Python force callables)
     return loop(sys, A, b, c, e, order, adaptive, rtol, atol, h0, times, q0, v0, w, *out, stats, sys.force_ops,

@@ -398,13 +398,11 @@ def force_stage(sys, t, w):
 
 
 @njit(cache=True, inline="always")
-def stage(sys, t, q_n, Y, w, dY, forces, constraints, charts):
-    """dY at stage time t (s) and state Y relative to q_n (steps 1–7). ``forces``: None for a
-    system without force models, ``constraints`` None for one without constraints — Numba then
-    compiles the stage without the force program's or the constraints' code (the tests are
-    decided at compile time) — else ``sys.force_ops`` and ``sys.con_ints``; ``charts`` None for
-    a model without joints stepped in a chart (spherical), else ``sys.charts``. The slow path runs
-    this same code with its sub-stages rebound to Python functions (:func:`rebind`)."""
+def inputs_stage(sys, t, q_n, Y, w, forces, charts):
+    """Steps 1–5 at stage time t (s) and state Y relative to q_n: the state assembled, the gait
+    imposed, the passive torques, the kinematics and the force models (``forces`` None: compiled
+    without the force program's code, the test decided at compile time). Returns whether there
+    are external wrenches."""
     assemble(sys, q_n, Y, w.q, w.v, charts)
     off = Y.shape[0] - w.z.shape[0]
     for k in range(w.z.shape[0]):
@@ -412,13 +410,30 @@ def stage(sys, t, q_n, Y, w, dY, forces, constraints, charts):
     gait_stage(sys, t, w)
     torque_stage(sys, t, w)
     kinematics_stage(sys, w)
-    use_fext = False if forces is None else force_stage(sys, t, w)
-    if constraints is None:
-        dynamics(sys, Y, w, use_fext, dY, charts)
-    else:
-        # the constraint forces count as external wrenches
-        constraint_stage(sys, w, use_fext)
-        derivatives(sys, Y, w, True, dY, charts)
+    return False if forces is None else force_stage(sys, t, w)
+
+
+@njit(cache=True, inline="always")
+def stage(sys, t, q_n, Y, w, dY, forces, charts):
+    """dY at stage time t (s) and state Y relative to q_n (steps 1–7) of a system without
+    constraints. ``forces``: None for a system without force models — Numba then compiles the
+    stage without the force program's code (the test is decided at compile time) — else
+    ``sys.force_ops``; ``charts`` None for a model without joints stepped in a chart
+    (spherical), else ``sys.charts``. The slow path runs this same code with its sub-stages
+    rebound to Python functions (:func:`rebind`)."""
+    use_fext = inputs_stage(sys, t, q_n, Y, w, forces, charts)
+    dynamics(sys, Y, w, use_fext, dY, charts)
+
+
+@njit(cache=True, inline="always")
+def constrained_stage(sys, t, q_n, Y, w, dY, forces, charts):
+    """:func:`stage` of a system with constraint rows: steps 1–5, then the constraint stage,
+    whose constraint forces count as external wrenches. A function of its own, so that a
+    rollout without constraints does not inline its code at all (the rollout chooses between
+    the two at compile time, before Numba inlines either)."""
+    use_fext = inputs_stage(sys, t, q_n, Y, w, forces, charts)
+    constraint_stage(sys, w, use_fext)
+    derivatives(sys, Y, w, True, dY, charts)
 
 
 def rebind(kernel, name, **functions):
@@ -439,7 +454,7 @@ def _copy_row_2d(src, dst):
             dst[i, r] = src[i, r]
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)  # called from Python and the rollout only
 def record(sys, k, w, Y, Q, V, BASE_ACC, TAU, WRENCHES, KE, PE, WORK, POWER, EXT_PE, CONTACTS, FSTATE, MULT):
     """Row k of the outputs from the stage just evaluated at an output time, at the state Y."""
     nvb = sys.nvb
