@@ -76,6 +76,7 @@ class _FakeWorker:
     def __init__(self, jobs):
         self.jobs = list(jobs)
         self.waits = 0
+        self.claims = _warmup.Claims(None)  # every piece is the caller's
         _FakeWorker.started.append(self)
 
     def wait(self):
@@ -153,11 +154,94 @@ def test_a_scenario_starts_the_worker_before_its_gait_and_the_rollout_waits_for_
     _warmup.start_early(False)
     _warmup.start_early(False)  # once per job
     (worker,) = _FakeWorker.started
-    assert worker.jobs == ["hybrid"] and worker.waits == 0
+    assert worker.jobs == ["hybrid", "pieces"] and worker.waits == 0
     compiled = []
-    _warmup.prepare_rollout(None, None, False, [lambda: compiled.append(1)])
+    _warmup.prepare_rollout(None, None, False, [("record", lambda: compiled.append(1))])
     assert _FakeWorker.started == [worker] and worker.waits == 1 and compiled == [1]
     assert _warmup._early == {}
     # without an early worker, prepare_rollout starts its own
     _warmup.prepare_rollout(None, None, True, [])
-    assert [w.jobs for w in _FakeWorker.started] == [["hybrid"], ["hybrid_added"]]
+    assert [w.jobs for w in _FakeWorker.started] == [["hybrid", "pieces"], ["hybrid_added", "pieces_added"]]
+
+
+def test_claims_give_each_piece_to_one_process(tmp_path):
+    """Two Claims on one directory (the caller's and its worker's): each name is taken once, by
+    the first to ask; without a directory every piece is taken; a removed directory takes none."""
+    ours, theirs = _warmup.Claims(str(tmp_path)), _warmup.Claims(str(tmp_path))
+    assert ours.take("record") and not theirs.take("record")
+    assert theirs.take("group_step") and not ours.take("group_step")
+    assert _warmup.Claims(None).take("record")
+    assert not _warmup.Claims(str(tmp_path / "gone")).take("record")
+
+
+def test_the_cli_starts_the_worker_with_the_drawing_kinematics_before_the_model(monkeypatch, tmp_path):
+    """``locodyn run`` on a cold cache starts the first rollout's worker from the scenario's spec,
+    before the model is built (its added inertia read from the spec), with the forward kinematics
+    the drawing needs; the runner's own start_early then finds it started."""
+    started = []
+    monkeypatch.setattr(_warmup, "_rollout_job", lambda added: "hybrid_added" if added else "hybrid")
+    monkeypatch.setattr(_warmup, "missing", lambda jobs: list(jobs))
+    monkeypatch.setattr(_warmup, "Worker", _FakeWorker)
+    monkeypatch.setattr(_warmup, "_early", {})
+    monkeypatch.setattr(cli, "_rollout_cold", lambda: True)
+    from locodyn.scenarios import build
+
+    class Built(BaseException):
+        """Ends the run once the model is to be built (nothing to simulate here)."""
+
+    def build_model(spec):
+        started.append([w.jobs for w in _FakeWorker.started])
+        raise Built
+
+    monkeypatch.setattr(build, "build_model", build_model)
+    monkeypatch.setattr("locodyn.scenarios.runner.build_model", build_model)
+    _FakeWorker.started = []
+    with pytest.raises(Built):
+        main(["run", "eel_swimming", "--out", str(tmp_path / "eel"), "--quiet"])
+    assert started == [[["hybrid_added", "forward_kinematics", "pieces_added"]]]
+
+
+@pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="the worker needs a second core")
+def test_the_workers_pieces_are_the_ones_a_rollout_loads(tmp_path):
+    """The worker's share of the rollout's pieces (job "pieces", compiled on its own small
+    model) has the argument types a rollout passes: after it, a first simulate of another
+    model compiles none of the pieces again (each keeps one signature in the cache)."""
+    code = f"""
+import importlib
+import numpy as np, locodyn as ld
+from locodyn import _warmup
+with _warmup.Worker(["pieces"]) as worker:
+    assert worker.wait()
+compiled = []
+from numba.core import event
+class Listener(event.Listener):
+    def on_start(self, e):
+        compiled.append(e.data["dispatcher"].py_func.__name__)
+    def on_end(self, e):
+        pass
+event.register("numba:compile", Listener())
+model = ld.load("snake3d", n_links=3, gravity=(0, 0, -9.81))
+ld.simulate(model, model.neutral(), np.zeros(model.nv), duration=0.002, dt=1e-3)
+print(sorted(set(compiled)))
+for module, name in {PIECES!r}:
+    kernel = getattr(importlib.import_module(module), name)
+    print(name, len(kernel._cache._cache_file._load_index()))
+"""
+    out = _python(code, tmp_path).strip().split("\n")
+    assert out[1:] == [f"{name} 1" for _, name in PIECES]
+    pieces = {name for _, name in PIECES if name != "hybrid_into"}
+    assert pieces.isdisjoint(eval(out[0])), out[0]
+
+
+def test_the_spec_says_whether_the_model_will_carry_added_inertia():
+    """has_added_inertia (read from the spec before any model is built, to pick the first run's
+    worker job) agrees with the model build_model then builds, for every built-in scenario and a
+    model immersed through environment.fluid_density."""
+    from locodyn.scenarios import Scenario, builtin_names
+    from locodyn.scenarios.build import build_model, has_added_inertia
+
+    specs = [Scenario.builtin(name).spec for name in builtin_names()]
+    specs.append(Scenario.resolve("snake3d", ["environment.fluid_density=1000.0"]).spec)
+    answers = [(has_added_inertia(spec), build_model(spec).kernel_added is not None) for spec in specs]
+    assert all(said == built for said, built in answers), answers
+    assert any(said for said, _ in answers) and not all(said for said, _ in answers)

@@ -8,7 +8,9 @@ machine: aba about 20 s, crba 9 s, rnea 6 s, forward kinematics 4 s). They do no
 other, so on a machine with two cores or more the heaviest is compiled by a worker process
 (``python -m locodyn._warmup JOB ...``) into the same cache while this process compiles the rest;
 the caller waits for the worker just before its first call of that kernel, which then loads from
-the cache. If the worker fails or the cache is not writable, the caller compiles the kernel itself
+the cache. A first rollout's smaller kernels (the record, the kinematics, the group step…) are
+shared by name: the caller compiles them from the first, the worker from the last once its own
+jobs are done, each taking a piece by creating its claim file (:class:`Claims`), until they meet. If the worker fails or the cache is not writable, the caller compiles the kernel itself
 on that call, as it would have anyway: the worker only saves time, it is never needed.
 
 The cache look-up reads Numba's cache index (private API, stable since Numba 0.49); if that ever
@@ -20,8 +22,10 @@ from __future__ import annotations
 import atexit
 import importlib
 import os
+import shutil
 import subprocess
 import sys
+import tempfile
 
 #: job name → (module, kernel) whose cache entry the job's first call needs, and the measured
 #: compile time on the project's 2-core machine (s), used to split the jobs between processes
@@ -34,7 +38,13 @@ JOBS = {
     # added inertia
     "hybrid": ("locodyn.algorithms.locomotion", "hybrid_into", 13.0),
     "hybrid_added": ("locodyn.algorithms.locomotion", "hybrid_into", 13.0),
+    # the rollout's other callees (sim/simulate.py: rollout_pieces), shared with the caller by
+    # claims, last first, for models without / with added inertia (the record's key kernel)
+    "pieces": ("locodyn.sim.stage", "record", 12.0),
+    "pieces_added": ("locodyn.sim.stage", "record", 12.0),
 }
+#: the environment variable naming a worker's claims directory
+CLAIMS_ENV = "LOCODYN_WARMUP_CLAIMS"
 
 
 def _kernel(job: str):
@@ -73,15 +83,38 @@ def split(jobs) -> tuple[list[str], list[str]]:
     return ours, theirs
 
 
+class Claims:
+    """Pieces of work shared by two processes: :meth:`take` creates the piece's claim file in
+    ``directory`` (atomically, ``O_CREAT | O_EXCL``) and says whether this process got it; the
+    other one then skips it. Without a directory every piece is taken (nothing is shared)."""
+
+    def __init__(self, directory):
+        self.directory = directory
+
+    def take(self, name: str) -> bool:
+        if self.directory is None:
+            return True
+        try:
+            os.close(os.open(os.path.join(self.directory, name), os.O_CREAT | os.O_EXCL | os.O_WRONLY))
+        except FileExistsError:
+            return False
+        except OSError:  # the directory is gone (the caller ended): nothing is left to share
+            return False
+        return True
+
+
 class Worker:
     """A worker process compiling ``jobs`` into the cache; :meth:`wait` before the first call of
-    one of them. A context manager: leaving it ends the process if it still runs."""
+    one of them. ``claims``: its :class:`Claims` of the shared pieces (a fresh directory, removed
+    on leaving). A context manager: leaving it ends the process if it still runs."""
 
     def __init__(self, jobs):
         self.jobs = list(jobs)
+        self.claims = Claims(tempfile.mkdtemp(prefix="locodyn-warmup-"))
         package_parent = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
         env = dict(os.environ)
         env["PYTHONPATH"] = package_parent + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
+        env[CLAIMS_ENV] = self.claims.directory
         self.process = subprocess.Popen([sys.executable, "-m", "locodyn._warmup", *self.jobs], env=env,
                                         stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
                                         stderr=subprocess.DEVNULL)
@@ -97,6 +130,7 @@ class Worker:
         if self.process.poll() is None:
             self.process.kill()
             self.process.wait()
+        shutil.rmtree(self.claims.directory, ignore_errors=True)
         return False
 
 
@@ -110,21 +144,21 @@ def compile_jobs(jobs) -> None:
 
     model = ld.load("snake3d", n_links=2)
     q, v = model.neutral(), np.zeros(model.nv)
+    immersed = model.with_added_inertia({"link_0": np.eye(6)})
+    claims = Claims(os.environ.get(CLAIMS_ENV))
     calls = {"aba": lambda: ld.aba(model, q, v, v), "crba": lambda: ld.crba(model, q),
              "rnea": lambda: ld.rnea(model, q, v, v), "forward_kinematics": lambda: ld.forward_kinematics(model, q),
-             "hybrid": lambda: _hybrid(model), "hybrid_added": lambda: _hybrid(
-                 model.with_added_inertia({"link_0": np.eye(6)}))}
+             "hybrid": lambda: _hybrid(model), "hybrid_added": lambda: _hybrid(immersed),
+             "pieces": lambda: _pieces(model, claims), "pieces_added": lambda: _pieces(immersed, claims)}
     for job in jobs:
         calls[job]()
 
 
-def _hybrid(model) -> None:
-    """One call of the simulator's articulated solve on ``model`` at q = 0, v = 0, with the
-    argument types of :func:`locodyn.sim.stage.articulated_stage` (no gait, no forces)."""
+def _small_system(model):
+    """(System, Work) of a simulate of ``model`` without gait, forces or constraints: the argument
+    types of every rollout's stage (the same named tuples of int64 and float64 C arrays)."""
     import numpy as np
 
-    from locodyn.algorithms.kinematics import local_transforms_into
-    from locodyn.algorithms.locomotion import hybrid_into
     from locodyn.sim import stage
     from locodyn.sim.simulate import _forces, _system
 
@@ -132,7 +166,35 @@ def _hybrid(model) -> None:
     zeros = np.zeros(nj)
     bound, _ = _forces(model, ())
     sys = _system(model, None, (), np.zeros(nj, dtype=np.bool_), bound, zeros, zeros, zeros, zeros)
-    w = stage.make_work(model.nq, model.nv, model.nbodies, 0, 0, model.kernel_added is not None)
+    return sys, stage.make_work(model.nq, model.nv, model.nbodies, 0, 0, model.kernel_added is not None)
+
+
+def _pieces(model, claims) -> None:
+    """The rollout's pieces (:func:`locodyn.sim.simulate.rollout_pieces`, with the argument types
+    of a first rollout), from the last: each one not claimed by the caller yet, until it meets one
+    that is (the caller compiles the rest, from the first)."""
+    import numpy as np
+
+    from locodyn.sim.integrators import tableau
+    from locodyn.sim.simulate import output_arrays, rollout_pieces
+
+    sys, w = _small_system(model)
+    times = np.array([0.0, 1e-3])
+    q0, v0 = model.neutral(), np.zeros(model.nv)
+    pieces = rollout_pieces(sys, w, q0, v0, times, output_arrays(model, 2), tableau("rk4"), False)
+    for name, piece in reversed(pieces):
+        if not claims.take(name):
+            break
+        piece()
+
+
+def _hybrid(model) -> None:
+    """One call of the simulator's articulated solve on ``model`` at q = 0, v = 0, with the
+    argument types of :func:`locodyn.sim.stage.articulated_stage` (no gait, no forces)."""
+    from locodyn.algorithms.kinematics import local_transforms_into
+    from locodyn.algorithms.locomotion import hybrid_into
+
+    sys, w = _small_system(model)
     # the local transforms by the kernel's pure-Python code (compiling nothing but the solve here)
     local_transforms_into.py_func(sys.ints, sys.reals, model.neutral(), w.P_R_B, w.P_p_B)
     hybrid_into(sys.ints, sys.reals, sys.gravity, w.P_R_B, w.P_p_B, w.v, w.qdd_in, w.tau_in, sys.imposed, w.no_fext,
@@ -162,13 +224,25 @@ def _rollout_job(added: bool):
     return job
 
 
-def start_early(added: bool) -> None:
+def _worker_jobs(job: str, outputs: bool) -> list[str]:
+    """A first rollout's worker jobs: its articulated solve ``job``, the forward kinematics when
+    the caller draws the run (``outputs``) and that kernel is not cached, then its share of the
+    rollout's pieces."""
+    jobs = [job]
+    if outputs and missing(["forward_kinematics"]):
+        jobs.append("forward_kinematics")
+    return jobs + ["pieces_added" if job == "hybrid_added" else "pieces"]
+
+
+def start_early(added: bool, outputs: bool = False) -> None:
     """Start the worker of a coming first rollout now (a model ``added`` inertia or not), so that
-    it compiles while the caller builds its gait and forces; :func:`prepare_rollout` then waits
-    for this one instead of starting its own. Does nothing when no worker is needed."""
+    it compiles while the caller builds its model, gait and forces; :func:`prepare_rollout` then
+    waits for this one instead of starting its own. ``outputs``: the caller draws the run
+    afterwards (``locodyn run``): the worker compiles the forward kinematics too. Does nothing
+    when no worker is needed, or when one for the same solve was started already."""
     job = _rollout_job(added)
     if job is not None and job not in _early:
-        _early[job] = Worker([job])
+        _early[job] = Worker(_worker_jobs(job, outputs))
 
 
 @atexit.register
@@ -179,29 +253,30 @@ def _end_early_workers() -> None:
     _early.clear()
 
 
-def prepare_rollout(sys, w, added: bool, first_pieces) -> None:
+def prepare_rollout(sys, w, added: bool, pieces) -> None:
     """Before the first compiled rollout of this process: when its kernel is not in the cache,
     compile the articulated solve (``hybrid_into``, the stage's heaviest callee) in a worker
-    process (or wait for the one :func:`start_early` started) while this one compiles
-    ``first_pieces`` (callables that compile the rollout's other separately compiled callees:
-    the group step, the gait program, the kinematics, the force program, the record and the step
-    helpers), then wait for the worker so that the rollout's compilation loads all of them from
-    the cache and compiles only the stage and the loop.
+    process (or wait for the one :func:`start_early` started) while this one compiles the
+    ``pieces`` ((name, call) pairs that compile the rollout's other separately compiled callees:
+    the force program, the group step, the gait program, the kinematics, the record and the step
+    helpers: :func:`locodyn.sim.simulate.rollout_pieces`) from the first, and the worker, once
+    its solve is done, from the last (each piece taken by its claim); then wait for the worker,
+    so that the rollout's compilation loads all of them from the cache and compiles only the
+    stage and the loop.
 
     The stage's sub-stages are inlined into it at Numba's IR level, so their own compiled forms
-    would be of no use to it: the pieces call the kernels the sub-stages call. Measured on the
-    project's 2-core machine (load about 1): the worker's solve takes 14 s with its start-up,
-    the pieces about as long here, the stage and the loop then 9 s."""
+    would be of no use to it: the pieces call the kernels the sub-stages call."""
     job = "hybrid_added" if added else "hybrid"
     worker = _early.pop(job, None)
     if worker is None:
         job = _rollout_job(added)
         if job is None:
             return
-        worker = Worker([job])
+        worker = Worker(_worker_jobs(job, False))
     with worker:
-        for piece in first_pieces:
-            piece()
+        for name, piece in pieces:
+            if worker.claims.take(name):
+                piece()
         worker.wait()
 
 

@@ -334,8 +334,13 @@ def _cmd_run(args) -> int:
     cold = _rollout_cold()
     if cold and not args.quiet:
         print(COMPILING_ROLLOUT_NOTE, file=sys.stderr, flush=True)
-    # (a first simulate compiles its articulated stage in a worker on the second core itself:
-    # locodyn._warmup.prepare_rollout)
+    if cold:
+        # a first run: the rollout's articulated solve, the drawing's kinematics and a share of
+        # the rollout's smaller kernels compile in a worker on the second core from now on, while
+        # this process builds the model and the gait (locodyn._warmup)
+        from locodyn.scenarios.build import has_added_inertia
+
+        _warmup.start_early(has_added_inertia(scenario.spec), outputs=True)
     try:
         result = scenario.run(progress=not args.quiet)
     except ScenarioError as err:

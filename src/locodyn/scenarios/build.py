@@ -38,6 +38,14 @@ def _sections_in_model(spec: ScenarioSpec) -> bool:
             and "fluid_density" in _builtin_parameters(m.name))
 
 
+def has_added_inertia(spec: ScenarioSpec) -> bool:
+    """Whether :func:`build_model` gives ``spec``'s model added inertias (an ideal fluid around
+    it), read from the spec alone, before any model is built: the first run's compile worker is
+    chosen by it (:func:`locodyn._warmup.start_early`)."""
+    env = spec.environment
+    return _sections_in_model(spec) or env.fluid_density > 0.0 or (env.fluid is not None and env.fluid.added_mass)
+
+
 def build_model(spec: ScenarioSpec):
     """The model of ``spec.model`` under ``environment.gravity``, immersed when
     ``environment.fluid_density`` > 0 or ``environment.fluid.added_mass`` (a built-in model with a

@@ -137,12 +137,8 @@ def simulate(model, q0, v0, *, duration, dt, gait=None, imposed=None, tau=None, 
         raise ValueError(f"projection must be True or False, found {projection!r}")
     sys = _system(model, gait, names, is_imposed, compiled, k, r0, c, tau0, con_ints, con_reals, alpha, projection)
     tab = tableau(integrator)
-    N = times.shape[0]
-    nb, nvb = model.nbodies, model.nv_base
-    nc = compiled.ncontacts
-    out = (np.empty((N, model.nq)), np.empty((N, model.nv)), np.empty((N, nvb)), np.empty((N, nj)),
-           np.empty((N, nb, 6)), np.empty(N), np.empty(N), np.empty((N, NZ)), np.empty((N, NZ)), np.empty(N),
-           np.empty((N, nc, CONTACT_WIDTH)), np.empty((N, compiled.nstate)), np.empty((N, len(labels))))
+    nb, nc = model.nbodies, compiled.ncontacts
+    out = output_arrays(model, times.shape[0], nc, compiled.nstate, len(labels))
     stats = np.zeros(4, dtype=np.int64)
     w = make_work(model.nq, model.nv, nb, 0 if gait is None else gait.n, nc, model.kernel_added is not None,
                   compiled.nstate, len(labels))
@@ -159,7 +155,7 @@ def simulate(model, q0, v0, *, duration, dt, gait=None, imposed=None, tau=None, 
             A, b, cc, e, order = tab
             program = sys.force_ops if compiled.models else None
             _warmup.prepare_rollout(sys, w, model.kernel_added is not None,
-                                    _first_pieces(sys, w, q0, v0, times, out, tab, program is not None))
+                                    rollout_pieces(sys, w, q0, v0, times, out, tab, program is not None))
             # None: the rollout compiles without the spherical joints' charts
             charts = sys.charts if sys.charts.shape[0] else None
             status = rollout_kernel(sys, A, b, cc, e, order, adaptive, rtol, atol, h0, times, q0, v0, w, *out,
@@ -214,12 +210,24 @@ def _contact_names(model, bound):
     return tuple(names)
 
 
-def _first_pieces(sys, w, q0, v0, times, out, tab, with_forces):
-    """Calls that compile the rollout's separately compiled callees other than the articulated
-    solve (the group step, the gait program, the kinematics, the force program ``with_forces``,
-    the record, the integrator's helpers), for :func:`locodyn._warmup.prepare_rollout`; each
-    writes only into the Work, scratch arrays and the first output row, which the rollout then
-    overwrites. The stage's sub-stages are inlined into it, so these are the kernels they call."""
+def output_arrays(model, N, ncontacts=0, nstate=0, nrows=0) -> tuple:
+    """The arrays the rollout's record fills at N output times (:func:`~locodyn.sim.stage.record`):
+    Q (N, nq), V (N, nv), BASE_ACC (N, nv_base), TAU (N, nj), WRENCHES (N, nb, 6), KE, PE (N,),
+    WORK, POWER (N, NZ), EXT_PE (N,), CONTACTS (N, ncontacts, CONTACT_WIDTH), FSTATE (N, nstate),
+    MULT (N, nrows)."""
+    nb, nvb, nj = model.nbodies, model.nv_base, model.nv - model.nv_base
+    return (np.empty((N, model.nq)), np.empty((N, model.nv)), np.empty((N, nvb)), np.empty((N, nj)),
+            np.empty((N, nb, 6)), np.empty(N), np.empty(N), np.empty((N, NZ)), np.empty((N, NZ)), np.empty(N),
+            np.empty((N, ncontacts, CONTACT_WIDTH)), np.empty((N, nstate)), np.empty((N, nrows)))
+
+
+def rollout_pieces(sys, w, q0, v0, times, out, tab, with_forces):
+    """(name, call) pairs that compile the rollout's separately compiled callees other than the
+    articulated solve (the force program ``with_forces``, the group step, the gait program, the
+    kinematics, the record, the integrator's helpers), for :func:`locodyn._warmup.prepare_rollout`
+    (which shares them with its worker by name); each writes only into the Work, scratch arrays
+    and the first output row, which the rollout then overwrites. The stage's sub-stages are
+    inlined into it, so these are the kernels they call."""
     nY = sys.nvb + sys.nj + v0.shape[0] + NZ + w.z.shape[0]
     Y, dY, Y1 = np.zeros(nY), np.zeros(nY), np.zeros(nY)
     A, b, c, e, order = tab
@@ -248,8 +256,9 @@ def _first_pieces(sys, w, q0, v0, times, out, tab, with_forces):
         err = combine(Y, K, b, e, 0.0, sys.integrated, 1e-6, 1e-9, Y1)
         next_step(1.0, err, order)
 
-    pieces = (group_step, gait_and_kinematics, first_record, integrator_steps)
-    return (forces,) + pieces if with_forces else pieces
+    pieces = (("group_step", group_step), ("gait_and_kinematics", gait_and_kinematics),
+              ("record", first_record), ("integrator_steps", integrator_steps))
+    return (("forces", forces),) + pieces if with_forces else pieces
 
 
 # --- argument checks ---------------------------------------------------------------------
