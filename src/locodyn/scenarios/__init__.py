@@ -18,6 +18,7 @@ import os
 import time
 from dataclasses import dataclass, field
 
+from locodyn.scenarios.child import Child
 from locodyn.scenarios.config import ScenarioError, builtin_names, builtin_path, is_scenario_path
 from locodyn.scenarios import config as _config
 from locodyn.scenarios.schema import ScenarioSpec
@@ -83,8 +84,14 @@ class Result:
                 fh.write(self.scenario.to_toml())
             if csv:
                 self.trajectory.to_csv(os.path.join(tmp, "trajectory.csv"))
+            drawing = None
             if plots:
-                self.plot(tmp)
+                # the plots are drawn in a forked child while this process animates the run
+                # (matplotlib imported first, so that both have it; :mod:`.child`)
+                from locodyn.scenarios.outputs import _pyplot
+
+                _pyplot()
+                drawing = Child(self.plot, tmp)
             if animation:
                 from locodyn.scenarios.video import NO_FFMPEG_NOTE, ffmpeg_path
 
@@ -94,6 +101,8 @@ class Result:
                 self.animate(os.path.join(tmp, "animation.gif"), mp4=mp4)
             if viewer:
                 self.view(os.path.join(tmp, "viewer.html"))
+            if drawing is not None:
+                drawing.join()
             if self.notes:
                 self.summary["notes"] = list(self.notes)
             write_json(os.path.join(tmp, "summary.json"), self.summary)  # last: the folder's marker
