@@ -105,17 +105,20 @@ class AttachedRod:
         tip_force: (3,) a dead force on the tip section's centre, world frame (N); 0 default.
         tip_torque: (3,) a dead couple on the tip section, world frame (N m); 0 default.
         tip_wrench: (6,) a follower wrench (F, τ) in the tip section frame (N, N m); 0 default.
-        ground, drag, added_mass, buoyancy, lighthill: the environment's loads on the rod, with
-            the meaning, checks and messages of
-            :func:`~locodyn.cosserat.dynamics.simulate_soft`'s keywords of the same names (an
-            :class:`~locodyn.cosserat.contact.AnisotropicGround`; a
-            :class:`locodyn.forces.ResistiveForceTheory`, a quadratic drag or a tuple of one of
-            each; a (6, 6) or callable added mass per unit length; the fluid's density ρ_f for
-            Archimedes' force; ρ_f or a :class:`~locodyn.cosserat.loads.LighthillTail` for
-            Lighthill's tail force), all None by default. They act on the rod only — the
-            free rod's kernels compute them from its sections' world poses and twists, the
-            clamp's motion included — never on the tree's bodies (no rigid body here has an
-            environment: that is :func:`locodyn.simulate`'s force models).
+        ground: an :class:`~locodyn.cosserat.contact.AnisotropicGround` under the rod, or
+            None.
+        drag: a :class:`locodyn.forces.ResistiveForceTheory`, a quadratic drag or a tuple of
+            one of each, or None.
+        added_mass: a (6, 6) or callable added mass per unit length, or None.
+        buoyancy: the fluid's density ρ_f (kg/m³) for Archimedes' force, or None.
+        lighthill: ρ_f or a :class:`~locodyn.cosserat.loads.LighthillTail` for Lighthill's
+            tail force, or None. These five are the environment's loads on the rod, with the
+            meaning, checks and messages of
+            :func:`~locodyn.cosserat.dynamics.simulate_soft`'s keywords of the same names.
+            They act on the rod only — the free rod's kernels compute them from its sections'
+            world poses and twists, the clamp's motion included — never on the tree's bodies
+            (no rigid body here has an environment: that is :func:`locodyn.simulate`'s force
+            models).
 
     Attributes:
         nq, nv: the tree's sizes; n the rod's; the coupled velocity has nv + n entries (v_t, q̇).

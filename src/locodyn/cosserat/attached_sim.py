@@ -90,13 +90,12 @@ def simulate_attached(model, rod, duration, dt, *, body, placement=None, q0=None
             sections (not on a tip body).
         lighthill: ρ_f or a :class:`~locodyn.cosserat.loads.LighthillTail`: Lighthill's
             reactive force at the rod's tail X = L.
-
-        These five are :func:`~locodyn.cosserat.dynamics.simulate_soft`'s keywords, with its
-        meaning, checks and messages; the ground may be used here (the rod is free in the world
-        at its clamp's motion). They act on the rod only: the tree's bodies feel them only
-        through the clamp, and get no environment of their own (no drag, buoyancy, added mass
-        or ground contact on a rigid body: those are :func:`locodyn.simulate`'s force models,
-        not available with a soft rod).
+            These five are :func:`~locodyn.cosserat.dynamics.simulate_soft`'s keywords, with its
+            meaning, checks and messages; the ground may be used here (the rod is free in the world
+            at its clamp's motion). They act on the rod only: the tree's bodies feel them only
+            through the clamp, and get no environment of their own (no drag, buoyancy, added mass or
+            ground contact on a rigid body: those are :func:`locodyn.simulate`'s force models, not
+            available with a soft rod).
 
     Returns:
         :class:`~locodyn.cosserat.trajectory.RodTrajectory`: the rod's sections in the world
