@@ -56,22 +56,12 @@ def model(request):
 
 
 def _pinocchio(model):
-    """Pinocchio's twin, built joint by joint from the Model's arrays."""
-    pm = pin.Model()
+    """(Pinocchio's twin, built joint by joint from the Model's arrays (``locodyn verify``'s),
+    with the model's gravity; the joint id of each body)."""
+    from locodyn.verify import _pinocchio_twin
+
+    pm, ids = _pinocchio_twin(pin, model)
     pm.gravity = pin.Motion(np.concatenate([model.gravity, np.zeros(3)]))
-    ids = [0]
-    if model.base == "free":
-        ids = [pm.addJoint(0, pin.JointModelFreeFlyer(), pin.SE3.Identity(), "root")]
-    pm.appendBodyToJoint(ids[0], pin.Inertia(model.masses[0], model.coms[0], model.inertias[0]), pin.SE3.Identity())
-    for i in range(1, model.nbodies):
-        name = KINDS[int(model.joint_types[i])].name
-        joint = {"revolute": lambda: pin.JointModelRevoluteUnaligned(model.axes[i]),
-                 "prismatic": lambda: pin.JointModelPrismaticUnaligned(model.axes[i]),
-                 "spherical": pin.JointModelSpherical}[name]()
-        placement = pin.SE3(model.placement_rotations[i], model.placement_translations[i])
-        ids.append(pm.addJoint(ids[model.parents[i]], joint, placement, model.joint_names[i - 1]))
-        pm.appendBodyToJoint(ids[i], pin.Inertia(model.masses[i], model.coms[i], model.inertias[i]),
-                             pin.SE3.Identity())
     return pm, ids
 
 

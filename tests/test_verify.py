@@ -66,15 +66,9 @@ def test_verify_checks_a_ball_jointed_tree_against_pinocchio(base):
     """A model with spherical joints (which URDF cannot hold) is checked against Pinocchio built
     joint by joint (it failed inside the URDF writer before): every row passes, Pinocchio's is
     measured, and its note says how the twin was built."""
-    b = ld.ModelBuilder(f"balls_{base}", base=base, gravity=(0.3, -0.2, -9.81))
-    b.add_base("hub", mass=2.0, com=(0.05, 0.0, 0.02), inertia=np.diag([0.1, 0.2, 0.25]))
-    b.add_body("shoulder", parent="hub", joint="spherical", xyz=(0.3, 0.1, 0.0), rpy=(0.2, 0.1, -0.3),
-               mass=1.0, com=(0.2, 0.05, 0.0), inertia=np.diag([0.01, 0.02, 0.03]))
-    b.add_body("elbow", parent="shoulder", joint="revolute", axis=(0.0, 0.6, 0.8), xyz=(0.4, 0.0, 0.0),
-               mass=0.7, com=(0.1, 0.0, 0.02), inertia=np.diag([0.01, 0.015, 0.02]))
-    b.add_body("wrist", parent="elbow", joint="spherical", xyz=(0.3, 0.0, 0.1), rpy=(-0.4, 0.3, 0.2),
-               mass=0.5, com=(0.1, 0.02, 0.0), inertia=np.diag([0.004, 0.005, 0.006]))
-    rows = lv.verify(b.build(), states=3, rollout=False)
+    from test_spherical import _tree  # two ball joints, a revolute and a prismatic, branched
+
+    rows = lv.verify(_tree(base), states=3, rollout=False)
     assert all(r.ok for r in rows), lv.table(rows)
     (pin_row,) = [r for r in rows if r.name.startswith("Pinocchio")]
     assert pin_row.measured is not None and "built joint by joint" in pin_row.note

@@ -129,9 +129,10 @@ def rollout_checks(model, rng) -> list[Check]:
 
 
 def _pinocchio_twin(pin, model):
-    """Pinocchio's model of ``model`` built joint by joint through its API (for the joints URDF
-    cannot hold: spherical), the base a free-flyer or planar root joint, every body's inertia at
-    its joint (the Model's placements, axes, masses, CoMs and inertias)."""
+    """(Pinocchio's model of ``model`` built joint by joint through its API (for the joints URDF
+    cannot hold: spherical), the joint id of each body): the base a free-flyer or planar root
+    joint, every body's inertia at its joint (the Model's placements, axes, masses, CoMs and
+    inertias)."""
     from locodyn.model.joints import KINDS
 
     pm = pin.Model()
@@ -147,7 +148,7 @@ def _pinocchio_twin(pin, model):
         ids.append(pm.addJoint(ids[model.parents[i]], joint, placement, model.joint_names[i - 1]))
         pm.appendBodyToJoint(ids[i], pin.Inertia(model.masses[i], model.coms[i], model.inertias[i]),
                              pin.SE3.Identity())
-    return pm
+    return pm, ids
 
 
 def pinocchio_check(model, samples) -> Check:
@@ -165,7 +166,7 @@ def pinocchio_check(model, samples) -> Check:
         return Check(name, None, None, "added inertias: not in URDF")
     nq_joint = model.arrays["joint_nq"][1:]
     if np.any(nq_joint == 4):
-        pm, source = _pinocchio_twin(pin, model), "built joint by joint (spherical joints: no URDF)"
+        pm, source = _pinocchio_twin(pin, model)[0], "built joint by joint (spherical joints: no URDF)"
     else:
         root = {"free": pin.JointModelFreeFlyer, "planar": pin.JointModelPlanar}.get(model.base)
         text = urdf_text(model)
