@@ -185,6 +185,49 @@ def ground_force(x, Rw, v, radius, params, out):
 
 
 @njit(cache=True)
+def section_load(R0, p0, Rk, pk, eta_k, line, radius, params, Rw, x, v, F, f):
+    """f (6,) ← f̄ = (Rwᵀ F, 0) − ν ρA η + the RFT drag (section frame, N/m, N m/m): the density
+    of the ground, the velocity damping and the viscous drag on one section (the terms of
+    :func:`ground_wrench`; 0 where both are off).
+
+    Args:
+        R0, p0: (3, 3), (3,) the head's world pose (a clamped rod: I, 0).
+        Rk, pk: (3, 3), (3,) the section's pose in the head frame; eta_k (6,) its twist
+            (V, Ω), section frame (m/s, rad/s).
+        line: ρA (kg/m); radius: r (m); params: (PARAMS,) of :func:`ground_arrays`.
+        Rw, x, v, F: (3, 3), (3,), (3,), (3,) work arrays (the world pose, position, velocity
+            and ground force density they are left holding when the ground is on).
+        f: (6,) out.
+    """
+    if params[P_ON] != 0.0:
+        # world pose Rw = R₀ R_k, x = p₀ + R₀ p_k; world velocity v = Rw V_k
+        for i in range(3):
+            x[i] = p0[i]
+            for j in range(3):
+                x[i] += R0[i, j] * pk[j]
+                acc = 0.0
+                for l in range(3):
+                    acc += R0[i, l] * Rk[l, j]
+                Rw[i, j] = acc
+        for i in range(3):
+            v[i] = Rw[i, 0] * eta_k[0] + Rw[i, 1] * eta_k[1] + Rw[i, 2] * eta_k[2]
+        ground_force(x, Rw, v, radius, params, F)
+        # f̄ = (Rwᵀ F, 0) − ν ρA η
+        for i in range(3):
+            f[i] = Rw[0, i] * F[0] + Rw[1, i] * F[1] + Rw[2, i] * F[2]
+            f[i + 3] = 0.0
+        for i in range(6):
+            f[i] -= params[P_NU] * line * eta_k[i]
+    else:
+        f[:] = 0.0
+    if params[P_RFT] != 0.0:
+        # RFT: Rᵀ F = −c_t (V·e_x) e_x − c_n (V − (V·e_x) e_x), t = e_x in the section frame
+        f[0] -= params[P_CT] * eta_k[0]
+        f[1] -= params[P_CN] * eta_k[1]
+        f[2] -= params[P_CN] * eta_k[2]
+
+
+@njit(cache=True)
 def ground_wrench(R0, p0, R, p, J, eta, w, line_density, radius, params, Q):
     """Q (n,) = Σ_k w_k J_kᵀ f̄_k: the generalised force of the ground, the velocity damping and
     the viscous drag on a free rod (its head at world pose (R0, p0)).
@@ -204,8 +247,6 @@ def ground_wrench(R0, p0, R, p, J, eta, w, line_density, radius, params, Q):
     if not on and not rft:
         return
     n = Q.shape[0]
-    nu = params[P_NU]
-    ct, cn = params[P_CT], params[P_CN]
     Rw = np.empty((3, 3))
     x = np.empty(3)
     v = np.empty(3)
@@ -214,32 +255,9 @@ def ground_wrench(R0, p0, R, p, J, eta, w, line_density, radius, params, Q):
     for k in range(R.shape[0]):
         if w[k] == 0.0:
             continue
-        if on:
-            # world pose Rw = R₀ R_k, x = p₀ + R₀ p_k; world velocity v = Rw V_k
-            for i in range(3):
-                x[i] = p0[i]
-                for j in range(3):
-                    x[i] += R0[i, j] * p[k, j]
-                    acc = 0.0
-                    for l in range(3):
-                        acc += R0[i, l] * R[k, l, j]
-                    Rw[i, j] = acc
-            for i in range(3):
-                v[i] = Rw[i, 0] * eta[k, 0] + Rw[i, 1] * eta[k, 1] + Rw[i, 2] * eta[k, 2]
-            ground_force(x, Rw, v, radius[k], params, F)
-            # f̄ = (Rwᵀ F, 0) − ν ρA η
-            for i in range(3):
-                f[i] = Rw[0, i] * F[0] + Rw[1, i] * F[1] + Rw[2, i] * F[2]
-                f[i + 3] = 0.0
-            for i in range(6):
-                f[i] -= nu * line_density[k] * eta[k, i]
-        else:
-            f[:] = 0.0
-        if rft:
-            # RFT: Rᵀ F = −c_t (V·e_x) e_x − c_n (V − (V·e_x) e_x), t = e_x in the section frame
-            f[0] -= ct * eta[k, 0]
-            f[1] -= cn * eta[k, 1]
-            f[2] -= cn * eta[k, 2]
+        # f̄_k of the section (section_load)
+        section_load(R0, p0, R[k], p[k], eta[k], line_density[k], radius[k], params, Rw, x, v,
+                     F, f)
         # Q += w_k J_kᵀ f̄_k
         for c in range(n):
             acc = 0.0
@@ -415,12 +433,25 @@ def drag_power(eta, w, params):
 
 
 @njit(cache=True)
+def quadratic_force(eta_k, quad_k, f):
+    """f (3,) ← the quadratic (Morison) drag's force density on one section, (−c_x |V_x| V_x,
+    −c_y u_n V_y, −c_z u_n V_z) (N/m, section frame, u_n = √(V_y² + V_z²)); eta_k (6,) its
+    twist (section frame), quad_k (3,) its (c_x, c_y, c_z) of :func:`quadratic_arrays`."""
+    Vx, Vy, Vz = eta_k[0], eta_k[1], eta_k[2]
+    un = math.sqrt(Vy * Vy + Vz * Vz)
+    # f = (−c_x |V_x| V_x, −c_y u_n V_y, −c_z u_n V_z)
+    f[0] = -quad_k[0] * abs(Vx) * Vx
+    f[1] = -quad_k[1] * un * Vy
+    f[2] = -quad_k[2] * un * Vz
+
+
+@njit(cache=True)
 def quadratic_wrench(J, eta, w, quad, Q):
     """Q (n,) = Σ_k w_k J_kᵀ (f_k, 0): the generalised force of the quadratic (Morison) drag,
-    f_k = (−c_x |V_x| V_x, −c_y u_n V_y, −c_z u_n V_z) (N/m, section frame, u_n = √(V_y² +
-    V_z²)); J (S+1, 6, n), eta (S+1, 6) the work arrays of :func:`locodyn.cosserat.gvs.forward`,
-    w (S+1,) the quadrature weights (m), quad (S+1, 3) (c_x, c_y, c_z) of
-    :func:`quadratic_arrays` (N s²/m³); Q zero when quad is empty (no quadratic drag)."""
+    f_k of :func:`quadratic_force` (N/m, section frame); J (S+1, 6, n), eta (S+1, 6) the work
+    arrays of :func:`locodyn.cosserat.gvs.forward`, w (S+1,) the quadrature weights (m), quad
+    (S+1, 3) (c_x, c_y, c_z) of :func:`quadratic_arrays` (N s²/m³); Q zero when quad is empty
+    (no quadratic drag)."""
     Q[:] = 0.0
     if quad.shape[0] == 0:
         return
@@ -429,15 +460,38 @@ def quadratic_wrench(J, eta, w, quad, Q):
     for k in range(eta.shape[0]):
         if w[k] == 0.0:
             continue
-        Vx, Vy, Vz = eta[k, 0], eta[k, 1], eta[k, 2]
-        un = math.sqrt(Vy * Vy + Vz * Vz)
-        # f = (−c_x |V_x| V_x, −c_y u_n V_y, −c_z u_n V_z)
-        f[0] = -quad[k, 0] * abs(Vx) * Vx
-        f[1] = -quad[k, 1] * un * Vy
-        f[2] = -quad[k, 2] * un * Vz
+        quadratic_force(eta[k], quad[k], f)
         # Q += w_k J_kᵀ (f_k, 0)
         for c in range(n):
             Q[c] += w[k] * (J[k, 0, c] * f[0] + J[k, 1, c] * f[1] + J[k, 2, c] * f[2])
+
+
+@njit(cache=True)
+def load_densities(R0, p0, R, p, eta, line_density, radius, params, quad, out):
+    """out (S+1, 6) ← the environment's wrench density f̄ at *every* node of the grid (section
+    frames, N/m, N m/m), the ends of the intervals (quadrature weight 0) included: the ground,
+    the velocity damping and the RFT drag (:func:`section_load`) plus the quadratic drag
+    (:func:`quadratic_force`) — the integrand of :func:`ground_wrench` and
+    :func:`quadratic_wrench` before the weights, for the internal wrench's quadrature
+    (:mod:`~locodyn.cosserat.wrench`). Arguments as :func:`ground_wrench` (R0, p0 the head's
+    world pose, R, p, eta in the head and section frames) and quad (S+1, 3) or (0, 3) of
+    :func:`quadratic_arrays`."""
+    Rw = np.empty((3, 3))
+    x = np.empty(3)
+    v = np.empty(3)
+    F = np.empty(3)
+    f = np.empty(6)
+    fq = np.empty(3)
+    for k in range(R.shape[0]):
+        section_load(R0, p0, R[k], p[k], eta[k], line_density[k], radius[k], params, Rw, x, v,
+                     F, f)
+        if quad.shape[0] > 0:
+            # + (f_quadratic, 0)
+            quadratic_force(eta[k], quad[k], fq)
+            for i in range(3):
+                f[i] += fq[i]
+        for i in range(6):
+            out[k, i] = f[i]
 
 
 @njit(cache=True)
@@ -583,5 +637,5 @@ def ground_resultant(grid, ground, head_R, head_p, q, qdot, head_twist, drag=Non
 
 __all__ = ["AnisotropicGround", "check_drag", "drag_power", "ground_arrays", "ground_force",
            "ground_force_tangent", "ground_resultant", "ground_tangent",
-           "ground_wrench", "quadratic_arrays", "quadratic_power",
-           "quadratic_wrench"]
+           "ground_wrench", "load_densities", "quadratic_arrays", "quadratic_force",
+           "quadratic_power", "quadratic_wrench", "section_load"]
