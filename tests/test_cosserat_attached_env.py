@@ -114,13 +114,10 @@ def test_world_clamp_with_a_load_is_simulate_softs(name):
             # ρ_f ∫ A gᵀ p dX in the world and in the clamp frame differ by ρ_f A L gᵀ p
             gap = gap - value * np.pi * RADIUS ** 2 * L * (GRAVITY @ p)
         assert np.abs(gap).max() < CLAMP_TRAJECTORY_TOL * scale, key
-    # the internal wrench (buoyancy's net weight, 𝓐's inertia, Lighthill's tail force in the
-    # distal balance); None with a drag, as simulate_soft's
-    if keyword == "drag":
-        assert a.internal_wrench is None and c.internal_wrench is None
-    else:
-        assert np.abs(a.internal_wrench - c.internal_wrench).max() \
-            < CLAMP_WRENCH_TOL * np.abs(c.internal_wrench).max()
+    # the internal wrench (buoyancy's net weight, 𝓐's inertia, Lighthill's tail force, the
+    # drags' densities in the distal balance)
+    assert np.abs(a.internal_wrench - c.internal_wrench).max() \
+        < CLAMP_WRENCH_TOL * np.abs(c.internal_wrench).max()
     if record and record.endswith("_work"):
         # the load did work (the comparison is not of zeros)
         assert np.abs(c.energy[record][-1]) > 1e-3 * scale, record
@@ -290,8 +287,10 @@ def test_energy_balance_with_the_ground_is_second_order_in_dt():
     assert np.log2(errors[0] / errors[1]) > ENERGY_ORDER, errors
     e = tr.energy
     assert e["ground_work"][-1] < -0.1 * np.abs(e["torque_work"]).max()
-    # no internal wrench is tabulated with a ground (as simulate_soft)
-    assert tr.internal_wrench is None
+    # the internal wrench is recorded with the ground (its balance at the clamp against the
+    # tree's inverse dynamics: test_cosserat_wrench_loads.py)
+    assert tr.internal_wrench.shape == tr.stress.shape
+    assert np.all(np.isfinite(tr.internal_wrench))
 
 
 def test_bad_loads_get_simulate_softs_messages():

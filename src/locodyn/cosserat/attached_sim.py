@@ -118,7 +118,8 @@ def simulate_attached(model, rod, duration, dt, *, body, placement=None, q0=None
         internal_wrench (N, S+1, 6) Λ(X, t) in all six components
         (:mod:`~locodyn.cosserat.wrench`, the clamp's motion as a free head's): Λ(0) is the
         wrench the rod exerts on the body at the clamp (clamp frame), so that
-        rnea(q_t, v_t, v̇_t) − τ = J_cᵀ Λ(0); None with a drag or a ground (as simulate_soft).
+        rnea(q_t, v_t, v̇_t) − τ = J_cᵀ Λ(0), with the drag and the ground in the rod's balance
+        (as simulate_soft).
 
     Raises:
         ValueError: bad input (the message names the argument).
@@ -394,7 +395,7 @@ class _Records:
         # turned into the clamp frame)
         traj.internal_wrench = _wrenches(ar.grid, self.rq, self.rv, self.racc, ar.added_mass,
                                          ar.gravity, F, tau, ar.tip_wrench, ar._tail, ar.drag,
-                                         ar.ground, self.R_c)
+                                         ar.ground, self.R_c, self.p_c)
         traj.momentum = self.momentum
         traj.energy["torque_work"] = self.work[:, 0].copy()
         if muscles:

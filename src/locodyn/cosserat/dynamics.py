@@ -381,7 +381,10 @@ def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *,
         ``internal_wrench`` (N, k, 6): Λ(X, t) = (N, C) (N, N m, section frames), all six
         components, from the balance of the distal part with its inertial wrench at the
         recorded accelerations (:func:`~locodyn.cosserat.wrench.record_wrenches`, evaluated at
-        its first access); None with ``drag`` or ``ground`` (not covered).
+        its first access), with every load of the run in the distal part's balance: the weight
+        and buoyancy, the added mass, the tip loads and body, Lighthill's tail force, the drag
+        (RFT, quadratic or both) and the ground with its velocity damping (their densities at
+        each node from its recorded pose and twist).
 
     Raises:
         ValueError: bad input (the message names the argument).
@@ -473,19 +476,23 @@ def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *,
 
 
 def _wrenches(grid, out_q, out_v, out_acc, added_mass, gravity, F, tau, wb, tail, drag, ground,
-              head_R):
+              head_R, head_p=None):
     """RodTrajectory.internal_wrench (N, S+1, 6) as a function evaluated at its first access
-    (:func:`wrench.record_wrenches`), or None with a drag or a ground (their distributed
-    wrenches are not tabulated at the nodes)."""
-    if drag is not None or ground is not None:
-        return None
+    (:func:`wrench.record_wrenches`), the drag (RFT, quadratic or both) and the ground (with its
+    velocity damping) in the distal balance at the sections' poses and twists; head_R, head_p
+    (N, 3, 3), (N, 3) a free head's (or an attached rod's clamp's) world poses, None for a
+    clamped rod."""
     # 𝓜 (+ 𝓐) at the nodes, not weighted (the tip body is the grid's)
     inertia = grid.rod.mass_density(grid.X)
     if added_mass is not None:
         inertia = inertia + added_mass_density(added_mass, grid.X)
     tip_world = np.concatenate([F, tau])
+    loads = None
+    if drag is not None or ground is not None:
+        # the environment's densities at the nodes: the parameters of the residual's kernels
+        loads = ground_arrays(grid, ground, drag) + (quadratic_arrays(grid, drag),)
     return lambda: record_wrenches(grid, out_q, out_v, out_acc, inertia, gravity, tip_world, wb,
-                                   tail, head_R)
+                                   tail, head_R, head_p, loads)
 
 
 def _simulate_free(grid, tendons, q, v, head, head_twist, steps, dt, every, outputs, alpha,
@@ -548,7 +555,7 @@ def _simulate_free(grid, tendons, q, v, head, head_twist, steps, dt, every, outp
     traj.head_R, traj.head_p, traj.head_twist = out_R0, out_p0, out_v[:, :6].copy()
     traj.momentum = out_mom
     traj.internal_wrench = _wrenches(grid, out_q, out_v, out_acc, added_mass, g, F, tau, wb,
-                                     tail, drag, ground, out_R0)
+                                     tail, drag, ground, out_R0, out_p0)
     if drag is not None:
         traj.energy["drag_work"] = out_W
     if muscles:

@@ -35,11 +35,11 @@ class RodTrajectory:
         internal_wrench: (N, k, 6) a soft rod's internal wrench Λ(X, t) = (N, C) (N, N m),
             section frame, all six components (the stress's convention): from the balance of
             the distal part [X, L] — its weight and buoyancy, tip loads, Lighthill's tail force,
-            minus its inertial wrench 𝓜η̇ − ad_ηᵀ𝓜η (𝓜 with an added mass; a tip body's) from
-            the recorded accelerations (:mod:`~locodyn.cosserat.wrench`); the total section
-            wrench (tendons and muscles are internal). None for imposed-strain runs and for
-            soft runs with a drag or a ground (not covered). Computed at its first access
-            (about 0.2 ms a record).
+            the drag (RFT, quadratic) and the ground with its velocity damping, minus its
+            inertial wrench 𝓜η̇ − ad_ηᵀ𝓜η (𝓜 with an added mass; a tip body's) from the
+            recorded accelerations (:mod:`~locodyn.cosserat.wrench`); the total section wrench
+            (tendons and muscles are internal). None for imposed-strain runs. Computed at its
+            first access (about 0.2 ms a record).
         tree_q, tree_v, tree_acceleration, tree_torque: (N, nq), (N, nv), (N, nv), (N, nv) the
             configuration, velocity, its rate v̇ and the joint torques of the rigid tree that
             carries the rod

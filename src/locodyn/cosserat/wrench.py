@@ -19,8 +19,13 @@ Statics (:func:`~locodyn.cosserat.statics.equilibrium`): f̄ the net weight (ρ 
 f_L the dead tip load, the follower wrench and a tip body's weight. Dynamics
 (:func:`record_wrenches`, for :func:`~locodyn.cosserat.dynamics.simulate_soft`): with the inertial
 density from η̇ = J q̈ + J̇q̇ at the recorded accelerations (𝓜 + 𝓐 with an added mass), f_L also
-with Lighthill's tail force and minus the tip body's inertial wrench. Drag and ground loads are
-not covered (the simulator records None for them).
+with Lighthill's tail force and minus the tip body's inertial wrench; f̄ also with the
+environment's densities (:func:`~locodyn.cosserat.contact.load_densities`, the residual's own
+per-section kernels): the RFT and quadratic drags (−c_t V_x, −c_n V_⊥; −c |V| V, from the
+section's twist), the ground's penalty and regularised friction at the centreline (from the
+section's world pose and velocity: a force, no torque, as in the residual) and its velocity
+damping −ν ρA η, evaluated at every node — the ends of the intervals too, where the residual's
+quadrature (weight 0) never evaluates them.
 
 The quadrature: the integrand W(s) = Ad*_{g(s)} f(s) is known at the grid's four nodes of each
 interval (its ends and its two Gauss points, :class:`~locodyn.cosserat.grid.GVSGrid`); its cubic
@@ -37,6 +42,7 @@ import numpy as np
 from numba import njit
 
 from locodyn.cosserat import gvs
+from locodyn.cosserat.contact import P_ON, P_RFT, PARAMS, load_densities
 from locodyn.cosserat.tail import T_ON, tail_wrench
 from locodyn.lie.se3 import cross_force, force_to_parent, inverse
 
@@ -120,16 +126,21 @@ def _distal(R, p, f, tip, weights, H, out):
 
 @njit(cache=True)
 def _records(q, v, acc, h, Phi_m, xi0_m, free, inertia, weight, Mb, gravity, tip_world,
-             tip_body, tail, weights, H, out):
+             tip_body, tail, weights, H, head_R, head_p, params, line, radius, quad, out):
     """out (N, S+1, 6) ← Λ at each record i: q, v, acc (N, n), gravity (N, 3) and tip_world
     (N, 6) per record (a free rod's in its head frame), inertia and weight (S+1, 6, 6) the
     inertia (𝓜 + 𝓐) and net weight densities at the nodes, Mb (6, 6) the tip body's spatial
-    inertia (zeros: none), tip_body (6,) the follower tip wrench, tail (on, m₁, m₂)."""
+    inertia (zeros: none), tip_body (6,) the follower tip wrench, tail (on, m₁, m₂); the
+    environment's densities (:func:`~locodyn.cosserat.contact.load_densities`) from params,
+    line, radius (S+1,) and quad (S+1, 3) or (0, 3) of the ground and the drags, at the head's
+    world pose head_R (N, 3, 3), head_p (N, 3) of each record (I, 0 for a clamped rod)."""
     S1 = inertia.shape[0]
     n = q.shape[1]
     R, p = np.empty((S1, 3, 3)), np.empty((S1, 3))
     J, eta, etadot = np.empty((S1, 6, n)), np.empty((S1, 6)), np.empty((S1, 6))
     f = np.empty((S1, 6))
+    env = params[P_ON] != 0.0 or params[P_RFT] != 0.0 or quad.shape[0] > 0
+    fe = np.empty((S1, 6))
     a = np.zeros(6)
     tip = np.empty(6)
     ft = np.zeros(6)
@@ -143,6 +154,10 @@ def _records(q, v, acc, h, Phi_m, xi0_m, free, inertia, weight, Mb, gravity, tip
             # f̄ − (𝓜η̇ − ad_ηᵀ𝓜η): the net weight 𝓜_w (Rᵀg, 0), −ad_ηᵀ h = ad*_η h
             a[:3] = R[k].T @ gravity[i]
             f[k] = weight[k] @ a - (inertia[k] @ ed + cross_force(eta[k], inertia[k] @ eta[k]))
+        if env:
+            # + f̄_env: the ground, damping and drags at every node, from its world pose and twist
+            load_densities(head_R[i], head_p[i], R, p, eta, line, radius, params, quad, fe)
+            f += fe
         RL = R[S1 - 1]
         # the tip: (R_Lᵀ F, R_Lᵀ τ) + W_tip + M_b (R_Lᵀ g, 0) − (M_b η̇_L − ad_ηᵀ M_b η_L)
         a[:3] = RL.T @ gravity[i]
@@ -169,7 +184,7 @@ def weight_density(grid):
 
 
 def record_wrenches(grid, out_q, out_v, out_acc, inertia, gravity, tip_world, tip_body, tail,
-                    head_R=None):
+                    head_R=None, head_p=None, loads=None):
     """Λ (N, S+1, 6) at each record of a run of
     :func:`~locodyn.cosserat.dynamics.simulate_soft`, from the balance of the distal part with
     its inertial wrench.
@@ -184,8 +199,14 @@ def record_wrenches(grid, out_q, out_v, out_acc, inertia, gravity, tip_world, ti
         gravity: (3,) world gravity (m/s²); tip_world (6,) the dead tip load (F, τ), world frame
             (N, N m); tip_body (6,) the follower tip wrench, tip frame.
         tail: (on, m₁, m₂) of :func:`~locodyn.cosserat.tail.tail_array` (Lighthill's force).
-        head_R: (N, 3, 3) a free rod's head orientations (its gravity and dead tip load are
-            turned into the head frame, as its residual does); None for a clamped rod.
+        head_R, head_p: (N, 3, 3), (N, 3) a free rod's head poses in the world (its gravity and
+            dead tip load are turned into the head frame, as its residual does; the ground
+            acts at the sections' world poses); None for a clamped rod (head_p None: 0).
+        loads: (params (PARAMS,), ρA (S+1,), r (S+1,), quad (S+1, 3) or (0, 3)) of
+            :func:`~locodyn.cosserat.contact.ground_arrays` and
+            :func:`~locodyn.cosserat.contact.quadratic_arrays`: the ground, its velocity
+            damping and the drags (RFT, quadratic), their densities f̄ evaluated at every node
+            from its pose and twist; None: none.
 
     Returns:
         (N, S+1, 6) Λ = (N, C) (N, N m), section frames.
@@ -198,13 +219,21 @@ def record_wrenches(grid, out_q, out_v, out_acc, inertia, gravity, tip_world, ti
         g = np.einsum("nji,nj->ni", head_R, g)
         tw = np.concatenate([np.einsum("nji,nj->ni", head_R, tw[:, :3]),
                              np.einsum("nji,nj->ni", head_R, tw[:, 3:])], axis=1)
+    hR = np.broadcast_to(np.eye(3), (N, 3, 3)) if head_R is None else head_R
+    hp = np.zeros((N, 3)) if head_p is None else head_p
+    S1 = grid.X.shape[0]
+    if loads is None:
+        loads = (np.zeros(PARAMS), np.zeros(S1), np.zeros(S1), np.zeros((0, 3)))
+    params, line, radius, quad = (np.ascontiguousarray(x, dtype=np.float64) for x in loads)
     Mb = np.zeros((6, 6)) if grid.tip_body is None else grid.tip_body.spatial_inertia()
-    out = np.empty((N, grid.X.shape[0], 6))
+    out = np.empty((N, S1, 6))
     _records(np.ascontiguousarray(out_q), np.ascontiguousarray(out_v),
              np.ascontiguousarray(out_acc), grid.h, grid.Phi_m, grid.xi0_m, grid.free,
              np.ascontiguousarray(inertia), weight_density(grid), Mb, g, tw,
              np.asarray(tip_body, dtype=np.float64), np.asarray(tail, dtype=np.float64),
-             _WEIGHTS, grid.rod.length / grid.intervals, out)
+             _WEIGHTS, grid.rod.length / grid.intervals,
+             np.ascontiguousarray(hR, dtype=np.float64), np.ascontiguousarray(hp, dtype=np.float64),
+             params, line, radius, quad, out)
     return out
 
 
