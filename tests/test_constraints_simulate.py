@@ -100,6 +100,35 @@ def test_four_bar_matches_the_multiplier_dynamics(four_bar):
     np.testing.assert_allclose(tr.multipliers[500], lam, rtol=0, atol=1e-9 * max(1.0, np.abs(lam).max()))
 
 
+def test_four_bar_in_a_viscous_fluid_matches_the_multiplier_dynamics(four_bar):
+    """Constraints and a force model together (the rollout's constrained stage with the force
+    program): the four-bar with ViscousDrag on its links against SciPy's DOP853 on
+    constrained_dynamics with the drag's wrenches (ViscousDrag.wrenches, the Python law) as
+    fext. The drag takes a visible share of the energy, so a stage that dropped it would miss."""
+    model, cs, q0, v0, kw, _ = four_bar
+    drag = ld.forces.ViscousDrag(linear=0.8, angular=0.05)
+    tr = ld.simulate(model, q0, v0, constraints=cs, forces=[drag], **dict(kw, duration=1.0))
+    c = kw["damping"]["crank"]
+
+    from locodyn.algorithms.kinematics import body_twists, local_transforms
+
+    ints, reals = model.kernel_tree
+
+    def f(t, y):
+        q, v = y[:3], y[3:]
+        B_v_B = body_twists(ints, reals, *local_transforms(ints, reals, q), v)
+        fext = drag.wrenches(model, t, ld.forward_kinematics(model, q), B_v_B)
+        tau = np.array([1.0 - c * v[0], 0.0, 0.0])
+        return np.r_[v, constrained_dynamics(model, cs, q, v, tau, fext=fext).vdot]
+
+    sol = solve_ivp(f, (0.0, 1.0), np.r_[q0, v0], method="DOP853", rtol=1e-12, atol=1e-12, t_eval=tr.t)
+    assert sol.success
+    np.testing.assert_allclose(tr.q, sol.y[:3].T, rtol=0, atol=TRAJECTORY_TOL)
+    np.testing.assert_allclose(tr.v, sol.y[3:].T, rtol=0, atol=10 * TRAJECTORY_TOL)
+    assert -tr.external_work[-1] > 0.05 * tr.joint_work[-1] > 0.0  # the drag mattered
+    assert abs(tr.energy_residual()).max() < ENERGY_TOL
+
+
 def test_dependent_rows_give_the_same_motion(four_bar):
     """The loop given twice: its rows are dependent (and the z row of a planar loop is zero): the
     pivoted solve gives them zero multipliers and the same motion."""
