@@ -99,6 +99,9 @@ def tendon_force(q, xi0_q, Phi_q, PwT_q, offsets, tensions, f, Jm):
     """
     f[:] = 0.0
     Jm[:, :] = 0.0
+    if offsets.shape[0] == 0:
+        # no tendon: f = 0, Jm = 0 (skip the rule's ξ = ξ₀ + Φ q)
+        return
     eye = np.eye(3)
     lam = np.empty(6)
     L6 = np.empty((6, 3))

@@ -140,9 +140,10 @@ def _exp_into(om, R, p):
 
 
 @njit(cache=True)
-def _dexp_apply(om, X, out, col, new):
-    """out = dexp_{−Ω} X (6, m) = Σ_k (−ad_Ω)^k X/(k+1)!, by Horner (SERIES_TOL); col, new:
-    (6,) work arrays."""
+def _dexp_apply(om, X, out, col, new, first=0):
+    """out = dexp_{−Ω} X (6, m) = Σ_k (−ad_Ω)^k X/(k+1)!, by Horner (SERIES_TOL), on the
+    columns j ≥ ``first`` (out's columns before it are not written: X's are zero there); col,
+    new: (6,) work arrays."""
     norm = (math.sqrt(om[0] * om[0] + om[1] * om[1] + om[2] * om[2])
             + math.sqrt(om[3] * om[3] + om[4] * om[4] + om[5] * om[5]))
     N = _series_terms(norm)
@@ -150,7 +151,7 @@ def _dexp_apply(om, X, out, col, new):
     c = 1.0
     for k in range(2, N + 2):
         c /= k
-    for j in range(m):
+    for j in range(first, m):
         for i in range(6):
             col[i] = c * X[i, j]
         ck = c
@@ -159,7 +160,8 @@ def _dexp_apply(om, X, out, col, new):
             for i in range(6):
                 new[i] = ck * X[i, j]
             _ad_add(om, col, -1.0, new)
-            col[:] = new
+            for i in range(6):
+                col[i] = new[i]
         for i in range(6):
             out[i, j] = col[i]
 
@@ -179,14 +181,16 @@ def _dexp_rate_into(om, omd, bot, top, new_top, new_bot):
         bot[i] = c * omd[i]
     for k in range(N - 1, -1, -1):
         c *= k + 2
-        new_top[:] = 0.0
+        for i in range(6):
+            new_top[i] = 0.0
         _ad_add(om, top, -1.0, new_top)
         _ad_add(omd, bot, -1.0, new_top)
         for i in range(6):
             new_bot[i] = c * omd[i]
         _ad_add(om, bot, -1.0, new_bot)
-        top[:] = new_top
-        bot[:] = new_bot
+        for i in range(6):
+            top[i] = new_top[i]
+            bot[i] = new_bot[i]
 
 
 @njit(cache=True)
@@ -215,6 +219,8 @@ def forward(q, qdot, h, Phi_m, xi0_m, R, p, J, eta, etadot, free=False):
     """
     S = h.shape[0]
     n = q.shape[0]
+    # a free head's 6 columns of Φ are zero: S = ∂Ω/∂q and dexp_{−Ω} S are zero there
+    head = 6 if free else 0
     R[0] = np.eye(3)
     p[0] = 0.0
     J[0] = 0.0
@@ -256,7 +262,10 @@ def forward(q, qdot, h, Phi_m, xi0_m, R, p, J, eta, etadot, free=False):
         for i in range(6):
             om[i] = 0.5 * hs * (xi1[i] + xi2[i])
         _ad_add(xi1, xi2, c, om)
-        for j in range(n):
+        for j in range(head):
+            for i in range(6):
+                Sm[i, j] = 0.0
+        for j in range(head, n):
             for i in range(6):
                 col1[i] = P1[i, j]
                 col2[i] = P2[i, j]
@@ -283,9 +292,15 @@ def forward(q, qdot, h, Phi_m, xi0_m, R, p, J, eta, etadot, free=False):
             for j in range(n):
                 Y[i, j] = Sm[i, j]
             Y[i, n] = omdd[i]
-        _dexp_apply(om, Y, TS, w1, w2)
+        _dexp_apply(om, Y, TS, w1, w2, head)
         _dexp_rate_into(om, omd, nu, tdot, w1, w2)
-        for j in range(n):
+        for j in range(head):
+            for i in range(6):
+                col1[i] = J[s, i, j]
+            motion_to_child(Rs, ps, col1, col2)
+            for i in range(6):
+                J[s + 1, i, j] = col2[i]
+        for j in range(head, n):
             for i in range(6):
                 col1[i] = J[s, i, j]
             motion_to_child(Rs, ps, col1, col2)
