@@ -103,9 +103,15 @@ class MuscleTorques:
 
     def torque(self, X, length, t):
         """τ (k,) (N m) at arc lengths X (k,) (m) of a rod of length L (m) at time t (s)."""
+        return self.torques(X, length, np.array([float(t)]))[0]
+
+    def torques(self, X, length, times):
+        """τ (N, k) (N m) at arc lengths X (k,) (m) of a rod of length L (m) at the times (N,)
+        (s): :meth:`torque` at each time, the amplitude A(s) evaluated once."""
         s = 1.0 - np.asarray(X, dtype=np.float64) / length
+        t = np.asarray(times, dtype=np.float64)[:, None]
         # τ = min(1, t/t_ramp) A(s) sin(2π t/T ∓ 2π s/λ + φ), − for travel="head", + for "tail"
-        ramp = min(1.0, t / self.ramp_up_time)
+        ramp = np.minimum(1.0, t / self.ramp_up_time)
         A = np.asarray(self.amplitude(s), dtype=np.float64)
         if A.shape != s.shape or not np.all(np.isfinite(A)):
             raise ValueError(f"MuscleTorques: amplitude(s) must return {s.shape} finite values "
@@ -147,8 +153,10 @@ def muscle_forces(grid, muscles, times):
     L = grid.rod.length
     for m in muscles:
         # ∫ Φᵀ Λ_a dX = Σ_k w_k Φ_kᵀ Λ_a(X_k), Λ_a the muscles' stress (one law: MuscleTorques.stress)
-        for i, t in enumerate(times):
-            out[i] += np.einsum("knc,kc->n", grid.PwT_q, m.stress(grid.Xq, L, t))
+        # (all times at once: Λ_a = −τ on the actuated component)
+        stress = np.zeros((times.shape[0], grid.Xq.shape[0], 6))
+        stress[:, :, m.index] = -m.torques(grid.Xq, L, times)
+        out += np.einsum("knc,tkc->tn", grid.PwT_q, stress)
     return out
 
 
