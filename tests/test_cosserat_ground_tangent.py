@@ -10,6 +10,8 @@ slope μN/|v|) and below it (sticking: the smoothed law's steep slope μN/v_tol)
 damping, the velocity damping and the RFT drag on; the position slope against differences in
 the head's position (a rigid shift of the rod, the one displacement it is exact for) and, per
 section, in the height.
+The one-pass Newton matrix (:func:`ground_newton_matrix`, the free rod's S − S₀) is checked
+against M − c_v G − c_x Gx from these checked slopes.
 """
 
 from __future__ import annotations
@@ -19,7 +21,8 @@ import pytest
 
 from locodyn.cosserat import Rod, gvs
 from locodyn.cosserat.contact import (AnisotropicGround, ground_arrays, ground_force,
-                                      ground_force_tangent, ground_tangent, ground_wrench)
+                                      ground_force_tangent, ground_newton_matrix,
+                                      ground_tangent, ground_wrench)
 from locodyn.cosserat.grid import GVSGrid
 from locodyn.forces import ResistiveForceTheory
 from locodyn.lie import se3
@@ -38,6 +41,10 @@ POSITION_RTOL = 1e-10
 #: the force's tangent against central differences of ground_force, relative to its largest
 #: entry (observed ≤ 3e-10)
 FORCE_RTOL = 1e-8
+#: the one-pass Newton matrix M − c_v G − c_x Gx against the same sum of ground_tangent's G
+#: and Gx (checked above against differences), relative to its largest entry: the same
+#: products summed in another order (round-off, observed ≤ 2.4e-16)
+MATRIX_RTOL = 1e-13
 #: the central-difference step on the head's position (m): the law is affine in x_z where N > 0
 #: (truncation zero but where a section crosses the plane, none within 1e-7 m here)
 FD_HEIGHT = 1e-7
@@ -146,3 +153,26 @@ def test_ground_force_tangent_is_its_slope(seed, speed):
     # off the plane: no slope
     ground_force_tangent(np.array([0.0, 0.0, 0.006]), Rw, v, 0.005, params, dF, dFz)
     assert np.all(dF == 0.0) and np.all(dFz == 0.0)
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+@pytest.mark.parametrize("drag", [None, ResistiveForceTheory(0.4, 0.9)], ids=["ground", "rft"])
+def test_ground_newton_matrix_is_the_mass_matrix_less_the_scaled_slopes(seed, drag):
+    grid, q, v, R0, p0 = _state(seed, 0.3)
+    params, line, radius = ground_arrays(grid, _ground(), drag)
+    _, (R, p, J, eta) = _wrench(grid, q, v, R0, p0, params, line, radius)
+    G, Gx = np.empty((grid.n, grid.n)), np.empty((grid.n, grid.n))
+    ground_tangent(R0, p0, R, p, J, eta, grid.w, line, radius, params, G, Gx)
+    M = grid.evaluate(q, v, np.zeros(3), np.zeros(6), np.zeros(6))[0].copy()
+    cv, cx = 7e-3, 3e-5  # h γ c and h² β c of a 10 ms step (the sizes the integrator uses)
+    S = np.empty_like(M)
+    ground_newton_matrix(R0, p0, R, p, J, eta, grid.w, line, radius, params, M, cv, cx, S)
+    expected = M - cv * G - cx * Gx
+    assert np.abs(S - expected).max() <= MATRIX_RTOL * np.abs(expected).max()
+    # not vacuous: the ground's part is far from round-off of M
+    assert np.abs(cv * G + cx * Gx).max() > 1e3 * MATRIX_RTOL * np.abs(M).max()
+    # the ground and the drag off: S is M itself
+    off = params.copy()
+    off[:] = 0.0
+    ground_newton_matrix(R0, p0, R, p, J, eta, grid.w, line, radius, off, M, cv, cx, S)
+    assert np.array_equal(S, M)

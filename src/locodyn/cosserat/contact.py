@@ -301,6 +301,50 @@ def ground_force_tangent(x, Rw, v, radius, params, dF, dFz):
 
 
 @njit(cache=True)
+def _section_slopes(k, R0, p0, R, p, eta, line_density, radius, params, on, rft, Rw, x, v, dF,
+                    dFz, A, Ax):
+    """The slopes of section k's line force f̄_k (:func:`ground_tangent`): A (6, 6) = ∂f̄/∂η
+    and Ax (3, 3) = Rwᵀ (∂F/∂x) Rw (out; Rw, x, v, dF, dFz work arrays); returns whether Ax
+    is nonzero (the ground on and the section on the plane)."""
+    A[:, :] = 0.0
+    nu = params[P_NU]
+    if on:
+        # world pose Rw = R₀ R_k, x = p₀ + R₀ p_k; world velocity v = Rw V_k
+        for i in range(3):
+            x[i] = p0[i]
+            for j in range(3):
+                x[i] += R0[i, j] * p[k, j]
+                acc = 0.0
+                for l in range(3):
+                    acc += R0[i, l] * R[k, l, j]
+                Rw[i, j] = acc
+        for i in range(3):
+            v[i] = Rw[i, 0] * eta[k, 0] + Rw[i, 1] * eta[k, 1] + Rw[i, 2] * eta[k, 2]
+        ground_force_tangent(x, Rw, v, radius[k], params, dF, dFz)
+        # ∂f̄/∂V = Rwᵀ (∂F/∂v) Rw;  ∂f̄/∂d = Rwᵀ (∂F/∂x_z) e_zᵀ Rw (d: section-frame shift)
+        for i in range(3):
+            for j in range(3):
+                acc = 0.0
+                for a in range(3):
+                    for b in range(3):
+                        acc += Rw[a, i] * dF[a, b] * Rw[b, j]
+                A[i, j] = acc
+                acc = 0.0
+                for a in range(3):
+                    acc += Rw[a, i] * dFz[a]
+                Ax[i, j] = acc * Rw[2, j]
+        # − ν ρA on (V, Ω)
+        for i in range(6):
+            A[i, i] -= nu * line_density[k]
+    if rft:
+        # RFT: diag(−c_t, −c_n, −c_n) on V
+        A[0, 0] -= params[P_CT]
+        A[1, 1] -= params[P_CN]
+        A[2, 2] -= params[P_CN]
+    return on and dFz[2] != 0.0
+
+
+@njit(cache=True)
 def ground_tangent(R0, p0, R, p, J, eta, w, line_density, radius, params, G, Gx):
     """G (n, n) = ∂Q/∂v of :func:`ground_wrench` at a fixed configuration (the head pose and
     the strains): the slope of the generalised force in the velocities v = (η₀, q̇) through the
@@ -321,8 +365,6 @@ def ground_tangent(R0, p0, R, p, J, eta, w, line_density, radius, params, G, Gx)
     if not on and not rft:
         return
     n = G.shape[0]
-    nu = params[P_NU]
-    ct, cn = params[P_CT], params[P_CN]
     Rw = np.empty((3, 3))
     x = np.empty(3)
     v = np.empty(3)
@@ -334,40 +376,8 @@ def ground_tangent(R0, p0, R, p, J, eta, w, line_density, radius, params, G, Gx)
     for k in range(R.shape[0]):
         if w[k] == 0.0:
             continue
-        A[:, :] = 0.0
-        if on:
-            # world pose Rw = R₀ R_k, x = p₀ + R₀ p_k; world velocity v = Rw V_k
-            for i in range(3):
-                x[i] = p0[i]
-                for j in range(3):
-                    x[i] += R0[i, j] * p[k, j]
-                    acc = 0.0
-                    for l in range(3):
-                        acc += R0[i, l] * R[k, l, j]
-                    Rw[i, j] = acc
-            for i in range(3):
-                v[i] = Rw[i, 0] * eta[k, 0] + Rw[i, 1] * eta[k, 1] + Rw[i, 2] * eta[k, 2]
-            ground_force_tangent(x, Rw, v, radius[k], params, dF, dFz)
-            # ∂f̄/∂V = Rwᵀ (∂F/∂v) Rw;  ∂f̄/∂d = Rwᵀ (∂F/∂x_z) e_zᵀ Rw (d: section-frame shift)
-            for i in range(3):
-                for j in range(3):
-                    acc = 0.0
-                    for a in range(3):
-                        for b in range(3):
-                            acc += Rw[a, i] * dF[a, b] * Rw[b, j]
-                    A[i, j] = acc
-                    acc = 0.0
-                    for a in range(3):
-                        acc += Rw[a, i] * dFz[a]
-                    Ax[i, j] = acc * Rw[2, j]
-            # − ν ρA on (V, Ω)
-            for i in range(6):
-                A[i, i] -= nu * line_density[k]
-        if rft:
-            # RFT: diag(−c_t, −c_n, −c_n) on V
-            A[0, 0] -= ct
-            A[1, 1] -= cn
-            A[2, 2] -= cn
+        height = _section_slopes(k, R0, p0, R, p, eta, line_density, radius, params, on, rft,
+                                 Rw, x, v, dF, dFz, A, Ax)
         # G += w_k J_kᵀ A J_k
         for i in range(6):
             for c in range(n):
@@ -381,7 +391,7 @@ def ground_tangent(R0, p0, R, p, J, eta, w, line_density, radius, params, G, Gx)
                 for i in range(6):
                     acc += J[k, i, r_] * AJ[i, c]
                 G[r_, c] += w[k] * acc
-        if not on or dFz[2] == 0.0:
+        if not height:
             continue
         # Gx += w_k J_k,linᵀ Ax J_k,lin
         for i in range(3):
@@ -396,6 +406,55 @@ def ground_tangent(R0, p0, R, p, J, eta, w, line_density, radius, params, G, Gx)
                 for i in range(3):
                     acc += J[k, i, r_] * AJ[i, c]
                 Gx[r_, c] += w[k] * acc
+
+
+@njit(cache=True)
+def ground_newton_matrix(R0, p0, R, p, J, eta, w, line_density, radius, params, M, cv, cx, S):
+    """S (n, n) = M − c_v G − c_x Gx (G, Gx of :func:`ground_tangent`) in one pass over the
+    sections: S = M − Σ_k w_k J_kᵀ B_k J_k, B_k = c_v ∂f̄_k/∂η_k + c_x [Rwᵀ (∂F/∂x) Rw, 0; 0, 0]
+    (the free rod's Newton matrix part, c_v = h γ c, c_x = h² β c); M (n, n) the mass matrix,
+    the other arguments as :func:`ground_tangent`; S (n, n) out (S is M where the ground and
+    the drag are off)."""
+    S[:, :] = M
+    on = params[P_ON] != 0.0
+    rft = params[P_RFT] != 0.0
+    if not on and not rft:
+        return
+    n = S.shape[0]
+    Rw = np.empty((3, 3))
+    x = np.empty(3)
+    v = np.empty(3)
+    dF = np.zeros((3, 3))
+    dFz = np.zeros(3)
+    A = np.empty((6, 6))
+    Ax = np.zeros((3, 3))
+    AJ = np.empty((6, n))
+    for k in range(R.shape[0]):
+        if w[k] == 0.0:
+            continue
+        height = _section_slopes(k, R0, p0, R, p, eta, line_density, radius, params, on, rft,
+                                 Rw, x, v, dF, dFz, A, Ax)
+        # B_k = c_v A + c_x [Ax, 0; 0, 0]
+        for i in range(6):
+            for j in range(6):
+                A[i, j] *= cv
+        if height:
+            for i in range(3):
+                for j in range(3):
+                    A[i, j] += cx * Ax[i, j]
+        # S −= w_k J_kᵀ B_k J_k
+        for i in range(6):
+            for c in range(n):
+                acc = 0.0
+                for j in range(6):
+                    acc += A[i, j] * J[k, j, c]
+                AJ[i, c] = acc
+        for r_ in range(n):
+            for c in range(n):
+                acc = 0.0
+                for i in range(6):
+                    acc += J[k, i, r_] * AJ[i, c]
+                S[r_, c] -= w[k] * acc
 
 
 @njit(cache=True)
@@ -582,6 +641,7 @@ def ground_resultant(grid, ground, head_R, head_p, q, qdot, head_twist, drag=Non
 
 
 __all__ = ["AnisotropicGround", "check_drag", "drag_power", "ground_arrays", "ground_force",
-           "ground_force_tangent", "ground_resultant", "ground_tangent",
+           "ground_force_tangent", "ground_newton_matrix", "ground_resultant",
+           "ground_tangent",
            "ground_wrench", "quadratic_arrays", "quadratic_power",
            "quadratic_wrench"]

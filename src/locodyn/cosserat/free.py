@@ -33,7 +33,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from locodyn.cosserat.contact import (P_ON, drag_power, ground_tangent, ground_wrench,
+from locodyn.cosserat.contact import (P_ON, drag_power, ground_newton_matrix, ground_wrench,
                                       quadratic_power, quadratic_wrench)
 from locodyn.cosserat.dynamics import NEWTON_REFRESH, _terms
 from locodyn.cosserat.tail import T_ON, tail_force, tail_power
@@ -146,11 +146,10 @@ def integrate_free(R0, p0, q0, v0, steps, dt, every, am, af, gamma, beta, tensio
     Sm = np.empty((n, n))
     # S = S₀ + A, A = M − h γ c G − h² β c Gx at every iterate with the ground on: the mass
     # matrix M and the ground's slopes in the velocities (G) and the sections' positions (Gx)
-    # analytic (contact.ground_tangent; ∂v₊/∂v̇₊ = h γ c, ∂Δ/∂v̇₊ = h² β c), the rest S₀ by
+    # analytic (contact.ground_tangent, summed in one pass by contact.ground_newton_matrix;
+    # ∂v₊/∂v̇₊ = h γ c, ∂Δ/∂v̇₊ = h² β c), the rest S₀ by
     # differences at the last refresh and Broyden's update in between
     S0 = np.zeros((n, n))
-    Gv = np.zeros((n, n))
-    Gx = np.zeros((n, n))
     A = np.zeros((n, n))
     A_prev = np.zeros((n, n))
     refresh = True
@@ -208,9 +207,8 @@ def integrate_free(R0, p0, q0, v0, steps, dt, every, am, af, gamma, beta, tensio
             # its evaluation)
             if analytic:
                 A_prev[:, :] = A
-                ground_tangent(Rn, pn, work[0], work[1], work[2], work[3], w_g, line_g,
-                               radius_g, params_g, Gv, Gx)
-                A[:, :] = work[5] - cg * Gv - cb * Gx
+                ground_newton_matrix(Rn, pn, work[0], work[1], work[2], work[3], w_g, line_g,
+                                     radius_g, params_g, work[5], cg, cb, A)
             if it > 0 and broyden:
                 # Broyden on S₀ for S = S₀ + A: S₀ += (r − r_prev − S δ) δᵀ/(δᵀδ) with the
                 # secant taken by the new S, and S_prev δ = −λ r_prev
