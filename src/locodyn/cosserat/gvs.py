@@ -143,7 +143,7 @@ def _exp_into(om, R, p):
 def _dexp_apply(om, X, out, col, new, first=0):
     """out = dexp_{−Ω} X (6, m) = Σ_k (−ad_Ω)^k X/(k+1)!, by Horner (SERIES_TOL), on the
     columns j ≥ ``first`` (out's columns before it are not written: X's are zero there); col,
-    new: (6,) work arrays."""
+    new: (6,) work arrays (unused: each column's Horner sum is held in scalars)."""
     norm = (math.sqrt(om[0] * om[0] + om[1] * om[1] + om[2] * om[2])
             + math.sqrt(om[3] * om[3] + om[4] * om[4] + om[5] * om[5]))
     N = _series_terms(norm)
@@ -151,24 +151,29 @@ def _dexp_apply(om, X, out, col, new, first=0):
     c = 1.0
     for k in range(2, N + 2):
         c /= k
+    a0, a1, a2, a3, a4, a5 = om[0], om[1], om[2], om[3], om[4], om[5]
     for j in range(first, m):
-        for i in range(6):
-            col[i] = c * X[i, j]
+        x0, x1, x2, x3, x4, x5 = X[0, j], X[1, j], X[2, j], X[3, j], X[4, j], X[5, j]
+        b0, b1, b2, b3, b4, b5 = c * x0, c * x1, c * x2, c * x3, c * x4, c * x5
         ck = c
         for k in range(N - 1, -1, -1):
             ck *= k + 2
-            for i in range(6):
-                new[i] = ck * X[i, j]
-            _ad_add(om, col, -1.0, new)
-            for i in range(6):
-                col[i] = new[i]
-        for i in range(6):
-            out[i, j] = col[i]
+            # b ← c_k x − ad_Ω b (the terms of _ad_add(om, b, −1, c_k x), in its order)
+            n0 = ck * x0 + -1.0 * (a4 * b2 - a5 * b1 + a1 * b5 - a2 * b4)
+            n1 = ck * x1 + -1.0 * (a5 * b0 - a3 * b2 + a2 * b3 - a0 * b5)
+            n2 = ck * x2 + -1.0 * (a3 * b1 - a4 * b0 + a0 * b4 - a1 * b3)
+            n3 = ck * x3 + -1.0 * (a4 * b5 - a5 * b4)
+            n4 = ck * x4 + -1.0 * (a5 * b3 - a3 * b5)
+            n5 = ck * x5 + -1.0 * (a3 * b4 - a4 * b3)
+            b0, b1, b2, b3, b4, b5 = n0, n1, n2, n3, n4, n5
+        out[0, j], out[1, j], out[2, j] = b0, b1, b2
+        out[3, j], out[4, j], out[5, j] = b3, b4, b5
 
 
 @njit(cache=True)
 def _dexp_rate_into(om, omd, bot, top, new_top, new_bot):
-    """bot = ν = T Ω̇, top = (dT/dt) Ω̇ (see :func:`dexp_rate`); new_top, new_bot: work (6,)."""
+    """bot = ν = T Ω̇, top = (dT/dt) Ω̇ (see :func:`dexp_rate`); new_top, new_bot: work (6,)
+    (unused: the Horner sums are held in scalars)."""
     norm = (math.sqrt(om[0] * om[0] + om[1] * om[1] + om[2] * om[2])
             + math.sqrt(om[3] * om[3] + om[4] * om[4] + om[5] * om[5]))
     N = _series_terms(norm)
@@ -176,21 +181,32 @@ def _dexp_rate_into(om, omd, bot, top, new_top, new_bot):
     c = 1.0
     for k in range(2, N + 2):
         c /= k
-    for i in range(6):
-        top[i] = 0.0
-        bot[i] = c * omd[i]
+    a0, a1, a2, a3, a4, a5 = om[0], om[1], om[2], om[3], om[4], om[5]
+    d0, d1, d2, d3, d4, d5 = omd[0], omd[1], omd[2], omd[3], omd[4], omd[5]
+    t0 = t1 = t2 = t3 = t4 = t5 = 0.0
+    b0, b1, b2, b3, b4, b5 = c * d0, c * d1, c * d2, c * d3, c * d4, c * d5
     for k in range(N - 1, -1, -1):
         c *= k + 2
-        for i in range(6):
-            new_top[i] = 0.0
-        _ad_add(om, top, -1.0, new_top)
-        _ad_add(omd, bot, -1.0, new_top)
-        for i in range(6):
-            new_bot[i] = c * omd[i]
-        _ad_add(om, bot, -1.0, new_bot)
-        for i in range(6):
-            top[i] = new_top[i]
-            bot[i] = new_bot[i]
+        # top ← −ad_Ω top − ad_Ω̇ bot, bot ← c_k Ω̇ − ad_Ω bot (_ad_add's terms, in its order)
+        u0 = (0.0 + -1.0 * (a4 * t2 - a5 * t1 + a1 * t5 - a2 * t4)) \
+            + -1.0 * (d4 * b2 - d5 * b1 + d1 * b5 - d2 * b4)
+        u1 = (0.0 + -1.0 * (a5 * t0 - a3 * t2 + a2 * t3 - a0 * t5)) \
+            + -1.0 * (d5 * b0 - d3 * b2 + d2 * b3 - d0 * b5)
+        u2 = (0.0 + -1.0 * (a3 * t1 - a4 * t0 + a0 * t4 - a1 * t3)) \
+            + -1.0 * (d3 * b1 - d4 * b0 + d0 * b4 - d1 * b3)
+        u3 = (0.0 + -1.0 * (a4 * t5 - a5 * t4)) + -1.0 * (d4 * b5 - d5 * b4)
+        u4 = (0.0 + -1.0 * (a5 * t3 - a3 * t5)) + -1.0 * (d5 * b3 - d3 * b5)
+        u5 = (0.0 + -1.0 * (a3 * t4 - a4 * t3)) + -1.0 * (d3 * b4 - d4 * b3)
+        n0 = c * d0 + -1.0 * (a4 * b2 - a5 * b1 + a1 * b5 - a2 * b4)
+        n1 = c * d1 + -1.0 * (a5 * b0 - a3 * b2 + a2 * b3 - a0 * b5)
+        n2 = c * d2 + -1.0 * (a3 * b1 - a4 * b0 + a0 * b4 - a1 * b3)
+        n3 = c * d3 + -1.0 * (a4 * b5 - a5 * b4)
+        n4 = c * d4 + -1.0 * (a5 * b3 - a3 * b5)
+        n5 = c * d5 + -1.0 * (a3 * b4 - a4 * b3)
+        t0, t1, t2, t3, t4, t5 = u0, u1, u2, u3, u4, u5
+        b0, b1, b2, b3, b4, b5 = n0, n1, n2, n3, n4, n5
+    top[0], top[1], top[2], top[3], top[4], top[5] = t0, t1, t2, t3, t4, t5
+    bot[0], bot[1], bot[2], bot[3], bot[4], bot[5] = b0, b1, b2, b3, b4, b5
 
 
 @njit(cache=True)
