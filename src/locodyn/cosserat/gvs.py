@@ -91,22 +91,30 @@ def _ad_add(a, b, scale, out):
 
 @njit(cache=True)
 def _mm(A, B, out):
-    """out = A B for small dense matrices (no BLAS call)."""
+    """out = A B for small matrices (no BLAS call), A's zero entries skipped (a section's
+    inertia is mostly zeros): each out[i, j] is the sum over k in increasing order of the
+    nonzero products, the same value as the dense sum for finite B."""
+    m = B.shape[1]
     for i in range(A.shape[0]):
-        for j in range(B.shape[1]):
-            acc = 0.0
-            for k in range(A.shape[1]):
-                acc += A[i, k] * B[k, j]
-            out[i, j] = acc
+        for j in range(m):
+            out[i, j] = 0.0
+        for k in range(A.shape[1]):
+            a = A[i, k]
+            if a == 0.0:
+                continue
+            for j in range(m):
+                out[i, j] += a * B[k, j]
 
 
 @njit(cache=True)
 def _mv(A, x, out):
-    """out = A x (no BLAS call)."""
+    """out = A x (no BLAS call), A's zero entries skipped as in :func:`_mm`."""
     for i in range(A.shape[0]):
         acc = 0.0
         for k in range(A.shape[1]):
-            acc += A[i, k] * x[k]
+            a = A[i, k]
+            if a != 0.0:
+                acc += a * x[k]
         out[i] = acc
 
 
