@@ -135,7 +135,7 @@ MUTATIONS = (
              ("tests/test_cosserat_statics.py",),
              "a tendon's stress moment d × t_c with its sign flipped (the Python stress)"),
     Mutation("muscle-stress-sign", "src/locodyn/cosserat/muscles.py",
-             (("        out[:, self.index] = -self.torque(X, length, t)", "        out[:, self.index] = self.torque(X, length, t)"),),
+             (("        out[:, :, self.index] = -tau", "        out[:, :, self.index] = tau"),),
              ("tests/test_cosserat_snake.py",),
              "the muscles' active stress with the sign of PyElastica's torque flipped"),
     Mutation("equilibrium-stability-ignored", "src/locodyn/cosserat/statics.py",

@@ -122,8 +122,14 @@ class MuscleTorques:
 
     def stress(self, X, length, t):
         """Λ_a (k, 6) (section frame, N m): −τ on the actuated component."""
-        out = np.zeros((np.size(X), 6))
-        out[:, self.index] = -self.torque(X, length, t)
+        return self.stresses(X, length, np.array([float(t)]))[0]
+
+    def stresses(self, X, length, times):
+        """Λ_a (N, k, 6) (section frame, N m) at the times (N,) (s): −τ on the actuated
+        component (the one law of :meth:`stress` and :func:`muscle_forces`)."""
+        tau = self.torques(X, length, times)
+        out = np.zeros(tau.shape + (6,))
+        out[:, :, self.index] = -tau
         return out
 
     def __repr__(self):
@@ -152,11 +158,9 @@ def muscle_forces(grid, muscles, times):
     out = np.zeros((times.shape[0], grid.n))
     L = grid.rod.length
     for m in muscles:
-        # ∫ Φᵀ Λ_a dX = Σ_k w_k Φ_kᵀ Λ_a(X_k), Λ_a the muscles' stress (one law: MuscleTorques.stress)
-        # (all times at once: Λ_a = −τ on the actuated component)
-        stress = np.zeros((times.shape[0], grid.Xq.shape[0], 6))
-        stress[:, :, m.index] = -m.torques(grid.Xq, L, times)
-        out += np.einsum("knc,tkc->tn", grid.PwT_q, stress)
+        # ∫ Φᵀ Λ_a dX = Σ_k w_k Φ_kᵀ Λ_a(X_k), Λ_a the muscles' stress (one law:
+        # MuscleTorques.stresses, all the times at once)
+        out += np.einsum("knc,tkc->tn", grid.PwT_q, m.stresses(grid.Xq, L, times))
     return out
 
 
