@@ -91,22 +91,30 @@ def _ad_add(a, b, scale, out):
 
 @njit(cache=True)
 def _mm(A, B, out):
-    """out = A B for small dense matrices (no BLAS call)."""
+    """out = A B for small matrices (no BLAS call), A's zero entries skipped (a section's
+    inertia is mostly zeros): each out[i, j] is the sum over k in increasing order of the
+    nonzero products, the same value as the dense sum for finite B."""
+    m = B.shape[1]
     for i in range(A.shape[0]):
-        for j in range(B.shape[1]):
-            acc = 0.0
-            for k in range(A.shape[1]):
-                acc += A[i, k] * B[k, j]
-            out[i, j] = acc
+        for j in range(m):
+            out[i, j] = 0.0
+        for k in range(A.shape[1]):
+            a = A[i, k]
+            if a == 0.0:
+                continue
+            for j in range(m):
+                out[i, j] += a * B[k, j]
 
 
 @njit(cache=True)
 def _mv(A, x, out):
-    """out = A x (no BLAS call)."""
+    """out = A x (no BLAS call), A's zero entries skipped as in :func:`_mm`."""
     for i in range(A.shape[0]):
         acc = 0.0
         for k in range(A.shape[1]):
-            acc += A[i, k] * x[k]
+            a = A[i, k]
+            if a != 0.0:
+                acc += a * x[k]
         out[i] = acc
 
 
@@ -140,9 +148,10 @@ def _exp_into(om, R, p):
 
 
 @njit(cache=True)
-def _dexp_apply(om, X, out, col, new):
-    """out = dexp_{−Ω} X (6, m) = Σ_k (−ad_Ω)^k X/(k+1)!, by Horner (SERIES_TOL); col, new:
-    (6,) work arrays."""
+def _dexp_apply(om, X, out, col, new, first=0):
+    """out = dexp_{−Ω} X (6, m) = Σ_k (−ad_Ω)^k X/(k+1)!, by Horner (SERIES_TOL), on the
+    columns j ≥ ``first`` (out's columns before it are not written: X's are zero there); col,
+    new: (6,) work arrays (unused: each column's Horner sum is held in scalars)."""
     norm = (math.sqrt(om[0] * om[0] + om[1] * om[1] + om[2] * om[2])
             + math.sqrt(om[3] * om[3] + om[4] * om[4] + om[5] * om[5]))
     N = _series_terms(norm)
@@ -150,23 +159,29 @@ def _dexp_apply(om, X, out, col, new):
     c = 1.0
     for k in range(2, N + 2):
         c /= k
-    for j in range(m):
-        for i in range(6):
-            col[i] = c * X[i, j]
+    a0, a1, a2, a3, a4, a5 = om[0], om[1], om[2], om[3], om[4], om[5]
+    for j in range(first, m):
+        x0, x1, x2, x3, x4, x5 = X[0, j], X[1, j], X[2, j], X[3, j], X[4, j], X[5, j]
+        b0, b1, b2, b3, b4, b5 = c * x0, c * x1, c * x2, c * x3, c * x4, c * x5
         ck = c
         for k in range(N - 1, -1, -1):
             ck *= k + 2
-            for i in range(6):
-                new[i] = ck * X[i, j]
-            _ad_add(om, col, -1.0, new)
-            col[:] = new
-        for i in range(6):
-            out[i, j] = col[i]
+            # b ← c_k x − ad_Ω b (the terms of _ad_add(om, b, −1, c_k x), in its order)
+            n0 = ck * x0 + -1.0 * (a4 * b2 - a5 * b1 + a1 * b5 - a2 * b4)
+            n1 = ck * x1 + -1.0 * (a5 * b0 - a3 * b2 + a2 * b3 - a0 * b5)
+            n2 = ck * x2 + -1.0 * (a3 * b1 - a4 * b0 + a0 * b4 - a1 * b3)
+            n3 = ck * x3 + -1.0 * (a4 * b5 - a5 * b4)
+            n4 = ck * x4 + -1.0 * (a5 * b3 - a3 * b5)
+            n5 = ck * x5 + -1.0 * (a3 * b4 - a4 * b3)
+            b0, b1, b2, b3, b4, b5 = n0, n1, n2, n3, n4, n5
+        out[0, j], out[1, j], out[2, j] = b0, b1, b2
+        out[3, j], out[4, j], out[5, j] = b3, b4, b5
 
 
 @njit(cache=True)
 def _dexp_rate_into(om, omd, bot, top, new_top, new_bot):
-    """bot = ν = T Ω̇, top = (dT/dt) Ω̇ (see :func:`dexp_rate`); new_top, new_bot: work (6,)."""
+    """bot = ν = T Ω̇, top = (dT/dt) Ω̇ (see :func:`dexp_rate`); new_top, new_bot: work (6,)
+    (unused: the Horner sums are held in scalars)."""
     norm = (math.sqrt(om[0] * om[0] + om[1] * om[1] + om[2] * om[2])
             + math.sqrt(om[3] * om[3] + om[4] * om[4] + om[5] * om[5]))
     N = _series_terms(norm)
@@ -174,19 +189,32 @@ def _dexp_rate_into(om, omd, bot, top, new_top, new_bot):
     c = 1.0
     for k in range(2, N + 2):
         c /= k
-    for i in range(6):
-        top[i] = 0.0
-        bot[i] = c * omd[i]
+    a0, a1, a2, a3, a4, a5 = om[0], om[1], om[2], om[3], om[4], om[5]
+    d0, d1, d2, d3, d4, d5 = omd[0], omd[1], omd[2], omd[3], omd[4], omd[5]
+    t0 = t1 = t2 = t3 = t4 = t5 = 0.0
+    b0, b1, b2, b3, b4, b5 = c * d0, c * d1, c * d2, c * d3, c * d4, c * d5
     for k in range(N - 1, -1, -1):
         c *= k + 2
-        new_top[:] = 0.0
-        _ad_add(om, top, -1.0, new_top)
-        _ad_add(omd, bot, -1.0, new_top)
-        for i in range(6):
-            new_bot[i] = c * omd[i]
-        _ad_add(om, bot, -1.0, new_bot)
-        top[:] = new_top
-        bot[:] = new_bot
+        # top ← −ad_Ω top − ad_Ω̇ bot, bot ← c_k Ω̇ − ad_Ω bot (_ad_add's terms, in its order)
+        u0 = (0.0 + -1.0 * (a4 * t2 - a5 * t1 + a1 * t5 - a2 * t4)) \
+            + -1.0 * (d4 * b2 - d5 * b1 + d1 * b5 - d2 * b4)
+        u1 = (0.0 + -1.0 * (a5 * t0 - a3 * t2 + a2 * t3 - a0 * t5)) \
+            + -1.0 * (d5 * b0 - d3 * b2 + d2 * b3 - d0 * b5)
+        u2 = (0.0 + -1.0 * (a3 * t1 - a4 * t0 + a0 * t4 - a1 * t3)) \
+            + -1.0 * (d3 * b1 - d4 * b0 + d0 * b4 - d1 * b3)
+        u3 = (0.0 + -1.0 * (a4 * t5 - a5 * t4)) + -1.0 * (d4 * b5 - d5 * b4)
+        u4 = (0.0 + -1.0 * (a5 * t3 - a3 * t5)) + -1.0 * (d5 * b3 - d3 * b5)
+        u5 = (0.0 + -1.0 * (a3 * t4 - a4 * t3)) + -1.0 * (d3 * b4 - d4 * b3)
+        n0 = c * d0 + -1.0 * (a4 * b2 - a5 * b1 + a1 * b5 - a2 * b4)
+        n1 = c * d1 + -1.0 * (a5 * b0 - a3 * b2 + a2 * b3 - a0 * b5)
+        n2 = c * d2 + -1.0 * (a3 * b1 - a4 * b0 + a0 * b4 - a1 * b3)
+        n3 = c * d3 + -1.0 * (a4 * b5 - a5 * b4)
+        n4 = c * d4 + -1.0 * (a5 * b3 - a3 * b5)
+        n5 = c * d5 + -1.0 * (a3 * b4 - a4 * b3)
+        t0, t1, t2, t3, t4, t5 = u0, u1, u2, u3, u4, u5
+        b0, b1, b2, b3, b4, b5 = n0, n1, n2, n3, n4, n5
+    top[0], top[1], top[2], top[3], top[4], top[5] = t0, t1, t2, t3, t4, t5
+    bot[0], bot[1], bot[2], bot[3], bot[4], bot[5] = b0, b1, b2, b3, b4, b5
 
 
 @njit(cache=True)
@@ -215,6 +243,8 @@ def forward(q, qdot, h, Phi_m, xi0_m, R, p, J, eta, etadot, free=False):
     """
     S = h.shape[0]
     n = q.shape[0]
+    # a free head's 6 columns of Φ are zero: S = ∂Ω/∂q and dexp_{−Ω} S are zero there
+    head = 6 if free else 0
     R[0] = np.eye(3)
     p[0] = 0.0
     J[0] = 0.0
@@ -256,7 +286,10 @@ def forward(q, qdot, h, Phi_m, xi0_m, R, p, J, eta, etadot, free=False):
         for i in range(6):
             om[i] = 0.5 * hs * (xi1[i] + xi2[i])
         _ad_add(xi1, xi2, c, om)
-        for j in range(n):
+        for j in range(head):
+            for i in range(6):
+                Sm[i, j] = 0.0
+        for j in range(head, n):
             for i in range(6):
                 col1[i] = P1[i, j]
                 col2[i] = P2[i, j]
@@ -283,9 +316,15 @@ def forward(q, qdot, h, Phi_m, xi0_m, R, p, J, eta, etadot, free=False):
             for j in range(n):
                 Y[i, j] = Sm[i, j]
             Y[i, n] = omdd[i]
-        _dexp_apply(om, Y, TS, w1, w2)
+        _dexp_apply(om, Y, TS, w1, w2, head)
         _dexp_rate_into(om, omd, nu, tdot, w1, w2)
-        for j in range(n):
+        for j in range(head):
+            for i in range(6):
+                col1[i] = J[s, i, j]
+            motion_to_child(Rs, ps, col1, col2)
+            for i in range(6):
+                J[s + 1, i, j] = col2[i]
+        for j in range(head, n):
             for i in range(6):
                 col1[i] = J[s, i, j]
             motion_to_child(Rs, ps, col1, col2)

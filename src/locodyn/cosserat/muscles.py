@@ -103,9 +103,15 @@ class MuscleTorques:
 
     def torque(self, X, length, t):
         """τ (k,) (N m) at arc lengths X (k,) (m) of a rod of length L (m) at time t (s)."""
+        return self.torques(X, length, np.array([float(t)]))[0]
+
+    def torques(self, X, length, times):
+        """τ (N, k) (N m) at arc lengths X (k,) (m) of a rod of length L (m) at the times (N,)
+        (s): :meth:`torque` at each time, the amplitude A(s) evaluated once."""
         s = 1.0 - np.asarray(X, dtype=np.float64) / length
+        t = np.asarray(times, dtype=np.float64)[:, None]
         # τ = min(1, t/t_ramp) A(s) sin(2π t/T ∓ 2π s/λ + φ), − for travel="head", + for "tail"
-        ramp = min(1.0, t / self.ramp_up_time)
+        ramp = np.minimum(1.0, t / self.ramp_up_time)
         A = np.asarray(self.amplitude(s), dtype=np.float64)
         if A.shape != s.shape or not np.all(np.isfinite(A)):
             raise ValueError(f"MuscleTorques: amplitude(s) must return {s.shape} finite values "
@@ -116,8 +122,14 @@ class MuscleTorques:
 
     def stress(self, X, length, t):
         """Λ_a (k, 6) (section frame, N m): −τ on the actuated component."""
-        out = np.zeros((np.size(X), 6))
-        out[:, self.index] = -self.torque(X, length, t)
+        return self.stresses(X, length, np.array([float(t)]))[0]
+
+    def stresses(self, X, length, times):
+        """Λ_a (N, k, 6) (section frame, N m) at the times (N,) (s): −τ on the actuated
+        component (the one law of :meth:`stress` and :func:`muscle_forces`)."""
+        tau = self.torques(X, length, times)
+        out = np.zeros(tau.shape + (6,))
+        out[:, :, self.index] = -tau
         return out
 
     def __repr__(self):
@@ -146,9 +158,9 @@ def muscle_forces(grid, muscles, times):
     out = np.zeros((times.shape[0], grid.n))
     L = grid.rod.length
     for m in muscles:
-        # ∫ Φᵀ Λ_a dX = Σ_k w_k Φ_kᵀ Λ_a(X_k), Λ_a the muscles' stress (one law: MuscleTorques.stress)
-        for i, t in enumerate(times):
-            out[i] += np.einsum("knc,kc->n", grid.PwT_q, m.stress(grid.Xq, L, t))
+        # ∫ Φᵀ Λ_a dX = Σ_k w_k Φ_kᵀ Λ_a(X_k), Λ_a the muscles' stress (one law:
+        # MuscleTorques.stresses, all the times at once)
+        out += np.einsum("knc,tkc->tn", grid.PwT_q, m.stresses(grid.Xq, L, times))
     return out
 
 
