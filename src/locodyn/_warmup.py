@@ -10,8 +10,9 @@ other, so on a machine with two cores or more the heaviest is compiled by a work
 the caller waits for the worker just before its first call of that kernel, which then loads from
 the cache. A first rollout's smaller kernels (the record, the kinematics, the group step…) are
 shared by name: the caller compiles them from the first, the worker from the last once its own
-jobs are done, each taking a piece by creating its claim file (:class:`Claims`), until they meet. If the worker fails or the cache is not writable, the caller compiles the kernel itself
-on that call, as it would have anyway: the worker only saves time, it is never needed.
+jobs are done, each taking a piece by creating its claim file (:class:`Claims`), until they
+meet. If the worker fails or the cache is not writable, the caller compiles the kernel itself on
+that call, as it would have anyway: the worker only saves time, it is never needed.
 
 The cache look-up reads Numba's cache index (private API, stable since Numba 0.49); if that ever
 fails, every job counts as cached and nothing is started.
