@@ -83,6 +83,15 @@ class _FakeWorker:
         self.waits += 1
         return True
 
+    def running(self):
+        return False
+
+    def ready(self):
+        return True
+
+    def wait_ready(self):
+        self.waits += 1
+
     def __enter__(self):
         return self
 
@@ -164,6 +173,62 @@ def test_a_scenario_starts_the_worker_before_its_gait_and_the_rollout_waits_for_
     assert [w.jobs for w in _FakeWorker.started] == [["hybrid", "pieces"], ["hybrid_added", "pieces_added"]]
 
 
+class _BusyWorker(_FakeWorker):
+    """A worker still compiling its solve when the caller's pieces are done, ready after
+    ``busy`` polls, and still running its AFTER_READY job afterwards when ``finishing``."""
+
+    def __init__(self, jobs, claims, busy, finishing):
+        super().__init__(jobs)
+        self.claims, self.busy, self.finishing, self.ended = claims, busy, finishing, False
+
+    def ready(self):
+        return self.busy == 0
+
+    def wait_ready(self):
+        self.waits += 1
+        self.busy = 0
+
+    def running(self):
+        return self.finishing
+
+    def __exit__(self, *exc):
+        self.ended = True
+        return False
+
+
+@pytest.mark.parametrize("busy, finishing", [(1, False), (0, True), (0, False)])
+def test_the_caller_takes_the_drawing_kinematics_only_while_it_would_wait(monkeypatch, tmp_path, busy, finishing):
+    """After its pieces, prepare_rollout compiles the AFTER_READY forward kinematics itself when
+    the worker is not ready yet (its claim then stops the worker's); a ready worker keeps it and
+    is not waited for: one still running it is kept to the end of the process, not killed."""
+    worker = _BusyWorker(["hybrid", "pieces", "forward_kinematics"], _warmup.Claims(str(tmp_path)), busy, finishing)
+    compiled = []
+    monkeypatch.setattr(_warmup, "_early", {"hybrid": worker})
+    monkeypatch.setattr(_warmup, "_finishing", [])
+    monkeypatch.setattr(_warmup, "_compile_after_ready", compiled.append)
+    _warmup.prepare_rollout(None, None, False, [("record", lambda: compiled.append("record"))])
+    assert compiled == (["record", "forward_kinematics"] if busy else ["record"])
+    # the claim is the caller's exactly when it compiled the job
+    assert (tmp_path / "forward_kinematics").exists() == bool(busy)
+    assert worker.waits == 1
+    assert _warmup._finishing == ([worker] if finishing else []) and worker.ended != finishing
+
+
+@pytest.mark.parametrize("caller_took_it", [False, True])
+def test_a_worker_marks_ready_before_the_drawing_kinematics_and_skips_it_if_claimed(tmp_path, caller_took_it):
+    """A worker marks READY before its AFTER_READY job and compiles it into the cache only if
+    the caller has not claimed it first."""
+    claims = tmp_path / "claims"
+    claims.mkdir()
+    if caller_took_it:
+        (claims / "forward_kinematics").touch()
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"), **{_warmup.CLAIMS_ENV: str(claims)})
+    subprocess.run([sys.executable, "-m", "locodyn._warmup", "forward_kinematics"], env=env, check=True, timeout=600)
+    assert (claims / _warmup.READY).exists()
+    code = "from locodyn import _warmup; print(_warmup.missing(['forward_kinematics']))"
+    assert _python(code, tmp_path / "cache").strip() == ("['forward_kinematics']" if caller_took_it else "[]")
+
+
 def test_claims_give_each_piece_to_one_process(tmp_path):
     """Two Claims on one directory (the caller's and its worker's): each name is taken once, by
     the first to ask; without a directory every piece is taken; a removed directory takes none."""
@@ -198,7 +263,7 @@ def test_the_cli_starts_the_worker_with_the_drawing_kinematics_before_the_model(
     _FakeWorker.started = []
     with pytest.raises(Built):
         main(["run", "eel_swimming", "--out", str(tmp_path / "eel"), "--quiet"])
-    assert started == [[["hybrid_added", "forward_kinematics", "pieces_added"]]]
+    assert started == [[["hybrid_added", "pieces_added", "forward_kinematics"]]]
 
 
 @pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="the worker needs a second core")

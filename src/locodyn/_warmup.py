@@ -27,6 +27,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
+import time
 
 #: job name → (module, kernel) whose cache entry the job's first call needs, and the measured
 #: compile time on the project's 2-core machine (s), used to split the jobs between processes
@@ -46,6 +47,11 @@ JOBS = {
 }
 #: the environment variable naming a worker's claims directory
 CLAIMS_ENV = "LOCODYN_WARMUP_CLAIMS"
+#: jobs a worker does after the ones its caller waits for, each only if it claims it first: the
+#: caller takes one while it would otherwise wait, the worker after its marker :data:`READY`
+AFTER_READY = ("forward_kinematics",)
+#: the claim a worker creates once its caller need not wait any longer
+READY = "ready"
 
 
 def _kernel(job: str):
@@ -124,6 +130,21 @@ class Worker:
         """Wait for the worker; True when it compiled every job."""
         return self.process.wait() == 0
 
+    def running(self) -> bool:
+        """True while the worker process runs."""
+        return self.process.poll() is None
+
+    def ready(self) -> bool:
+        """True once the worker has done the jobs its caller waits for (:data:`READY`), or
+        ended."""
+        return not self.running() or os.path.exists(os.path.join(self.claims.directory, READY))
+
+    def wait_ready(self) -> None:
+        """Wait until :meth:`ready` (polled every 10 ms): the worker may still compile its
+        :data:`AFTER_READY` jobs after that."""
+        while not self.ready():
+            time.sleep(0.01)
+
     def __enter__(self):
         return self
 
@@ -152,7 +173,14 @@ def compile_jobs(jobs) -> None:
              "hybrid": lambda: _hybrid(model), "hybrid_added": lambda: _hybrid(immersed),
              "pieces": lambda: _pieces(model, claims), "pieces_added": lambda: _pieces(immersed, claims)}
     for job in jobs:
+        if job in AFTER_READY:
+            # the caller waits no longer; the job is this process's only if the caller has not
+            # taken it meanwhile
+            claims.take(READY)
+            if not claims.take(job):
+                continue
         calls[job]()
+    claims.take(READY)
 
 
 def _small_system(model):
@@ -226,13 +254,14 @@ def _rollout_job(added: bool):
 
 
 def _worker_jobs(job: str, outputs: bool) -> list[str]:
-    """A first rollout's worker jobs: its articulated solve ``job``, the forward kinematics when
-    the caller draws the run (``outputs``) and that kernel is not cached, then its share of the
-    rollout's pieces."""
-    jobs = [job]
+    """A first rollout's worker jobs: its articulated solve ``job``, its share of the rollout's
+    pieces, then, when the caller draws the run (``outputs``) and that kernel is not cached, the
+    forward kinematics (:data:`AFTER_READY`: the worker's while the caller compiles the rollout,
+    or the caller's if it would otherwise wait)."""
+    jobs = [job, "pieces_added" if job == "hybrid_added" else "pieces"]
     if outputs and missing(["forward_kinematics"]):
         jobs.append("forward_kinematics")
-    return jobs + ["pieces_added" if job == "hybrid_added" else "pieces"]
+    return jobs
 
 
 def start_early(added: bool, outputs: bool = False) -> None:
@@ -246,12 +275,18 @@ def start_early(added: bool, outputs: bool = False) -> None:
         _early[job] = Worker(_worker_jobs(job, outputs))
 
 
+#: workers still compiling their AFTER_READY jobs once their rollout has started
+_finishing: list = []
+
+
 @atexit.register
 def _end_early_workers() -> None:
-    """End the early workers whose rollout never came (an error before simulate)."""
-    for worker in _early.values():
+    """End the early workers whose rollout never came (an error before simulate), and those
+    still compiling their :data:`AFTER_READY` jobs."""
+    for worker in [*_early.values(), *_finishing]:
         worker.__exit__(None, None, None)
     _early.clear()
+    _finishing.clear()
 
 
 def prepare_rollout(sys, w, added: bool, pieces) -> None:
@@ -263,7 +298,10 @@ def prepare_rollout(sys, w, added: bool, pieces) -> None:
     helpers: :func:`locodyn.sim.simulate.rollout_pieces`) from the first, and the worker, once
     its solve is done, from the last (each piece taken by its claim); then wait for the worker,
     so that the rollout's compilation loads all of them from the cache and compiles only the
-    stage and the loop.
+    stage and the loop. The worker's :data:`AFTER_READY` jobs (the drawing's forward kinematics)
+    are not waited for: this process takes them if the worker is still busy once its pieces are
+    done, else the worker compiles them while this process compiles the rollout (it is ended at
+    exit).
 
     The stage's sub-stages are inlined into it at Numba's IR level, so their own compiled forms
     would be of no use to it: the pieces call the kernels the sub-stages call."""
@@ -274,11 +312,29 @@ def prepare_rollout(sys, w, added: bool, pieces) -> None:
         if job is None:
             return
         worker = Worker(_worker_jobs(job, False))
-    with worker:
+    try:
         for name, piece in pieces:
             if worker.claims.take(name):
                 piece()
-        worker.wait()
+        # still waiting for the worker: take its AFTER_READY jobs meanwhile
+        for name in AFTER_READY:
+            if name in worker.jobs and not worker.ready() and worker.claims.take(name):
+                _compile_after_ready(name)
+        worker.wait_ready()
+    except BaseException:
+        worker.__exit__(None, None, None)
+        raise
+    if worker.running():
+        # it compiles an AFTER_READY job while this process compiles the rollout
+        _finishing.append(worker)
+    else:
+        worker.__exit__(None, None, None)
+
+
+def _compile_after_ready(job: str) -> None:
+    """Compile an :data:`AFTER_READY` job in this process, on the worker's small model (this
+    process has no claims directory of its own: the job is compiled unconditionally)."""
+    compile_jobs([job])
 
 
 if __name__ == "__main__":
