@@ -14,7 +14,9 @@ Checks, each against an independent oracle or an invariant:
 * the snake (``examples/soft_snake.py``) crawls forward, X = L end first, against the wave, and
   its momentum balances the impulse of gravity and the ground (the invariant of the crawl);
   its speed agrees with PyElastica's continuum snake on the same case (a recorded run, see
-  ELASTICA_SPEED; the benchmark runs PyElastica live).
+  ELASTICA_SPEED; the benchmark runs PyElastica live);
+* its energy balances the works recorded (kinetic + elastic + gravity − muscle_work −
+  ground_work, and − drag_work in a fluid), the residual falling at the integrator's order 2.
 """
 
 from __future__ import annotations
@@ -32,6 +34,7 @@ from locodyn.cosserat.contact import (AnisotropicGround, ground_arrays, ground_f
 from locodyn.cosserat.dynamics import simulate_soft
 from locodyn.cosserat.grid import GVSGrid
 from locodyn.cosserat.muscles import MuscleTorques, muscle_forces
+from locodyn.forces import ResistiveForceTheory
 from locodyn.lie import se3
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
@@ -66,6 +69,12 @@ ELASTICA_SPEED = 27.27e-3
 #: 1.2 %; PyElastica's own change between its two resolutions is 1.0 %, our converged run (8
 #: modes, 12 intervals, dt = 2.5e-3 s, v_tol = 1e-4: 27.135 mm/s) is 0.5 % from it
 SPEED_RTOL = 3e-2
+#: the snake's energy balance E − E(0) − W_muscles − W_ground (− W_drag) against the works'
+#: scale, at dt = 4 ms over the first half period (generalised-α and the trapezoidal works are
+#: second order: observed 6.3e-5 at 4 ms, 1.6e-5 at 2 ms; with the RFT drag 3.1e-5, 7.7e-6)
+ENERGY_BALANCE_RTOL = 2e-4
+#: its observed order between dt = 4 and 2 ms (observed 2.0)
+ENERGY_ORDER_MIN = 1.8
 
 
 def _load(name):
@@ -265,6 +274,30 @@ def test_soft_snake_crawls_forward_and_balances_momentum():
     dP = tr.momentum[:, :3] - tr.momentum[0, :3]
     scale = np.abs(force[:, :2]).sum(axis=0).max() * dt
     assert np.abs(dP[:, :2] - impulse[:, :2]).max() <= MOMENTUM_RTOL * scale
+
+
+@pytest.mark.parametrize("drag", [None, ResistiveForceTheory(c_t=5.0, c_n=10.0)])
+def test_soft_snake_energy_balances_the_muscles_and_the_ground(drag):
+    # E(t) − E(0) = W_muscles + W_ground (+ W_drag): every load's work recorded apart
+    ex = _load("soft_snake")
+    rod, muscles, ground, head = ex.snake_case(4, 1e-3)
+    errors, scale = [], 0.0
+    for dt in (4e-3, 2e-3):
+        tr = simulate_soft(rod, 0.5, dt, gravity=(0.0, 0.0, -G), clamp=None, head=head,
+                           muscles=muscles, ground=ground, drag=drag, intervals=4, rho_inf=0.5,
+                           output_every=int(round(0.02 / dt)))
+        e = tr.energy
+        works = e["muscle_work"] + e["ground_work"] + (0.0 if drag is None else e["drag_work"])
+        balance = e["kinetic"] + e["elastic"] + e["gravity"] - works
+        errors.append(np.abs(balance - balance[0]).max())
+        # the ground takes a share of the muscles' work (observed 23 %, 15 % in the fluid), the
+        # drag too where there is one (12 %)
+        W_m = np.abs(e["muscle_work"]).max()
+        assert np.abs(e["ground_work"]).max() > 0.1 * W_m
+        assert drag is None or np.abs(e["drag_work"]).max() > 0.05 * W_m
+        scale = max(np.abs(e["muscle_work"]).max(), np.abs(e["ground_work"]).max())
+    assert errors[0] <= ENERGY_BALANCE_RTOL * scale
+    assert math.log2(errors[0] / errors[1]) >= ENERGY_ORDER_MIN
 
 
 @pytest.mark.parametrize("make, word", [

@@ -375,9 +375,12 @@ def simulate_soft(rod, duration, dt, gravity=(0.0, 0.0, -9.81), clamp="base", *,
         drag's work ∫₀ᵗ ∫ F·v dX dt (trapezoidal rule on its power at every step); with
         ``muscles``, energy["muscle_work"] (J) the muscles' work −∫₀ᵗ (∫ Φᵀ Λ_a dX)·q̇ dt (the
         same rule; a free rod's q̇ with the head twist); with ``lighthill``,
-        energy["lighthill_work"] (J) the tail force's work (the same rule), so that kinetic +
-        elastic + gravity (+ buoyancy) − drag_work − muscle_work − lighthill_work is conserved
-        to the integrator's accuracy (without ground or viscosity, whose work is not recorded).
+        energy["lighthill_work"] (J) the tail force's work (the same rule); with ``ground``,
+        energy["ground_work"] (J) the ground's work ∫ Q_g·v dt (the contact's penalty
+        spring-damper, the friction and the velocity damping; the same rule), so that kinetic +
+        elastic + gravity (+ buoyancy) − drag_work − muscle_work − lighthill_work − ground_work
+        is conserved to the integrator's accuracy (without viscosity, whose work is not
+        recorded).
         ``internal_wrench`` (N, k, 6): Λ(X, t) = (N, C) (N, N m, section frames), all six
         components, from the balance of the distal part with its inertial wrench at the
         recorded accelerations (:func:`~locodyn.cosserat.wrench.record_wrenches`, evaluated at
@@ -529,6 +532,7 @@ def _simulate_free(grid, tendons, q, v, head, head_twist, steps, dt, every, outp
     out_R, out_p = np.zeros((outputs, k, 3, 3)), np.zeros((outputs, k, 3))
     out_kin, out_V, out_mom = np.zeros(outputs), np.zeros(outputs), np.zeros((outputs, 6))
     out_W, out_Wm, out_Wt = np.zeros(outputs), np.zeros(outputs), np.zeros(outputs)
+    out_Wg = np.zeros(outputs)
     out_acc = np.zeros((outputs, n))
     tail = tail_array(grid, lighthill)
     stats = np.zeros(5, dtype=np.int64)
@@ -540,7 +544,7 @@ def _simulate_free(grid, tendons, q, v, head, head_twist, steps, dt, every, outp
                    ground_args, grid.work(), NEWTON_TOL, FREE_NEWTON_MAX_ITERATIONS,
                    TANGENT_STEP, TANGENT_EVERY,
                    out_q, out_v, out_R0, out_p0, out_R, out_p, out_kin, out_V, out_mom, out_W,
-                   stats, out_Wm, tail, out_Wt, out_acc)
+                   stats, out_Wm, tail, out_Wt, out_acc, out_Wg)
     if stats[3]:
         raise RuntimeError(f"simulate_soft: Newton did not converge in step {int(stats[3])} "
                            f"(t = {stats[3] * dt:.6g} s) within {FREE_NEWTON_MAX_ITERATIONS} "
@@ -562,6 +566,8 @@ def _simulate_free(grid, tendons, q, v, head, head_twist, steps, dt, every, outp
         traj.energy["muscle_work"] = out_Wm
     if lighthill is not None:
         traj.energy["lighthill_work"] = out_Wt
+    if ground is not None:
+        traj.energy["ground_work"] = out_Wg
     _split_buoyancy(traj, grid, buoyancy, g)
     traj.method = "free head, Lie-group " + traj.method
     return traj

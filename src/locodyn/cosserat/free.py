@@ -33,8 +33,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from locodyn.cosserat.contact import (P_ON, drag_power, ground_newton_matrix, ground_wrench,
-                                      quadratic_power, quadratic_wrench)
+from locodyn.cosserat.contact import (P_ON, P_RFT, drag_power, ground_newton_matrix,
+                                      ground_wrench, quadratic_power, quadratic_wrench)
 from locodyn.cosserat.dynamics import NEWTON_REFRESH, _terms
 from locodyn.cosserat.tail import T_ON, tail_force, tail_power
 from locodyn.lie import se3
@@ -101,11 +101,24 @@ def _residual(R0, p0, q, v, acc_new, tensions, internal, h, Phi_m, xi0_m, Mw, Mg
 
 
 @njit(cache=True)
+def _ground_power(R0, p0, work, v, ground, params_ground, Q_g):
+    """P_g = Q_g·v (W): the power of the ground (contact, friction, velocity damping) at the
+    state of the last residual evaluation (the work arrays hold its poses, Jacobians and
+    twists; head at (R0, p0), v (n,) the free rod's velocities); 0 without a ground."""
+    if params_ground[P_ON] == 0.0:
+        return 0.0
+    # Q_g = Σ_k w_k J_kᵀ f̄_k (contact.ground_wrench, the RFT drag off)
+    ground_wrench(R0, p0, work[0], work[1], work[2], work[3], ground[1], ground[2], ground[3],
+                  params_ground, Q_g)
+    return Q_g @ v
+
+
+@njit(cache=True)
 def integrate_free(R0, p0, q0, v0, steps, dt, every, am, af, gamma, beta, tensions, internal,
                    h, Phi_m, xi0_m, Mw, Mg, K, D, gravity, tip_world, tip_body, xi0_q, Phi_q, PwT_q,
                    offsets, ground, work, tol, max_iter, tangent_step, tangent_every, out_q,
                    out_v, out_R0, out_p0, out_R, out_p, out_kin, out_V, out_mom, out_W, stats,
-                   out_Wm, tail, out_Wt, out_acc):
+                   out_Wm, tail, out_Wt, out_acc, out_Wg):
     """Lie-group generalised-α steps of a free rod; records every ``every`` steps the
     coordinates, the head pose, the sections' poses in the head frame, ½vᵀMv, V_g (world), the
     momentum (P, H) in the world frame about its origin and the drag's work W (J, ≤ 0, the
@@ -116,7 +129,10 @@ def integrate_free(R0, p0, q0, v0, steps, dt, every, am, af, gamma, beta, tensio
     generalised forces at the step times; ground: (params, w, ρA, r) of
     :func:`locodyn.cosserat.contact.ground_wrench` and the quadratic drag's quad; tail: (on, m₁, m₂) of Lighthill's tail force
     (:func:`~locodyn.cosserat.tail.tail_array`), its work W_t = ∫ F·V dt (J, the same rule)
-    into out_Wt; out_acc (records, n) the accelerations v̇ = (η̇₀, q̈) of the recorded states."""
+    into out_Wt; out_acc (records, n) the accelerations v̇ = (η̇₀, q̈) of the recorded states;
+    out_Wg (records,) the ground's work W_g = ∫ Q_g·v dt (J, the same rule; Q_g the generalised
+    force of the contact, its friction and the velocity damping, the RFT drag apart; 0 without
+    a ground)."""
     n = q0.shape[0]
     f_act = np.zeros(n)
     J_act = np.zeros((n, n))
@@ -140,6 +156,12 @@ def integrate_free(R0, p0, q0, v0, steps, dt, every, am, af, gamma, beta, tensio
     # Lighthill's tail power P_t = F·V at t_0
     power_t = tail_power(work[3], tail)
     Wt = 0.0
+    # the ground's power P_g = Q_g·v at t_0 (its parameters with the RFT drag switched off)
+    params_ground = ground[0].copy()
+    params_ground[P_RFT] = 0.0
+    Q_g = np.zeros(n)
+    power_g = _ground_power(R, p, work, v, ground, params_ground, Q_g)
+    Wg = 0.0
     acc = np.linalg.solve(M, -r)
     a = acc.copy()
     acc_old = acc.copy()
@@ -180,6 +202,7 @@ def integrate_free(R0, p0, q0, v0, steps, dt, every, am, af, gamma, beta, tensio
             out_W[k] = W
             out_Wm[k] = Wm
             out_Wt[k] = Wt
+            out_Wg[k] = Wg
             # v̇ of this state (the converged step's, or M⁻¹(−r) at t_0)
             out_acc[k] = acc
         if step == steps:
@@ -284,6 +307,10 @@ def integrate_free(R0, p0, q0, v0, steps, dt, every, am, af, gamma, beta, tensio
         power_t_new = tail_power(work[3], tail)
         Wt += 0.5 * dt * (power_t + power_t_new)
         power_t = power_t_new
+        # W_g₊ = W_g + h (P_g + P_g₊)/2, P_g₊ at the accepted state (the last evaluation)
+        power_g_new = _ground_power(R, p, work, v, ground, params_ground, Q_g)
+        Wg += 0.5 * dt * (power_g + power_g_new)
+        power_g = power_g_new
         if (step + 1) % tangent_every == 0:
             refresh = True
     stats[0], stats[1], stats[2], stats[3] = iters, evals, worst, 0
