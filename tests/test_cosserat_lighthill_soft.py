@@ -135,9 +135,16 @@ def test_tail_force_is_lighthills_formula_and_its_virtual_power():
     assert abs(Q @ v - f[:3] @ V_fd) <= VELOCITY_RTOL * abs(P)
 
 
-def _free_case(**extra):
+#: the runs of _free_case with the tail force on stop here (s, 5 steps): further on, this
+#: violent case's Newton path is chaotic (its predictor residual 0.6–0.9 of the scale at every
+#: step; 173 iterations at step 9 with the tail force on, the force scale up 2e4-fold), so that
+#: a round-off change of the kinematics moves it past the 400-iteration cap
+TAIL_ON_DURATION = 0.05
+
+
+def _free_case(duration=0.1, **extra):
     rod = _elliptic()
-    return simulate_soft(rod, 0.1, 0.01, gravity=(0.0, 0.0, -9.81), clamp=None, intervals=2,
+    return simulate_soft(rod, duration, 0.01, gravity=(0.0, 0.0, -9.81), clamp=None, intervals=2,
                          qdot0=[0.5, 1.0, 0.0, 0.3, 0.2, 0.0, -0.4, 0.1],
                          head_twist=[-0.3, 0.2, 0.0, 0.0, 0.0, 0.3],
                          muscles=MuscleTorques(0.5, 1.0, 1e-3),
@@ -158,8 +165,9 @@ def test_lighthill_zero_density_is_bit_identical():
         assert set(other.energy) - set(base.energy) <= {"lighthill_work"}
         np.testing.assert_array_equal(other.energy.get("lighthill_work", 0.0), 0.0)
     assert base.stats == _free_case(lighthill=0.0).stats
-    moving = _free_case(lighthill=WATER)
-    assert np.abs(moving.p - base.p).max() > 1e-6  # the keyword is not ignored
+    # the keyword is not ignored (over TAIL_ON_DURATION)
+    moving = _free_case(TAIL_ON_DURATION, lighthill=WATER)
+    assert np.abs(moving.p - _free_case(TAIL_ON_DURATION).p).max() > 1e-6
     assert moving.energy["lighthill_work"][-1] != 0.0
 
 
@@ -259,8 +267,8 @@ def test_the_rigid_bodies_lighthill_tail_with_its_defaults_is_its_density():
     """ld.forces.LighthillTail(ρ_f) (semi-axes from the geometry, frame "tail") means the rod's
     tail section: the same run as lighthill=ρ_f, bit for bit; with semi-axes or another frame,
     which a rod's section overrides, a clear error."""
-    by_density = _free_case(lighthill=WATER)
-    rigid_form = _free_case(lighthill=ld.forces.LighthillTail(WATER))
+    by_density = _free_case(TAIL_ON_DURATION, lighthill=WATER)
+    rigid_form = _free_case(TAIL_ON_DURATION, lighthill=ld.forces.LighthillTail(WATER))
     for name in ("p", "R", "q", "qdot", "head_twist"):
         np.testing.assert_array_equal(getattr(rigid_form, name), getattr(by_density, name))
     np.testing.assert_array_equal(rigid_form.energy["lighthill_work"], by_density.energy["lighthill_work"])

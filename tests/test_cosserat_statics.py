@@ -227,7 +227,11 @@ def test_a_large_load_in_one_increment_finds_the_stable_shape():
     from locodyn.cosserat import Rod, equilibrium
 
     arm = Rod(0.5, radius=0.01, density=1000.0, young=1e6, poisson=0.5, modes={"bend_y": 3, "bend_z": 3})
-    loads = dict(tip_force=(0, 0, -0.05), gravity=(0, 0, -9.81))
+    # 0.045 N: Newton's single increment reaches the saddle under relative changes of the load
+    # from 1e-12 to 1e-6 (2 or 3 increments then); at 0.05 N it was a knife edge, landing on the
+    # saddle or directly on the hanging shape with a 1e-12 change of the load or of the
+    # kinematics' round-off
+    loads = dict(tip_force=(0, 0, -0.045), gravity=(0, 0, -9.81))
     one = equilibrium(arm, increments=1, **loads)
     many = equilibrium(arm, increments=20, **loads)
     np.testing.assert_allclose(one.positions, many.positions, rtol=0, atol=1e-10)

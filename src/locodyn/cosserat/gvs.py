@@ -31,8 +31,8 @@ weights h/2), so the kinematic nodes are 0 = Y₀ < … < Y_S = L with, in each 
 
 (the sign of the commutator is that of the right-invariant equation g′ = g ξ̂). Its derivatives:
 with S = ∂Ω/∂q (6, n), T = dexp_{−Ω} = Σ (−ad_Ω)^k/(k+1)! (the body-frame tangent map,
-:func:`locodyn.lie.se3.dexp` at −Ω, applied here by its series) and ν = T Ω̇ the relative twist
-of the step,
+:func:`locodyn.lie.se3.dexp` at −Ω, applied here in closed form, :func:`dexp_matrix_into`) and
+ν = T Ω̇ the relative twist of the step,
 
     J₊ = Ad_{exp(−Ω)} J + T S ,   η₊ = Ad_{exp(−Ω)} η + ν ,
     η̇₊ = Ad_{exp(−Ω)} η̇ − ad_ν η₊ + (dT/dt) Ω̇ + T Ω̈ ,   Ω̈ = (√3 h²/6) ad_{ξ̇₁} ξ̇₂ (q̈ = 0)
@@ -148,34 +148,78 @@ def _exp_into(om, R, p):
 
 
 @njit(cache=True)
-def _dexp_apply(om, X, out, col, new, first=0):
-    """out = dexp_{−Ω} X (6, m) = Σ_k (−ad_Ω)^k X/(k+1)!, by Horner (SERIES_TOL), on the
-    columns j ≥ ``first`` (out's columns before it are not written: X's are zero there); col,
-    new: (6,) work arrays (unused: each column's Horner sum is held in scalars)."""
-    norm = (math.sqrt(om[0] * om[0] + om[1] * om[1] + om[2] * om[2])
-            + math.sqrt(om[3] * om[3] + om[4] * om[4] + om[5] * om[5]))
-    N = _series_terms(norm)
+def _cross(a0, a1, a2, b0, b1, b2):
+    """a × b of two 3-vectors given by their components (a tuple)."""
+    return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
+
+
+@njit(cache=True)
+def dexp_matrix_into(om, T):
+    """T (6, 6) ← dexp_{−Ω} = Σ_k (−ad_Ω)^k/(k+1)! in closed form (the body-frame tangent map
+    of a Magnus step Ω = (v, ω), linear part first; dimensionless, m in the off-diagonal block).
+
+    With ξ = −Ω = (ρ, φ), θ = |φ|, it is Barfoot's SE(3) left Jacobian of ξ (Barfoot & Furgale
+    2014, :func:`locodyn.lie.se3.dexp` at −Ω), T = [[J_l(φ), Q(ρ, φ)], [0, J_l(φ)]]:
+
+        J_l = I + s₂ φ^ + s₃ φ^²,
+        Q = ½ ρ^ + s₃ (φ^ρ^ + ρ^φ^ + φ^ρ^φ^) + s₄ (φ^²ρ^ + ρ^φ^² − 3 φ^ρ^φ^)
+            + (½ s₄ − 3/2 s₅) (φ^ρ^φ^² + φ^²ρ^φ^),
+
+    s_m(θ) = Σ_n (−θ²)ⁿ/(2n + m)! of :func:`locodyn.lie.so3.trig_series` (its Taylor series
+    below θ = 2 rad, the closed forms in sin θ, cos θ above: no cancellation as θ → 0). Written
+    column by column with cross products (no temporaries)."""
+    r0, r1, r2 = -om[0], -om[1], -om[2]
+    f0, f1, f2 = -om[3], -om[4], -om[5]
+    theta = math.sqrt(f0 * f0 + f1 * f1 + f2 * f2)
+    s2 = so3.trig_series(theta, 2)
+    s3 = so3.trig_series(theta, 3)
+    s4 = so3.trig_series(theta, 4)
+    s5 = so3.trig_series(theta, 5)
+    c5 = 0.5 * s4 - 1.5 * s5
+    for j in range(3):
+        y0, y1, y2 = 0.0, 0.0, 0.0
+        if j == 0:
+            y0 = 1.0
+        elif j == 1:
+            y1 = 1.0
+        else:
+            y2 = 1.0
+        # J_l y = y + s₂ φ × y + s₃ φ × (φ × y)
+        py = _cross(f0, f1, f2, y0, y1, y2)
+        ppy = _cross(f0, f1, f2, py[0], py[1], py[2])
+        # the products of Q: ρy, φρy, ρφy, φρφy, φ²ρy, ρφ²y, φρφ²y, φ²ρφy
+        ry = _cross(r0, r1, r2, y0, y1, y2)
+        pry = _cross(f0, f1, f2, ry[0], ry[1], ry[2])
+        rpy = _cross(r0, r1, r2, py[0], py[1], py[2])
+        prpy = _cross(f0, f1, f2, rpy[0], rpy[1], rpy[2])
+        ppry = _cross(f0, f1, f2, pry[0], pry[1], pry[2])
+        rppy = _cross(r0, r1, r2, ppy[0], ppy[1], ppy[2])
+        prppy = _cross(f0, f1, f2, rppy[0], rppy[1], rppy[2])
+        pprpy = _cross(f0, f1, f2, prpy[0], prpy[1], prpy[2])
+        yy = (y0, y1, y2)
+        for i in range(3):
+            jl = yy[i] + s2 * py[i] + s3 * ppy[i]
+            T[i, j] = jl
+            T[i + 3, j + 3] = jl
+            T[i + 3, j] = 0.0
+            T[i, j + 3] = (0.5 * ry[i] + s3 * (pry[i] + rpy[i] + prpy[i])
+                           + s4 * (ppry[i] + rppy[i] - 3.0 * prpy[i])
+                           + c5 * (prppy[i] + pprpy[i]))
+
+
+@njit(cache=True)
+def _dexp_apply(om, X, out, T, first=0):
+    """out = dexp_{−Ω} X (6, m) on the columns j ≥ ``first`` (out's columns before it are not
+    written: X's are zero there), T = dexp_{−Ω} in closed form (:func:`dexp_matrix_into`;
+    T (6, 6) a work array it is left holding): out = [J_l x_v + Q x_ω; J_l x_ω]."""
+    dexp_matrix_into(om, T)
     m = X.shape[1]
-    c = 1.0
-    for k in range(2, N + 2):
-        c /= k
-    a0, a1, a2, a3, a4, a5 = om[0], om[1], om[2], om[3], om[4], om[5]
     for j in range(first, m):
         x0, x1, x2, x3, x4, x5 = X[0, j], X[1, j], X[2, j], X[3, j], X[4, j], X[5, j]
-        b0, b1, b2, b3, b4, b5 = c * x0, c * x1, c * x2, c * x3, c * x4, c * x5
-        ck = c
-        for k in range(N - 1, -1, -1):
-            ck *= k + 2
-            # b ← c_k x − ad_Ω b (the terms of _ad_add(om, b, −1, c_k x), in its order)
-            n0 = ck * x0 + -1.0 * (a4 * b2 - a5 * b1 + a1 * b5 - a2 * b4)
-            n1 = ck * x1 + -1.0 * (a5 * b0 - a3 * b2 + a2 * b3 - a0 * b5)
-            n2 = ck * x2 + -1.0 * (a3 * b1 - a4 * b0 + a0 * b4 - a1 * b3)
-            n3 = ck * x3 + -1.0 * (a4 * b5 - a5 * b4)
-            n4 = ck * x4 + -1.0 * (a5 * b3 - a3 * b5)
-            n5 = ck * x5 + -1.0 * (a3 * b4 - a4 * b3)
-            b0, b1, b2, b3, b4, b5 = n0, n1, n2, n3, n4, n5
-        out[0, j], out[1, j], out[2, j] = b0, b1, b2
-        out[3, j], out[4, j], out[5, j] = b3, b4, b5
+        for i in range(3):
+            out[i, j] = (T[i, 0] * x0 + T[i, 1] * x1 + T[i, 2] * x2 + T[i, 3] * x3
+                         + T[i, 4] * x4 + T[i, 5] * x5)
+            out[i + 3, j] = T[i + 3, 3] * x3 + T[i + 3, 4] * x4 + T[i + 3, 5] * x5
 
 
 @njit(cache=True)
@@ -268,6 +312,7 @@ def forward(q, qdot, h, Phi_m, xi0_m, R, p, J, eta, etadot, free=False):
     col2 = np.empty(6)
     tmp = np.empty(6)
     R3 = np.empty((3, 3))
+    Tm = np.empty((6, 6))
     Rs = np.empty((3, 3))
     ps = np.empty(3)
     nu, tdot, w1, w2 = np.empty(6), np.empty(6), np.empty(6), np.empty(6)
@@ -311,12 +356,12 @@ def forward(q, qdot, h, Phi_m, xi0_m, R, p, J, eta, etadot, free=False):
         _mm(R[s], Rs, R3)
         R[s + 1] = R3
         # J₊ = Ad_{exp(−Ω)} J + dexp_{−Ω} S ;  η₊ = Ad η + ν ;
-        # η̇₊ = Ad η̇ − ad_ν η₊ + Ṫ Ω̇ + T Ω̈   (T = dexp_{−Ω} by its series, on [S | Ω̈])
+        # η̇₊ = Ad η̇ − ad_ν η₊ + Ṫ Ω̇ + T Ω̈   (T = dexp_{−Ω} in closed form, on [S | Ω̈])
         for i in range(6):
             for j in range(n):
                 Y[i, j] = Sm[i, j]
             Y[i, n] = omdd[i]
-        _dexp_apply(om, Y, TS, w1, w2, head)
+        _dexp_apply(om, Y, TS, Tm, head)
         _dexp_rate_into(om, omd, nu, tdot, w1, w2)
         for j in range(head):
             for i in range(6):
@@ -438,4 +483,4 @@ def assemble(q, qdot, h, Phi_m, xi0_m, Mw, Mg, gravity, tip_world, tip_body, R, 
     return V
 
 
-__all__ = ["SERIES_TOL", "assemble", "dexp_rate", "forward"]
+__all__ = ["SERIES_TOL", "assemble", "dexp_matrix_into", "dexp_rate", "forward"]
