@@ -111,7 +111,11 @@ def run_elastica(n, dt, duration=DURATION):
 def error(tips, ref, t=None):
     """max |tip − ref| (m) over the run's sample times t (ref sampled every SAMPLE s)."""
     if t is not None:
-        ref = ref[np.rint(np.asarray(t) / SAMPLE).astype(int)]
+        # the samples within the reference's span (a run whose dt does not divide the duration
+        # ends one step past it)
+        idx = np.rint(np.asarray(t) / SAMPLE).astype(int)
+        keep = idx < ref.shape[0]
+        tips, ref = np.asarray(tips)[keep], ref[idx[keep]]
     return float(np.abs(tips - ref).max())
 
 
