@@ -136,10 +136,18 @@ def test_registry_names_every_kind_once():
     assert {k.name for k in KINDS.values()} == set(JOINT_TYPES)
     for code, k in KINDS.items():
         assert JOINT_TYPES[k.name] == (code, k.nq, k.nv)
+        if k.variable_subspace:  # S(q), k per joint: tests/test_cosserat_segment.py
+            assert (k.nq, k.nv) == (0, 0)
+            continue
         assert motion_subspace(code, np.array([0.0, 0.0, 1.0])).shape == (6, k.nv)
         assert k.urdf is None or not k.base  # a base has no URDF joint (a ball joint neither)
     with pytest.raises(ValueError, match="unknown joint type code 99"):
         kind(99)
+
+
+#: the kinds with a constant S, whose registry entries carry their subspace, symbolic transform and
+#: compiled rules; the Cosserat segment (S(q), k per joint) is checked in tests/test_cosserat_segment.py
+CONSTANT_S_KINDS = sorted(c for c, k in KINDS.items() if not k.variable_subspace)
 
 
 def _transform(code, axis, q):
@@ -148,7 +156,7 @@ def _transform(code, axis, q):
     return R, p
 
 
-@pytest.mark.parametrize("code", sorted(KINDS))
+@pytest.mark.parametrize("code", CONSTANT_S_KINDS)
 def test_each_kind_transform_matches_its_casadi_twin(code, rng):
     """The compiled transform of a kind equals its symbolic_transform evaluated at the same q."""
     casadi = pytest.importorskip("casadi")
@@ -219,7 +227,7 @@ def _twist_matrix(code, theta):
     return X
 
 
-@pytest.mark.parametrize("code", sorted(KINDS))
+@pytest.mark.parametrize("code", CONSTANT_S_KINDS)
 def test_each_kind_carries_a_consistent_integration_rule(code, rng):
     """Each kind's neutral and random configurations have its nq coordinates (a Euclidean joint's
     random one inside its limits); its integrate then difference gives back v dt; integrate with v = 0 is

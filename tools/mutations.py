@@ -454,6 +454,18 @@ MUTATIONS = (
                "full = (I[0, 0], I[1, 1], I[2, 2], I[0, 2], I[0, 1], I[1, 2])"),),
              ("tests/test_export_model.py",),
              "MuJoCo's fullinertia with the off-diagonal products swapped"),
+    Mutation("segment-bias-dropped", "src/locodyn/model/state_table.py",
+             (("            out[i, _BIAS + r] = bias[r]", "            out[i, _BIAS + r] = 0.0 * bias[r]"),),
+             ("tests/test_cosserat_segment.py",),
+             "a Cosserat segment's bias Ṡ q̇ left out of the state table (c = ν × S q̇ only)"),
+    Mutation("segment-subspace-constant", "src/locodyn/model/joints/cosserat_segment.py",
+             (("                S[r, c] += a[n] * y[r]", "                S[r, c] += 0.0 * a[n] * y[r]"),),
+             ("tests/test_cosserat_segment.py",),
+             "a Cosserat segment's S taken constant, ℓ B, instead of T(ℓ ξ) ℓ B"),
+    Mutation("segment-rnea-bias-dropped", "src/locodyn/algorithms/rnea.py",
+             (("                k0, k1, k2 = k0 + joint_bias(reals, i, 0)", "                k0, k1, k2 = k0 + 0.0 * joint_bias(reals, i, 0)"),),
+             ("tests/test_cosserat_segment.py",),
+             "the RNEA's forward pass drops the linear part of a segment's bias"),
 )
 
 

@@ -64,6 +64,14 @@ class InputError(Exception):
 # --- models -----------------------------------------------------------------------------
 
 
+def _strains(B) -> str:
+    """A segment's strain basis B (6, k) in words: the strain names when B selects components."""
+    from locodyn.model.joints.cosserat_segment import STRAIN_NAMES
+
+    if np.all((B == 0.0) | (B == 1.0)) and np.all(B.sum(axis=0) == 1.0):
+        return "strains " + ", ".join(STRAIN_NAMES[int(np.argmax(B[:, c]))] for c in range(B.shape[1]))
+    return f"strain basis B (6, {B.shape[1]})"
+
 def _is_path(spec: str) -> bool:
     return os.path.exists(spec) or spec.lower().endswith((".urdf", ".xml")) or os.sep in spec
 
@@ -158,6 +166,11 @@ def describe(model) -> list[str]:
             jtype = _JOINT_NAMES[int(model.joint_types[i])]
             # a one-dof joint moves along its axis; a ball joint has none
             axis = f" axis {_vec(model.axes[i])}" if model.arrays["joint_nv"][i] == 1 else ""
+            segment = next((s for s in model.segments if s.body == i), None)
+            if segment is not None:
+                # a Cosserat segment: its length, strain basis and reference strain
+                axis = (f" length {segment.length:.6g} m, {_strains(segment.basis)}, reference strain "
+                        f"{_vec(segment.reference_strain)}")
             joint = f"joint {model.joint_names[i - 1]!r} {jtype}{axis}"
         lines.append(f"{indent}{model.body_names[i]}  [{joint}]  mass {model.masses[i]:.6g} kg")
         stack.extend(reversed(children[i]))

@@ -30,6 +30,7 @@ import numpy as np
 
 import locodyn as ld
 from locodyn.lie import so3
+from locodyn.model.state_table import require_constant_subspace
 
 #: float64 identities (symmetry of M, CRBA columns against RNEA), relative
 IDENTITY_TOL = 1e-10
@@ -269,6 +270,7 @@ def mujoco_check(model, samples) -> Check:
 
 def verify(model, states: int = 5, seed: int = 0, rollout: bool = True) -> list[Check]:
     """The rows of ``locodyn verify`` for ``model`` (module docstring)."""
+    require_constant_subspace(model, "verify")
     rng = np.random.default_rng(seed)
     samples = _states(model, states, rng)
     rows = algebra_checks(model, samples)

@@ -31,6 +31,7 @@ from locodyn.algorithms.articulated import (
 )
 from locodyn.algorithms.singular import is_division_by_zero, singular_error
 from locodyn.model.layout import has_added_inertia, nbodies
+from locodyn.model.state_table import require_single_state, state_kernel_data
 
 
 @njit(cache=True)
@@ -109,6 +110,8 @@ def aba(model, q, v, tau, fext=None, data=None) -> np.ndarray:
             along its motion is zero: a moving subtree without inertia); the message names the
             joint and the reason. A nearly singular state returns large values without an error.
     """
+    if model.kernel_segments is not None:
+        return _aba_on_state_table(model, q, v, tau, fext, data)
     if data is not None:
         return _aba_on_data(model, q, v, tau, fext, data)
     # fast path: one state as float64 vectors, sizes checked by the kernel (the try costs
@@ -142,6 +145,31 @@ def aba(model, q, v, tau, fext=None, data=None) -> np.ndarray:
             raise
         raise singular_error(model, "aba", q) from None
     return qdd
+
+
+def _aba_on_state_table(model, q, v, tau, fext, data):
+    """:func:`aba` of a model with Cosserat segments (one state): the kernel on the state table of
+    (q, v) (:mod:`locodyn.model.state_table`), into ``data.qdd`` with a Data."""
+    require_single_state(model, "aba", q)
+    q = as_state(model, "q", q, model.nq)
+    v = as_state(model, "v", v, model.nv, None)
+    tau = as_state(model, "tau", tau, model.nv, None)
+    fext = as_fext(model, fext, None)
+    added = model.kernel_added
+    try:
+        if data is None:
+            qdd = np.empty(model.nv)
+            aba_kernel(*state_kernel_data(model, q, v), q, v, tau, fext, qdd, added)
+            return qdd
+        data.check(model, "aba")
+        call = _DATA if added is None else _DATA_ADDED
+        call.fn(*state_kernel_data(model, q, v, data.state_table), q, v, tau, tau, data.all_passive, fext, data.qdd,
+                tau, EMPTY_FEXT, False, *data.articulated_scratch, added)
+        return data.qdd
+    except (ZeroDivisionError, SystemError) as err:
+        if not is_division_by_zero(err):
+            raise
+        raise singular_error(model, "aba", q) from None
 
 
 def _aba_on_data(model, q, v, tau, fext, data):

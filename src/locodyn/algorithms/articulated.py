@@ -38,10 +38,13 @@ from locodyn.model.joints import FREE, REVOLUTE
 from locodyn.model.layout import (
     ADDED_INERTIA,
     N_RIGID,
+    VARIABLE_SUBSPACE,
     body_flags,
     body_parent,
     has_added_inertia,
+    has_variable_subspace,
     joint_axis,
+    joint_bias,
     joint_kind,
     joint_nv,
     joint_v_start,
@@ -97,6 +100,22 @@ def add_added_inertias(ints, added, B0_R_B, B0_p_B, nu, g00, g01, g02, IA, pA, A
         pA[i, 3] += x3 + z3
         pA[i, 4] += x4 + z4
         pA[i, 5] += x5 + z5
+
+
+@njit(cache=True)
+def add_joint_biases(ints, reals, B0_R_B, B0_p_B, c, scratch):
+    """c_i += Ad_{g_0,i} (Ṡ_i q̇_i) for each body i flagged VARIABLE_SUBSPACE (a joint whose S
+    depends on q): its bias from the state table (``joint_bias``, body frame), in the base frame B0
+    (the body at (B0_R_B[i], B0_p_B[i])); ``scratch`` (6,). Called, not inlined, by
+    :func:`articulated_solve` for the models that have such joints only: inlined, its loop made
+    the solve of every other model about 5 % slower (measured on a 7-DoF arm and a 20-DoF snake)."""
+    for i in range(nbodies(ints)):
+        if body_flags(ints, i) & VARIABLE_SUBSPACE:
+            for r in range(6):
+                scratch[r] = joint_bias(reals, i, r)
+            motion_to_parent_in_place(B0_R_B[i], B0_p_B[i], scratch)
+            for r in range(6):
+                c[i, r] += scratch[r]
 
 
 @njit(cache=True)
@@ -262,6 +281,10 @@ def articulated_solve(ints, reals, gravity, P_R_B, P_p_B, v, qdd_in, tau_in, imp
     # added inertias: I^A_i += A_0,i,  p^A_i += ν_i ×* (A_0,i ν_i) + A_0,i (g_0, 0)   (I = I_rigid + I_added)
     if added is not None:
         add_added_inertias(ints, added, B0_R_B, B0_p_B, nu, g00, g01, g02, IA, pA, rigid, rows[o + 27 :])
+    # joints whose S depends on q: c_i += Ad_{g_0,i} (Ṡ_i q̇_i), the state table's body-frame bias
+    # (a pass of its own, one test per call for the other models; c is read from pass 2 on)
+    if has_variable_subspace(ints):
+        add_joint_biases(ints, reals, B0_R_B, B0_p_B, c, h)
     # pass 2 (leaves to root), no change of frame between a body and its parent:
     #   imposed: I^A_λ += I^A,  p^A_λ += p^A + I^A (c + S_b q̈)                  (locked subtree)
     #   passive: U = I^A S_b, D = S_bᵀ U, u = τ − S_bᵀ p^A,

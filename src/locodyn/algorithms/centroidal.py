@@ -26,6 +26,7 @@ from locodyn.model.layout import (
     nbodies,
     rigid_inertia_row,
 )
+from locodyn.model.state_table import require_single_state, state_kernel_data
 
 
 @njit(cache=True)
@@ -167,12 +168,21 @@ def _potential_batch(ints, reals, gravity, q):
     return out
 
 
+def _tables(model, where, q):
+    """The kernel data of one state q: the model's, or for a model with Cosserat segments its
+    state table at q (these kernels read S(q) and the transforms only)."""
+    if model.kernel_segments is None:
+        return model.kernel_data
+    return state_kernel_data(model, q)
+
+
 def center_of_mass(model, q) -> np.ndarray:
     """Position of the centre of mass (3,) in the world (m) of the rigid masses (an added inertia
     has no position); (batch, 3) for a batch of q."""
     q = as_state(model, "q", q, model.nq)
     if batch_size(q) is None:
-        return com_kernel(*model.kernel_data[:2], q)
+        return com_kernel(*_tables(model, "center_of_mass", q)[:2], q)
+    require_single_state(model, "center_of_mass", q)
     return _com_batch(*model.kernel_data[:2], q)
 
 
@@ -193,7 +203,8 @@ def centroidal_momentum_matrix(model, q, v=None):
     batch = batch_size(q)
     v = np.zeros(q.shape[:-1] + (model.nv,)) if v is None else as_state(model, "v", v, model.nv, batch)
     if batch is None:
-        return centroidal_kernel(*model.kernel_data[:2], q, v, model.nv)
+        return centroidal_kernel(*_tables(model, "centroidal_momentum_matrix", q)[:2], q, v, model.nv)
+    require_single_state(model, "centroidal_momentum_matrix", q)
     return _centroidal_batch(*model.kernel_data[:2], q, v, model.nv)
 
 
@@ -205,7 +216,8 @@ def kinetic_energy(model, q, v):
     batch = batch_size(q)
     v = as_state(model, "v", v, model.nv, batch)
     if batch is None:
-        return kinetic_energy_kernel(*model.kernel_data[:2], q, v, model.kernel_added)
+        return kinetic_energy_kernel(*_tables(model, "kinetic_energy", q)[:2], q, v, model.kernel_added)
+    require_single_state(model, "kinetic_energy", q)
     return _kinetic_batch(*model.kernel_data[:2], q, v, model.kernel_added)
 
 
@@ -214,5 +226,6 @@ def potential_energy(model, q):
     inertia has no weight), zero at the world origin; (batch,) for a batch."""
     q = as_state(model, "q", q, model.nq)
     if batch_size(q) is None:
-        return potential_energy_kernel(*model.kernel_data, q)
+        return potential_energy_kernel(*_tables(model, "potential_energy", q), q)
+    require_single_state(model, "potential_energy", q)
     return _potential_batch(*model.kernel_data, q)

@@ -45,6 +45,7 @@ from locodyn.model.layout import (
     motion_subspace,
     nbodies,
 )
+from locodyn.model.state_table import require_constant_subspace
 
 #: a gait loop must return to its start after one period, to this tolerance (× (1 + max |r|))
 LOOP_CLOSURE_TOL = 1e-8
@@ -214,6 +215,7 @@ def locked_inertia(model, r):
         columns (Vx, Vy, Ω) — and m (6, nv − nv_base) (3, … planar); a leading batch dimension
         when r is batched.
     """
+    require_constant_subspace(model, "locked_inertia")
     require_euclidean_shape(model, "locked_inertia")
     q = _shape_configurations(model, r)
     nvb, nj = model.nv_base, model.nv - model.nv_base
@@ -241,6 +243,7 @@ def mechanical_connection(model, r) -> np.ndarray:
         𝒜 (6, nv − nv_base) for a free base, (3, nv − nv_base) (rows Vx, Vy, Ω) for a planar
         base; (batch, …) for a batch.
     """
+    require_constant_subspace(model, "mechanical_connection")
     require_euclidean_shape(model, "mechanical_connection")
     q = _shape_configurations(model, r)
     A = np.empty(q.shape[:-1] + (model.nv_base, model.nv - model.nv_base))

@@ -51,6 +51,7 @@ from locodyn.model.layout import (
     run_start,
 )
 from locodyn.model.model import N_ADDED
+from locodyn.model.state_table import require_single_state, state_kernel_data
 
 
 @njit(cache=True)
@@ -370,6 +371,8 @@ def crba(model, q, data=None) -> np.ndarray:
     With ``data`` (a :class:`locodyn.Data` of this model), M goes into ``data.M`` (returned),
     on the Data's scratch: no allocation for a float64 q; a batched Data takes a batch of q.
     """
+    if model.kernel_segments is not None:
+        return _crba_on_state_table(model, q, data)
     if data is not None:
         return _crba_on_data(model, q, data)
     # fast path: one configuration as a float64 vector, its size checked by the kernel (each
@@ -390,6 +393,23 @@ def crba(model, q, data=None) -> np.ndarray:
     else:
         crba_batch_kernel(*model.kernel_tree, q, M, model.kernel_added, batch_chunks())
     return M
+
+
+def _crba_on_state_table(model, q, data):
+    """:func:`crba` of a model with Cosserat segments (one state): the kernel on the state table
+    of q (:mod:`locodyn.model.state_table`; M needs S(q), not its bias), into ``data.M`` with a
+    Data."""
+    require_single_state(model, "crba", q)
+    q = as_state(model, "q", q, model.nq)
+    if data is None:
+        M = np.empty((model.nv, model.nv))
+        crba_kernel(*state_kernel_data(model, q)[:2], q, M, model.kernel_added)
+        return M
+    data.check(model, "crba")
+    added = model.kernel_added
+    call = _DATA if added is None else _DATA_ADDED
+    call.fn(*state_kernel_data(model, q, None, data.state_table)[:2], q, data.M, *data.crba_scratch, added)
+    return data.M
 
 
 def _crba_on_data(model, q, data):

@@ -24,6 +24,7 @@ from locodyn.model.layout import (
     motion_subspace,
     nbodies,
 )
+from locodyn.model.state_table import require_single_state, state_kernel_data
 
 
 @njit(cache=True)
@@ -240,7 +241,11 @@ def forward_kinematics(model, q) -> np.ndarray:
     """
     q = as_state(model, "q", q, model.nq)
     W_H_B = np.empty(q.shape[:-1] + (model.nbodies, 4, 4))
-    if batch_size(q) is None:
+    if model.kernel_segments is not None:
+        # Cosserat segments: the kernel on the state table of q (locodyn.model.state_table)
+        require_single_state(model, "forward_kinematics", q)
+        _fk(*state_kernel_data(model, q)[:2], q, W_H_B)
+    elif batch_size(q) is None:
         _fk(*model.kernel_data[:2], q, W_H_B)
     else:
         _fk_batch(*model.kernel_data[:2], q, W_H_B)

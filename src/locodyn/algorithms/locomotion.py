@@ -34,6 +34,7 @@ from locodyn.algorithms.articulated import (
     articulated_workspace,
 )
 from locodyn.algorithms.singular import is_division_by_zero, singular_error
+from locodyn.model.state_table import require_constant_subspace
 
 
 @njit(cache=True)
@@ -151,6 +152,7 @@ def locomotion_dynamics(model, q, v, joint_acc, fext=None, passive=None, passive
             joint meets no inertia along its motion: a subtree without inertia); the message
             names the joint and the reason.
     """
+    require_constant_subspace(model, "locomotion_dynamics")
     if data is not None:
         return _locomotion_on_data(model, q, v, joint_acc, fext, passive, passive_tau, data)
     q = as_state(model, "q", q, model.nq)

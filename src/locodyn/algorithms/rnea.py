@@ -31,15 +31,18 @@ from locodyn.algorithms.kinematics import joint_force, joint_motion, local_trans
 from locodyn.model.joints import REVOLUTE
 from locodyn.model.layout import (
     ADDED_INERTIA,
+    VARIABLE_SUBSPACE,
     body_flags,
     body_parent,
     has_added_inertia,
     joint_axis,
+    joint_bias,
     joint_kind,
     joint_v_start,
     nbodies,
     rigid_inertia,
 )
+from locodyn.model.state_table import require_single_state, state_kernel_data
 
 
 @njit(cache=True)
@@ -96,7 +99,7 @@ def rnea_into(ints, reals, gravity, q, v, a, fext, tau, P_R_B, rows, added):
     vJ, aJ = rows[3 * nb], rows[3 * nb + 1]
     local_transforms_inline(ints, reals, q, P_R_B, P_p_B)
     has_fext = fext.shape[0] > 0
-    # forward pass: ν_i = X_i ν_λ + S q̇,  a_i = X_i a_λ + S q̈ + ν_i × S q̇,
+    # forward pass: ν_i = X_i ν_λ + S q̇,  a_i = X_i a_λ + S q̈ + ν_i × S q̇ (+ Ṡ q̇ for a q-dependent S),
     #               f_i = I_i a_i + ν_i ×* I_i ν_i − f_ext,i   (Featherstone eq. 5.7–5.9),
     # with X_i ν = Ad_{g_λ,i}⁻¹ ν = (Rᵀ (v − p × ω), Rᵀ ω) and a_0 = (−g, 0) for the root's parent
     for i in range(nb):
@@ -114,6 +117,10 @@ def rnea_into(ints, reals, gravity, q, v, a, fext, tau, P_R_B, rows, added):
             joint_motion(ints, reals, i, a, aJ)
             j0, j1, j2, j3, j4, j5 = vJ[0], vJ[1], vJ[2], vJ[3], vJ[4], vJ[5]
             k0, k1, k2, k3, k4, k5 = aJ[0], aJ[1], aJ[2], aJ[3], aJ[4], aJ[5]
+            if body_flags(ints, i) & VARIABLE_SUBSPACE:
+                # S q̈ + Ṡ q̇: the bias of a q-dependent S, from the state table
+                k0, k1, k2 = k0 + joint_bias(reals, i, 0), k1 + joint_bias(reals, i, 1), k2 + joint_bias(reals, i, 2)
+                k3, k4, k5 = k3 + joint_bias(reals, i, 3), k4 + joint_bias(reals, i, 4), k5 + joint_bias(reals, i, 5)
         if par >= 0:
             u0, u1, u2, u3, u4, u5 = nu[par, 0], nu[par, 1], nu[par, 2], nu[par, 3], nu[par, 4], nu[par, 5]
             b0, b1, b2, b3, b4, b5 = acc[par, 0], acc[par, 1], acc[par, 2], acc[par, 3], acc[par, 4], acc[par, 5]
@@ -285,6 +292,8 @@ def rnea(model, q, v, a, fext=None, data=None) -> np.ndarray:
         τ (nv,) generalized forces (N, N m; for a free base the first 6 are the base wrench in
         the base frame). With a leading batch dimension on q, v, a (and fext), τ is (batch, nv).
     """
+    if model.kernel_segments is not None:
+        return _rnea_on_state_table(model, q, v, a, fext, data)
     if data is not None:
         return _rnea_on_data(model, q, v, a, fext, data)
     # fast path: one state as float64 vectors, sizes checked by the kernel (Python costs ~0.1 µs
@@ -310,6 +319,25 @@ def rnea(model, q, v, a, fext=None, data=None) -> np.ndarray:
     else:
         rnea_batch_kernel(*model.kernel_data, q, v, a, fext, tau, model.kernel_added, batch_chunks())
     return tau
+
+
+def _rnea_on_state_table(model, q, v, a, fext, data):
+    """:func:`rnea` of a model with Cosserat segments (one state): the kernel on the state table
+    of (q, v) (:mod:`locodyn.model.state_table`), into ``data.tau`` with a Data."""
+    require_single_state(model, "rnea", q)
+    q = as_state(model, "q", q, model.nq)
+    v = as_state(model, "v", v, model.nv, None)
+    a = as_state(model, "a", a, model.nv, None)
+    fext = as_fext(model, fext, None)
+    if data is None:
+        tau = np.empty(model.nv)
+        rnea_kernel(*state_kernel_data(model, q, v), q, v, a, fext, tau, model.kernel_added)
+        return tau
+    data.check(model, "rnea")
+    added = model.kernel_added
+    call = _DATA if added is None else _DATA_ADDED
+    call.fn(*state_kernel_data(model, q, v, data.state_table), q, v, a, fext, data.tau, *data.rnea_scratch, added)
+    return data.tau
 
 
 def _rnea_on_data(model, q, v, a, fext, data):

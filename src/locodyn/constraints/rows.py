@@ -29,6 +29,7 @@ from locodyn.algorithms._spatial import motion_to_child
 from locodyn.algorithms.jacobians import REFERENCES, jacobian_kernel
 from locodyn.algorithms.kinematics import body_twists, local_transforms, world_poses
 from locodyn.constraints.descriptions import bind
+from locodyn.model.state_table import require_constant_subspace
 
 _EYE = np.eye(3)
 
@@ -58,6 +59,7 @@ def _cross_motion(a, b):
 def kinematics(model, q, v) -> Kinematics:
     """Poses, body twists and the bias accelerations (v̇ = 0) of every body, in NumPy over the
     compiled pose and twist kernels."""
+    require_constant_subspace(model, "kinematics")
     ints, reals = model.kernel_data[:2]
     arrays = model.arrays
     body_parent, joint_v_start, joint_nv = arrays["body_parent"], arrays["joint_v_start"], arrays["joint_nv"]
@@ -79,6 +81,7 @@ def kinematics(model, q, v) -> Kinematics:
 def point_jacobian(model, q, body, point) -> np.ndarray:
     """J (6, nv): rows 0-2 the world velocity of the body point (m/s per unit of v), rows 3-5 the
     body's angular velocity in world axes (:func:`locodyn.frame_jacobian`'s "world_aligned")."""
+    require_constant_subspace(model, "point_jacobian")
     J = np.empty((6, model.nv))
     jacobian_kernel(*model.kernel_data[:2], q, int(body), _EYE, np.asarray(point, dtype=np.float64),
                     REFERENCES["world_aligned"], J)
@@ -164,6 +167,7 @@ def constraint_jacobian(model, constraints, q, v=None):
         rest B. J̇_c v (m,) the exact bias of the acceleration form J_c v̇ + J̇_c v = 0 (m/s², rad/s²),
         None when v is None.
     """
+    require_constant_subspace(model, "constraint_jacobian")
     q, v = _state(model, q, v)
     bound = bind(model, constraints)
     m = sum(b.rows for b in bound)
@@ -241,6 +245,7 @@ def constraint_residual(model, constraints, q) -> Residual:
     Returns:
         :class:`Residual` (phi (k,), rows (k,) into the rows of :func:`constraint_jacobian`).
     """
+    require_constant_subspace(model, "constraint_residual")
     q, _ = _state(model, q, None)
     W_R_B, W_p_B = world_poses(model.kernel_data[0], *local_transforms(*model.kernel_data[:2], q))
     phi, rows = [], []

@@ -58,6 +58,7 @@ from locodyn.cosserat.grid import GVSGrid, TipBody
 from locodyn.cosserat.rod import Rod
 from locodyn.cosserat.tail import check_lighthill, tail_array, tail_power
 from locodyn.model.model import Model
+from locodyn.model.state_table import require_constant_subspace
 
 #: a placement rotation must be orthonormal to this (max |RᵀR − I|), with det R > 0
 ROTATION_TOL = 1e-9
@@ -215,6 +216,7 @@ class AttachedRod:
             (a view of the grid's work array), the nodes' poses R, p relative to the clamp and
             J_c (6, nv) the clamp's Jacobian (a work array: the next evaluation overwrites it).
         """
+        require_constant_subspace(model, "AttachedRod")
         ints, reals = self.model.kernel_tree
         nv = self.nv
         R_c, p_c, eta0, bias, _, _, _ = clamp_kinematics(ints, reals, q, v, self.body, self.R_bc,

@@ -61,6 +61,9 @@ class Data:
         self.batch = None if batch is None else int(batch)
         nv, nb = model.nv, model.nbodies
         added = model.kernel_added is not None
+        # a model with Cosserat segments: the state table the algorithms write per state
+        # (locodyn.model.state_table), None otherwise
+        self.state_table = None if model.kernel_segments is None else np.array(model.reals)
         if self.batch is not None:
             if forces or (imposed is not None and len(imposed)):
                 raise ValueError("Data: forces= and imposed= belong to a one-state Data (batch=None)")
@@ -96,6 +99,7 @@ class Data:
         self.crba_scratch = crba_workspace(nb, nv, added)
         self.articulated_scratch = w.scratch
         self.all_passive = np.zeros(nb, dtype=np.bool_)
+
         self._masks = {}
 
     def check(self, model, who: str):

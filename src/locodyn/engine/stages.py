@@ -7,10 +7,12 @@ runs at every integrator stage, on the Data's arrays: the same code, called from
 from __future__ import annotations
 
 from locodyn.forces.evaluate import evaluate_forces
+from locodyn.model.state_table import require_constant_subspace
 from locodyn.sim.stage import articulated_stage, body_state, kinematics_stage
 
 
 def _one_state(model, data, who):
+    require_constant_subspace(model, f"engine.{who}")
     if data.check(model, who) is not None:
         raise ValueError(f"{who}: takes a one-state Data (Data(model)), found a batched one")
 

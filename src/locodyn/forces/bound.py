@@ -7,6 +7,7 @@ import numpy as np
 from locodyn.algorithms.kinematics import body_twists, forward_kinematics, local_transforms
 from locodyn.forces.base import CONTACT_WIDTH, ForceModel
 from locodyn.forces.evaluate import evaluate_forces
+from locodyn.model.state_table import require_constant_subspace
 
 
 class BoundForces:
@@ -68,6 +69,7 @@ class BoundForces:
         :func:`locodyn.locomotion_dynamics`, :func:`locodyn.aba`, :func:`locodyn.rnea` for these
         force models (body frames, at the body origins)."""
         model = self.model
+        require_constant_subspace(model, "BoundForces.at")
         q = np.asarray(q, dtype=np.float64)
         v = np.asarray(v, dtype=np.float64)
         if q.shape != (model.nq,) or v.shape != (model.nv,):

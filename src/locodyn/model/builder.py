@@ -9,7 +9,7 @@ import numpy as np
 from locodyn.errors import ModelError, ModelWarning
 from locodyn.lie import so3
 from locodyn.model.geometry import make_geometry
-from locodyn.model.joints import BASE_TYPES, JOINT_TYPES, KINDS
+from locodyn.model.joints import BASE_TYPES, JOINT_TYPES, KINDS, cosserat_segment
 from locodyn.model.model import Model
 
 #: the kinds a body below the base may have (the others attach the base to the world)
@@ -246,10 +246,22 @@ class ModelBuilder:
         com=(0.0, 0.0, 0.0),
         inertia=None,
         limits=(-np.pi, np.pi),
+        length=None,
+        strains=None,
+        reference_strain=cosserat_segment.STRAIGHT,
     ) -> None:
-        """Add a body attached to ``parent`` by a ``"revolute"``, ``"prismatic"`` or
+        """Add a body attached to ``parent`` by a ``"revolute"``, ``"prismatic"``,
         ``"spherical"`` joint (a ball joint: a unit quaternion (w, x, y, z), rates the body-frame
-        angular velocity; :mod:`locodyn.model.joints.spherical`).
+        angular velocity; :mod:`locodyn.model.joints.spherical`) or ``"cosserat_segment"``.
+
+        A ``"cosserat_segment"`` (:mod:`locodyn.model.joints.cosserat_segment`) is a rod segment
+        of reference ``length`` ℓ > 0 (m) and constant strain ξ = ξ₀ + B q: the body frame is the
+        segment's tip, exp(ℓ ξ^) from the joint frame (its start). ``strains`` names the k
+        components q controls, among ``"stretch"``, ``"shear_y"``, ``"shear_z"``, ``"torsion"``,
+        ``"bend_y"``, ``"bend_z"`` (e.g. ``("bend_y", "bend_z")``), or is a (6, k) matrix B of full
+        column rank; ``reference_strain`` ξ₀ (6,) defaults to (1, 0, 0, 0, 0, 0), straight along
+        the body x axis. ``axis`` is unused; ``limits`` bound each strain coordinate of
+        :meth:`Model.random_configuration`. It has no URDF or MJCF element.
 
         ``axis`` (3,) is the joint axis in the joint (= body) frame (unused by a spherical
         joint); ``xyz`` (m) and ``rpy`` (rad, URDF convention) or ``rotation`` (3, 3) place the
@@ -261,6 +273,8 @@ class ModelBuilder:
             raise ModelError(f"{where}: add the base first (add_base)")
         if joint not in JOINT_KINDS:
             raise ModelError(f"{where}: joint must be one of {list(JOINT_KINDS)}, found {joint!r}")
+        if joint == cosserat_segment.KIND.name:
+            axis = (1.0, 0.0, 0.0)  # unused by a segment
         try:
             axis = np.asarray(axis, dtype=np.float64)
         except (TypeError, ValueError):
@@ -270,8 +284,16 @@ class ModelBuilder:
             raise ModelError(f"{where}: joint axis must be a non-zero 3-vector, found {axis.tolist()}")
         parent_index = self._index(parent, where)
         placement_R = _rotation(rotation, rpy, where)
+        segment = None
+        if joint == cosserat_segment.KIND.name:
+            segment = _segment(length, strains, reference_strain, where)
+            axis, norm = np.zeros(3), 1.0
+        elif length is not None or strains is not None:
+            raise ModelError(f"{where}: length and strains belong to a cosserat_segment joint, found them for a "
+                             f"{joint} joint")
         self._add(name, parent_index, JOINT_TYPES[joint][0], joint_name or name, axis / norm, placement_R,
                   _vector(xyz, 3, "xyz", where), mass, com, inertia, where, _limits(limits, where))
+        self._bodies[-1]["segment"] = segment
 
     def _add(self, name, parent, jtype, joint_name, axis, R, p, mass, com, inertia, where, limits):
         if any(b["name"] == name for b in self._bodies):
@@ -339,7 +361,7 @@ class ModelBuilder:
         # one limit per joint coordinate (a spherical joint's four are not used by its random law)
         lower, upper = [], []
         for b in bodies[1:]:
-            nq = KINDS[b["jtype"]].nq
+            nq = b["segment"][2].shape[1] if b.get("segment") is not None else KINDS[b["jtype"]].nq
             lower += [b["limits"][0]] * nq
             upper += [b["limits"][1]] * nq
         model = Model(
@@ -363,6 +385,8 @@ class ModelBuilder:
             frame_translations=_ro(np.array([f[3] for f in frames])),
             gravity=_ro(self.gravity.copy()),
             geometries=tuple(self._geometries),
+            segments=tuple(cosserat_segment.Segment(i, *b["segment"]) for i, b in enumerate(bodies)
+                           if b.get("segment") is not None),
         )
         notes = []
         for i, what in singular_subtrees(model.parents, model.joint_types, model.axes, model.masses, model.coms,
@@ -373,6 +397,24 @@ class ModelBuilder:
                          f"locomotion_dynamics with the joint passive) is singular at every configuration; give "
                          f"them a mass and inertia, make the joint fixed, or impose its motion")
         return model, notes
+
+
+def _segment(length, strains, reference_strain, where) -> tuple:
+    """(ℓ, ξ₀ (6,), B (6, k)) of a cosserat_segment body, checked; ModelError naming ``where``
+    and the argument otherwise."""
+    try:
+        ell = float(length)
+    except (TypeError, ValueError):
+        raise ModelError(f"{where}: length must be a positive number of m for a cosserat_segment joint, found "
+                         f"{length!r}") from None
+    if not np.isfinite(ell) or ell <= 0.0:
+        raise ModelError(f"{where}: length must be a positive number of m for a cosserat_segment joint, found {ell!r}")
+    if strains is None:
+        raise ModelError(f"{where}: a cosserat_segment joint needs strains: names among "
+                         f"{list(cosserat_segment.STRAIN_NAMES)} or a (6, k) matrix")
+    B = cosserat_segment.basis_matrix(strains, where)
+    xi0 = _vector(reference_strain, 6, "reference_strain (stretch, shear_y, shear_z, torsion, bend_y, bend_z)", where)
+    return ell, xi0, B
 
 
 def _ro(a):

@@ -29,7 +29,8 @@ joint_q_start          (i)                  first index of the joint's coordinat
 joint_v_start          (i)                  first index of the joint's rates in v
 joint_nq, joint_nv     (i)                  number of coordinates, of rates
 body_flags             (i)                  bits PLACEMENT_ROTATION_IDENTITY, ADDED_INERTIA,
-                                            ADDED_INERTIA_BELOW
+                                            ADDED_INERTIA_BELOW, VARIABLE_SUBSPACE,
+                                            ANY_VARIABLE_SUBSPACE (body 0)
 run_start              (i)                  first body j of the longest run j, j+1, …, i in which
                                             each body's parent is the one before it (its dofs
                                             are contiguous)
@@ -47,6 +48,17 @@ rigid_inertia          (i, k), k < 13       the same inertia as [m, h = m c (3),
 
 ``joint_axis_row(reals, i)`` and ``rigid_inertia_row(reals, i)`` are the whole rows (views), for
 the helpers that take a vector.
+
+**Joints whose S depends on q** (a Cosserat segment, :mod:`locodyn.model.joints.cosserat_segment`)
+carry the VARIABLE_SUBSPACE flag, and their model's ``reals`` has N_STATE_REALS columns: the
+N_REALS above and ``joint_bias`` (i, k), k < 6, the joint's bias Ṡ q̇ in the body frame. The
+kernels then run on a **state table**, a copy of ``reals`` written per state
+(:mod:`locodyn.model.state_table`), whose row of such a joint holds its placement times
+g_joint(q) as P_R_J, P_p_J (the compiled ``joint_transform`` gives the kind the identity), S(q)
+as motion_subspace and Ṡ q̇ as joint_bias; the kernels' general path adds joint_bias where it forms
+the velocity-product acceleration c = ν × S q̇ + Ṡ q̇, for the flagged bodies only. The model's own
+table holds the state q = 0, v = 0. A model without such joints keeps N_REALS columns and its
+kernels never read joint_bias.
 """
 
 import numpy as np
@@ -60,6 +72,9 @@ N_INTS = 8
 _ROT, _POS, _AXIS, _S, _SPATIAL, _MASS, _COM, _RIGID = 0, 9, 12, 15, 51, 87, 88, 91
 N_RIGID = 13
 N_REALS = _RIGID + N_RIGID
+# the columns of a state table (joints whose S depends on q): joint_bias (6)
+_BIAS = N_REALS
+N_STATE_REALS = _BIAS + 6
 
 #: body_flags bit: the joint's placement rotation is exactly the identity (the kernels skip the product)
 PLACEMENT_ROTATION_IDENTITY = 1
@@ -68,6 +83,11 @@ ADDED_INERTIA = 2
 #: body_flags bit: the body or a body below it carries an added inertia; on body 0, the root, it
 #: says whether the model has any
 ADDED_INERTIA_BELOW = 4
+#: body_flags bit: the joint's motion subspace depends on q (a Cosserat segment): the kernels read
+#: S(q), the placement times g_joint(q) and the bias Ṡ q̇ from the state table
+VARIABLE_SUBSPACE = 8
+#: body_flags bit of body 0, the root: the model has bodies flagged VARIABLE_SUBSPACE
+ANY_VARIABLE_SUBSPACE = 16
 
 
 # --- the integer arrays -----------------------------------------------------------------
@@ -117,7 +137,8 @@ def joint_nv(ints, i):
 
 @njit(cache=True, inline="always")
 def body_flags(ints, i):
-    """The flag bits of body i (PLACEMENT_ROTATION_IDENTITY, ADDED_INERTIA, ADDED_INERTIA_BELOW)."""
+    """The flag bits of body i (PLACEMENT_ROTATION_IDENTITY, ADDED_INERTIA, ADDED_INERTIA_BELOW,
+    VARIABLE_SUBSPACE)."""
     return ints[i, _FLAGS]
 
 
@@ -182,6 +203,20 @@ def motion_subspace(reals, i, j):
 
 
 @njit(cache=True, inline="always")
+def has_variable_subspace(ints):
+    """True when a body of the packed model has a joint whose S depends on q: the
+    ANY_VARIABLE_SUBSPACE bit of body 0, the root (the kernels then read the state table's bias)."""
+    return (ints[0, _FLAGS] & ANY_VARIABLE_SUBSPACE) != 0
+
+
+@njit(cache=True, inline="always")
+def joint_bias(reals, i, k):
+    """Component k of body i's joint bias Ṡ q̇ (body frame): a state table's column, read only for
+    the bodies flagged VARIABLE_SUBSPACE."""
+    return reals[i, _BIAS + k]
+
+
+@njit(cache=True, inline="always")
 def spatial_inertia(reals, i, j):
     """Entry j = 6 r + c of body i's rigid 6 × 6 spatial inertia at its origin."""
     return reals[i, _SPATIAL + j]
@@ -220,12 +255,13 @@ REAL_FIELDS = {"P_R_J": (_ROT, _POS), "P_p_J": (_POS, _AXIS), "joint_axis": (_AX
                "body_com": (_COM, _RIGID), "rigid_inertia": (_RIGID, N_REALS)}
 
 
-def pack(fields: dict) -> tuple:
+def pack(fields: dict, state_columns: bool = False) -> tuple:
     """(ints (nb, N_INTS) int64, reals (nb, N_REALS) float64) from the named arrays of the table
-    above (``fields[name]`` with nb rows; body_mass (nb,), the others flattened per row)."""
+    above (``fields[name]`` with nb rows; body_mass (nb,), the others flattened per row); with
+    ``state_columns``, reals has N_STATE_REALS columns, joint_bias zero."""
     nb = len(fields["body_parent"])
     ints = np.zeros((nb, N_INTS), dtype=np.int64)
-    reals = np.zeros((nb, N_REALS))
+    reals = np.zeros((nb, N_STATE_REALS if state_columns else N_REALS))
     for col, name in enumerate(INT_FIELDS):
         ints[:, col] = fields[name]
     for name, (lo, hi) in REAL_FIELDS.items():

@@ -11,18 +11,31 @@ from locodyn.errors import ModelError, UnknownNameError
 from locodyn.lie import so3
 from locodyn.model.geometry import flat_arrays
 from locodyn.model.layout import (
+    REAL_FIELDS,
     ADDED_INERTIA,
     ADDED_INERTIA_BELOW,
+    ANY_VARIABLE_SUBSPACE,
     PLACEMENT_ROTATION_IDENTITY,
+    VARIABLE_SUBSPACE,
     has_added_inertia,
     joint_kind,
+    joint_nq,
     joint_q_start,
     joint_v_start,
     named_arrays,
     nbodies,
     pack,
 )
-from locodyn.model.joints import JOINT_TYPES, joint_difference, joint_integrate, kind, motion_subspace
+from locodyn.model.joints import (
+    JOINT_TYPES,
+    SEGMENT,
+    euclidean,
+    joint_difference,
+    joint_integrate,
+    kind,
+    motion_subspace,
+)
+from locodyn.model.state_table import write_state_table
 
 # the per-body buffers handed to the Numba kernels, and their named views: model/layout.py
 # added[i] (the kernels' ``added`` argument, Model.kernel_added) = body i's added inertia as 36
@@ -157,6 +170,12 @@ class Model:
             None when the model has none; and
             ``matrix_shape`` = (nv, nv), prebuilt for the outputs of the single-state fast paths
             (private).
+        segments: the Cosserat segment joints (:class:`~locodyn.model.joints.cosserat_segment.Segment`,
+            one per body whose joint is a ``cosserat_segment``: its length, reference strain and
+            strain basis); ``kernel_segments`` = (their body indices (ns,) int64, their parameter
+            rows (ns, N_PARAMS)) for the state-table kernel
+            (:mod:`locodyn.model.state_table`), or None for a model without (its kernels
+            then read ``reals`` as they are).
     """
 
     name: str
@@ -181,6 +200,7 @@ class Model:
     geometries: tuple = ()
     added_inertias: np.ndarray | None = None
     couplings: tuple = ()
+    segments: tuple = ()
     nq: int = field(init=False)
     nv: int = field(init=False)
     idx_q: np.ndarray = field(init=False, repr=False)
@@ -191,6 +211,7 @@ class Model:
     kernel_data: tuple = field(init=False, repr=False)
     kernel_tree: tuple = field(init=False, repr=False)
     kernel_added: np.ndarray | None = field(init=False, repr=False)
+    kernel_segments: tuple | None = field(init=False, repr=False)
     matrix_shape: tuple = field(init=False, repr=False)
     geom_bodies: np.ndarray = field(init=False, repr=False)
     geom_kinds: np.ndarray = field(init=False, repr=False)
@@ -206,6 +227,9 @@ class Model:
         by_code = {code: (nq, nv) for code, nq, nv in JOINT_TYPES.values()}
         for i, jt in enumerate(self.joint_types):
             nq_j[i], nv_j[i] = by_code[int(jt)]
+        segments = self._checked_segments(nb)
+        for seg in segments:
+            nq_j[seg.body] = nv_j[seg.body] = seg.k
         idx_q = np.concatenate([[0], np.cumsum(nq_j)[:-1]]).astype(np.int64)
         idx_v = np.concatenate([[0], np.cumsum(nv_j)[:-1]]).astype(np.int64)
         added = self._checked_added_inertias(nb)
@@ -214,7 +238,7 @@ class Model:
         flags = np.zeros(nb, dtype=np.int64)
         runs = np.zeros(nb, dtype=np.int64)
         for i in range(nb):
-            if np.array_equal(self.placement_rotations[i], np.eye(3)):
+            if np.array_equal(self.placement_rotations[i], np.eye(3)) and self.joint_types[i] != SEGMENT:
                 flags[i] |= PLACEMENT_ROTATION_IDENTITY
             if np.any(added[i] != 0.0):
                 flags[i] |= ADDED_INERTIA | ADDED_INERTIA_BELOW
@@ -223,10 +247,15 @@ class Model:
         for i in range(nb - 1, 0, -1):
             if flags[i] & ADDED_INERTIA_BELOW and self.parents[i] >= 0:
                 flags[self.parents[i]] |= ADDED_INERTIA_BELOW
+        # Cosserat segments: their bodies' S depends on q (the kernels read the state table)
+        for seg in segments:
+            flags[seg.body] |= VARIABLE_SUBSPACE
+            flags[0] |= ANY_VARIABLE_SUBSPACE
         S = np.zeros((nb, 6, 6))
         spatial = np.zeros((nb, 6, 6))
         for i in range(nb):
-            S[i, :, : nv_j[i]] = motion_subspace(int(self.joint_types[i]), self.axes[i])
+            if self.joint_types[i] != SEGMENT:
+                S[i, :, : nv_j[i]] = motion_subspace(int(self.joint_types[i]), self.axes[i])
             spatial[i] = spatial_inertia(self.masses[i], self.coms[i], self.inertias[i])
         # the same inertia as 13 numbers: m, h = m c, I_o = I_c − m c^ c^ (the 6×6 blocks)
         rigid = np.concatenate([self.masses[:, None], self.masses[:, None] * self.coms,
@@ -236,7 +265,20 @@ class Model:
             "joint_v_start": idx_v, "joint_nq": nq_j, "joint_nv": nv_j, "body_flags": flags, "run_start": runs,
             "P_R_J": self.placement_rotations, "P_p_J": self.placement_translations, "joint_axis": self.axes,
             "motion_subspace": S, "spatial_inertia": spatial, "body_mass": self.masses, "body_com": self.coms,
-            "rigid_inertia": rigid})
+            "rigid_inertia": rigid}, state_columns=bool(segments))
+        if segments:
+            # the model's own table holds the state q = 0, v = 0 of its segments (S(0), zero bias)
+            bodies = np.array([seg.body for seg in segments], dtype=np.int64)
+            params = np.array([seg.params() for seg in segments])
+            zero = np.zeros(int(nv_j.sum()))
+            table = reals.copy()
+            write_state_table(ints, reals, bodies, params, np.zeros(int(nq_j.sum())), zero, table)
+            lo, hi = REAL_FIELDS["motion_subspace"]
+            for seg in segments:
+                reals[seg.body, lo:hi] = table[seg.body, lo:hi]
+            kernel_segments = (bodies, params)
+        else:
+            kernel_segments = None
         set_ = object.__setattr__
         set_(self, "added_inertias", _frozen(added))
         set_(self, "geometries", tuple(self.geometries))
@@ -254,6 +296,8 @@ class Model:
         has_added = bool(np.any(added != 0.0))
         set_(self, "kernel_added", np.ascontiguousarray(added.reshape(nb, N_ADDED)) if has_added else None)
         set_(self, "matrix_shape", (self.nv, self.nv))
+        set_(self, "segments", segments)
+        set_(self, "kernel_segments", kernel_segments)
         set_(self, "ints", ints.view())
         set_(self, "reals", reals.view())
         self.ints.setflags(write=False)
@@ -271,6 +315,17 @@ class Model:
                              f"found {given.shape}")
         return np.array([check_added_inertia(given[i], f"model {self.name!r}: added inertia of body "
                                              f"{self.body_names[i]!r}") for i in range(nb)]).reshape(nb, 6, 6)
+
+    def _checked_segments(self, nb) -> tuple:
+        """The segments as a tuple sorted by body, one per body whose joint is a Cosserat segment
+        and none elsewhere; ModelError naming the body otherwise."""
+        segments = tuple(sorted(self.segments, key=lambda seg: seg.body))
+        have = [seg.body for seg in segments]
+        want = [i for i in range(nb) if self.joint_types[i] == SEGMENT]
+        if have != want:
+            raise ModelError(f"model {self.name!r}: segments must give one Cosserat segment per body whose joint is a "
+                             f"cosserat_segment, bodies {want}, found them for bodies {have}")
+        return segments
 
     def with_added_inertia(self, added: dict) -> Model:
         """A new Model whose named bodies carry the given added (virtual) inertias.
@@ -363,7 +418,9 @@ class Model:
     def neutral(self) -> np.ndarray:
         """The neutral configuration (nq,): each joint kind's own (base at the origin with the
         identity quaternion, joints 0)."""
-        return np.concatenate([kind(jt).neutral() for jt in self.joint_types])
+        nqs = self.arrays["joint_nq"]
+        return np.concatenate([np.zeros(nqs[i]) if jt == SEGMENT else kind(jt).neutral()
+                               for i, jt in enumerate(self.joint_types)])
 
     def random_configuration(self, rng: np.random.Generator) -> np.ndarray:
         """A random configuration (nq,) by each joint kind's law, the joints first in body order
@@ -420,6 +477,11 @@ class Model:
 def _integrate(ints, q, v, dt, out):
     """out (nq,) = q ⊕ v dt, each joint by :func:`~locodyn.model.joints.joint_integrate`."""
     for i in range(nbodies(ints)):
+        if joint_kind(ints, i) == SEGMENT:
+            # a segment's k coordinates: q + q̇ dt (the Euclidean rule, entry by entry)
+            for k in range(joint_nq(ints, i)):
+                euclidean.integrate(q, joint_q_start(ints, i) + k, v, joint_v_start(ints, i) + k, dt, out)
+            continue
         joint_integrate(joint_kind(ints, i), q, joint_q_start(ints, i), v, joint_v_start(ints, i), dt, out)
 
 
@@ -427,4 +489,8 @@ def _integrate(ints, q, v, dt, out):
 def _difference(ints, q0, q1, out):
     """out (nv,) = the rates from q0 to q1, each joint by :func:`~locodyn.model.joints.joint_difference`."""
     for i in range(nbodies(ints)):
+        if joint_kind(ints, i) == SEGMENT:
+            for k in range(joint_nq(ints, i)):
+                euclidean.difference(q0, q1, joint_q_start(ints, i) + k, joint_v_start(ints, i) + k, out)
+            continue
         joint_difference(joint_kind(ints, i), q0, q1, joint_q_start(ints, i), joint_v_start(ints, i), out)

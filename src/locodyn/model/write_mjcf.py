@@ -87,8 +87,9 @@ def _joint(model, i, R_CJ, p_CJ, pad) -> str:
     jtype = int(model.joint_types[i])
     kind = KINDS[jtype].mjcf if jtype in KINDS else None
     if kind is None:
-        raise ValueError(f"model {model.name!r}: body {model.body_names[i]!r} has a joint of type code {jtype}; "
-                         f"expected revolute, prismatic or spherical")
+        what = f"a {KINDS[jtype].name} joint" if jtype in KINDS else f"a joint of type code {jtype}"
+        raise ValueError(f"model {model.name!r}: body {model.body_names[i]!r} has {what}, which MJCF cannot "
+                         f"hold; expected revolute, prismatic or spherical")
     if kind == "ball":
         # MuJoCo's ball quaternion turns the MJCF body C: it is ours only when C is body i's frame
         if not (np.array_equal(R_CJ, np.eye(3)) and not np.any(p_CJ)):

@@ -17,6 +17,7 @@ from locodyn.gaits.program import Gait, as_gait, evaluate_program
 from locodyn.model.joints import KINDS, chart_joints, joint_rate_slots, rate_coordinates
 from locodyn.model.model import Model
 from locodyn import _warmup
+from locodyn.model.state_table import require_constant_subspace
 from locodyn.sim.integrators import (
     INTEGRATORS,
     MAX_ATTEMPTS,
@@ -101,6 +102,7 @@ def simulate(model, q0, v0, *, duration, dt, gait=None, imposed=None, tau=None, 
         a :class:`Trajectory`. With only compiled parts (program gait, ForceModels, constant τ)
         the whole rollout is one Numba kernel; Python callables run the same loop in Python.
     """
+    require_constant_subspace(model, "simulate")
     if not isinstance(model, Model):
         raise TypeError(f"model: expected a locodyn Model, found {type(model).__name__}")
     q0 = _initial_q(model, q0)

@@ -22,6 +22,7 @@ import casadi as ca
 import numpy as np
 
 from locodyn.model.joints import kind
+from locodyn.model.state_table import require_constant_subspace
 
 
 @dataclass(frozen=True)
@@ -55,6 +56,7 @@ class Body:
 def body_data(model) -> list[Body]:
     """The bodies of ``model`` in topological order, read from its named per-element arrays
     (``model.arrays``, :mod:`locodyn.model.layout`) and ``model.added_inertias``."""
+    require_constant_subspace(model, "body_data")
     a = model.arrays
     out = []
     for i, added in enumerate(model.added_inertias):

@@ -2,12 +2,12 @@
 
 Each body i is attached to its parent by one joint. The base (body 0) is attached to the
 world by a FREE (SE(3)), PLANAR (SE(2) in the world x–y plane) or FIXED_BASE joint; every
-other body by a REVOLUTE, PRISMATIC or SPHERICAL (ball) joint (URDF fixed joints are merged
-away, URDF continuous joints are revolute).
+other body by a REVOLUTE, PRISMATIC, SPHERICAL (ball) or SEGMENT (Cosserat segment) joint (URDF
+fixed joints are merged away, URDF continuous joints are revolute).
 
 The body frame is the joint frame after the motion: g_parent,i = placement_i · g_joint(q_i),
 and the motion subspace S_i (6, nv_i) is constant in the body frame (velocity ν_J = S_i q̇_i,
-ordered (linear, angular)).
+ordered (linear, angular)) — except for the Cosserat segment, whose S depends on q.
 
 A kind's module (``revolute.py``, …) holds everything about it: its code and sizes, its
 motion subspace, its compiled ``transform`` and its CasADi twin, its URDF / MJCF names
@@ -22,8 +22,13 @@ steps in, ``exp_step`` / ``dexp_inverse`` (dispatched by :func:`base_exp` /
 :func:`base_dexp_inverse`, :mod:`locodyn.sim.integrators`).
 
 Adding a kind with a constant S is: a module here, its entry in ``KINDS`` and a branch in each
-dispatch below (the spherical joint is one). A kind whose S depends on q (a Cosserat segment)
-needs S and its bias Ṡ q̇ computed per state, which the kernels do not do yet. The group
+dispatch below (the spherical joint is one). A kind whose S depends on q
+(:mod:`~locodyn.model.joints.cosserat_segment`) computes g_joint(q), S(q) and its bias Ṡ q̇ per
+state into the model's state table (:mod:`locodyn.model.state_table`: its placement times
+g_joint as the row's placement, S(q), Ṡ q̇ in ``joint_bias``); the kernels read them from there,
+so the dispatch below gives it the identity transform (the ``else`` branch) and the kernels'
+general path adds the bias for the bodies flagged VARIABLE_SUBSPACE. Its size k is per joint
+(``Model.segments``; its JointKind says nq = nv = 0). The group
 integrator carries the one-dof joints' coordinates as they are, and steps each joint with
 non-Euclidean coordinates in its chart, as the base (:func:`chart_joints`): adding such a kind
 is its module's ``exp_step`` / ``dexp_inverse`` and a branch in :func:`joint_exp` /
@@ -35,7 +40,7 @@ imposed joints, the connections, reduced dynamics) refuse such a joint
 import numpy as np
 from numba import njit
 
-from locodyn.model.joints import euclidean, fixed_base, free, planar, prismatic, revolute, spherical
+from locodyn.model.joints import cosserat_segment, euclidean, fixed_base, free, planar, prismatic, revolute, spherical
 from locodyn.model.joints.kind import JointKind
 
 FIXED_BASE = fixed_base.CODE
@@ -44,11 +49,12 @@ PLANAR = planar.CODE
 REVOLUTE = revolute.CODE
 PRISMATIC = prismatic.CODE
 SPHERICAL = spherical.CODE
+SEGMENT = cosserat_segment.CODE
 
 #: code → JointKind
 KINDS = {k.code: k for k in (fixed_base.KIND, free.KIND, planar.KIND, revolute.KIND, prismatic.KIND,
-                              spherical.KIND)}
-#: name → (type code, nq, nv)
+                              spherical.KIND, cosserat_segment.KIND)}
+#: name → (type code, nq, nv); (SEGMENT, 0, 0) for the Cosserat segment, whose count k is per joint
 JOINT_TYPES = {k.name: (k.code, k.nq, k.nv) for k in KINDS.values()}
 #: the builder's base names → the kind's name
 BASE_TYPES = {"fixed": fixed_base.KIND.name, "free": free.KIND.name, "planar": planar.KIND.name}
@@ -73,7 +79,9 @@ def joint_transform(jtype, axis, q, iq, R, p):
     """Write g_joint(q) = (R (3, 3), p (3,)), the body frame in its joint frame, into R and p:
     the ``transform`` of the kind's module. FREE reads q[iq:iq+7] = (p, quaternion w x y z,
     normalised); PLANAR q[iq:iq+3] = (x, y, θ); REVOLUTE / PRISMATIC q[iq] (rad / m) along the
-    unit ``axis`` (3,); SPHERICAL q[iq:iq+4] = a quaternion w x y z (normalised). The modules write element by element, never ``R[:, :] = …``: an array
+    unit ``axis`` (3,); SPHERICAL q[iq:iq+4] = a quaternion w x y z (normalised); SEGMENT the
+    identity (the else branch: the state table holds the segment's exp(ℓ ξ^) in its placement,
+    :mod:`locodyn.model.state_table`). The modules write element by element, never ``R[:, :] = …``: an array
     assignment compiles Numba's shape-mismatch error message (about 4 s of first-run compile
     time for the kernels that inline this one)."""
     if jtype == REVOLUTE:
@@ -169,20 +177,21 @@ def rate_coordinates(model) -> np.ndarray:
     of, or −1 for the rates of a joint stepped in a chart (:func:`chart_joints`)."""
     nvb = model.nv_base
     out = np.full(model.nv - nvb, -1, dtype=np.int64)
-    for i, code in enumerate(model.joint_types):
-        k = KINDS[int(code)]
-        if i > 0 and k.nq == k.nv:
-            for r in range(k.nv):
+    nqs, nvs = model.arrays["joint_nq"], model.arrays["joint_nv"]
+    for i in range(1, model.nbodies):
+        if nqs[i] == nvs[i]:
+            for r in range(nvs[i]):
                 out[int(model.idx_v[i]) - nvb + r] = int(model.idx_q[i]) + r
     return out
 
 
 def joint_rate_slots(model) -> dict:
     """{joint name: range of its entries in the (nv − nv_base,) joint-rate vectors} (τ, ṙ …):
-    one entry per one-dof joint, three for a spherical joint."""
+    one entry per one-dof joint, three for a spherical joint, k for a Cosserat segment."""
     nvb = model.nv_base
-    return {name: range(int(model.idx_v[i + 1]) - nvb, int(model.idx_v[i + 1]) - nvb + KINDS[int(code)].nv)
-            for i, (name, code) in enumerate(zip(model.joint_names, model.joint_types[1:]))}
+    nvs = model.arrays["joint_nv"]
+    return {name: range(int(model.idx_v[i + 1]) - nvb, int(model.idx_v[i + 1]) - nvb + int(nvs[i + 1]))
+            for i, name in enumerate(model.joint_names)}
 
 
 def require_euclidean_shape(model, where: str) -> None:

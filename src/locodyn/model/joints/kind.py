@@ -19,10 +19,12 @@ class JointKind:
     Attributes:
         code: the kind code the packed model stores (``joint_kind``, :mod:`locodyn.model.layout`).
         name: the builder's name (``ModelBuilder.add_body(joint=...)``, ``locodyn info``).
-        nq, nv: its numbers of coordinates and of rates.
+        nq, nv: its numbers of coordinates and of rates (0 for the Cosserat segment, whose k is
+            per joint: the model's ``joint_nq`` / ``joint_nv``).
         base: True for the kinds that attach the base to the world (free, planar, fixed_base).
         subspace: ``subspace(axis (3,)) -> S (6, nv)``, the motion subspace in the body frame
-            ((linear, angular) rows), constant in q for every kind so far.
+            ((linear, angular) rows), constant in q — for every kind but the Cosserat segment,
+            whose S(q) its module computes per state (:mod:`locodyn.model.state_table`).
         symbolic_transform: ``(axis, q, iq) -> (R (3, 3), p (3, 1))`` on CasADi expressions, the
             same g_joint(q) as the kind's compiled ``transform`` (for the symbolic twin).
         urdf, mjcf: its element type in URDF / MJCF, or None where it has none (the bases).
@@ -31,6 +33,10 @@ class JointKind:
         neutral: ``neutral() -> q (nq,)``, the kind's neutral configuration (identity pose, 0).
         random: ``random(rng, lower, upper) -> q (nq,)``, a random configuration: uniform in the
             joint's limits for a joint, the base's own law for a base (its limits are unused).
+        variable_subspace: True for a kind whose S depends on q (the Cosserat segment): its
+            size is per joint, its S(q), transform and bias come from its module through the
+            state table (:mod:`locodyn.model.state_table`), not from ``subspace`` /
+            ``symbolic_transform`` / the compiled dispatches, which it has not.
     """
 
     code: int
@@ -45,3 +51,4 @@ class JointKind:
     rate_unit: str = ""
     neutral: Callable | None = None
     random: Callable | None = None
+    variable_subspace: bool = False

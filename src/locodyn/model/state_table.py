@@ -1,0 +1,95 @@
+"""The state table: the packed model's real table written for one state, for the joints whose
+motion subspace depends on q (a Cosserat segment, :mod:`locodyn.model.joints.cosserat_segment`).
+
+The kernels read a joint's placement, subspace and bias through :mod:`locodyn.model.layout`'s
+accessors. For a model with such joints, each state gets a copy of ``model.reals`` whose row of
+each such body i holds
+
+* P_R_J, P_p_J = placement_i · g_joint,i(q): the joint's own transform folded into its placement
+  (the compiled ``joint_transform`` gives the kind the identity);
+* motion_subspace = S_i(q) (6, k);
+* joint_bias = Ṡ_i q̇ (6,), the body-frame term the kernels add to c_i = ν_i × S_i q̇ (Featherstone
+  eq. 5.8 with a q-dependent S), for the bodies flagged VARIABLE_SUBSPACE.
+
+Every kernel that reads only S and the transforms (kinematics, Jacobians, CRBA) is then exact at
+that state as it is; the RNEA and the articulated solve add the bias. One per-state step for every
+algorithm, and the model's other rows copied as they are (their results bit-identical to a model
+without segments).
+"""
+
+import numpy as np
+from numba import njit
+
+from locodyn.model.joints.cosserat_segment import write_state
+from locodyn.model.layout import _BIAS, REAL_FIELDS, P_R_J, P_p_J, joint_nv, joint_q_start, joint_v_start
+
+_S0 = REAL_FIELDS["motion_subspace"][0]
+_ROT0 = REAL_FIELDS["P_R_J"][0]
+_POS0 = REAL_FIELDS["P_p_J"][0]
+
+
+@njit(cache=True)
+def write_state_table(ints, reals, bodies, params, q, v, out):
+    """out (nb, N_STATE_REALS) = the state table of (q (nq,), v (nv,)) from the model's table
+    ``reals`` and its segments (``bodies`` (ns,) int64, ``params`` (ns, N_PARAMS):
+    ``Model.kernel_segments``). ``out`` may not be ``reals``."""
+    nb, nc = reals.shape
+    for i in range(nb):
+        for c in range(nc):
+            out[i, c] = reals[i, c]
+    Rg = np.empty((3, 3))
+    pg = np.empty(3)
+    S = np.zeros((6, 6))
+    bias = np.empty(6)
+    for s in range(bodies.shape[0]):
+        i = bodies[s]
+        k = joint_nv(ints, i)
+        write_state(params[s], q, joint_q_start(ints, i), v, joint_v_start(ints, i), k, Rg, pg, S, bias)
+        # placement · g_joint: R = R_place R_g, p = p_place + R_place p_g
+        for r in range(3):
+            a0, a1, a2 = P_R_J(reals, i, 3 * r), P_R_J(reals, i, 3 * r + 1), P_R_J(reals, i, 3 * r + 2)
+            for c in range(3):
+                out[i, _ROT0 + 3 * r + c] = a0 * Rg[0, c] + a1 * Rg[1, c] + a2 * Rg[2, c]
+            out[i, _POS0 + r] = P_p_J(reals, i, r) + a0 * pg[0] + a1 * pg[1] + a2 * pg[2]
+        for r in range(6):
+            for c in range(6):
+                out[i, _S0 + 6 * r + c] = S[r, c] if c < k else 0.0
+            out[i, _BIAS + r] = bias[r]
+
+
+def state_kernel_data(model, q, v=None, out=None) -> tuple:
+    """(ints, the state table, gravity) of ``model`` at q (nq,) and v (nv,) (zero when None: the
+    kinematics and the CRBA need no bias), for the kernels in place of ``model.kernel_data``;
+    ``out`` a preallocated table (``model.reals``'s shape, e.g. a Data's) or None to allocate."""
+    ints, reals, gravity = model.kernel_data
+    bodies, params = model.kernel_segments
+    if out is None:
+        out = np.empty_like(reals)
+    if v is None:
+        v = np.zeros(model.nv)
+    write_state_table(ints, reals, bodies, params, q, v, out)
+    return ints, out, gravity
+
+
+def require_constant_subspace(model, where: str) -> None:
+    """Raise NotImplementedError when ``model`` has joints whose motion subspace depends on q (a
+    Cosserat segment) and ``where`` (a function's name) does not take them yet; the message names
+    the joints and what takes them."""
+    segments = getattr(model, "segments", ())
+    if not segments:
+        return
+    names = [model.joint_names[seg.body - 1] for seg in segments]
+    raise NotImplementedError(
+        f"{where}: model {model.name!r} has Cosserat segment joints {names}, whose motion subspace depends on q; "
+        f"{where} does not support them yet. forward_kinematics, frame_pose, frame_jacobian, body twists, rnea, "
+        f"nonlinear_effects, generalized_gravity, crba and aba take them (one state at a time).")
+
+
+def require_single_state(model, where: str, q) -> None:
+    """Raise NotImplementedError for a batch of states (q of 2 dimensions) on a model with
+    Cosserat segments: the batched kernels do not take them yet."""
+    if model.kernel_segments is not None and np.ndim(q) != 1:
+        names = [model.joint_names[seg.body - 1] for seg in model.segments]
+        raise NotImplementedError(
+            f"{where}: model {model.name!r} has Cosserat segment joints {names}: a batch of states (q of shape "
+            f"{np.shape(q)}) is not supported yet for them; call {where} once per state")
