@@ -34,16 +34,16 @@ ca = pytest.importorskip("casadi")
 EL_TOL = 1e-10
 #: aba of the oracle's τ against a (relative; a forward solve: cond(M) ≈ 1e3 here)
 ABA_TOL = 1e-11
-#: the special cases against Pinocchio (same equations, other operation order)
+#: the special cases against Pinocchio (same equations, other operation order); aba's solve 10×
 PIN_TOL = 1e-12
 #: the arc's tip against its closed form (m)
 ARC_TOL = 1e-13
 #: aba ∘ rnea = id (relative)
 ROUND_TRIP_TOL = 1e-11
-#: S(q) against central differences of g_joint (step FD_STEP: truncation ~1e-10, rounding ~1e-10)
-FD_S_TOL = 1e-7
+#: S(q) against central differences of g_joint (step FD_STEP: truncation and rounding ~1e-11)
+FD_S_TOL = 1e-8
 #: Ṡ q̇ against central differences of S(q(t)) q̇
-FD_BIAS_TOL = 1e-6
+FD_BIAS_TOL = 1e-8
 FD_STEP = 1e-5
 #: random states per model
 STATES = 3
