@@ -204,9 +204,9 @@ def _euler_lagrange(model, q):
 
 
 def test_euler_lagrange(model):
-    """crba = M, nonlinear_effects = h, rnea = M a + h, aba = M⁻¹ (τ − h) against Lagrange's
-    equations of the pose map, on trees with segments (k = 1, 2, 6, non-trivial ξ₀, in series and
-    after revolute joints, fixed and free base)."""
+    """crba = M, nonlinear_effects = h, generalized_gravity = ∂V/∂x, rnea = M a + h,
+    aba = M⁻¹ (τ − h) against Lagrange's equations of the pose map, on trees with segments
+    (k = 1, 2, 6, non-trivial ξ₀, in series and after revolute joints, fixed and free base)."""
     rng = np.random.default_rng(7)
     for q, v, a in _states(model, rng):
         M_el, h_el = _euler_lagrange(model, q)
@@ -216,6 +216,8 @@ def test_euler_lagrange(model):
         assert np.abs(M - M_el).max() <= EL_TOL * scale_M
         scale = np.abs(M_el @ a).max() + np.abs(h).max()
         assert np.abs(ld.nonlinear_effects(model, q, v) - h).max() <= EL_TOL * scale
+        g_el = h_el(np.zeros(model.nv))
+        assert np.abs(ld.generalized_gravity(model, q) - g_el).max() <= EL_TOL * np.abs(g_el).max()
         tau_el = M_el @ a + h
         assert np.abs(ld.rnea(model, q, v, a) - tau_el).max() <= EL_TOL * scale
         # forward dynamics of the oracle's τ: v̇ = M⁻¹ (τ − h) = a (the solve loses cond(M) ≈ 1e3 digits)
