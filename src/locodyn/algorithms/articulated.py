@@ -107,8 +107,8 @@ def add_joint_biases(ints, reals, B0_R_B, B0_p_B, c, scratch):
     """c_i += Ad_{g_0,i} (Ṡ_i q̇_i) for each body i flagged VARIABLE_SUBSPACE (a joint whose S
     depends on q): its bias from the state table (``joint_bias``, body frame), in the base frame B0
     (the body at (B0_R_B[i], B0_p_B[i])); ``scratch`` (6,). Called, not inlined, by
-    :func:`articulated_solve` for the models that have such joints only: inlined, its loop made
-    the solve of every other model about 5 % slower (measured on a 7-DoF arm and a 20-DoF snake)."""
+    :func:`articulated_solve`, for the models that have such joints only (one root-flag test per
+    call for the others; their aba times measured unchanged, docs/architecture.md)."""
     for i in range(nbodies(ints)):
         if body_flags(ints, i) & VARIABLE_SUBSPACE:
             for r in range(6):
