@@ -245,11 +245,7 @@ def _random(rng, lower, upper):
     return rng.uniform(lower, upper)
 
 
-def neutral_of(k: int) -> np.ndarray:
-    """q = 0 (k,), the reference strain."""
-    return np.zeros(k)
-
-
-#: nq = nv = 0 here: a segment's count k is per joint (the model's ``joint_nq`` / ``joint_nv``)
+#: nq = nv = 0 here: a segment's count k is per joint (the model's ``joint_nq`` / ``joint_nv``);
+#: its neutral configuration is q = 0 (k,), the reference strain (:meth:`locodyn.Model.neutral`)
 KIND = JointKind(CODE, "cosserat_segment", 0, 0, False, _subspace, _symbolic, neutral=euclidean.neutral,
                  random=_random, rate_unit="", variable_subspace=True)
