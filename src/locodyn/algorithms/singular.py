@@ -39,6 +39,16 @@ def _world_quantities(model, q):
     from locodyn.algorithms.kinematics import forward_kinematics  # (the package imports this module)
 
     W_H_B = forward_kinematics(model, q)
+    table = None
+    if model.kernel_segments is not None:
+        # joints whose S depends on q (Cosserat segments): S_i(q) from the state table of q
+        from locodyn.model.layout import INT_FIELDS, REAL_FIELDS
+        from locodyn.model.state_table import state_kernel_data
+
+        ints, table, _ = state_kernel_data(model, q)
+        lo, hi = REAL_FIELDS["motion_subspace"]
+        nv_col = INT_FIELDS.index("joint_nv")
+        segment_bodies = {seg.body for seg in model.segments}
     inertias, subspaces = [], []
     for i in range(model.nbodies):
         R, p = W_H_B[i, :3, :3], W_H_B[i, :3, 3]
@@ -50,7 +60,11 @@ def _world_quantities(model, q):
         # I_rigid + I_added, as the kernels use
         M_B = spatial_inertia(model.masses[i], model.coms[i], model.inertias[i]) + model.added_inertias[i]
         inertias.append(Ad_inv.T @ M_B @ Ad_inv)
-        subspaces.append(Ad @ motion_subspace(int(model.joint_types[i]), model.axes[i]))
+        if table is not None and i in segment_bodies:
+            S_B = table[i, lo:hi].reshape(6, 6)[:, : int(ints[i, nv_col])]
+        else:
+            S_B = motion_subspace(int(model.joint_types[i]), model.axes[i])
+        subspaces.append(Ad @ S_B)
     return np.array(inertias), subspaces
 
 
