@@ -445,6 +445,9 @@ def test_unsupported_algorithms_refuse():
         "mechanical_connection": lambda: ld.mechanical_connection(m, q[7:]),
         "body_data": lambda: symbolic.crba(m),
         "verify": lambda: ld.verify.verify(m),
+        "AttachedRod": lambda: ld.cosserat.AttachedRod(
+            m, ld.cosserat.Rod(0.3, radius=0.01, density=1000.0, young=1e6, poisson=0.5,
+                               modes={"bend_z": 1}), "s3"),
     }
     for where, call in calls.items():
         with pytest.raises(NotImplementedError) as err:

@@ -137,6 +137,8 @@ class AttachedRod:
                  _where="AttachedRod"):
         if not isinstance(model, Model):
             raise ValueError(f"AttachedRod: model must be a locodyn.Model, found {model!r}")
+        # the tree's kernels here take constant motion subspaces only (no Cosserat segments)
+        require_constant_subspace(model, _where)
         if not isinstance(rod, Rod):
             raise ValueError(f"AttachedRod: rod must be a locodyn.cosserat.Rod, found {rod!r}")
         if not isinstance(body, str):
@@ -216,7 +218,6 @@ class AttachedRod:
             (a view of the grid's work array), the nodes' poses R, p relative to the clamp and
             J_c (6, nv) the clamp's Jacobian (a work array: the next evaluation overwrites it).
         """
-        require_constant_subspace(model, "AttachedRod")
         ints, reals = self.model.kernel_tree
         nv = self.nv
         R_c, p_c, eta0, bias, _, _, _ = clamp_kinematics(ints, reals, q, v, self.body, self.R_bc,
