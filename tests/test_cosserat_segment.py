@@ -440,7 +440,6 @@ def test_unsupported_algorithms_refuse():
     names = "['s1', 's2', 's3']"
     calls = {
         "locomotion_dynamics": lambda: ld.locomotion_dynamics(m, q, v, np.zeros(m.nv - 6)),
-        "simulate": lambda: ld.simulate(m, q, v, duration=0.1, dt=0.01),
         "locked_inertia": lambda: ld.locked_inertia(m, q[7:]),
         "mechanical_connection": lambda: ld.mechanical_connection(m, q[7:]),
         "body_data": lambda: symbolic.crba(m),
@@ -461,6 +460,3 @@ def test_unsupported_algorithms_refuse():
         ld.crba(m, np.stack([q, q]))
     with pytest.raises(NotImplementedError, match="forward_kinematics: .* a batch of states"):
         ld.forward_kinematics(m, np.stack([q, q]))
-    data = ld.Data(m)
-    with pytest.raises(NotImplementedError, match="engine.kinematics: model 'segments_free' has Cosserat segment"):
-        ld.engine.kinematics(m, data)

@@ -478,6 +478,20 @@ MUTATIONS = (
              (("                k0, k1, k2 = k0 + joint_bias(reals, i, 0)", "                k0, k1, k2 = k0 + 0.0 * joint_bias(reals, i, 0)"),),
              ("tests/test_cosserat_segment.py",),
              "the RNEA's forward pass drops the linear part of a segment's bias"),
+    Mutation("simulate-segment-table-stale", "src/locodyn/sim/stage.py",
+             (("    refresh_state_table(sys.ints, sys.segments, w.q, w.v, sys.reals, w.s_scratch)\n",
+               "    pass\n"),),
+             ("tests/test_segment_simulate.py",),
+             "the rollout never rewrites the state table: every segment stays at its reference strain"),
+    Mutation("simulate-segment-bias-at-zero-rate", "src/locodyn/sim/stage.py",
+             (("    refresh_state_table(sys.ints, sys.segments, w.q, w.v, sys.reals, w.s_scratch)",
+               "    refresh_state_table(sys.ints, sys.segments, w.q, w.c_zero_v, sys.reals, w.s_scratch)"),),
+             ("tests/test_segment_simulate.py",),
+             "the rollout's state table built at q̇ = 0: S(q) right, the bias Ṡ q̇ left out"),
+    Mutation("segment-transform-second-order-sign", "src/locodyn/model/joints/cosserat_segment.py",
+             (("            sq = om[r] * om[c] - tt * e", "            sq = om[r] * om[c] + tt * e"),),
+             ("tests/test_cosserat_segment.py",),
+             "ω^² written ω ωᵀ + θ² 1 in the segment's exp (a wrong pose and translation)"),
 )
 
 

@@ -7,12 +7,10 @@ runs at every integrator stage, on the Data's arrays: the same code, called from
 from __future__ import annotations
 
 from locodyn.forces.evaluate import evaluate_forces
-from locodyn.model.state_table import require_constant_subspace
 from locodyn.sim.stage import articulated_stage, body_state, kinematics_stage
 
 
 def _one_state(model, data, who):
-    require_constant_subspace(model, f"engine.{who}")
     if data.check(model, who) is not None:
         raise ValueError(f"{who}: takes a one-state Data (Data(model)), found a batched one")
 
@@ -21,7 +19,8 @@ def kinematics(model, data) -> None:
     """The kinematics of (data.q, data.v), computed once and shared by the stages after it:
     the joints' local transforms data.P_R_B (nb, 3, 3), data.P_p_B (nb, 3); the body poses in
     the world data.W_R_B, data.W_p_B (m); the body twists data.B_v_B (nb, 6) in the body frames
-    (ν_i = Ad_{g_λ,i}⁻¹ ν_λ + S_i q̇_i)."""
+    (ν_i = Ad_{g_λ,i}⁻¹ ν_λ + S_i q̇_i); for a model with Cosserat segments, first the state
+    table of (q, v) (their g_joint(q), S(q) and Ṡ q̇, read by :func:`articulated`)."""
     _one_state(model, data, "kinematics")
     kinematics_stage(data.system, data.work)
     body_state(data.system, data.work)

@@ -35,7 +35,7 @@ from locodyn.model.joints import (
     kind,
     motion_subspace,
 )
-from locodyn.model.state_table import write_state_table
+from locodyn.model.state_table import STATE_SCRATCH, write_state_table
 
 # the per-body buffers handed to the Numba kernels, and their named views: model/layout.py
 # added[i] (the kernels' ``added`` argument, Model.kernel_added) = body i's added inertia as 36
@@ -272,7 +272,8 @@ class Model:
             params = np.array([seg.params() for seg in segments])
             zero = np.zeros(int(nv_j.sum()))
             table = reals.copy()
-            write_state_table(ints, reals, bodies, params, np.zeros(int(nq_j.sum())), zero, table)
+            write_state_table(ints, reals, bodies, params, np.zeros(int(nq_j.sum())), zero, table,
+                              np.empty(STATE_SCRATCH))
             lo, hi = REAL_FIELDS["motion_subspace"]
             for seg in segments:
                 reals[seg.body, lo:hi] = table[seg.body, lo:hi]

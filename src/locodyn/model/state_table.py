@@ -18,9 +18,10 @@ without segments).
 """
 
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.extending import overload
 
-from locodyn.model.joints.cosserat_segment import write_state
+from locodyn.model.joints.cosserat_segment import N_SCRATCH, write_state
 from locodyn.model.layout import _BIAS, REAL_FIELDS, P_R_J, P_p_J, joint_nv, joint_q_start, joint_v_start
 
 _S0 = REAL_FIELDS["motion_subspace"][0]
@@ -28,23 +29,30 @@ _ROT0 = REAL_FIELDS["P_R_J"][0]
 _POS0 = REAL_FIELDS["P_p_J"][0]
 
 
+#: length of :func:`write_state_table`'s scratch (float64): g_joint (9 + 3), S (36), the bias
+#: (6), then :func:`~locodyn.model.joints.cosserat_segment.write_state`'s own
+STATE_SCRATCH = 9 + 3 + 36 + 6 + N_SCRATCH
+
+
 @njit(cache=True)
-def write_state_table(ints, reals, bodies, params, q, v, out):
+def write_state_table(ints, reals, bodies, params, q, v, out, scratch):
     """out (nb, N_STATE_REALS) = the state table of (q (nq,), v (nv,)) from the model's table
     ``reals`` and its segments (``bodies`` (ns,) int64, ``params`` (ns, N_PARAMS):
-    ``Model.kernel_segments``). ``out`` may not be ``reals``."""
+    ``Model.kernel_segments``). ``out`` may not be ``reals``; ``scratch`` (STATE_SCRATCH,)
+    float64: no allocation."""
     nb, nc = reals.shape
     for i in range(nb):
         for c in range(nc):
             out[i, c] = reals[i, c]
-    Rg = np.empty((3, 3))
-    pg = np.empty(3)
-    S = np.zeros((6, 6))
-    bias = np.empty(6)
+    Rg = scratch[0:9].reshape((3, 3))
+    pg = scratch[9:12]
+    S = scratch[12:48].reshape((6, 6))
+    bias = scratch[48:54]
+    work = scratch[54:]
     for s in range(bodies.shape[0]):
         i = bodies[s]
         k = joint_nv(ints, i)
-        write_state(params[s], q, joint_q_start(ints, i), v, joint_v_start(ints, i), k, Rg, pg, S, bias)
+        write_state(params[s], q, joint_q_start(ints, i), v, joint_v_start(ints, i), k, Rg, pg, S, bias, work)
         # placement · g_joint: R = R_place R_g, p = p_place + R_place p_g
         for r in range(3):
             a0, a1, a2 = P_R_J(reals, i, 3 * r), P_R_J(reals, i, 3 * r + 1), P_R_J(reals, i, 3 * r + 2)
@@ -57,6 +65,27 @@ def write_state_table(ints, reals, bodies, params, q, v, out):
             out[i, _BIAS + r] = bias[r]
 
 
+def refresh_state_table(ints, segments, q, v, table, scratch) -> None:
+    """table ← the state table of (q (nq,), v (nv,)) for a model with Cosserat segments, whose
+    ``segments`` = (the model's real table (nb, N_STATE_REALS), its segment bodies (ns,) int64,
+    their parameter rows (ns, N_PARAMS)); nothing for ``segments`` None (a model without). In
+    compiled code the choice is made at compile time, from the argument's type (an overload), so
+    that the kernels of models without segments contain none of it. ``scratch``
+    (STATE_SCRATCH,)."""
+    if segments is not None:
+        write_state_table(ints, segments[0], segments[1], segments[2], q, v, table, scratch)
+
+
+@overload(refresh_state_table, inline="always")
+def _refresh_state_table(ints, segments, q, v, table, scratch):
+    if isinstance(segments, types.NoneType):
+        return lambda ints, segments, q, v, table, scratch: None
+
+    def refresh(ints, segments, q, v, table, scratch):
+        write_state_table(ints, segments[0], segments[1], segments[2], q, v, table, scratch)
+    return refresh
+
+
 def state_kernel_data(model, q, v=None, out=None) -> tuple:
     """(ints, the state table, gravity) of ``model`` at q (nq,) and v (nv,) (zero when None: the
     kinematics and the CRBA need no bias), for the kernels in place of ``model.kernel_data``;
@@ -67,7 +96,7 @@ def state_kernel_data(model, q, v=None, out=None) -> tuple:
         out = np.empty_like(reals)
     if v is None:
         v = np.zeros(model.nv)
-    write_state_table(ints, reals, bodies, params, q, v, out)
+    write_state_table(ints, reals, bodies, params, q, v, out, np.empty(STATE_SCRATCH))
     return ints, out, gravity
 
 
@@ -82,7 +111,8 @@ def require_constant_subspace(model, where: str) -> None:
     raise NotImplementedError(
         f"{where}: model {model.name!r} has Cosserat segment joints {names}, whose motion subspace depends on q; "
         f"{where} does not support them yet. forward_kinematics, frame_pose, frame_jacobian, body twists, rnea, "
-        f"nonlinear_effects, generalized_gravity, crba and aba take them (one state at a time).")
+        f"nonlinear_effects, generalized_gravity, crba, aba (one state at a time), simulate and the engine stages "
+        f"take them.")
 
 
 def require_single_state(model, where: str, q) -> None:

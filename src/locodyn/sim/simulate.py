@@ -17,7 +17,6 @@ from locodyn.gaits.program import Gait, as_gait, evaluate_program
 from locodyn.model.joints import KINDS, chart_joints, joint_rate_slots, rate_coordinates
 from locodyn.model.model import Model
 from locodyn import _warmup
-from locodyn.model.state_table import require_constant_subspace
 from locodyn.sim.integrators import (
     INTEGRATORS,
     MAX_ATTEMPTS,
@@ -49,7 +48,9 @@ def simulate(model, q0, v0, *, duration, dt, gait=None, imposed=None, tau=None, 
     Args:
         model: the Model (free, planar or fixed base); each body's inertia is I_rigid + I_added
             (:meth:`~locodyn.Model.with_added_inertia`: a symmetric 6×6 in the body frame,
-            (linear, angular) order, kg, kg m, kg m²), the added mass without weight.
+            (linear, angular) order, kg, kg m, kg m²), the added mass without weight. A Cosserat
+            segment joint's k strains are Euclidean coordinates (springs and dampers act on each;
+            a gait drives a one-strain segment); a model with segments takes no constraints yet.
         q0: (nq,) initial configuration (free base [p, quaternion (w, x, y, z), joints]; a
             spherical joint's unit quaternion (w, x, y, z), normalised here).
         v0: (nv,) initial velocity (base twist η in the base frame, joint rates; a spherical
@@ -102,7 +103,6 @@ def simulate(model, q0, v0, *, duration, dt, gait=None, imposed=None, tau=None, 
         a :class:`Trajectory`. With only compiled parts (program gait, ForceModels, constant τ)
         the whole rollout is one Numba kernel; Python callables run the same loop in Python.
     """
-    require_constant_subspace(model, "simulate")
     if not isinstance(model, Model):
         raise TypeError(f"model: expected a locodyn Model, found {type(model).__name__}")
     q0 = _initial_q(model, q0)
@@ -116,6 +116,7 @@ def simulate(model, q0, v0, *, duration, dt, gait=None, imposed=None, tau=None, 
     rtol = as_positive("rtol", DEFAULT_RTOL if rtol is None else rtol)
     atol = as_positive("atol", DEFAULT_ATOL if atol is None else atol)
     gait, names = _gait(model, gait, imposed)
+    _segments_supported(model, constraints)
     nj = model.nv - model.nv_base
     slots = joint_rate_slots(model)
     # per joint rate (one per one-dof joint, three per spherical joint)
@@ -306,10 +307,23 @@ def _body_mask(model, is_imposed) -> np.ndarray:
     """(nb,) bool per body from the (nj,) per-rate ``is_imposed``: whether its joint is imposed."""
     mask = np.zeros(model.nbodies, dtype=np.bool_)
     nvb = model.nv_base
+    nvs = model.arrays["joint_nv"]
     for i in range(1, model.nbodies):
-        if KINDS[int(model.joint_types[i])].nv > 0:
+        if nvs[i] > 0:
             mask[i] = is_imposed[int(model.idx_v[i]) - nvb]
     return mask
+
+
+def _segments_supported(model, constraints) -> None:
+    """A model with Cosserat segment joints simulates without constraints (their rows do not
+    take a q-dependent S yet): ValueError naming the joints otherwise."""
+    if model.kernel_segments is None:
+        return
+    if constraints is None or (isinstance(constraints, (list, tuple)) and not constraints):
+        return
+    names = [model.joint_names[seg.body - 1] for seg in model.segments]
+    raise ValueError(f"simulate: model {model.name!r} has Cosserat segment joints {names}, whose motion subspace "
+                     f"depends on q; the constraint rows do not take them yet: simulate it without constraints")
 
 
 def _no_spring_on_charts(model, slots, k, r0, rest) -> None:
@@ -373,7 +387,14 @@ def _gait(model, gait, imposed):
     for name in imposed:
         if name not in model.joint_names:
             raise ValueError(f"imposed: model {model.name!r} has no joint {name!r}; joints: {list(model.joint_names)}")
+    nvs = model.arrays["joint_nv"]
     for name in imposed:
+        nv_joint = int(nvs[model.joint_names.index(name) + 1])
+        if name not in _spherical_names(model) and nv_joint > 1:
+            raise ValueError(f"imposed: joint {name!r} of model {model.name!r} has {nv_joint} coordinates (a Cosserat "
+                             f"segment of {nv_joint} strains); a gait output drives one coordinate, so it drives "
+                             f"one-coordinate joints only. Leave {name!r} passive (torques by tau=, springs by "
+                             f"stiffness=), or give it one strain")
         if name in _spherical_names(model):
             raise ValueError(f"imposed: joint {name!r} of model {model.name!r} is a spherical joint (a quaternion, "
                              f"3 rates); a gait imposes one coordinate r, its rate and acceleration per output, a "
@@ -487,6 +508,10 @@ def _system(model, gait, names, is_imposed, bound, k, r0, c, tau0, con_ints=None
     else:
         ops, params = np.zeros(2, dtype=np.int64), np.zeros(0)
     added = None if model.kernel_added is None else np.array(model.kernel_added)
+    # a model with segments: System.reals is the state table the stages rewrite (a copy), read
+    # from the model's own table
+    segments = None if model.kernel_segments is None else (np.array(model.reals),) + tuple(
+        np.array(a) for a in model.kernel_segments)
     return System(np.array(model.ints), np.array(model.reals), np.array(model.gravity, dtype=np.float64), added,
                   int(model.joint_types[0]), nqb, nvb, nj, mask, ops, params, gait_q, gait_v,
                   np.array(bound.ops, dtype=np.int64), np.array(bound.params, dtype=np.float64),
@@ -494,4 +519,4 @@ def _system(model, gait, names, is_imposed, bound, k, r0, c, tau0, con_ints=None
                   np.ascontiguousarray(tau0), integrated,
                   np.zeros((0, N_CINTS), dtype=np.int64) if con_ints is None else np.ascontiguousarray(con_ints),
                   np.zeros((0, N_CREALS)) if con_reals is None else np.ascontiguousarray(con_reals),
-                  float(stabilization), bool(projection), rate_coordinates(model), chart_joints(model))
+                  float(stabilization), bool(projection), rate_coordinates(model), chart_joints(model), segments)

@@ -9,7 +9,8 @@ of the external forces) (J) carried along for the energy balance, z the force mo
 1. q = (g_n exp Θ, r, q_j,n ⊗ exp Θ_j), v and z = Y's;
 2. the imposed joints take r, ṙ, r̈ from the gait at t (exactly);
 3. the passive joints get τ = τ₀ − k (r − r₀) − c ṙ (spring–damper plus a constant torque);
-4. kinematics: the joints' local transforms, once (into the Work), read by the two stages below;
+4. kinematics: the joints' local transforms, once (into the Work), read by the two stages below
+   (for a model with Cosserat segments, the state table of (q, v) first: their g(q), S(q), Ṡ q̇);
 5. forces: the body poses in the world and the body twists from them, then the compiled force
    program's wrenches, contact rows, potential energy and its state's rate ż;
 6. hybrid dynamics (:func:`locodyn.algorithms.locomotion.hybrid_into`) from the same local
@@ -52,14 +53,17 @@ from locodyn.constraints.stage import (
 from locodyn.forces.base import CONTACT_WIDTH
 from locodyn.forces.evaluate import evaluate_forces
 from locodyn.gaits.program import evaluate_program
+from locodyn.model.state_table import STATE_SCRATCH, refresh_state_table
 from locodyn.sim.integrators import base_dexp_inverse, base_exp, joint_dexp_inverse, joint_exp
 
 
 class System(NamedTuple):
     """Everything a stage reads, as flat arrays (a Numba named tuple).
 
-    ints, reals, gravity: the packed model; added: its added inertias (nb, 36), or None for a
-    model without (``Model.kernel_added``: the rollout then compiles without that code);
+    ints, reals, gravity: the packed model; for a model with Cosserat segment joints, ``reals``
+    is its state table (:mod:`locodyn.model.state_table`) at the stage being evaluated, rewritten
+    by :func:`kinematics_stage` from ``segments``; added: its added inertias (nb, 36), or None for
+    a model without (``Model.kernel_added``: the rollout then compiles without that code);
     base_type: its base joint code; nqb, nvb, nj: sizes of the base parts of q, v and the number
     of joints; imposed (nb,) bool per body;
     gait_ops, gait_params: the gait program ([0, 0] and () for none); gait_q, gait_v (n,): the q
@@ -72,7 +76,10 @@ class System(NamedTuple):
     (:mod:`locodyn.sim.projection`); r_q (nj,) int64: the q index of the coordinate whose rate is
     joint rate j (Y[nvb + j] carries it), −1 for the rates of a joint stepped in a chart;
     charts (n, 4) int64: (kind code, q index, v index, nv) of each such joint (a spherical
-    joint: Θ ∈ R³ at Y[iv:iv+3], :func:`locodyn.model.joints.chart_joints`; (0, 4) for none).
+    joint: Θ ∈ R³ at Y[iv:iv+3], :func:`locodyn.model.joints.chart_joints`; (0, 4) for none);
+    segments: None for a model without Cosserat segments (the stages then compile without the
+    state table's code), else (the model's own real table, ``Model.kernel_segments``' bodies and
+    parameter rows).
     """
 
     ints: np.ndarray
@@ -101,6 +108,7 @@ class System(NamedTuple):
     projection: bool
     r_q: np.ndarray
     charts: np.ndarray
+    segments: tuple | None
 
 
 #: entries of Y after (Θ, r, v): the works (J) of the joint torques and of the external forces
@@ -120,7 +128,8 @@ class Work(NamedTuple):
     c_W (m, nb, 6) (joint wrenches), c_A, c_L (m, m), c_rhs,
     c_val, c_lam (the multipliers), c_phi (m,), c_order (m,) int64, twists and bias accelerations
     c_nu, c_acc (nb, 6), a unit wrench c_fext (nb, 6), c_tau (nv), zeros c_zero_v (nv) and
-    c_zero_g (3). With them a step allocates nothing."""
+    c_zero_g (3); the state table's scratch s_scratch (STATE_SCRATCH,). With them a step
+    allocates nothing."""
 
     q: np.ndarray
     v: np.ndarray
@@ -163,6 +172,7 @@ class Work(NamedTuple):
     c_tau: np.ndarray
     c_zero_v: np.ndarray
     c_zero_g: np.ndarray
+    s_scratch: np.ndarray
 
 
 def make_work(nq, nv, nb, n_gait, ncontacts=0, added=False, nstate=0, nrows=0) -> Work:
@@ -178,7 +188,7 @@ def make_work(nq, nv, nb, n_gait, ncontacts=0, added=False, nstate=0, nrows=0) -
                 np.zeros((m, nv)), np.zeros((m, nv)), np.zeros((m, nb, 6)), np.zeros((m, m)), np.zeros((m, m)),
                 np.zeros(m), np.zeros(m), np.zeros(m),
                 np.zeros(m), np.zeros(m, dtype=np.int64), np.zeros((nb, 6)), np.zeros((nb, 6)), np.zeros((nb, 6)),
-                np.zeros(nv), np.zeros(nv), np.zeros(3))
+                np.zeros(nv), np.zeros(nv), np.zeros(3), np.zeros(STATE_SCRATCH))
 
 
 @njit(cache=True, inline="always")
@@ -229,7 +239,9 @@ def passive_torques(sys, q, v, tau_in):
 def kinematics_stage(sys, w):
     """Step 4: w.P_R_B (nb, 3, 3), w.P_p_B (nb, 3), the joints' local transforms at w.q (body i
     in its parent's frame, the base in the world), computed once per stage and read by the force
-    models' body state and by the articulated solve."""
+    models' body state and by the articulated solve; for a model with Cosserat segments, first
+    the state table sys.reals of (w.q, w.v) (their g_joint(q), S(q), Ṡ q̇)."""
+    refresh_state_table(sys.ints, sys.segments, w.q, w.v, sys.reals, w.s_scratch)
     local_transforms_into(sys.ints, sys.reals, w.q, w.P_R_B, w.P_p_B)
 
 

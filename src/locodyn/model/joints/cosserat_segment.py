@@ -26,8 +26,9 @@ Coordinates are Euclidean (q ⊕ q̇ dt = q + q̇ dt: :mod:`locodyn.model.joints
 q = 0. The kernels see a segment through the model's **state table** (:mod:`locodyn.model.layout`,
 :func:`locodyn.model.state_table.state_kernel_data`): per state, its row holds the placement
 times g_joint(q) as the joint's placement, S(q) as its subspace and Ṡ q̇ as its bias, and the
-compiled ``joint_transform`` dispatch gives this kind the identity. The segment has no URDF or
-MJCF element.
+compiled ``joint_transform`` dispatch gives this kind the identity; the simulator rewrites that
+table at every integrator stage (:func:`locodyn.sim.stage.kinematics_stage`). The segment has no
+URDF or MJCF element.
 """
 
 from __future__ import annotations
@@ -126,53 +127,78 @@ def _ad(x, y, out):
     out[5] = w0 * b1 - w1 * b0
 
 
+#: length of the scratch of :func:`write_state` (float64): X, Z, y, t (6 each), w (5 × 6), u
+#: (4 × 6), three ad products (6 each), the trig series s (8), the coefficients a, b (5 each)
+N_SCRATCH = 4 * 6 + 30 + 24 + 18 + 8 + 10
+
+
 @njit(cache=True)
-def tangent_coefficients(theta):
-    """(a (5,), b (5,)): T(X) = Σ_{n≤4} a_n ad_Xⁿ (a₀ = 1) for θ = |ω| (rad) of X = (v, ω), and
-    b_n = a_n'(θ)/θ (b₀ = 0), the factors of their rates: ȧ_n = b_n (ω · ω̇). Regular at θ = 0."""
-    s = np.empty(8)
+def tangent_coefficients_into(theta, s, a, b):
+    """a (5,), b (5,): T(X) = Σ_{n≤4} a_n ad_Xⁿ (a₀ = 1) for θ = |ω| (rad) of X = (v, ω), and
+    b_n = a_n'(θ)/θ (b₀ = 0), the factors of their rates: ȧ_n = b_n (ω · ω̇). Regular at θ = 0.
+    ``s`` (8,) scratch: s_m = trig_series(θ, m)."""
     for m in range(1, 8):
         s[m] = so3.trig_series(theta, m)
     # Renda et al. (2018) eq. 12 with ad → −ad, in the s_m of trig_series
-    a = np.array([1.0, -(4.0 * s[2] - s[1]) / 2.0, (5.0 * s[3] - s[2]) / 2.0, -(s[3] - 2.0 * s[4]) / 2.0,
-                  (s[4] - 3.0 * s[5]) / 2.0])
-    # d_m = s_m'(θ)/θ = m s_{m+2} − s_{m+1}
-    d = np.empty(6)
-    for m in range(1, 6):
-        d[m] = m * s[m + 2] - s[m + 1]
-    b = np.array([0.0, -(4.0 * d[2] - d[1]) / 2.0, (5.0 * d[3] - d[2]) / 2.0, -(d[3] - 2.0 * d[4]) / 2.0,
-                  (d[4] - 3.0 * d[5]) / 2.0])
+    a[0] = 1.0
+    a[1] = -(4.0 * s[2] - s[1]) / 2.0
+    a[2] = (5.0 * s[3] - s[2]) / 2.0
+    a[3] = -(s[3] - 2.0 * s[4]) / 2.0
+    a[4] = (s[4] - 3.0 * s[5]) / 2.0
+    # d_m = s_m'(θ)/θ = m s_{m+2} − s_{m+1}, and b_n the same combinations of the d_m
+    d1, d2, d3 = s[3] - s[2], 2.0 * s[4] - s[3], 3.0 * s[5] - s[4]
+    d4, d5 = 4.0 * s[6] - s[5], 5.0 * s[7] - s[6]
+    b[0] = 0.0
+    b[1] = -(4.0 * d2 - d1) / 2.0
+    b[2] = (5.0 * d3 - d2) / 2.0
+    b[3] = -(d3 - 2.0 * d4) / 2.0
+    b[4] = (d4 - 3.0 * d5) / 2.0
+
+
+def tangent_coefficients(theta):
+    """(a (5,), b (5,)) of :func:`tangent_coefficients_into`, allocated (for checks and tests)."""
+    a, b = np.empty(5), np.empty(5)
+    tangent_coefficients_into(float(theta), np.empty(8), a, b)
     return a, b
 
 
 @njit(cache=True)
 def transform_of(X, R, p):
     """(R (3, 3), p (3,)) = exp_SE(3)(X^) for the twist X = ℓ ξ (6,): R = exp ω^, p = J_l(ω) v,
-    J_l = 1 + s₂ ω^ + s₃ ω^² (Barfoot)."""
+    J_l = 1 + s₂ ω^ + s₃ ω^² (Barfoot); no allocation."""
     w0, w1, w2 = X[3], X[4], X[5]
-    theta = np.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
+    tt = w0 * w0 + w1 * w1 + w2 * w2
+    theta = np.sqrt(tt)
     s1, s2, s3 = so3.trig_series(theta, 1), so3.trig_series(theta, 2), so3.trig_series(theta, 3)
-    W = np.array([[0.0, -w2, w1], [w2, 0.0, -w0], [-w1, w0, 0.0]])
-    W2 = W @ W
-    # exp ω^ = 1 + s₁ ω^ + s₂ ω^²,  J_l = 1 + s₂ ω^ + s₃ ω^²
+    # exp ω^ = 1 + s₁ ω^ + s₂ ω^²,  J_l = 1 + s₂ ω^ + s₃ ω^²,  ω^² = ω ωᵀ − θ² 1
+    W0 = (0.0, -w2, w1)
+    W1 = (w2, 0.0, -w0)
+    W2 = (-w1, w0, 0.0)
+    om = (w0, w1, w2)
     for r in range(3):
+        Wr = W0 if r == 0 else (W1 if r == 1 else W2)
         acc = 0.0
         for c in range(3):
             e = 1.0 if r == c else 0.0
-            R[r, c] = e + s1 * W[r, c] + s2 * W2[r, c]
-            acc += (e + s2 * W[r, c] + s3 * W2[r, c]) * X[c]
+            sq = om[r] * om[c] - tt * e
+            R[r, c] = e + s1 * Wr[c] + s2 * sq
+            acc += (e + s2 * Wr[c] + s3 * sq) * X[c]
         p[r] = acc
 
 
 @njit(cache=True)
-def write_state(params, q, iq, v, iv, k, R, p, S, bias):
+def write_state(params, q, iq, v, iv, k, R, p, S, bias, scratch):
     """One segment at one state, from its parameter row ``params`` (N_PARAMS,) (:meth:`Segment.params`),
     its coordinates q[iq:iq+k] and rates v[iv:iv+k]: g_joint = (R (3, 3), p (3,)) (m), S (6, 6)
     (first k columns: S(q) = T(X) ℓ B) and ``bias`` (6,) = Ṡ q̇ in the body frame (m/s², rad/s²):
-    the joint's own term of the velocity-product acceleration c = ν × S q̇ + Ṡ q̇."""
+    the joint's own term of the velocity-product acceleration c = ν × S q̇ + Ṡ q̇. ``scratch``
+    (N_SCRATCH,) float64: no allocation (the simulator calls it at every stage)."""
+    X, Z, y, t = scratch[0:6], scratch[6:12], scratch[12:18], scratch[18:24]
+    w = scratch[24:54].reshape((5, 6))
+    u = scratch[54:78].reshape((4, 6))
+    x1, x2, x11 = scratch[78:84], scratch[84:90], scratch[90:96]
+    s, a, b = scratch[96:104], scratch[104:109], scratch[109:114]
     # X = ℓ ξ₀ + ℓ B q,  Z = Ẋ = ℓ B q̇
-    X = np.empty(6)
-    Z = np.empty(6)
     for r in range(6):
         x = params[r]
         z = 0.0
@@ -183,10 +209,8 @@ def write_state(params, q, iq, v, iv, k, R, p, S, bias):
         Z[r] = z
     transform_of(X, R, p)
     theta = np.sqrt(X[3] * X[3] + X[4] * X[4] + X[5] * X[5])
-    a, b = tangent_coefficients(theta)
+    tangent_coefficients_into(theta, s, a, b)
     # S_c = T(X) (ℓ B)_c = Σ_n a_n ad_Xⁿ (ℓ B)_c
-    y = np.empty(6)
-    t = np.empty(6)
     for c in range(k):
         for r in range(6):
             y[r] = params[6 + 6 * r + c]
@@ -200,25 +224,20 @@ def write_state(params, q, iq, v, iv, k, R, p, S, bias):
     #      = Σ_n b_n (ω·ω̇) w_n + a₂ u₁ + a₃ (u₂ + adₓ u₁) + a₄ (u₃ + adₓ u₂ + adₓ² u₁),
     # with w_n = adₓⁿ Z and u_m = ad_Z w_m
     rate = X[3] * Z[3] + X[4] * Z[4] + X[5] * Z[5]
-    w = np.empty((5, 6))
-    u = np.empty((4, 6))
     for r in range(6):
         w[0, r] = Z[r]
     for n in range(1, 5):
         _ad(X, w[n - 1], w[n])
     for m in range(1, 4):
         _ad(Z, w[m], u[m])
-    x1 = np.empty(6)
-    x2 = np.empty(6)
-    x11 = np.empty(6)
     _ad(X, u[1], x1)
     _ad(X, u[2], x2)
     _ad(X, x1, x11)
     for r in range(6):
-        s = 0.0
+        acc = 0.0
         for n in range(1, 5):
-            s += b[n] * rate * w[n, r]
-        bias[r] = s + a[2] * u[1, r] + a[3] * (u[2, r] + x1[r]) + a[4] * (u[3, r] + x2[r] + x11[r])
+            acc += b[n] * rate * w[n, r]
+        bias[r] = acc + a[2] * u[1, r] + a[3] * (u[2, r] + x1[r]) + a[4] * (u[3, r] + x2[r] + x11[r])
 
 
 @njit(cache=True, inline="always")
