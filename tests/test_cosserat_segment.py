@@ -4,12 +4,11 @@ subspace depends on q, on the rigid algorithms (through the state table,
 
 Oracles, each independent of the kernels:
 
-* **Euler–Lagrange from the pose map alone** (CasADi): each body's world pose as a function of
-  the coordinates, written from the formulas (Rodrigues' exp for SO(3) and its SE(3)
-  translation for a segment's exp(ℓ ξ^), a truncated series for the free base's chart
-  g₀ exp(ζ^)), the body twists (Rᵀ ṗ, vee(Rᵀ Ṙ)) by ``jtimes``, T = ½ Σ νᵀ I ν, V of gravity;
-  M = ∂²T/∂ẋ², h = ∂²T/∂ẋ∂x ẋ − ∂T/∂x + ∂V/∂x by AD (at ζ = 0 the chart's rates are the base
-  twist and its accelerations η̇, so M and h are those of (η, ṙ));
+* **Euler–Lagrange from the pose map alone** (CasADi, :mod:`segment_models`, shared with the
+  symbolic twin's tests): each body's world pose as a function of the coordinates, written from
+  the formulas (Rodrigues' exp for SO(3) and its SE(3) translation for a segment's exp(ℓ ξ^), a
+  truncated series for the free base's chart g₀ exp(ζ^)), the body twists by ``jtimes``,
+  T = ½ Σ νᵀ I ν, V of gravity; M, h by AD;
 * **Pinocchio**: a torsion-only segment with ξ₀ = 0 is a revolute joint about x of angle ℓ q, a
   stretch-only one a prismatic joint along x of ℓ q;
 * **the circular arc**: a bend-only segment from ξ₀ = (1, 0, 0, 0, 0, 0) puts its tip at
@@ -28,7 +27,8 @@ from locodyn.errors import ModelError
 from locodyn.model.layout import REAL_FIELDS, N_REALS
 from locodyn.model.state_table import state_kernel_data
 
-ca = pytest.importorskip("casadi")
+pytest.importorskip("casadi")  # the Euler–Lagrange oracle (segment_models)
+from segment_models import GRAVITY, euler_lagrange, fixed_tree, free_tree, inertia, one_segment  # noqa: E402
 
 #: the kernels against the Euler–Lagrange oracle (float64 both; relative to the largest entry)
 EL_TOL = 1e-10
@@ -48,55 +48,9 @@ FD_STEP = 1e-5
 #: random states per model
 STATES = 3
 
-GRAVITY = (0.4, -0.3, -9.81)
-
-
-def _inertia(**kw):
-    """A body's mass (kg), CoM (m) and inertia about it (kg m²), off every axis."""
-    return dict(mass=kw.get("mass", 0.7), com=kw.get("com", (0.12, 0.03, -0.02)),
-                inertia=np.diag(kw.get("moments", (0.011, 0.017, 0.023))))
-
-
-def _fixed_tree():
-    """Fixed base: a revolute joint, then a bend (k = 2) segment, then a full-strain (k = 6) segment
-    with a non-trivial reference strain; a branch with a torsion-stretch (k = 2, B a matrix) segment."""
-    b = ld.ModelBuilder("segments_fixed", base="fixed", gravity=GRAVITY)
-    b.add_base("ground", mass=0.0)
-    b.add_body("arm", parent="ground", joint="revolute", axis=(0.0, 0.6, 0.8), xyz=(0.1, 0.0, 0.2),
-               rpy=(0.2, -0.1, 0.3), **_inertia())
-    b.add_body("bend", parent="arm", joint="cosserat_segment", length=0.4, strains=("bend_y", "bend_z"),
-               xyz=(0.3, 0.0, 0.0), rpy=(0.1, 0.2, -0.2), **_inertia(mass=0.5))
-    b.add_body("full", parent="bend", joint="cosserat_segment", length=0.25, strains=np.eye(6),
-               reference_strain=(1.1, 0.05, -0.1, 0.3, -0.4, 0.6), **_inertia(mass=0.3))
-    B = np.zeros((6, 2))
-    B[0, 0], B[3, 0], B[3, 1], B[5, 1] = 1.0, 0.5, 1.0, -0.3
-    b.add_body("twist", parent="arm", joint="cosserat_segment", length=0.3, strains=B,
-               reference_strain=(1.0, 0.0, 0.0, 0.2, 0.0, 0.5), xyz=(0.0, 0.1, 0.0),
-               **_inertia(mass=0.4))
-    return b.build()
-
-
-def _free_tree():
-    """Free base: a bend-z (k = 1) segment from the base, a revolute joint, a (k = 2) segment with a
-    non-trivial reference strain; a branch with a k = 6 segment."""
-    b = ld.ModelBuilder("segments_free", base="free", gravity=GRAVITY)
-    b.add_base("hub", mass=2.0, com=(0.05, 0.0, 0.02), inertia=np.diag([0.1, 0.2, 0.25]))
-    b.add_body("s1", parent="hub", joint="cosserat_segment", length=0.5, strains=("bend_z",),
-               xyz=(0.2, 0.0, 0.0), **_inertia())
-    b.add_body("elbow", parent="s1", joint="revolute", axis=(0.0, 1.0, 0.0), rpy=(0.3, 0.0, 0.1),
-               **_inertia(mass=0.6))
-    b.add_body("s2", parent="elbow", joint="cosserat_segment", length=0.3, strains=("shear_y", "torsion"),
-               reference_strain=(0.9, 0.1, 0.0, 0.0, 0.7, -0.2), xyz=(0.1, 0.0, 0.0),
-               **_inertia(mass=0.4))
-    b.add_body("s3", parent="hub", joint="cosserat_segment", length=0.2, strains=np.eye(6),
-               reference_strain=(1.0, 0.0, 0.1, -0.2, 0.3, 0.0), xyz=(-0.1, 0.1, 0.0), rpy=(0.0, 0.4, 0.0),
-               **_inertia(mass=0.3))
-    return b.build()
-
-
 @pytest.fixture(scope="module", params=["fixed", "free"])
 def model(request):
-    return _fixed_tree() if request.param == "fixed" else _free_tree()
+    return fixed_tree() if request.param == "fixed" else free_tree()
 
 
 def _states(model, rng):
@@ -106,110 +60,13 @@ def _states(model, rng):
         yield q, rng.normal(size=model.nv), rng.normal(size=model.nv)
 
 
-# --- the Euler–Lagrange oracle ---------------------------------------------------------------
-
-
-def _hat(w):
-    return ca.vertcat(ca.horzcat(0, -w[2], w[1]), ca.horzcat(w[2], 0, -w[0]), ca.horzcat(-w[1], w[0], 0))
-
-
-def _rodrigues(w):
-    """exp(ω^) = 1 + sin θ/θ ω^ + (1 − cos θ)/θ² ω^² (θ = |ω| ≠ 0 at the states drawn)."""
-    th = ca.sqrt(ca.dot(w, w))
-    W = _hat(w)
-    return ca.DM.eye(3) + ca.sin(th) / th * W + (1 - ca.cos(th)) / th**2 * (W @ W)
-
-
-def _segment_pose(X):
-    """exp_SE(3)(X^) for X = (v, ω): (exp ω^, (1 + (1 − cos θ)/θ² ω^ + (θ − sin θ)/θ³ ω^²) v)."""
-    v, w = X[:3], X[3:]
-    th = ca.sqrt(ca.dot(w, w))
-    W = _hat(w)
-    V = ca.DM.eye(3) + (1 - ca.cos(th)) / th**2 * W + (th - ca.sin(th)) / th**3 * (W @ W)
-    return _rodrigues(w), V @ v
-
-
-def _chart_pose(zeta):
-    """g₀ exp(ζ^) to fourth order in ζ (4 × 4 series): exact to the second derivative at ζ = 0."""
-    Z = ca.SX.zeros(4, 4)
-    Z[:3, :3] = _hat(zeta[3:])
-    Z[:3, 3] = zeta[:3]
-    E, term = ca.SX.eye(4), ca.SX.eye(4)
-    for n in range(1, 5):
-        term = term @ Z / n
-        E = E + term
-    return E[:3, :3], E[:3, 3]
-
-
-def _spatial_inertia(m, c, Ic):
-    C = np.array([[0, -c[2], c[1]], [c[2], 0, -c[0]], [-c[1], c[0], 0]])
-    return np.block([[m * np.eye(3), -m * C], [m * C, Ic - m * C @ C]])
-
-
-def _euler_lagrange(model, q):
-    """(M (nv, nv), h(v) as a CasADi Function of v) at q by Lagrange's equations on the pose map."""
-    free = model.base == "free"
-    nb, nvb = model.nbodies, model.nv_base
-    x = ca.SX.sym("x", model.nv)
-    xd = ca.SX.sym("xd", model.nv)
-    qs, vs = model.arrays["joint_q_start"], model.arrays["joint_v_start"]
-    segs = {s.body: s for s in model.segments}
-    R, p = [None] * nb, [None] * nb
-    for i in range(nb):
-        if i == 0:
-            if free:
-                quat = q[3:7] / np.linalg.norm(q[3:7])
-                w_, x_, y_, z_ = quat
-                R0 = np.array([[1 - 2 * (y_**2 + z_**2), 2 * (x_ * y_ - w_ * z_), 2 * (x_ * z_ + w_ * y_)],
-                               [2 * (x_ * y_ + w_ * z_), 1 - 2 * (x_**2 + z_**2), 2 * (y_ * z_ - w_ * x_)],
-                               [2 * (x_ * z_ - w_ * y_), 2 * (y_ * z_ + w_ * x_), 1 - 2 * (x_**2 + y_**2)]])
-                Rc, pc = _chart_pose(x[:6])
-                R[0], p[0] = ca.DM(R0) @ Rc, ca.DM(q[:3]) + ca.DM(R0) @ pc
-            else:
-                R[0], p[0] = ca.DM.eye(3), ca.DM.zeros(3)
-            continue
-        # the joint's coordinates: q's values shifted by x (x = 0 at the state)
-        iv = vs[i]
-        nvi = model.arrays["joint_nv"][i]
-        r = ca.DM(q[qs[i]:qs[i] + nvi]) + x[iv:iv + nvi]
-        if i in segs:
-            s = segs[i]
-            Rj, pj = _segment_pose(s.length * (ca.DM(s.reference_strain) + ca.DM(s.basis) @ r))
-        elif model.joint_types[i] == ld.model.joints.REVOLUTE:
-            Rj, pj = _rodrigues(ca.DM(model.axes[i]) * r[0]), ca.DM.zeros(3)
-        else:
-            raise AssertionError("kind not in these trees")
-        par = int(model.parents[i])
-        Rp, pp = ca.DM(model.placement_rotations[i]), ca.DM(model.placement_translations[i])
-        R[i] = R[par] @ Rp @ Rj
-        p[i] = p[par] + R[par] @ (pp + Rp @ pj)
-    T, V = 0, 0
-    g = ca.DM(model.gravity)
-    for i in range(nb):
-        Rd = ca.jtimes(R[i], x, xd)
-        pd = ca.jtimes(p[i], x, xd)
-        Om = R[i].T @ Rd
-        nu = ca.vertcat(R[i].T @ pd, ca.vertcat(Om[2, 1], Om[0, 2], Om[1, 0]))
-        Ii = ca.DM(_spatial_inertia(model.masses[i], model.coms[i], model.inertias[i]))
-        T = T + 0.5 * ca.dot(nu, Ii @ nu)
-        V = V - model.masses[i] * ca.dot(g, p[i] + R[i] @ ca.DM(model.coms[i]))
-    dT = ca.gradient(T, xd)
-    M = ca.jacobian(dT, xd)
-    h = ca.jacobian(dT, x) @ xd - ca.gradient(T, x) + ca.gradient(V, x)
-    at0 = {"x": np.zeros(model.nv)}
-    Mf = ca.Function("M", [x, xd], [M])
-    hf = ca.Function("h", [x, xd], [h])
-    assert nvb in (0, 6)
-    return np.array(Mf(at0["x"], np.zeros(model.nv))), lambda v: np.array(hf(at0["x"], v)).ravel()
-
-
-def test_euler_lagrange(model):
+def testeuler_lagrange(model):
     """crba = M, nonlinear_effects = h, generalized_gravity = ∂V/∂x, rnea = M a + h,
     aba = M⁻¹ (τ − h) against Lagrange's equations of the pose map, on trees with segments
     (k = 1, 2, 6, non-trivial ξ₀, in series and after revolute joints, fixed and free base)."""
     rng = np.random.default_rng(7)
     for q, v, a in _states(model, rng):
-        M_el, h_el = _euler_lagrange(model, q)
+        M_el, h_el = euler_lagrange(model, q)
         h = h_el(v)
         M = ld.crba(model, q)
         scale_M = np.abs(M_el).max()
@@ -247,14 +104,6 @@ def test_kinetic_energy(model):
 # --- finite differences of the formula ------------------------------------------------------
 
 
-def _one_segment(strains, xi0, length=0.6):
-    b = ld.ModelBuilder("one", base="fixed", gravity=(0.0, 0.0, 0.0))
-    b.add_base("start", mass=0.0)
-    b.add_body("tip", parent="start", joint="cosserat_segment", length=length, strains=strains,
-               reference_strain=xi0, mass=1.0, com=(0.1, 0.0, 0.0), inertia=np.eye(3) * 0.01)
-    return b.build()
-
-
 def test_a_segment_carrying_no_inertia_is_a_singular_model_error_naming_it():
     """aba on a segment whose body has no mass: SingularModelError naming the segment joint (the
     error path reads S(q) from the state table), not a bare ZeroDivisionError."""
@@ -278,7 +127,7 @@ def test_a_segment_carrying_no_inertia_is_a_singular_model_error_naming_it():
 def test_subspace_and_bias_by_finite_differences(strains, xi0):
     """S(q) (the body Jacobian of the tip) against central differences of g_joint along q̇, and
     Ṡ q̇ (the state table's bias) against central differences of S(q + t q̇) q̇."""
-    m = _one_segment(strains, xi0)
+    m = one_segment(strains, xi0)
     rng = np.random.default_rng(11)
     S_lo, S_hi = REAL_FIELDS["motion_subspace"]
     for _ in range(STATES):
@@ -317,7 +166,7 @@ def test_bend_is_a_circular_arc(kappa):
                                                                [0, 0, 1]]),
                            ("bend_y", (along, 0.0, -across), [[np.cos(th), 0, np.sin(th)], [0, 1, 0],
                                                                [-np.sin(th), 0, np.cos(th)]])):
-        m = _one_segment((name,), (1.0, 0, 0, 0, 0, 0), ell)
+        m = one_segment((name,), (1.0, 0, 0, 0, 0, 0), ell)
         H = ld.forward_kinematics(m, np.array([kappa]))[1]
         assert np.abs(H[:3, 3] - tip).max() <= ARC_TOL
         assert np.abs(H[:3, :3] - np.array(rot)).max() <= ARC_TOL
@@ -331,13 +180,13 @@ def _chain(joint, strains=None, base="fixed"):
     or its rigid twin), then a revolute joint."""
     b = ld.ModelBuilder(f"chain_{joint}", base=base, gravity=GRAVITY)
     b.add_base("hub", mass=1.5, com=(0.02, 0.0, 0.01), inertia=np.diag([0.05, 0.06, 0.07]))
-    b.add_body("a", parent="hub", joint="revolute", axis=(0.0, 0.0, 1.0), xyz=(0.2, 0.0, 0.0), **_inertia())
-    kw = dict(xyz=(0.3, 0.05, 0.0), rpy=(0.2, 0.1, -0.3), **_inertia(mass=0.5))
+    b.add_body("a", parent="hub", joint="revolute", axis=(0.0, 0.0, 1.0), xyz=(0.2, 0.0, 0.0), **inertia())
+    kw = dict(xyz=(0.3, 0.05, 0.0), rpy=(0.2, 0.1, -0.3), **inertia(mass=0.5))
     if joint == "cosserat_segment":
         b.add_body("mid", parent="a", joint=joint, length=0.8, strains=strains, reference_strain=np.zeros(6), **kw)
     else:
         b.add_body("mid", parent="a", joint=joint, axis=(1.0, 0.0, 0.0), **kw)
-    b.add_body("c", parent="mid", joint="revolute", axis=(0.0, 1.0, 0.0), xyz=(0.25, 0.0, 0.0), **_inertia())
+    b.add_body("c", parent="mid", joint="revolute", axis=(0.0, 1.0, 0.0), xyz=(0.25, 0.0, 0.0), **inertia())
     return b.build()
 
 
@@ -403,7 +252,7 @@ def test_builder_refuses_segment_arguments_on_a_rigid_joint():
 
 
 def test_model_sizes_integrate_and_info():
-    m = _fixed_tree()
+    m = fixed_tree()
     assert m.nq == m.nv == 1 + 2 + 6 + 2
     assert np.array_equal(m.neutral(), np.zeros(m.nq))
     q, v = np.arange(m.nq) * 0.25, np.ones(m.nv)  # exact in binary: q + v − q = v
@@ -422,7 +271,7 @@ def test_writers_refuse():
     from locodyn.model.write_mjcf import mjcf_text
     from locodyn.model.write_urdf import urdf_text
 
-    m = _fixed_tree()
+    m = fixed_tree()
     with pytest.raises(ValueError, match="body 'bend' has a cosserat_segment joint, which URDF cannot hold"):
         urdf_text(m)
     with pytest.raises(ValueError, match="body 'bend' has a cosserat_segment joint, which MJCF cannot hold"):
@@ -430,12 +279,12 @@ def test_writers_refuse():
 
 
 def test_unsupported_algorithms_refuse():
-    """The parts that do not take a q-dependent S yet refuse such a model, naming the joints."""
+    """The parts that do not take a q-dependent S yet refuse such a model, naming the joints (the
+    symbolic twin takes it: tests/test_symbolic_segment.py)."""
     import locodyn.engine
-    import locodyn.symbolic as symbolic
     import locodyn.verify
 
-    m = _free_tree()
+    m = free_tree()
     q, v = m.neutral(), np.zeros(m.nv)
     names = "['s1', 's2', 's3']"
     calls = {
@@ -443,7 +292,6 @@ def test_unsupported_algorithms_refuse():
         "simulate": lambda: ld.simulate(m, q, v, duration=0.1, dt=0.01),
         "locked_inertia": lambda: ld.locked_inertia(m, q[7:]),
         "mechanical_connection": lambda: ld.mechanical_connection(m, q[7:]),
-        "body_data": lambda: symbolic.crba(m),
         "verify": lambda: ld.verify.verify(m),
         "AttachedRod": lambda: ld.cosserat.AttachedRod(
             m, ld.cosserat.Rod(0.3, radius=0.01, density=1000.0, young=1e6, poisson=0.5,

@@ -82,7 +82,8 @@ def require_constant_subspace(model, where: str) -> None:
     raise NotImplementedError(
         f"{where}: model {model.name!r} has Cosserat segment joints {names}, whose motion subspace depends on q; "
         f"{where} does not support them yet. forward_kinematics, frame_pose, frame_jacobian, body twists, rnea, "
-        f"nonlinear_effects, generalized_gravity, crba and aba take them (one state at a time).")
+        f"nonlinear_effects, generalized_gravity, crba and aba take them (one state at a time), and so does "
+        f"the symbolic twin (locodyn.symbolic).")
 
 
 def require_single_state(model, where: str, q) -> None:

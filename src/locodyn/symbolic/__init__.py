@@ -15,6 +15,10 @@ inputs and outputs; nothing is cached (every call builds a fresh graph from the 
 The recursions are transcriptions, pass for pass, of the Numba kernels of
 :mod:`locodyn.algorithms` (Numba cannot run on SX), on the same packed model data
 (``model.ints``, ``model.reals``); the tests hold them equal to the numeric core to 1e-10.
+A Cosserat segment joint (whose S depends on q; the kernels read its g_joint(q), S(q) and bias
+Ṡ q̇ from a per-state table) enters as CasADi expressions of q and v
+(:mod:`locodyn.symbolic.segment`), regular with their derivatives of every order at a straight,
+untwisted segment (θ = 0); every Function here and the export take such models.
 Exact derivatives come from CasADi, e.g. ``casadi.jacobian`` of ``aba`` with respect to q, v
 and tau. ``fext=True`` adds an input ``fext`` (nb, 6): row i is the (force N, torque N m)
 applied to body i at its origin, in its frame — the layout of the numeric ``fext``.

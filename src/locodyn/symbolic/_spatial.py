@@ -2,8 +2,9 @@
 transforms of :mod:`locodyn.model.joints`.
 
 Each function here transcribes, equation for equation, the Numba kernel of the same name
-(``so3.cross``, ``so3.axis_angle``, ``so3.quat_to_matrix``, ``joints.joint_transform``,
-``se3.motion_to_child``, ``se3.force_to_parent``, ``se3.cross_motion``, ...), so that the
+(``so3.cross``, ``so3.axis_angle``, ``so3.quat_to_matrix``, ``so3.trig_series``,
+``joints.joint_transform``, ``se3.motion_to_child``, ``se3.force_to_parent``,
+``se3.cross_motion``, ...), so that the
 symbolic algorithms of this package read line by line like the numeric ones. Vectors are SX
 columns — 3-vectors (3, 1), twists ν = (v, ω) and wrenches f = (F, τ) (6, 1), ordered
 (linear, angular) — rotations are SX (3, 3). Constant model data enter as ``casadi.DM``, so
@@ -11,18 +12,24 @@ that CasADi folds the products by structural zeros and ones away.
 
 :func:`body_data` unpacks ``model.ints`` / ``model.reals`` with the layout constants of
 :mod:`locodyn.model.model` (and the added inertias, ``model.added_inertias``): the symbolic
-algorithms read the same packed model data as the kernels.
+algorithms read the same packed model data as the kernels. A Cosserat segment's g_joint(q),
+S(q) and bias Ṡ q̇, which the kernels read from the state table, come from its twin
+(:mod:`locodyn.symbolic.segment`), built once per body at the symbolic q.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
 
+from locodyn.lie.so3 import SERIES_ANGLE, SERIES_TERMS
 from locodyn.model.joints import kind
-from locodyn.model.state_table import require_constant_subspace
+
+if TYPE_CHECKING:
+    from locodyn.symbolic.segment import SegmentAt
 
 
 @dataclass(frozen=True)
@@ -35,7 +42,9 @@ class Body:
     frame; inertia (6, 6) DM: spatial inertia at the body origin (kg, kg m, kg m²), I_rigid +
     I_added — the rigid body's plus its added inertia (:meth:`locodyn.Model.with_added_inertia`),
     the sum the kernels use; added (6, 6) DM: the added inertia alone (body frame, (linear,
-    angular) order), whose mass has no weight; has_added: whether it is nonzero.
+    angular) order), whose mass has no weight; has_added: whether it is nonzero; segment: a
+    Cosserat segment's state at that q (:class:`locodyn.symbolic.segment.SegmentAt`: g_joint,
+    S(q) and what its bias needs), None for the other kinds.
     """
 
     parent: int
@@ -47,30 +56,37 @@ class Body:
     R_place: ca.DM
     p_place: ca.DM
     axis: np.ndarray
-    S: ca.DM
+    S: ca.DM | ca.SX
     inertia: ca.DM
     added: ca.DM
     has_added: bool
+    segment: SegmentAt | None = None
 
 
-def body_data(model) -> list[Body]:
+def body_data(model, q) -> list[Body]:
     """The bodies of ``model`` in topological order, read from its named per-element arrays
-    (``model.arrays``, :mod:`locodyn.model.layout`) and ``model.added_inertias``."""
-    require_constant_subspace(model, "body_data")
+    (``model.arrays``, :mod:`locodyn.model.layout`) and ``model.added_inertias``; a Cosserat
+    segment's body at the symbolic (or numeric) configuration ``q`` (nq, 1) (its g_joint(q) and
+    S(q), the twin of the state table's row, :mod:`locodyn.model.state_table`)."""
+    from locodyn.symbolic.segment import segment_at  # here: segment.py builds on this module
+
     a = model.arrays
+    segments = {seg.body: seg for seg in model.segments}
     out = []
     for i, added in enumerate(model.added_inertias):
         nvi = int(a["joint_nv"][i])
+        at = segment_at(segments[i], q, int(a["joint_q_start"][i])) if i in segments else None
         out.append(Body(
             parent=int(a["body_parent"][i]), jtype=int(a["joint_kind"][i]), iq=int(a["joint_q_start"][i]),
             iv=int(a["joint_v_start"][i]), nq=int(a["joint_nq"][i]), nv=nvi,
             R_place=ca.DM(a["P_R_J"][i].reshape(3, 3)),
             p_place=ca.DM(a["P_p_J"][i]),
             axis=np.array(a["joint_axis"][i]),
-            S=ca.DM(a["motion_subspace"][i].reshape(6, 6)[:, :nvi]),
+            S=ca.DM(a["motion_subspace"][i].reshape(6, 6)[:, :nvi]) if at is None else at.S,
             inertia=ca.DM(a["spatial_inertia"][i].reshape(6, 6) + added),
             added=ca.DM(added),
             has_added=bool(np.any(added != 0.0)),
+            segment=at,
         ))
     return out
 
@@ -102,6 +118,45 @@ def quat_to_matrix(quat):
     )
 
 
+def trig_series(t, m):
+    """s_m(θ) = Σ_{n≥0} (−θ²)ⁿ / (2n + m)! (so3.trig_series) as an expression of t = θ² ≥ 0
+    (rad²), m ≥ 1: s_1 = sin θ / θ, s_2 = (1 − cos θ) / θ², s_3 = (θ − sin θ) / θ³, …
+
+    Below θ = SERIES_ANGLE the series (SERIES_TERMS terms, as the kernel; here in Horner form),
+    above it the kernel's closed form; ``casadi.if_else`` picks one. Each branch is fed an
+    argument clamped into its own range (the series t, the closed form max(t, SERIES_ANGLE²)),
+    so that neither the branch not taken nor its derivatives is ever 0/0 or ∞ (a reverse-mode
+    derivative multiplies the unused branch's partials by zero: 0 · ∞ would be NaN). Smooth in
+    t, so smooth in ω for t = ω·ω: values and derivatives of every order are regular at θ = 0.
+    """
+    series_range = t < SERIES_ANGLE * SERIES_ANGLE
+    # series: Σ_{n<N} cₙ tⁿ, cₙ = (−1)ⁿ / (2n + m)!, by Horner on the clamped t (0 beyond the switch)
+    ts = ca.if_else(series_range, t, 0.0)
+    coefficients, fact = [], 1.0
+    for k in range(2, m + 1):
+        fact *= k
+    c = 1.0 / fact
+    for n in range(SERIES_TERMS):
+        coefficients.append(c)
+        c *= -1.0 / ((2 * n + m + 1) * (2 * n + m + 2))
+    series = coefficients[-1]
+    for c in reversed(coefficients[:-1]):
+        series = series * ts + c
+    # closed form on t ≥ SERIES_ANGLE²: s_1 = sin θ/θ or s_2 = 2 sin²(θ/2)/θ², then s_{k+2} = (1/k! − s_k)/θ²
+    tc = ca.if_else(series_range, SERIES_ANGLE * SERIES_ANGLE, t)
+    theta = ca.sqrt(tc)
+    if m % 2 == 1:
+        s, inv_fact, k = ca.sin(theta) / theta, 1.0, 1
+    else:
+        h = ca.sin(0.5 * theta)
+        s, inv_fact, k = 2.0 * h * h / tc, 0.5, 2
+    while k < m:
+        s = (inv_fact - s) / tc
+        inv_fact /= (k + 1) * (k + 2)
+        k += 2
+    return ca.if_else(series_range, series, s)
+
+
 # --- joints ------------------------------------------------------------------------
 
 
@@ -110,7 +165,10 @@ def joint_transform(body: Body, q):
     ``symbolic_transform`` of the joint kind's module (:mod:`locodyn.model.joints`), the twin of
     its compiled ``transform``. FREE reads q[iq:iq+7] = (p (m), quaternion w x y z); PLANAR
     q[iq:iq+3] = (x, y (m), θ (rad)); REVOLUTE / PRISMATIC q[iq] (rad / m) along the constant
-    unit axis."""
+    unit axis; a Cosserat segment exp(ℓ ξ(q)^), built by :func:`body_data` at its q (``q`` is
+    not read again)."""
+    if body.segment is not None:
+        return body.segment.R, body.segment.p
     return kind(body.jtype).symbolic_transform(body.axis, q, body.iq)
 
 
@@ -119,6 +177,15 @@ def joint_motion(body: Body, qd):
     if body.nv == 0:
         return ca.DM.zeros(6, 1)
     return ca.mtimes(body.S, qd[body.iv : body.iv + body.nv])
+
+
+def joint_bias(body: Body, qd):
+    """Ṡ_i q̇_i (6, 1) for the rates ``qd`` (nv, 1) of a joint whose S depends on q (a Cosserat
+    segment, at the q of :func:`body_data`), the state table's ``joint_bias``; None for the
+    other kinds (constant S: no bias)."""
+    if body.segment is None:
+        return None
+    return body.segment.bias(qd[body.iv : body.iv + body.nv])
 
 
 # --- SE(3) operators on vectors (se3.*) --------------------------------------------

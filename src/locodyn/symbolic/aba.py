@@ -26,13 +26,14 @@ def _dinv_times(D, x):
 def aba_expr(model, q, v, tau, fext=None):
     """v̇ (nv, 1) as an SX expression of q (nq, 1), v (nv, 1), tau (nv, 1) and optional
     ``fext`` (nb, 6)."""
-    bodies = sp.body_data(model)
+    bodies = sp.body_data(model, q)
     nb = len(bodies)
     P_R_B, P_p_B = local_transforms(bodies, q)
     nu, c, IA, pA = [None] * nb, [None] * nb, [None] * nb, [None] * nb
     # added inertias: A_i (g_i, 0), the weight their mass does not have
     weightless = sp.added_weight_correction(bodies, P_R_B, model.gravity)
-    # pass 1: ν_i = X_i ν_λ + S q̇,  c_i = ν_i × S q̇,  I^A_i = I_i,  p^A_i = ν_i ×* I_i ν_i − f_ext,
+    # pass 1: ν_i = X_i ν_λ + S q̇,  c_i = ν_i × S q̇ (+ Ṡ q̇ for a q-dependent S),  I^A_i = I_i,
+    #         p^A_i = ν_i ×* I_i ν_i − f_ext,
     #         I_i = I_rigid + I_added, p^A_i += A_i (g_i, 0) for an added inertia A_i (no weight)
     for i, b in enumerate(bodies):
         vJ = sp.joint_motion(b, v)
@@ -41,6 +42,9 @@ def aba_expr(model, q, v, tau, fext=None):
         else:
             nu[i] = vJ
         c[i] = sp.cross_motion(nu[i], vJ)
+        bias = sp.joint_bias(b, v)
+        if bias is not None:
+            c[i] = c[i] + bias
         IA[i] = b.inertia
         pA[i] = sp.cross_force(nu[i], ca.mtimes(IA[i], nu[i]))
         if weightless[i] is not None:

@@ -29,7 +29,7 @@ def composite_inertias(bodies, P_R_B, P_p_B):
 def crba_expr(model, q):
     """M (nv, nv) as an SX expression of q (nq, 1); entries coupling two dofs on different
     branches (neither supports the other) are structural zeros."""
-    bodies = sp.body_data(model)
+    bodies = sp.body_data(model, q)
     P_R_B, P_p_B = local_transforms(bodies, q)
     Ic = composite_inertias(bodies, P_R_B, P_p_B)
     M = ca.SX(model.nv, model.nv)

@@ -153,7 +153,7 @@ def build_functions(model, reference: str = "all", frames=None) -> list[_Spec]:
     if len(set(names)) != len(names):  # two frame names that differ only in non-word characters
         names = [f"{n}_{f}" for n, f in zip(names, fr)]
     poses, jacs = [], {r: [] for r in refs}
-    bodies = sp.body_data(model)
+    bodies = sp.body_data(model, q)
     world = world_poses(bodies, *local_transforms(bodies, q))
     for f in fr:
         for r in refs:

@@ -71,7 +71,7 @@ def frame_in_world(model, poses, frame):
 
 def _frame_in_world(model, q, frame):
     """(W_R_F, W_p_F, body, W_R_B, W_p_B) for a frame, symbolic in q."""
-    bodies = sp.body_data(model)
+    bodies = sp.body_data(model, q)
     W_R_B, W_p_B = world_poses(bodies, *local_transforms(bodies, q))
     W_R_F, W_p_F, body = frame_in_world(model, (W_R_B, W_p_B), frame)
     return bodies, W_R_F, W_p_F, body, W_R_B, W_p_B
@@ -132,7 +132,7 @@ def frame_jacobian(model, frame, reference: str = "body") -> ca.Function:
         raise ValueError(f"reference: expected one of {sorted(REFERENCES)}, found {reference!r}")
     f = model.frame_index(frame)
     q = state_symbol("q", model.nq)
-    bodies = sp.body_data(model)
+    bodies = sp.body_data(model, q)
     poses = world_poses(bodies, *local_transforms(bodies, q))
     J, _, _ = jacobian_expr(model, bodies, poses, f, reference)
     return ca.Function(function_name("frame_jacobian", model.frame_names[f], reference), [q], [J],

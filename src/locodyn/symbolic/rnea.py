@@ -22,7 +22,7 @@ def fext_symbol(model):
 def rnea_expr(model, q, v, a, fext=None):
     """τ (nv, 1) as an SX expression of q (nq, 1), v (nv, 1), a (nv, 1) and optional
     ``fext`` (nb, 6); symbols or numbers (DM) may be mixed."""
-    bodies = sp.body_data(model)
+    bodies = sp.body_data(model, q)
     nb = len(bodies)
     P_R_B, P_p_B = local_transforms(bodies, q)
     nu, acc, f = [None] * nb, [None] * nb, [None] * nb
@@ -30,7 +30,7 @@ def rnea_expr(model, q, v, a, fext=None):
     nu_world = ca.DM.zeros(6, 1)
     # added inertias: A_i (g_i, 0), the weight their mass does not have
     weightless = sp.added_weight_correction(bodies, P_R_B, model.gravity)
-    # forward pass: ν_i = X_i ν_λ + S q̇,  a_i = X_i a_λ + S q̈ + ν_i × S q̇,
+    # forward pass: ν_i = X_i ν_λ + S q̇,  a_i = X_i a_λ + S q̈ + ν_i × S q̇ (+ Ṡ q̇ for a q-dependent S),
     #               f_i = I_i a_i + ν_i ×* I_i ν_i − f_ext,i   (Featherstone eq. 5.7–5.9),
     #               I_i = I_rigid + I_added, plus A_i (g_i, 0) for an added inertia A_i (no weight)
     for i, b in enumerate(bodies):
@@ -40,6 +40,9 @@ def rnea_expr(model, q, v, a, fext=None):
         nu[i] = sp.motion_to_child(P_R_B[i], P_p_B[i], nu_p) + vJ
         acc[i] = (sp.motion_to_child(P_R_B[i], P_p_B[i], a_p) + sp.joint_motion(b, a)
                   + sp.cross_motion(nu[i], vJ))
+        bias = sp.joint_bias(b, v)
+        if bias is not None:
+            acc[i] = acc[i] + bias
         f[i] = ca.mtimes(b.inertia, acc[i]) + sp.cross_force(nu[i], ca.mtimes(b.inertia, nu[i]))
         if weightless[i] is not None:
             f[i] = f[i] + weightless[i]

@@ -26,8 +26,11 @@ Coordinates are Euclidean (q ⊕ q̇ dt = q + q̇ dt: :mod:`locodyn.model.joints
 q = 0. The kernels see a segment through the model's **state table** (:mod:`locodyn.model.layout`,
 :func:`locodyn.model.state_table.state_kernel_data`): per state, its row holds the placement
 times g_joint(q) as the joint's placement, S(q) as its subspace and Ṡ q̇ as its bias, and the
-compiled ``joint_transform`` dispatch gives this kind the identity. The segment has no URDF or
-MJCF element.
+compiled ``joint_transform`` dispatch gives this kind the identity. The symbolic twin builds the
+same g_joint(q), S(q) and Ṡ q̇ as CasADi expressions from the :class:`Segment`
+(:mod:`locodyn.symbolic.segment`, read by ``symbolic._spatial.body_data``), with the s_m as
+series in θ² below the same switch, regular with their derivatives at θ = 0. The segment has
+no URDF or MJCF element.
 """
 
 from __future__ import annotations
@@ -237,7 +240,8 @@ def _subspace(axis):
 
 
 def _symbolic(axis, q, iq):
-    raise NotImplementedError("the symbolic twin does not take a Cosserat segment yet")
+    raise NotImplementedError("a Cosserat segment's g_joint depends on its Segment (ℓ, ξ₀, B), not on an axis: "
+                              "the twin builds it with locodyn.symbolic.segment.segment_at (body_data)")
 
 
 def _random(rng, lower, upper):
