@@ -64,8 +64,9 @@ class SegmentAt:
 
 
 def tangent_coefficients(t):
-    """(a [5], b [5]) of T(X) = Σ_{n≤4} a_n ad_Xⁿ and b_n = a_n'(θ)/θ as expressions of
-    t = θ² (rad²): the twin of ``cosserat_segment.tangent_coefficients``."""
+    """(a [5], b [5], s [8]): a_n of T(X) = Σ_{n≤4} a_n ad_Xⁿ and b_n = a_n'(θ)/θ as expressions
+    of t = θ² (rad²), the twin of ``cosserat_segment.tangent_coefficients``, and the s_m(θ) they
+    are made of (s[1] … s[7]; s[0] None), which exp and J_l share."""
     s = [None] + [sp.trig_series(t, m) for m in range(1, 8)]
     # Renda et al. (2018) eq. 12 with ad → −ad, in the s_m of trig_series
     a = [ca.SX(1.0), -(4.0 * s[2] - s[1]) / 2.0, (5.0 * s[3] - s[2]) / 2.0, -(s[3] - 2.0 * s[4]) / 2.0,
