@@ -20,11 +20,11 @@ import numpy as np
 import pytest
 
 import locodyn as ld
-from test_cosserat_segment import _euler_lagrange, _free_tree, _hat, _segment_pose, _spatial_inertia
 from test_sim_allocation import allocations
 
 ca = pytest.importorskip("casadi")
 solve_ivp = pytest.importorskip("scipy.integrate").solve_ivp
+from segment_models import _hat, _segment_pose, _spatial_inertia, euler_lagrange, free_tree  # noqa: E402
 
 #: the rk4 rollout at dt = ORACLE_DT against the DOP853 reference (relative to the state's range;
 #: its truncation error is about 3e-9 there)
@@ -167,7 +167,7 @@ def test_passive_rollout_follows_lagranges_equations_at_order_four():
 def test_energy_balance_with_springs_dampers_and_gravity(integrator):
     """E(t) − E(0) = W_joints(t) + W_external(t) on the fixed and free trees with segments
     (the springs' and dampers' work is joint work)."""
-    for model in (_bent_tree(), _free_tree()):
+    for model in (_bent_tree(), free_tree()):
         q0, v0 = _start(model, seed=2)
         traj = ld.simulate(model, q0, v0, duration=DURATION, dt=DT, stiffness=2.0, damping=0.02,
                            integrator=integrator)
@@ -194,8 +194,8 @@ def test_imposed_segments_record_the_oracles_torques():
 
 
 def _free_tree_in_void():
-    """_free_tree's bodies without gravity (its momentum is then conserved)."""
-    model = _free_tree()
+    """free_tree's bodies without gravity (its momentum is then conserved)."""
+    model = free_tree()
     b = ld.ModelBuilder("segments_void", base="free", gravity=(0.0, 0.0, 0.0))
     b.add_base("hub", mass=float(model.masses[0]), com=model.coms[0], inertia=model.inertias[0])
     segs = {s.body: s for s in model.segments}
@@ -220,7 +220,7 @@ def _rpy(R):
 
 def _world_momentum(model, q, v):
     """The oracle's momentum M_b· v (base frame, at the base origin), in the world at its origin."""
-    M, _ = _euler_lagrange(model, q)
+    M, _ = euler_lagrange(model, q)
     mu = M[:6] @ v
     R0 = ld.forward_kinematics(model, q)[0][:3, :3]
     lin = R0 @ mu[:3]
@@ -244,14 +244,14 @@ def test_free_base_follows_its_imposed_segment():
     segments passive: the recorded base acceleration satisfies the oracle's base rows
     M_b· v̇ + h_b = 0 with the recorded v̇ (base acceleration, imposed q̈, passive q̈ unknown:
     checked through the full equations of the passive rows too, M v̇ + h = (0, τ))."""
-    model = _free_tree()
+    model = free_tree()
     names = ("s1", "elbow")
     gait = ld.gaits.sinusoid([0.5, 0.8], [2.0, 1.0], joint_names=names)
     traj = ld.simulate(model, model.neutral(), np.zeros(model.nv), duration=DURATION, dt=DT, gait=gait)
     imposed_v = [model.joint_v_index(n) for n in names]
     for i in (50, 150, traj.t.shape[0] - 1):
         q, v = traj.q[i], traj.v[i]
-        M, h = _euler_lagrange(model, q)
+        M, h = euler_lagrange(model, q)
         # v̇ of the passive joints from the rollout's next derivative: solve the oracle for the
         # unknowns instead, given η̇ recorded and q̈ imposed: the base rows then hold exactly
         _, _, rdd = gait.evaluate(traj.t[i])
@@ -274,7 +274,7 @@ def test_free_base_follows_its_imposed_segment():
 def test_segment_rollout_steps_allocate_nothing(integrator):
     """The state table is rewritten at every stage on the Work's scratch: 2N steps allocate as
     many arrays as N."""
-    model = _free_tree()
+    model = free_tree()
     q0, v0 = _start(model)
 
     def run(duration):
@@ -301,7 +301,7 @@ def test_python_torque_callable_runs_the_same_stages():
 def test_engine_stages_on_a_segment_model():
     """engine.kinematics then engine.articulated (all passive) equal aba, and the body twists
     equal the body Jacobians times v, on the free tree at random states."""
-    model = _free_tree()
+    model = free_tree()
     rng = np.random.default_rng(9)
     data = ld.Data(model)
     for _ in range(3):
@@ -321,7 +321,7 @@ def test_engine_stages_on_a_segment_model():
 def test_refusals_name_the_joints():
     """A gait on a segment of two strains, and constraints on a model with segments, are refused
     with the joint's name and the reason."""
-    model = _free_tree()
+    model = free_tree()
     q, v = model.neutral(), np.zeros(model.nv)
     with pytest.raises(ValueError, match="imposed: joint 's2' of model 'segments_free' has 2 coordinates"):
         ld.simulate(model, q, v, duration=0.01, dt=0.01, gait=ld.gaits.constant([0.1], joint_names=("s2",)))

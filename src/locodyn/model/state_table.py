@@ -111,8 +111,8 @@ def require_constant_subspace(model, where: str) -> None:
     raise NotImplementedError(
         f"{where}: model {model.name!r} has Cosserat segment joints {names}, whose motion subspace depends on q; "
         f"{where} does not support them yet. forward_kinematics, frame_pose, frame_jacobian, body twists, rnea, "
-        f"nonlinear_effects, generalized_gravity, crba, aba (one state at a time), simulate and the engine stages "
-        f"take them.")
+        f"nonlinear_effects, generalized_gravity, crba, aba (one state at a time), simulate, the engine stages "
+        f"and the symbolic twin (locodyn.symbolic) take them.")
 
 
 def require_single_state(model, where: str, q) -> None:
