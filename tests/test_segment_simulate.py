@@ -40,6 +40,12 @@ INVERSE_TOL = 1e-10
 ENERGY_TOL = 1e-6
 #: the momentum of a free system in void, relative change along the run
 MOMENTUM_TOL = 1e-8
+#: constrained_dynamics against the oracle's KKT solve (two solves of cond ≈ 1e4 matrices)
+KKT_TOL = 1e-11
+#: an anchored point's distance from its anchor (m): with the projection (to 1e-13 by
+#: Gauss–Newton) and without it (rk4's drift of the acceleration-level constraint over 0.3 s)
+PROJECTED_DRIFT_TOL = 1e-12
+FREE_DRIFT_TOL = 1e-10
 #: the engine's stages against the allocating aba (the same kernels: rounding only)
 STAGE_TOL = 1e-12
 
@@ -91,9 +97,11 @@ def _axis_rotation(axis, r):
     return ca.DM.eye(3) + ca.sin(r) * A + (1 - ca.cos(r)) * (A @ A)
 
 
-def _lagrange_functions(model):
+def _lagrange_functions(model, point=None):
     """CasADi Functions M(q) (nv, nv) and h(q, v) (nv,) of a fixed-base tree of revolute and
-    segment joints, from T = ½ Σ νᵀ I ν and V of gravity on the pose map (ν_i = (Rᵀ ṗ, vee(Rᵀ Ṙ)))."""
+    segment joints, from T = ½ Σ νᵀ I ν and V of gravity on the pose map (ν_i = (Rᵀ ṗ, vee(Rᵀ Ṙ)));
+    with ``point`` = (body index, s (3,)), also (J(q) (3, nv), J̇(q, q̇) q̇ (3,)) of that body
+    point's world position p(q) = p_i + R_i s (J = ∂p/∂q, J̇ q̇ = ∂(J q̇)/∂q q̇)."""
     assert model.base == "fixed"
     q = ca.SX.sym("q", model.nq)
     qd = ca.SX.sym("qd", model.nv)
@@ -123,7 +131,12 @@ def _lagrange_functions(model):
     dT = ca.gradient(T, qd)
     M = ca.jacobian(dT, qd)
     h = ca.jacobian(dT, q) @ qd - ca.gradient(T, q) + ca.gradient(V, q)
-    return ca.Function("M", [q], [M]), ca.Function("h", [q, qd], [h])
+    functions = (ca.Function("M", [q], [M]), ca.Function("h", [q, qd], [h]))
+    if point is None:
+        return functions
+    i, s = point
+    J = ca.jacobian(p[i] + R[i] @ ca.DM(s), q)
+    return functions + (ca.Function("J", [q], [J]), ca.Function("Jdv", [q, qd], [ca.jtimes(J @ qd, q, qd)]))
 
 
 def _start(model, seed=4, spread=0.3):
@@ -318,14 +331,67 @@ def test_engine_stages_on_a_segment_model():
         assert np.abs(data.qdd - a).max() <= STAGE_TOL * np.abs(a).max()
 
 
-def test_refusals_name_the_joints():
-    """A gait on a segment of two strains, and constraints on a model with segments, are refused
-    with the joint's name and the reason."""
+def test_a_gait_on_a_segment_of_two_strains_is_refused_naming_it():
+    """A gait output drives one coordinate: a segment of two strains cannot follow one."""
     model = free_tree()
     q, v = model.neutral(), np.zeros(model.nv)
     with pytest.raises(ValueError, match="imposed: joint 's2' of model 'segments_free' has 2 coordinates"):
         ld.simulate(model, q, v, duration=0.01, dt=0.01, gait=ld.gaits.constant([0.1], joint_names=("s2",)))
-    anchor = ld.constraints.Anchor("s3", (0.0, 0.0, 0.0))
-    with pytest.raises(ValueError, match=r"simulate: model 'segments_free' has Cosserat segment joints \['s1', 's2', "
-                                         r"'s3'\].* constraint rows do not take them yet"):
-        ld.simulate(model, q, v, duration=0.01, dt=0.01, constraints=anchor)
+
+
+def test_constraint_rows_on_segments_against_the_pose_map():
+    """constraint_jacobian's J_c and J̇_c v of an anchored point on the k = 6 segment's body, and
+    constrained_dynamics' v̇ and λ, against the oracle's ∂p/∂q, ∂(J q̇)/∂q q̇ and its KKT solve."""
+    model = _bent_tree()
+    body, s = model.body_names.index("full"), np.array([0.05, 0.02, -0.01])
+    M, h, J, Jdv = _lagrange_functions(model, (body, s))
+    anchor = ld.constraints.Anchor("full", s)
+    for seed in range(3):
+        q, v = _start(model, seed=seed, spread=1.0)
+        tau = np.linspace(-1.0, 1.0, model.nv)
+        Jc, bias = ld.constraint_jacobian(model, anchor, q, v)
+        J_el, b_el = np.array(J(q)), np.array(Jdv(q, v)).ravel()
+        assert np.abs(Jc - J_el).max() <= INVERSE_TOL * np.abs(J_el).max()
+        assert np.abs(bias - b_el).max() <= INVERSE_TOL * np.abs(b_el).max()
+        kkt = np.block([[np.array(M(q)), -J_el.T], [J_el, np.zeros((3, 3))]])
+        x = np.linalg.solve(kkt, np.concatenate([tau - np.array(h(q, v)).ravel(), -b_el]))
+        out = ld.constrained_dynamics(model, anchor, q, v, tau)
+        assert np.abs(out.vdot - x[:model.nv]).max() <= KKT_TOL * np.abs(x[:model.nv]).max()
+        assert np.abs(out.lam - x[model.nv:]).max() <= KKT_TOL * np.abs(x[model.nv:]).max()
+
+
+@pytest.mark.parametrize("projection", [False, True])
+def test_anchored_segment_follows_the_constrained_lagrange_equations(projection):
+    """The bent tree with a point of its k = 6 segment's body anchored where it starts (3 rows):
+    the rk4 rollout against DOP853 on the oracle's index-1 equations [[M, −Jᵀ], [J, 0]] (q̈, λ) =
+    (τ − h, −J̇ q̇), J of the point written from the pose map; the anchor's drift, and the energy
+    (the constraint force does no work)."""
+    model = _bent_tree()
+    body, s = model.body_names.index("full"), np.array([0.05, 0.02, -0.01])
+    M, h, J, Jdv = _lagrange_functions(model, (body, s))
+    q0, v0 = _start(model, seed=8)
+    # v0 in the oracle's null space of J(q0)
+    J0 = np.array(J(q0))
+    v0 = v0 - np.linalg.pinv(J0) @ (J0 @ v0)
+    H = ld.forward_kinematics(model, q0)[body]
+    anchor = ld.constraints.Anchor("full", s, world=H[:3, :3] @ s + H[:3, 3])
+    k, n = 1.5, model.nv
+
+    def rhs(_, y):
+        q, v = y[:n], y[n:]
+        Jq = np.array(J(q))
+        kkt = np.block([[np.array(M(q)), -Jq.T], [Jq, np.zeros((3, 3))]])
+        b = np.concatenate([-k * q - np.array(h(q, v)).ravel(), -np.array(Jdv(q, v)).ravel()])
+        return np.concatenate([v, np.linalg.solve(kkt, b)[:n]])
+
+    ref = solve_ivp(rhs, (0.0, DURATION), np.concatenate([q0, v0]), method="DOP853", rtol=REFERENCE_RTOL,
+                    atol=REFERENCE_ATOL, t_eval=[DURATION])
+    assert ref.success
+    traj = ld.simulate(model, q0, v0, duration=DURATION, dt=ORACLE_DT, stiffness=k, constraints=anchor,
+                       projection=projection)
+    y = np.concatenate([traj.q[-1], traj.v[-1]])
+    assert np.abs(y - ref.y[:, -1]).max() <= TRAJECTORY_TOL * np.abs(ref.y[:, -1]).max()
+    drift = max(np.abs(ld.constraint_residual(model, anchor, q).phi).max() for q in traj.q[::100])
+    assert drift <= (PROJECTED_DRIFT_TOL if projection else FREE_DRIFT_TOL)
+    E = traj.kinetic_energy + traj.potential_energy
+    assert np.abs(E - E[0] - traj.joint_work - traj.external_work).max() <= ENERGY_TOL * np.abs(E - E[0]).max()

@@ -492,6 +492,19 @@ MUTATIONS = (
              (("            sq = om[r] * om[c] - tt * e", "            sq = om[r] * om[c] + tt * e"),),
              ("tests/test_cosserat_segment.py",),
              "ω^² written ω ωᵀ + θ² 1 in the segment's exp (a wrong pose and translation)"),
+    Mutation("constraint-responses-with-segment-bias", "src/locodyn/sim/stage.py",
+             (("    refresh_state_table(sys.ints, sys.segments, w.q, w.c_zero_v, sys.reals, w.s_scratch)\n    for k",
+               "    refresh_state_table(sys.ints, sys.segments, w.q, w.v, sys.reals, w.s_scratch)\n    for k"),),
+             ("tests/test_segment_simulate.py",),
+             "the constraint stage's unit responses (v = 0) keep the segments' bias Ṡ q̇ of the actual q̇"),
+    Mutation("constraint-stage-segment-bias-dropped", "src/locodyn/constraints/stage.py",
+             (("                acc[i, r] += joint_bias(reals, i, r)", "                acc[i, r] += 0.0 * joint_bias(reals, i, r)"),),
+             ("tests/test_segment_simulate.py",),
+             "the compiled J̇_c v leaves out the segments' Ṡ q̇"),
+    Mutation("constraint-rows-segment-bias-dropped", "src/locodyn/constraints/rows.py",
+             (("            acc[i] += bias[i]", "            acc[i] += 0.0 * bias[i]"),),
+             ("tests/test_segment_simulate.py",),
+             "the Python rows' J̇_c v leaves out the segments' Ṡ q̇"),
 )
 
 

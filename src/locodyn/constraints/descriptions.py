@@ -28,7 +28,6 @@ import numpy as np
 
 from locodyn.errors import ModelError, UnknownNameError
 from locodyn.model.joints import KINDS
-from locodyn.model.state_table import require_constant_subspace
 
 #: a direction (axle, ring direction, align axis, anchor direction) shorter than this is refused
 MIN_DIRECTION_NORM = 1e-12
@@ -323,7 +322,6 @@ def bind(model, constraints) -> tuple:
     Raises UnknownNameError naming the constraint, the argument and the model's bodies / joints;
     ModelError for a coupling on a joint with more than one dof.
     """
-    require_constant_subspace(model, "bind")
     out = []
     start = 0
     for k, c in enumerate(as_list(constraints)):

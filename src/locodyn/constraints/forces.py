@@ -14,6 +14,7 @@ import numpy as np
 
 from locodyn.algorithms.kinematics import forward_kinematics, local_transforms, world_poses
 from locodyn.constraints.descriptions import bind
+from locodyn.model.state_table import kernel_tables
 
 
 class ContactForce(NamedTuple):
@@ -108,7 +109,7 @@ def contact_forces(model, constraints, q, lam) -> list:
     """
     bound = bind(model, constraints)
     lam = _checked_multipliers(bound, lam, ())
-    W_R_B, W_p_B = world_poses(model.kernel_data[0], *local_transforms(*model.kernel_data[:2], q))
+    W_R_B, W_p_B = world_poses(model.kernel_data[0], *local_transforms(*kernel_tables(model, q), q))
     return [ContactForce(c.constraint, c.body, c.world[0], c.body_frame[0], c.point[0])
             for c in _forces(bound, W_R_B[None], W_p_B[None], lam[None])]
 

@@ -29,7 +29,8 @@ from locodyn.algorithms._spatial import motion_to_child
 from locodyn.algorithms.jacobians import REFERENCES, jacobian_kernel
 from locodyn.algorithms.kinematics import body_twists, local_transforms, world_poses
 from locodyn.constraints.descriptions import bind
-from locodyn.model.state_table import require_constant_subspace
+from locodyn.model.layout import N_REALS, REAL_FIELDS, VARIABLE_SUBSPACE
+from locodyn.model.state_table import kernel_tables
 
 _EYE = np.eye(3)
 
@@ -58,12 +59,15 @@ def _cross_motion(a, b):
 
 def kinematics(model, q, v) -> Kinematics:
     """Poses, body twists and the bias accelerations (v̇ = 0) of every body, in NumPy over the
-    compiled pose and twist kernels."""
-    require_constant_subspace(model, "kinematics")
-    ints, reals = model.kernel_data[:2]
+    compiled pose and twist kernels (on the state table for a model with Cosserat segments: their
+    S(q) and bias Ṡ q̇)."""
+    ints, reals = kernel_tables(model, q, v)
     arrays = model.arrays
     body_parent, joint_v_start, joint_nv = arrays["body_parent"], arrays["joint_v_start"], arrays["joint_nv"]
-    motion_subspace = arrays["motion_subspace"]
+    lo, hi = REAL_FIELDS["motion_subspace"]
+    motion_subspace = reals[:, lo:hi]
+    variable = (arrays["body_flags"] & VARIABLE_SUBSPACE) != 0
+    bias = reals[:, N_REALS:N_REALS + 6]  # the state table's joint_bias (read for those bodies only)
     P_R_B, P_p_B = local_transforms(ints, reals, q)
     W_R_B, W_p_B = world_poses(ints, P_R_B, P_p_B)
     nu = body_twists(ints, reals, P_R_B, P_p_B, v)
@@ -75,15 +79,17 @@ def kinematics(model, q, v) -> Kinematics:
         iv, nvi = joint_v_start[i], joint_nv[i]
         S = motion_subspace[i].reshape(6, 6)[:, :nvi]
         acc[i] = tmp + _cross_motion(nu[i], S @ v[iv:iv + nvi])
+        if variable[i]:
+            # + Ṡ_i q̇_i, a q-dependent S's own term (the state table's joint_bias)
+            acc[i] += bias[i]
     return Kinematics(W_R_B, W_p_B, nu, acc, v)
 
 
 def point_jacobian(model, q, body, point) -> np.ndarray:
     """J (6, nv): rows 0-2 the world velocity of the body point (m/s per unit of v), rows 3-5 the
     body's angular velocity in world axes (:func:`locodyn.frame_jacobian`'s "world_aligned")."""
-    require_constant_subspace(model, "point_jacobian")
     J = np.empty((6, model.nv))
-    jacobian_kernel(*model.kernel_data[:2], q, int(body), _EYE, np.asarray(point, dtype=np.float64),
+    jacobian_kernel(*kernel_tables(model, q), q, int(body), _EYE, np.asarray(point, dtype=np.float64),
                     REFERENCES["world_aligned"], J)
     return J
 
@@ -167,7 +173,6 @@ def constraint_jacobian(model, constraints, q, v=None):
         rest B. J̇_c v (m,) the exact bias of the acceleration form J_c v̇ + J̇_c v = 0 (m/s², rad/s²),
         None when v is None.
     """
-    require_constant_subspace(model, "constraint_jacobian")
     q, v = _state(model, q, v)
     bound = bind(model, constraints)
     m = sum(b.rows for b in bound)
@@ -175,7 +180,7 @@ def constraint_jacobian(model, constraints, q, v=None):
     Jdv = None if v is None else np.zeros(m)
     kin = None if v is None else kinematics(model, q, v)
     W_R_B = kin.W_R_B if kin is not None else world_poses(model.kernel_data[0],
-                                                          *local_transforms(*model.kernel_data[:2], q))[0]
+                                                          *local_transforms(*kernel_tables(model, q), q))[0]
     for b in bound:
         rows = slice(b.start, b.start + b.rows)
         d = b.data
@@ -245,9 +250,8 @@ def constraint_residual(model, constraints, q) -> Residual:
     Returns:
         :class:`Residual` (phi (k,), rows (k,) into the rows of :func:`constraint_jacobian`).
     """
-    require_constant_subspace(model, "constraint_residual")
     q, _ = _state(model, q, None)
-    W_R_B, W_p_B = world_poses(model.kernel_data[0], *local_transforms(*model.kernel_data[:2], q))
+    W_R_B, W_p_B = world_poses(model.kernel_data[0], *local_transforms(*kernel_tables(model, q), q))
     phi, rows = [], []
 
     def point(i, s):

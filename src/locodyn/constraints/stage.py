@@ -49,7 +49,11 @@ from locodyn.constraints.program import (
 )
 from locodyn.forces.base import add_point_force
 from locodyn.model.layout import (
+    VARIABLE_SUBSPACE,
+    body_flags,
     body_parent,
+    has_variable_subspace,
+    joint_bias,
     joint_nv,
     joint_v_start,
     motion_subspace,
@@ -141,7 +145,9 @@ def row_values(ci, cr, W_R_B, nu, x, out):
 def bias_accelerations_into(ints, reals, P_R_B, P_p_B, nu, v, acc):
     """acc (nb, 6): each body's spatial acceleration in its own frame at v̇ = 0,
     a_i = Ad⁻¹_{g_λi} a_λ + ν_i × S_i q̇_i (Featherstone eq. 5.7 with q̈ = 0), a_root = ν_0 × S_0 q̇_0
-    (the root's parent, the world, does not move; no gravity)."""
+    (the root's parent, the world, does not move; no gravity); + Ṡ_i q̇_i for a joint whose S
+    depends on q (``reals`` then the state table, its ``joint_bias``)."""
+    variable = has_variable_subspace(ints)
     for i in range(nbodies(ints)):
         par = body_parent(ints, i)
         if par >= 0:
@@ -175,6 +181,9 @@ def bias_accelerations_into(ints, reals, P_R_B, P_p_B, nu, v, acc):
         acc[i, 3] += n4 * j5 - n5 * j4
         acc[i, 4] += n5 * j3 - n3 * j5
         acc[i, 5] += n3 * j4 - n4 * j3
+        if variable and body_flags(ints, i) & VARIABLE_SUBSPACE:
+            for r in range(6):
+                acc[i, r] += joint_bias(reals, i, r)
 
 
 @njit(cache=True, inline="always")

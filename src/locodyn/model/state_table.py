@@ -100,6 +100,15 @@ def state_kernel_data(model, q, v=None, out=None) -> tuple:
     return ints, out, gravity
 
 
+def kernel_tables(model, q, v=None) -> tuple:
+    """(ints, reals) for the kernels at q (nq,) (and v (nv,), for the bias Ṡ q̇): the model's own
+    tables for a model without Cosserat segments (no copy), else its state table
+    (:func:`state_kernel_data`, allocated)."""
+    if model.kernel_segments is None:
+        return model.kernel_data[:2]
+    return state_kernel_data(model, q, v)[:2]
+
+
 def require_constant_subspace(model, where: str) -> None:
     """Raise NotImplementedError when ``model`` has joints whose motion subspace depends on q (a
     Cosserat segment) and ``where`` (a function's name) does not take them yet; the message names
@@ -111,8 +120,8 @@ def require_constant_subspace(model, where: str) -> None:
     raise NotImplementedError(
         f"{where}: model {model.name!r} has Cosserat segment joints {names}, whose motion subspace depends on q; "
         f"{where} does not support them yet. forward_kinematics, frame_pose, frame_jacobian, body twists, rnea, "
-        f"nonlinear_effects, generalized_gravity, crba, aba (one state at a time), simulate, the engine stages "
-        f"and the symbolic twin (locodyn.symbolic) take them.")
+        f"nonlinear_effects, generalized_gravity, crba, aba (one state at a time), simulate, the constraints, the "
+        f"engine stages and the symbolic twin (locodyn.symbolic) take them.")
 
 
 def require_single_state(model, where: str, q) -> None:

@@ -26,6 +26,7 @@ from numba import njit
 from locodyn.algorithms.kinematics import body_twists_into, compose_poses_into, local_transforms_into
 from locodyn.constraints.program import K_HOLO
 from locodyn.constraints.stage import residuals, row_values, solve_multipliers
+from locodyn.model.state_table import refresh_state_table
 from locodyn.sim.integrators import base_exp, joint_exp
 from locodyn.sim.stage import assemble
 
@@ -99,6 +100,8 @@ def project_step(sys, w, q_n, Y0, charts):
     while True:
         # φ(q) at q = (q_n, r) of Y0
         assemble(sys, q_n, Y0, w.q, w.v, charts)
+        # (a model with Cosserat segments: their g_joint(q) and S(q) in the state table first)
+        refresh_state_table(sys.ints, sys.segments, w.q, w.v, sys.reals, w.s_scratch)
         local_transforms_into(sys.ints, sys.reals, w.q, w.P_R_B, w.P_p_B)
         compose_poses_into(sys.ints, w.P_R_B, w.P_p_B, False, w.W_R_B, w.W_p_B)
         residuals(ci, cr, w.W_R_B, w.W_p_B, w.q, w.c_phi)

@@ -50,7 +50,7 @@ def simulate(model, q0, v0, *, duration, dt, gait=None, imposed=None, tau=None, 
             (:meth:`~locodyn.Model.with_added_inertia`: a symmetric 6×6 in the body frame,
             (linear, angular) order, kg, kg m, kg m²), the added mass without weight. A Cosserat
             segment joint's k strains are Euclidean coordinates (springs and dampers act on each;
-            a gait drives a one-strain segment); a model with segments takes no constraints yet.
+            a gait drives a one-strain segment).
         q0: (nq,) initial configuration (free base [p, quaternion (w, x, y, z), joints]; a
             spherical joint's unit quaternion (w, x, y, z), normalised here).
         v0: (nv,) initial velocity (base twist η in the base frame, joint rates; a spherical
@@ -116,7 +116,6 @@ def simulate(model, q0, v0, *, duration, dt, gait=None, imposed=None, tau=None, 
     rtol = as_positive("rtol", DEFAULT_RTOL if rtol is None else rtol)
     atol = as_positive("atol", DEFAULT_ATOL if atol is None else atol)
     gait, names = _gait(model, gait, imposed)
-    _segments_supported(model, constraints)
     nj = model.nv - model.nv_base
     slots = joint_rate_slots(model)
     # per joint rate (one per one-dof joint, three per spherical joint)
@@ -312,18 +311,6 @@ def _body_mask(model, is_imposed) -> np.ndarray:
         if nvs[i] > 0:
             mask[i] = is_imposed[int(model.idx_v[i]) - nvb]
     return mask
-
-
-def _segments_supported(model, constraints) -> None:
-    """A model with Cosserat segment joints simulates without constraints (their rows do not
-    take a q-dependent S yet): ValueError naming the joints otherwise."""
-    if model.kernel_segments is None:
-        return
-    if constraints is None or (isinstance(constraints, (list, tuple)) and not constraints):
-        return
-    names = [model.joint_names[seg.body - 1] for seg in model.segments]
-    raise ValueError(f"simulate: model {model.name!r} has Cosserat segment joints {names}, whose motion subspace "
-                     f"depends on q; the constraint rows do not take them yet: simulate it without constraints")
 
 
 def _no_spring_on_charts(model, slots, k, r0, rest) -> None:

@@ -304,7 +304,9 @@ def constraint_stage(sys, w, use_fext):
         for k in range(m):
             w.c_rhs[k] -= 2.0 * alpha * w.c_val[k] + alpha * alpha * w.c_phi[k]
     # 2. G_k = H J_kᵀ: the response to row k's unit dual force alone (v = 0, no gravity, q̈ = 0 on
-    #    the imposed joints), with its τ and joint wrenches (T_k, W_k), and A = J_c G (column k = J_c G_k)
+    #    the imposed joints), with its τ and joint wrenches (T_k, W_k), and A = J_c G (column k = J_c G_k);
+    #    Cosserat segments: on the state table at (q, 0) (the same S(q), no bias Ṡ q̇), restored after
+    refresh_state_table(sys.ints, sys.segments, w.q, w.c_zero_v, sys.reals, w.s_scratch)
     for k in range(m):
         for i in range(w.c_fext.shape[0]):
             for r in range(6):
@@ -318,6 +320,7 @@ def constraint_stage(sys, w, use_fext):
         row_values(ci, cr, w.W_R_B, w.c_nu, w.c_G[k], w.c_val)
         for r in range(m):
             w.c_A[r, k] = w.c_val[r]
+    refresh_state_table(sys.ints, sys.segments, w.q, w.v, sys.reals, w.s_scratch)
     # 3. (J_c H J_cᵀ) λ = rhs, symmetrised against rounding; dependent rows get λ = 0
     for r in range(m):
         for c in range(r):
