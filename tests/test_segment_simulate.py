@@ -20,6 +20,8 @@ import numpy as np
 import pytest
 
 import locodyn as ld
+from locodyn.forces import ViscousDrag
+from locodyn.forces.bound import bind_forces
 from test_sim_allocation import allocations
 
 ca = pytest.importorskip("casadi")
@@ -188,6 +190,26 @@ def test_energy_balance_with_springs_dampers_and_gravity(integrator):
         drift = E - E[0] - traj.joint_work - traj.external_work
         assert np.abs(E - E[0]).max() > 0.05, "the case exchanges no energy"
         assert np.abs(drift).max() <= ENERGY_TOL * np.abs(E - E[0]).max(), (model.name, np.abs(drift).max())
+
+
+def test_drag_on_segment_bodies_balances_the_energy_and_matches_its_python_form():
+    """A viscous drag on the free tree: BoundForces.at equals the model's Python form on the poses
+    and body twists (frame_jacobian · v), and the rollout's energy balance holds with the drag's
+    (negative) external work."""
+    model = free_tree()
+    drag = ViscousDrag(0.4, 0.03)
+    q0, v0 = _start(model, seed=3)
+    H = ld.forward_kinematics(model, q0)
+    twists = np.array([ld.frame_jacobian(model, q0, name) @ v0 for name in model.body_names])
+    expected = drag.wrenches(model, 0.0, H, twists)
+    assert np.abs(expected).max() > 0.01
+    got = bind_forces(model, drag).at(q0, v0)
+    assert np.abs(got - expected).max() <= STAGE_TOL * np.abs(expected).max()
+    traj = ld.simulate(model, q0, v0, duration=DURATION, dt=DT, forces=drag, stiffness=2.0)
+    E = traj.kinetic_energy + traj.potential_energy
+    assert traj.external_work[-1] < -0.01 * np.abs(E - E[0]).max(), "the drag does no work"
+    drift = E - E[0] - traj.joint_work - traj.external_work
+    assert np.abs(drift).max() <= ENERGY_TOL * np.abs(E - E[0]).max()
 
 
 def test_imposed_segments_record_the_oracles_torques():

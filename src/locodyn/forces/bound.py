@@ -7,7 +7,7 @@ import numpy as np
 from locodyn.algorithms.kinematics import body_twists, forward_kinematics, local_transforms
 from locodyn.forces.base import CONTACT_WIDTH, ForceModel
 from locodyn.forces.evaluate import evaluate_forces
-from locodyn.model.state_table import require_constant_subspace
+from locodyn.model.state_table import kernel_tables
 
 
 class BoundForces:
@@ -69,13 +69,13 @@ class BoundForces:
         :func:`locodyn.locomotion_dynamics`, :func:`locodyn.aba`, :func:`locodyn.rnea` for these
         force models (body frames, at the body origins)."""
         model = self.model
-        require_constant_subspace(model, "BoundForces.at")
         q = np.asarray(q, dtype=np.float64)
         v = np.asarray(v, dtype=np.float64)
         if q.shape != (model.nq,) or v.shape != (model.nv,):
             raise ValueError(f"BoundForces.at: expected q ({model.nq},) and v ({model.nv},) for model "
                              f"{model.name!r}, found {q.shape} and {v.shape}")
-        ints, reals, _ = model.kernel_data
+        # (a model with Cosserat segments: on its state table at (q, v))
+        ints, reals = kernel_tables(model, q, v)
         P_R_B, P_p_B = local_transforms(ints, reals, q)
         return self.compiled(t, forward_kinematics(model, q), body_twists(ints, reals, P_R_B, P_p_B, v), state)
 
