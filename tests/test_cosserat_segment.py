@@ -281,9 +281,6 @@ def test_writers_refuse():
 def test_unsupported_algorithms_refuse():
     """The parts that do not take a q-dependent S yet refuse such a model, naming the joints (the
     symbolic twin takes it: tests/test_symbolic_segment.py)."""
-    import locodyn.engine
-    import locodyn.verify
-
     m = free_tree()
     q, v = m.neutral(), np.zeros(m.nv)
     names = "['s1', 's2', 's3']"
@@ -291,7 +288,6 @@ def test_unsupported_algorithms_refuse():
         "locomotion_dynamics": lambda: ld.locomotion_dynamics(m, q, v, np.zeros(m.nv - 6)),
         "locked_inertia": lambda: ld.locked_inertia(m, q[7:]),
         "mechanical_connection": lambda: ld.mechanical_connection(m, q[7:]),
-        "verify": lambda: ld.verify.verify(m),
         "AttachedRod": lambda: ld.cosserat.AttachedRod(
             m, ld.cosserat.Rod(0.3, radius=0.01, density=1000.0, young=1e6, poisson=0.5,
                                modes={"bend_z": 1}), "s3"),

@@ -72,3 +72,20 @@ def test_verify_checks_a_ball_jointed_tree_against_pinocchio(base):
     assert all(r.ok for r in rows), lv.table(rows)
     (pin_row,) = [r for r in rows if r.name.startswith("Pinocchio")]
     assert pin_row.measured is not None and "built joint by joint" in pin_row.note
+
+
+def test_verify_checks_a_tree_of_cosserat_segments():
+    """A free tree with Cosserat segment joints (which URDF and MJCF cannot hold): the algebra
+    rows, the rollout's energy and momentum are measured and pass; Pinocchio's and MuJoCo's rows
+    are skipped, saying why."""
+    pytest.importorskip("casadi")  # segment_models' oracle imports it
+    from segment_models import free_tree
+
+    rows = lv.verify(free_tree(), states=3)
+    assert all(r.ok for r in rows), lv.table(rows)
+    measured = {r.name for r in rows if r.measured is not None}
+    assert {"aba(q, v, rnea(q, v, a)) = a", "crba columns = rnea(e_i) − rnea(0)", "energy conserved (ΔE / max T)",
+            "linear momentum h − h0 − m g t", "angular momentum about the CoM"} <= measured
+    skipped = {r.name: r.note for r in rows if r.measured is None}
+    assert skipped["Pinocchio: M(q), b(q, v) + g(q)"] == "Cosserat segment joints: not in URDF"
+    assert skipped["MuJoCo: M(q), b(q, v) + g(q)"] == "Cosserat segment joints: not in MJCF"

@@ -14,7 +14,8 @@ At ``states`` random states (q from ``model.random_configuration``, v and a stan
   h(t) − h(0) − m g t, angular about the CoM h(t) − h(0) (uniform gravity has no torque there);
 * where installed, Pinocchio (from this model written as URDF, :mod:`locodyn.model.write_urdf`)
   and MuJoCo (from its MJCF, :mod:`locodyn.model.write_mjcf`): M(q) and the bias forces
-  b(q, v) + g(q) equal locodyn's, relative to max(1, |locodyn's|).
+  b(q, v) + g(q) equal locodyn's, relative to max(1, |locodyn's|) (skipped, with the reason, for
+  what URDF and MJCF cannot hold: added inertias, Cosserat segment joints).
 """
 
 from __future__ import annotations
@@ -30,7 +31,6 @@ import numpy as np
 
 import locodyn as ld
 from locodyn.lie import so3
-from locodyn.model.state_table import require_constant_subspace
 
 #: float64 identities (symmetry of M, CRBA columns against RNEA), relative
 IDENTITY_TOL = 1e-10
@@ -165,6 +165,8 @@ def pinocchio_check(model, samples) -> Check:
 
     if np.any(np.asarray(model.added_inertias) != 0.0):
         return Check(name, None, None, "added inertias: not in URDF")
+    if model.segments:
+        return Check(name, None, None, "Cosserat segment joints: not in URDF")
     nq_joint = model.arrays["joint_nq"][1:]
     if np.any(nq_joint == 4):
         pm, source = _pinocchio_twin(pin, model)[0], "built joint by joint (spherical joints: no URDF)"
@@ -257,6 +259,8 @@ def mujoco_check(model, samples) -> Check:
 
     if np.any(np.asarray(model.added_inertias) != 0.0):
         return Check(name, None, None, "added inertias: not in MJCF")
+    if model.segments:
+        return Check(name, None, None, "Cosserat segment joints: not in MJCF")
     try:
         mm = mujoco.MjModel.from_xml_string(mjcf_text(model))
     except ValueError as err:
@@ -270,7 +274,6 @@ def mujoco_check(model, samples) -> Check:
 
 def verify(model, states: int = 5, seed: int = 0, rollout: bool = True) -> list[Check]:
     """The rows of ``locodyn verify`` for ``model`` (module docstring)."""
-    require_constant_subspace(model, "verify")
     rng = np.random.default_rng(seed)
     samples = _states(model, states, rng)
     rows = algebra_checks(model, samples)
