@@ -34,6 +34,8 @@ import numpy as np
 import pytest
 from numdiff import central_difference
 from segment_models import GRAVITY, euler_lagrange, fixed_tree, free_tree, one_segment
+from test_export import _np, assert_close
+from test_symbolic import _jacobians
 
 import locodyn as ld
 import locodyn.symbolic as sym
@@ -70,20 +72,6 @@ REFERENCES = ("body", "world", "world_aligned")
 @pytest.fixture(scope="module", params=["fixed", "free"])
 def model(request):
     return fixed_tree() if request.param == "fixed" else free_tree()
-
-
-def _np(x):
-    return np.array(ca.DM(x).full())
-
-
-def assert_close(found, expected, tol, what):
-    """max |found − expected| ≤ tol · max(1, max |expected|), expected not all zero."""
-    found, expected = np.asarray(found), np.asarray(expected)
-    assert found.shape == expected.shape, f"{what}: shape {found.shape} != {expected.shape}"
-    assert np.any(expected != 0.0), f"{what}: vacuous comparison, the expected value is zero"
-    scale = max(1.0, np.abs(expected).max())
-    err = np.abs(found - expected).max()
-    assert err <= tol * scale, f"{what}: max error {err:.3e} > {tol:.0e} × {scale:.3g}"
 
 
 def _theta(segment, q, iq):
@@ -123,15 +111,6 @@ def _states(model, seed):
             assert len(straight) >= 2, straight
         out.append((q, rng.normal(size=model.nv), rng.normal(size=model.nv), rng.normal(size=(model.nbodies, 6))))
     return out
-
-
-def _jacobians(f, wrt):
-    """A Function of f's inputs giving ∂(first output)/∂(each input named in ``wrt``)."""
-    syms = [ca.SX.sym(n, f.size1_in(i), f.size2_in(i)) for i, n in enumerate(f.name_in())]
-    out = f(*syms)
-    out = out[0] if isinstance(out, (list, tuple)) else out
-    outs = [ca.jacobian(ca.vec(out), syms[f.name_in().index(n)]) for n in wrt]
-    return ca.Function(f.name() + "_jac", syms, outs)
 
 
 # --- Lagrange's equations ------------------------------------------------------------------------
