@@ -1,6 +1,6 @@
 """Models with Cosserat segment joints and the Euler–Lagrange oracle of their dynamics: shared by
-the numeric kernels' tests (test_cosserat_segment.py) and the symbolic twin's
-(test_symbolic_segment.py).
+the numeric kernels' tests (test_cosserat_segment.py, test_segment_algorithms.py) and the symbolic
+twin's (test_symbolic_segment.py).
 
 The oracle is independent of both: each body's world pose as a function of the coordinates,
 written from the formulas (Rodrigues' exp for SO(3) and its SE(3) translation for a segment's
@@ -30,10 +30,10 @@ def inertia(**kw):
                 inertia=np.diag(kw.get("moments", (0.011, 0.017, 0.023))))
 
 
-def fixed_tree():
+def fixed_tree(gravity=GRAVITY):
     """Fixed base: a revolute joint, then a bend (k = 2) segment, then a full-strain (k = 6) segment
     with a non-trivial reference strain; a branch with a torsion-stretch (k = 2, B a matrix) segment."""
-    b = ld.ModelBuilder("segments_fixed", base="fixed", gravity=GRAVITY)
+    b = ld.ModelBuilder("segments_fixed", base="fixed", gravity=gravity)
     b.add_base("ground", mass=0.0)
     b.add_body("arm", parent="ground", joint="revolute", axis=(0.0, 0.6, 0.8), xyz=(0.1, 0.0, 0.2),
                rpy=(0.2, -0.1, 0.3), **inertia())
@@ -49,10 +49,10 @@ def fixed_tree():
     return b.build()
 
 
-def free_tree():
+def free_tree(gravity=GRAVITY):
     """Free base: a bend-z (k = 1) segment from the base, a revolute joint, a (k = 2) segment with a
     non-trivial reference strain; a branch with a k = 6 segment."""
-    b = ld.ModelBuilder("segments_free", base="free", gravity=GRAVITY)
+    b = ld.ModelBuilder("segments_free", base="free", gravity=gravity)
     b.add_base("hub", mass=2.0, com=(0.05, 0.0, 0.02), inertia=np.diag([0.1, 0.2, 0.25]))
     b.add_body("s1", parent="hub", joint="cosserat_segment", length=0.5, strains=("bend_z",),
                xyz=(0.2, 0.0, 0.0), **inertia())
@@ -121,14 +121,12 @@ def _spatial_inertia(m, c, Ic):
     return np.block([[m * np.eye(3), -m * C], [m * C, Ic - m * C @ C]])
 
 
-def euler_lagrange(model, q, series=False):
-    """(M (nv, nv), h(v) as a function of v (nv,) → (nv,)) at q by Lagrange's equations on the pose
-    map; ``series``: each segment's pose by the matrix-exponential series (regular at θ = 0)
-    rather than the closed forms."""
+def _pose_map(model, q, x, series=False):
+    """The world poses (R_i, p_i) (CasADi) of every body at q shifted by the coordinates x (nv,)
+    (x = 0 is the state q; a free base's x is its chart ζ); ``series`` as for
+    :func:`euler_lagrange`."""
     free = model.base == "free"
-    nb, nvb = model.nbodies, model.nv_base
-    x = ca.SX.sym("x", model.nv)
-    xd = ca.SX.sym("xd", model.nv)
+    nb = model.nbodies
     qs, vs = model.arrays["joint_q_start"], model.arrays["joint_v_start"]
     segs = {s.body: s for s in model.segments}
     R, p = [None] * nb, [None] * nb
@@ -161,13 +159,29 @@ def euler_lagrange(model, q, series=False):
         Rp, pp = ca.DM(model.placement_rotations[i]), ca.DM(model.placement_translations[i])
         R[i] = R[par] @ Rp @ Rj
         p[i] = p[par] + R[par] @ (pp + Rp @ pj)
+    return R, p
+
+
+def _twists(R, p, x, xd):
+    """Each body's twist (Rᵀ ṗ, vee(Rᵀ Ṙ)) (6,) in its own frame along ẋ = xd (CasADi)."""
+    out = []
+    for Ri, pi in zip(R, p):
+        Om = Ri.T @ ca.jtimes(Ri, x, xd)
+        out.append(ca.vertcat(Ri.T @ ca.jtimes(pi, x, xd), ca.vertcat(Om[2, 1], Om[0, 2], Om[1, 0])))
+    return out
+
+
+def euler_lagrange(model, q, series=False):
+    """(M (nv, nv), h(v) as a function of v (nv,) → (nv,)) at q by Lagrange's equations on the pose
+    map; ``series``: each segment's pose by the matrix-exponential series (regular at θ = 0)
+    rather than the closed forms."""
+    nvb = model.nv_base
+    x = ca.SX.sym("x", model.nv)
+    xd = ca.SX.sym("xd", model.nv)
+    R, p = _pose_map(model, q, x, series)
     T, V = 0, 0
     g = ca.DM(model.gravity)
-    for i in range(nb):
-        Rd = ca.jtimes(R[i], x, xd)
-        pd = ca.jtimes(p[i], x, xd)
-        Om = R[i].T @ Rd
-        nu = ca.vertcat(R[i].T @ pd, ca.vertcat(Om[2, 1], Om[0, 2], Om[1, 0]))
+    for i, nu in enumerate(_twists(R, p, x, xd)):
         Ii = ca.DM(_spatial_inertia(model.masses[i], model.coms[i], model.inertias[i]))
         T = T + 0.5 * ca.dot(nu, Ii @ nu)
         V = V - model.masses[i] * ca.dot(g, p[i] + R[i] @ ca.DM(model.coms[i]))
@@ -179,3 +193,21 @@ def euler_lagrange(model, q, series=False):
     hf = ca.Function("h", [x, xd], [h])
     assert nvb in (0, 6)
     return np.array(Mf(at0["x"], np.zeros(model.nv))), lambda v: np.array(hf(at0["x"], v)).ravel()
+
+
+def body_jacobians_and_poses(model, q):
+    """(J (nb, 6, nv), H (nb, 4, 4)) at q from the pose map: ν_i = J_i v is body i's twist in its
+    own frame ((linear, angular); for a free base, v's first six entries the base twist), H_i its
+    world pose."""
+    x = ca.SX.sym("x", model.nv)
+    xd = ca.SX.sym("xd", model.nv)
+    R, p = _pose_map(model, q, x)
+    zero = np.zeros(model.nv)
+    J = np.array([np.array(ca.Function("J", [x, xd], [ca.jacobian(nu, xd)])(zero, zero))
+                  for nu in _twists(R, p, x, xd)])
+    H = np.zeros((model.nbodies, 4, 4))
+    for i in range(model.nbodies):
+        H[i, :3, :3] = np.array(ca.Function("R", [x], [R[i]])(zero))
+        H[i, :3, 3] = np.array(ca.Function("p", [x], [p[i]])(zero)).ravel()
+        H[i, 3, 3] = 1.0
+    return J, H

@@ -279,15 +279,12 @@ def test_writers_refuse():
 
 
 def test_unsupported_algorithms_refuse():
-    """The parts that do not take a q-dependent S yet refuse such a model, naming the joints (the
-    symbolic twin takes it: tests/test_symbolic_segment.py)."""
+    """The parts that do not take a q-dependent S yet refuse such a model, naming the joints and
+    what takes them (the symbolic twin: tests/test_symbolic_segment.py; locomotion_dynamics, the
+    connections and the batches: tests/test_segment_algorithms.py)."""
     m = free_tree()
-    q, v = m.neutral(), np.zeros(m.nv)
     names = "['s1', 's2', 's3']"
     calls = {
-        "locomotion_dynamics": lambda: ld.locomotion_dynamics(m, q, v, np.zeros(m.nv - 6)),
-        "locked_inertia": lambda: ld.locked_inertia(m, q[7:]),
-        "mechanical_connection": lambda: ld.mechanical_connection(m, q[7:]),
         "AttachedRod": lambda: ld.cosserat.AttachedRod(
             m, ld.cosserat.Rod(0.3, radius=0.01, density=1000.0, young=1e6, poisson=0.5,
                                modes={"bend_z": 1}), "s3"),
@@ -298,9 +295,4 @@ def test_unsupported_algorithms_refuse():
         text = str(err.value)
         assert text.startswith(f"{where}: model 'segments_free' has Cosserat segment joints {names}")
         assert "does not support them yet" in text
-    with pytest.raises(NotImplementedError, match="rnea: .* a batch of states .* is not supported yet"):
-        ld.rnea(m, np.stack([q, q]), np.zeros((2, m.nv)), np.zeros((2, m.nv)))
-    with pytest.raises(NotImplementedError, match="crba: .* a batch of states"):
-        ld.crba(m, np.stack([q, q]))
-    with pytest.raises(NotImplementedError, match="forward_kinematics: .* a batch of states"):
-        ld.forward_kinematics(m, np.stack([q, q]))
+        assert "locomotion_dynamics, locked_inertia, mechanical_connection" in text

@@ -12,6 +12,7 @@ from locodyn.algorithms._inputs import (
     ADDED_STATE_SIGNATURE,
     ARTICULATED_DATA_SIGNATURE,
     STATE_SIGNATURE,
+    EITHER,
     EMPTY_FEXT,
     F64,
     ND,
@@ -31,7 +32,7 @@ from locodyn.algorithms.articulated import (
 )
 from locodyn.algorithms.singular import is_division_by_zero, singular_error
 from locodyn.model.layout import has_added_inertia, nbodies
-from locodyn.model.state_table import require_single_state, state_kernel_data
+from locodyn.model.state_table import each_state_kernel_data, state_kernel_data
 
 
 @njit(cache=True)
@@ -148,20 +149,26 @@ def aba(model, q, v, tau, fext=None, data=None) -> np.ndarray:
 
 
 def _aba_on_state_table(model, q, v, tau, fext, data):
-    """:func:`aba` of a model with Cosserat segments (one state): the kernel on the state table of
-    (q, v) (:mod:`locodyn.model.state_table`), into ``data.qdd`` with a Data."""
-    require_single_state(model, "aba", q)
-    q = as_state(model, "q", q, model.nq)
-    v = as_state(model, "v", v, model.nv, None)
-    tau = as_state(model, "tau", tau, model.nv, None)
-    fext = as_fext(model, fext, None)
+    """:func:`aba` of a model with Cosserat segments: the kernel on the state table of (q, v)
+    (:mod:`locodyn.model.state_table`), into ``data.qdd`` with a Data; a batch state by state
+    (one table per state)."""
+    batch = None if data is None else data.check(model, "aba")
+    q = as_state(model, "q", q, model.nq, EITHER if data is None else batch)
+    batch = batch_size(q)
+    v = as_state(model, "v", v, model.nv, batch)
+    tau = as_state(model, "tau", tau, model.nv, batch)
+    fext = as_fext(model, fext, batch)
     added = model.kernel_added
     try:
+        if batch is not None:
+            qdd = np.empty(v.shape) if data is None else data.qdd
+            for k, tables in each_state_kernel_data(model, q, v):
+                aba_kernel(*tables, q[k], v[k], tau[k], fext[k] if fext.shape[0] > 0 else EMPTY_FEXT, qdd[k], added)
+            return qdd
         if data is None:
             qdd = np.empty(model.nv)
             aba_kernel(*state_kernel_data(model, q, v), q, v, tau, fext, qdd, added)
             return qdd
-        data.check(model, "aba")
         call = _DATA if added is None else _DATA_ADDED
         call.fn(*state_kernel_data(model, q, v, data.state_table), q, v, tau, tau, data.all_passive, fext, data.qdd,
                 tau, EMPTY_FEXT, False, *data.articulated_scratch, added)

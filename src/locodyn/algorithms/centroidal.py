@@ -26,7 +26,7 @@ from locodyn.model.layout import (
     nbodies,
     rigid_inertia_row,
 )
-from locodyn.model.state_table import require_single_state, state_kernel_data
+from locodyn.model.state_table import each_state_kernel_data, state_kernel_data
 
 
 @njit(cache=True)
@@ -182,7 +182,8 @@ def center_of_mass(model, q) -> np.ndarray:
     q = as_state(model, "q", q, model.nq)
     if batch_size(q) is None:
         return com_kernel(*_tables(model, "center_of_mass", q)[:2], q)
-    require_single_state(model, "center_of_mass", q)
+    if model.kernel_segments is not None:
+        return np.array([com_kernel(*tables[:2], q[k]) for k, tables in each_state_kernel_data(model, q)])
     return _com_batch(*model.kernel_data[:2], q)
 
 
@@ -204,7 +205,9 @@ def centroidal_momentum_matrix(model, q, v=None):
     v = np.zeros(q.shape[:-1] + (model.nv,)) if v is None else as_state(model, "v", v, model.nv, batch)
     if batch is None:
         return centroidal_kernel(*_tables(model, "centroidal_momentum_matrix", q)[:2], q, v, model.nv)
-    require_single_state(model, "centroidal_momentum_matrix", q)
+    if model.kernel_segments is not None:
+        pairs = [centroidal_kernel(*tables[:2], q[k], v[k], model.nv) for k, tables in each_state_kernel_data(model, q)]
+        return np.array([h for h, _ in pairs]), np.array([A for _, A in pairs])
     return _centroidal_batch(*model.kernel_data[:2], q, v, model.nv)
 
 
@@ -217,7 +220,9 @@ def kinetic_energy(model, q, v):
     v = as_state(model, "v", v, model.nv, batch)
     if batch is None:
         return kinetic_energy_kernel(*_tables(model, "kinetic_energy", q)[:2], q, v, model.kernel_added)
-    require_single_state(model, "kinetic_energy", q)
+    if model.kernel_segments is not None:
+        return np.array([kinetic_energy_kernel(*tables[:2], q[k], v[k], model.kernel_added)
+                         for k, tables in each_state_kernel_data(model, q)])
     return _kinetic_batch(*model.kernel_data[:2], q, v, model.kernel_added)
 
 
@@ -227,5 +232,6 @@ def potential_energy(model, q):
     q = as_state(model, "q", q, model.nq)
     if batch_size(q) is None:
         return potential_energy_kernel(*_tables(model, "potential_energy", q), q)
-    require_single_state(model, "potential_energy", q)
+    if model.kernel_segments is not None:
+        return np.array([potential_energy_kernel(*tables, q[k]) for k, tables in each_state_kernel_data(model, q)])
     return _potential_batch(*model.kernel_data, q)

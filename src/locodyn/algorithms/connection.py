@@ -45,7 +45,7 @@ from locodyn.model.layout import (
     motion_subspace,
     nbodies,
 )
-from locodyn.model.state_table import require_constant_subspace
+from locodyn.model.state_table import each_state_kernel_data, state_kernel_data
 
 #: a gait loop must return to its start after one period, to this tolerance (× (1 + max |r|))
 LOOP_CLOSURE_TOL = 1e-8
@@ -215,16 +215,23 @@ def locked_inertia(model, r):
         columns (Vx, Vy, Ω) — and m (6, nv − nv_base) (3, … planar); a leading batch dimension
         when r is batched.
     """
-    require_constant_subspace(model, "locked_inertia")
     require_euclidean_shape(model, "locked_inertia")
     q = _shape_configurations(model, r)
     nvb, nj = model.nv_base, model.nv - model.nv_base
     ML = np.empty(q.shape[:-1] + (6, 6))
     mc = np.empty(q.shape[:-1] + (nvb, nj))
-    if q.ndim == 1:
-        locked_inertia_kernel(*model.kernel_data[:2], q, ML, mc, model.kernel_added)
+    added = model.kernel_added
+    if model.kernel_segments is not None:
+        # Cosserat segments: the kernel on the state table of q (S(q), no bias), state by state
+        if q.ndim == 1:
+            locked_inertia_kernel(*state_kernel_data(model, q)[:2], q, ML, mc, added)
+        else:
+            for k, tables in each_state_kernel_data(model, q):
+                locked_inertia_kernel(*tables[:2], q[k], ML[k], mc[k], added)
+    elif q.ndim == 1:
+        locked_inertia_kernel(*model.kernel_data[:2], q, ML, mc, added)
     else:
-        _locked_batch(*model.kernel_data[:2], q, ML, mc, model.kernel_added)
+        _locked_batch(*model.kernel_data[:2], q, ML, mc, added)
     return np.ascontiguousarray(ML[..., :nvb, :nvb]), mc
 
 
@@ -243,14 +250,21 @@ def mechanical_connection(model, r) -> np.ndarray:
         𝒜 (6, nv − nv_base) for a free base, (3, nv − nv_base) (rows Vx, Vy, Ω) for a planar
         base; (batch, …) for a batch.
     """
-    require_constant_subspace(model, "mechanical_connection")
     require_euclidean_shape(model, "mechanical_connection")
     q = _shape_configurations(model, r)
     A = np.empty(q.shape[:-1] + (model.nv_base, model.nv - model.nv_base))
-    if q.ndim == 1:
-        connection_kernel(*model.kernel_data[:2], q, A, model.kernel_added)
+    added = model.kernel_added
+    if model.kernel_segments is not None:
+        # Cosserat segments: the kernel on the state table of q (S(q), no bias), state by state
+        if q.ndim == 1:
+            connection_kernel(*state_kernel_data(model, q)[:2], q, A, added)
+        else:
+            for k, tables in each_state_kernel_data(model, q):
+                connection_kernel(*tables[:2], q[k], A[k], added)
+    elif q.ndim == 1:
+        connection_kernel(*model.kernel_data[:2], q, A, added)
     else:
-        _connection_batch(*model.kernel_data[:2], q, A, model.kernel_added)
+        _connection_batch(*model.kernel_data[:2], q, A, added)
     return A
 
 

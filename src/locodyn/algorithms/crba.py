@@ -14,6 +14,7 @@ from locodyn.algorithms._inputs import (
     ADDED_CONFIG_SIGNATURE,
     CONFIG_SIGNATURE,
     CRBA_DATA_SIGNATURE,
+    EITHER,
     F64,
     ND,
     FastCall,
@@ -51,7 +52,7 @@ from locodyn.model.layout import (
     run_start,
 )
 from locodyn.model.model import N_ADDED
-from locodyn.model.state_table import require_single_state, state_kernel_data
+from locodyn.model.state_table import each_state_kernel_data, state_kernel_data
 
 
 @njit(cache=True)
@@ -396,17 +397,21 @@ def crba(model, q, data=None) -> np.ndarray:
 
 
 def _crba_on_state_table(model, q, data):
-    """:func:`crba` of a model with Cosserat segments (one state): the kernel on the state table
-    of q (:mod:`locodyn.model.state_table`; M needs S(q), not its bias), into ``data.M`` with a
-    Data."""
-    require_single_state(model, "crba", q)
-    q = as_state(model, "q", q, model.nq)
+    """:func:`crba` of a model with Cosserat segments: the kernel on the state table of q
+    (:mod:`locodyn.model.state_table`; M needs S(q), not its bias), into ``data.M`` with a Data; a
+    batch state by state (one table per state)."""
+    batch = None if data is None else data.check(model, "crba")
+    q = as_state(model, "q", q, model.nq, EITHER if data is None else batch)
+    added = model.kernel_added
+    if batch_size(q) is not None:
+        M = np.empty((q.shape[0], model.nv, model.nv)) if data is None else data.M
+        for k, tables in each_state_kernel_data(model, q):
+            crba_kernel(*tables[:2], q[k], M[k], added)
+        return M
     if data is None:
         M = np.empty((model.nv, model.nv))
-        crba_kernel(*state_kernel_data(model, q)[:2], q, M, model.kernel_added)
+        crba_kernel(*state_kernel_data(model, q)[:2], q, M, added)
         return M
-    data.check(model, "crba")
-    added = model.kernel_added
     call = _DATA if added is None else _DATA_ADDED
     call.fn(*state_kernel_data(model, q, None, data.state_table)[:2], q, data.M, *data.crba_scratch, added)
     return data.M

@@ -6,7 +6,7 @@ from numba import njit, prange
 from locodyn.algorithms._inputs import as_state, batch_size
 from locodyn.algorithms.kinematics import local_transforms, world_poses
 from locodyn.model.layout import body_parent, joint_nv, joint_v_start, motion_subspace
-from locodyn.model.state_table import require_single_state, state_kernel_data
+from locodyn.model.state_table import each_state_kernel_data, state_kernel_data
 
 #: reference → code: "body" (F_v_F, twist in the frame itself), "world" (spatial twist in the
 #: world frame, at the world origin), "world_aligned" (velocity of the frame origin and angular
@@ -100,15 +100,18 @@ def frame_jacobian(model, q, frame, reference: str = "body") -> np.ndarray:
     q = as_state(model, "q", q, model.nq)
     f = model.frame_index(frame)
     J = np.empty(q.shape[:-1] + (6, model.nv))
-    tables = model.kernel_data[:2]
+    placement = (int(model.frame_bodies[f]), model.frame_rotations[f], model.frame_translations[f],
+                 REFERENCES[reference])
     if model.kernel_segments is not None:
-        # Cosserat segments: the kernel on the state table of q (J needs S(q), not its bias)
-        require_single_state(model, "frame_jacobian", q)
-        tables = state_kernel_data(model, q)[:2]
-    args = (*tables, q, int(model.frame_bodies[f]), model.frame_rotations[f],
-            model.frame_translations[f], REFERENCES[reference], J)
-    if batch_size(q) is None:
-        jacobian_kernel(*args)
+        # Cosserat segments: the kernel on the state table of q (J needs S(q), not its bias), a
+        # batch state by state
+        if batch_size(q) is None:
+            jacobian_kernel(*state_kernel_data(model, q)[:2], q, *placement, J)
+        else:
+            for k, tables in each_state_kernel_data(model, q):
+                jacobian_kernel(*tables[:2], q[k], *placement, J[k])
+    elif batch_size(q) is None:
+        jacobian_kernel(*model.kernel_data[:2], q, *placement, J)
     else:
-        jacobian_batch_kernel(*args)
+        jacobian_batch_kernel(*model.kernel_data[:2], q, *placement, J)
     return J

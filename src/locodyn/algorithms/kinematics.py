@@ -24,7 +24,7 @@ from locodyn.model.layout import (
     motion_subspace,
     nbodies,
 )
-from locodyn.model.state_table import require_single_state, state_kernel_data
+from locodyn.model.state_table import each_state_kernel_data, state_kernel_data
 
 
 @njit(cache=True)
@@ -242,9 +242,13 @@ def forward_kinematics(model, q) -> np.ndarray:
     q = as_state(model, "q", q, model.nq)
     W_H_B = np.empty(q.shape[:-1] + (model.nbodies, 4, 4))
     if model.kernel_segments is not None:
-        # Cosserat segments: the kernel on the state table of q (locodyn.model.state_table)
-        require_single_state(model, "forward_kinematics", q)
-        _fk(*state_kernel_data(model, q)[:2], q, W_H_B)
+        # Cosserat segments: the kernel on the state table of q (locodyn.model.state_table), a
+        # batch state by state
+        if batch_size(q) is None:
+            _fk(*state_kernel_data(model, q)[:2], q, W_H_B)
+        else:
+            for k, tables in each_state_kernel_data(model, q):
+                _fk(*tables[:2], q[k], W_H_B[k])
     elif batch_size(q) is None:
         _fk(*model.kernel_data[:2], q, W_H_B)
     else:

@@ -26,7 +26,15 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
-from locodyn.algorithms._inputs import ARTICULATED_DATA_SIGNATURE, FastCall, as_fext, as_state, batch_size, with_added
+from locodyn.algorithms._inputs import (
+    ARTICULATED_DATA_SIGNATURE,
+    EMPTY_FEXT,
+    FastCall,
+    as_fext,
+    as_state,
+    batch_size,
+    with_added,
+)
 from locodyn.algorithms.articulated import (
     articulated_data_kernel,
     articulated_kernel,
@@ -34,7 +42,7 @@ from locodyn.algorithms.articulated import (
     articulated_workspace,
 )
 from locodyn.algorithms.singular import is_division_by_zero, singular_error
-from locodyn.model.state_table import require_constant_subspace
+from locodyn.model.state_table import each_state_kernel_data, state_kernel_data
 
 
 @njit(cache=True)
@@ -152,7 +160,6 @@ def locomotion_dynamics(model, q, v, joint_acc, fext=None, passive=None, passive
             joint meets no inertia along its motion: a subtree without inertia); the message
             names the joint and the reason.
     """
-    require_constant_subspace(model, "locomotion_dynamics")
     if data is not None:
         return _locomotion_on_data(model, q, v, joint_acc, fext, passive, passive_tau, data)
     q = as_state(model, "q", q, model.nq)
@@ -171,12 +178,18 @@ def locomotion_dynamics(model, q, v, joint_acc, fext=None, passive=None, passive
     qdd = np.empty(lead + (model.nv,))
     tau = np.empty(lead + (model.nv,))
     wrenches = np.empty(lead + (model.nbodies, 6))
-    args = (*model.kernel_data, q, v, qdd_in, tau_in, imposed, fext, qdd, tau, wrenches, model.kernel_added)
+    added = model.kernel_added
     try:
-        if batch is None:
-            hybrid_kernel(*args)
+        if model.kernel_segments is not None and batch is not None:
+            # Cosserat segments: the kernel on each state's table (locodyn.model.state_table)
+            for k, tables in each_state_kernel_data(model, q, v):
+                hybrid_kernel(*tables, q[k], v[k], qdd_in[k], tau_in[k], imposed,
+                              fext[k] if fext.shape[0] > 0 else EMPTY_FEXT, qdd[k], tau[k], wrenches[k], added)
+        elif batch is None:
+            tables = model.kernel_data if model.kernel_segments is None else state_kernel_data(model, q, v)
+            hybrid_kernel(*tables, q, v, qdd_in, tau_in, imposed, fext, qdd, tau, wrenches, added)
         else:
-            hybrid_batch_kernel(*args)
+            hybrid_batch_kernel(*model.kernel_data, q, v, qdd_in, tau_in, imposed, fext, qdd, tau, wrenches, added)
     except (ZeroDivisionError, SystemError) as err:
         if not is_division_by_zero(err):
             raise
@@ -202,7 +215,9 @@ def _locomotion_on_data(model, q, v, joint_acc, fext, passive, passive_tau, data
     try:
         added = model.kernel_added
         call = _DATA if added is None else _DATA_ADDED
-        call.fn(*model.kernel_data, q, v, data.qdd_in, data.tau_in, imposed, as_fext(model, fext, None), data.qdd,
+        tables = (model.kernel_data if model.kernel_segments is None
+                  else state_kernel_data(model, q, v, data.state_table))
+        call.fn(*tables, q, v, data.qdd_in, data.tau_in, imposed, as_fext(model, fext, None), data.qdd,
                 data.tau, data.wrenches, True, *data.articulated_scratch, added)
     except (ZeroDivisionError, SystemError) as err:
         if not is_division_by_zero(err):

@@ -15,6 +15,7 @@ from locodyn.algorithms._inputs import (
     ADDED_STATE_SIGNATURE,
     RNEA_DATA_SIGNATURE,
     STATE_SIGNATURE,
+    EITHER,
     EMPTY_FEXT,
     F64,
     ND,
@@ -42,7 +43,7 @@ from locodyn.model.layout import (
     nbodies,
     rigid_inertia,
 )
-from locodyn.model.state_table import require_single_state, state_kernel_data
+from locodyn.model.state_table import each_state_kernel_data, state_kernel_data
 
 
 @njit(cache=True)
@@ -322,19 +323,25 @@ def rnea(model, q, v, a, fext=None, data=None) -> np.ndarray:
 
 
 def _rnea_on_state_table(model, q, v, a, fext, data):
-    """:func:`rnea` of a model with Cosserat segments (one state): the kernel on the state table
-    of (q, v) (:mod:`locodyn.model.state_table`), into ``data.tau`` with a Data."""
-    require_single_state(model, "rnea", q)
-    q = as_state(model, "q", q, model.nq)
-    v = as_state(model, "v", v, model.nv, None)
-    a = as_state(model, "a", a, model.nv, None)
-    fext = as_fext(model, fext, None)
+    """:func:`rnea` of a model with Cosserat segments: the kernel on the state table of (q, v)
+    (:mod:`locodyn.model.state_table`), into ``data.tau`` with a Data; a batch state by state
+    (one table per state)."""
+    batch = None if data is None else data.check(model, "rnea")
+    q = as_state(model, "q", q, model.nq, EITHER if data is None else batch)
+    batch = batch_size(q)
+    v = as_state(model, "v", v, model.nv, batch)
+    a = as_state(model, "a", a, model.nv, batch)
+    fext = as_fext(model, fext, batch)
+    added = model.kernel_added
+    if batch is not None:
+        tau = np.empty(v.shape) if data is None else data.tau
+        for k, tables in each_state_kernel_data(model, q, v):
+            rnea_kernel(*tables, q[k], v[k], a[k], fext[k] if fext.shape[0] > 0 else EMPTY_FEXT, tau[k], added)
+        return tau
     if data is None:
         tau = np.empty(model.nv)
-        rnea_kernel(*state_kernel_data(model, q, v), q, v, a, fext, tau, model.kernel_added)
+        rnea_kernel(*state_kernel_data(model, q, v), q, v, a, fext, tau, added)
         return tau
-    data.check(model, "rnea")
-    added = model.kernel_added
     call = _DATA if added is None else _DATA_ADDED
     call.fn(*state_kernel_data(model, q, v, data.state_table), q, v, a, fext, data.tau, *data.rnea_scratch, added)
     return data.tau

@@ -35,7 +35,6 @@ import numpy as np
 from locodyn.algorithms.connection import _shape_configurations
 from locodyn.algorithms.jacobians import frame_jacobian
 from locodyn.model.joints import require_euclidean_shape
-from locodyn.model.state_table import require_constant_subspace
 
 #: 𝕂 must be positive definite: its smallest eigenvalue > LOCKED_DAMPING_TOL × its largest
 LOCKED_DAMPING_TOL = 1e-12
@@ -64,7 +63,6 @@ def locked_damping(model, r, drag):
     """(𝕂, 𝔹): the locked damping 𝕂 (nvb, nvb) and the shape coupling 𝔹 (nvb, nj) of the force
     balance 𝕂 η + 𝔹 ṙ = 0 at shape r (module docstring); a leading batch dimension when r is
     batched (batch, nj). Base at the identity (both are independent of the base pose)."""
-    require_constant_subspace(model, "locked_damping")
     require_euclidean_shape(model, "locked_damping")
     C = damping_matrices(model, drag)
     q = _shape_configurations(model, r)
@@ -99,7 +97,6 @@ def viscous_connection(model, r, drag) -> np.ndarray:
             smallest eigenvalue ≤ LOCKED_DAMPING_TOL × its largest).
         TypeError: a drag not linear in the twists (gravity, a callable).
     """
-    require_constant_subspace(model, "viscous_connection")
     require_euclidean_shape(model, "viscous_connection")
     if model.base == "fixed":
         raise ValueError(f"model {model.name!r} has a fixed base: it has no viscous connection")

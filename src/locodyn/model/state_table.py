@@ -11,10 +11,14 @@ each such body i holds
 * joint_bias = Ṡ_i q̇ (6,), the body-frame term the kernels add to c_i = ν_i × S_i q̇ (Featherstone
   eq. 5.8 with a q-dependent S), for the bodies flagged VARIABLE_SUBSPACE.
 
-Every kernel that reads only S and the transforms (kinematics, Jacobians, CRBA) is then exact at
-that state as it is; the RNEA and the articulated solve add the bias. One per-state step for every
-algorithm, and the model's other rows copied as they are (their results bit-identical to a model
-without segments).
+Every kernel that reads only S and the transforms (kinematics, Jacobians, CRBA, the locked
+inertia) is then exact at that state as it is; the RNEA and the articulated solve (aba,
+locomotion_dynamics) add the bias. One per-state step for every algorithm, and the model's other
+rows copied as they are (their results bit-identical to a model without segments). A batch of
+states (q of shape (B, nq)) runs state by state (:func:`each_state_kernel_data`): one table,
+rewritten per state, and the one-state kernel on it, so that each state's result is bit for bit
+its one-state call's; the parallel batch kernels of the models without segments are not used
+(nor changed) for them.
 """
 
 import numpy as np
@@ -109,6 +113,22 @@ def kernel_tables(model, q, v=None) -> tuple:
     return state_kernel_data(model, q, v)[:2]
 
 
+def each_state_kernel_data(model, q, v=None):
+    """For a batch of states q (B, nq) (and v (B, nv), or None for zero rates): yields (k, (ints,
+    the state table of state k, gravity)) for k = 0 … B − 1, one state after the other, the
+    table written into one buffer (valid until the next step). The batched forms of the
+    algorithms on a model with Cosserat segments run their one-state kernel on each: results bit
+    for bit those of one call per state."""
+    ints, reals, gravity = model.kernel_data
+    bodies, params = model.kernel_segments
+    table = np.empty_like(reals)
+    scratch = np.empty(STATE_SCRATCH)
+    zero = np.zeros(model.nv)
+    for k in range(q.shape[0]):
+        write_state_table(ints, reals, bodies, params, q[k], zero if v is None else v[k], table, scratch)
+        yield k, (ints, table, gravity)
+
+
 def require_constant_subspace(model, where: str) -> None:
     """Raise NotImplementedError when ``model`` has joints whose motion subspace depends on q (a
     Cosserat segment) and ``where`` (a function's name) does not take them yet; the message names
@@ -120,15 +140,7 @@ def require_constant_subspace(model, where: str) -> None:
     raise NotImplementedError(
         f"{where}: model {model.name!r} has Cosserat segment joints {names}, whose motion subspace depends on q; "
         f"{where} does not support them yet. forward_kinematics, frame_pose, frame_jacobian, body twists, rnea, "
-        f"nonlinear_effects, generalized_gravity, crba, aba (one state at a time), simulate, the constraints, the "
-        f"engine stages and the symbolic twin (locodyn.symbolic) take them.")
-
-
-def require_single_state(model, where: str, q) -> None:
-    """Raise NotImplementedError for a batch of states (q of 2 dimensions) on a model with
-    Cosserat segments: the batched kernels do not take them yet."""
-    if model.kernel_segments is not None and np.ndim(q) != 1:
-        names = [model.joint_names[seg.body - 1] for seg in model.segments]
-        raise NotImplementedError(
-            f"{where}: model {model.name!r} has Cosserat segment joints {names}: a batch of states (q of shape "
-            f"{np.shape(q)}) is not supported yet for them; call {where} once per state")
+        f"nonlinear_effects, generalized_gravity, crba, aba, the centroidal quantities and energies, "
+        f"locomotion_dynamics, locked_inertia, mechanical_connection, locked_damping, viscous_connection (one "
+        f"state or a batch), simulate, the constraints, the engine stages and the symbolic twin "
+        f"(locodyn.symbolic) take them.")
