@@ -27,11 +27,16 @@ q = 0. The kernels see a segment through the model's **state table** (:mod:`loco
 :func:`locodyn.model.state_table.state_kernel_data`): per state, its row holds the placement
 times g_joint(q) as the joint's placement, S(q) as its subspace and Ṡ q̇ as its bias, and the
 compiled ``joint_transform`` dispatch gives this kind the identity; the simulator rewrites that
-table at every integrator stage (:func:`locodyn.sim.stage.kinematics_stage`). The symbolic twin
-builds the same g_joint(q), S(q) and Ṡ q̇ as CasADi expressions from the :class:`Segment`
+table at every integrator stage (:func:`locodyn.sim.stage.kinematics_stage`). On that table the
+rigid algorithms take a segment, one state or a batch (state by state): rnea, crba, aba, the
+nonlinear effects and gravity, the kinematics and Jacobians, the centroidal quantities and
+energies, locomotion_dynamics (imposed or passive segments), the locked inertia and the
+mechanical and viscous connections; the parts that do not take it refuse it naming the joint
+(:func:`locodyn.model.state_table.require_constant_subspace`). The symbolic twin builds the same
+g_joint(q), S(q) and Ṡ q̇ as CasADi expressions from the :class:`Segment`
 (:mod:`locodyn.symbolic.segment`, read by ``symbolic._spatial.body_data``), with the s_m as
-series in θ² below the same switch, regular with their derivatives at θ = 0. The segment has
-no URDF or MJCF element.
+series in θ² below the same switch, regular with their derivatives at θ = 0. The segment has no
+URDF or MJCF element.
 """
 
 from __future__ import annotations
