@@ -14,7 +14,8 @@ Oracles, each independent of the kernels (``tests/segment_models.py``):
   world momentum, conserved in void along the motion locomotion_dynamics computes; and the
   locked damping Σ J_iᵀ C_i J_i of a viscous drag from those Jacobians;
 * the batched forms (q of shape (B, nq)) give each state's one-state result bit for bit, and
-  match the oracle at each state.
+  match the oracle at each state;
+* the scallop theorem: a reciprocal shape loop gives no net motion (``geometric_phase``).
 """
 
 from __future__ import annotations
@@ -39,6 +40,9 @@ MOMENTUM_TOL = 1e-13
 #: O(δ²): observed ≤ 2.9e-8 of the rate with the base's acceleration left out)
 MOMENTUM_RATE_TOL = 1e-6
 MOMENTUM_STEP = 1e-4
+#: net base displacement (m, rad) of a reciprocal shape loop (zero by the scallop theorem;
+#: observed 1.1e-13 with 200 RKMK4 steps)
+SCALLOP_TOL = 1e-11
 #: random states per model; the batch size
 STATES = 2
 BATCH = 4
@@ -344,3 +348,27 @@ def test_batch_errors_name_the_argument_and_the_state():
         empty = b.build()
     with pytest.raises(ld.SingularModelError, match="at state 0 of the batch: joint 'tip'"):
         ld.aba(empty, np.array([[0.3, -0.2], [0.1, 0.0]]), np.zeros((2, 2)), np.zeros((2, 2)))
+
+
+def test_geometric_phase_scallop_theorem_on_segments(free):
+    """geometric_phase on a segment tree (its mechanical connection, batched over the RKMK4 nodes):
+    a reciprocal loop of one segment strain retraces itself, so the base returns (scallop theorem,
+    to the integration's rounding); a loop of two strains of s2 encloses an area and moves it."""
+    nj = free.nq - free.nq_base
+    r0 = np.linspace(-0.3, 0.4, nj)
+    j1, j2 = free.idx_q[free.joint_names.index("s2") + 1] - free.nq_base + np.array([0, 1])
+
+    def reciprocal(s):
+        r = r0.copy()
+        r[j1] += 0.5 * np.sin(2 * np.pi * s)
+        return r
+
+    def loop(s):
+        r = reciprocal(s)
+        r[j2] += 0.5 * np.cos(2 * np.pi * s) - 0.5
+        return r
+
+    still = ld.geometric_phase(free, reciprocal, steps=200).twist
+    moved = ld.geometric_phase(free, loop, steps=200).twist
+    assert np.abs(still).max() <= SCALLOP_TOL
+    assert np.abs(moved).max() > 1e-3
