@@ -142,5 +142,5 @@ def require_constant_subspace(model, where: str) -> None:
         f"{where} does not support them yet. forward_kinematics, frame_pose, frame_jacobian, body twists, rnea, "
         f"nonlinear_effects, generalized_gravity, crba, aba, the centroidal quantities and energies, "
         f"locomotion_dynamics, locked_inertia, mechanical_connection, locked_damping, viscous_connection (one "
-        f"state or a batch), simulate, the constraints, the engine stages and the symbolic twin "
+        f"state or a batch), simulate, the constraints, the engine stages, verify and the symbolic twin "
         f"(locodyn.symbolic) take them.")
