@@ -505,6 +505,14 @@ MUTATIONS = (
              (("            acc[i] += bias[i]", "            acc[i] += 0.0 * bias[i]"),),
              ("tests/test_segment_simulate.py",),
              "the Python rows' J̇_c v leaves out the segments' Ṡ q̇"),
+    Mutation("segment-batch-tables-at-zero-rate", "src/locodyn/model/state_table.py",
+             (("q[k], zero if v is None else v[k], table, scratch)", "q[k], zero, table, scratch)"),),
+             ("tests/test_segment_algorithms.py",),
+             "a batch's state tables built at q̇ = 0: the segments' bias Ṡ q̇ left out of batched rnea and aba"),
+    Mutation("symbolic-segment-bias-a2-dropped", "src/locodyn/symbolic/segment.py",
+             (("        return total + a[2] * u[1] + a[3]", "        return total + 0.0 * a[2] * u[1] + a[3]"),),
+             ("tests/test_symbolic_segment.py",),
+             "the twin's Ṡ q̇ loses its a₂ ad_Z ad_X Z term"),
 )
 
 
